@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(balcal VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Near-vertical accelerometer attitude correction for drilling tools")
+
+option(BALCAL_BUILD_TESTS "Build the balcal tests" ${PROJECT_IS_TOP_LEVEL})
+option(BALCAL_BUILD_APPS "Build the balcal command-line app" ${PROJECT_IS_TOP_LEVEL})
+option(BALCAL_BUILD_BENCHMARKS "Build the balcal benchmarks" ${PROJECT_IS_TOP_LEVEL})
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# --- The header-only core --------------------------------------------------------------------
+add_library(balcal INTERFACE)
+add_library(balcal::balcal ALIAS balcal)
+target_include_directories(balcal INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(balcal INTERFACE cxx_std_20)
+target_link_libraries(balcal INTERFACE Eigen3::Eigen)
+
+# Strict warnings for the project's own targets only (never exported).
+add_library(balcal_warnings INTERFACE)
+target_compile_options(balcal_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+# --- Install and package ---------------------------------------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/balcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS balcal EXPORT balcalTargets)
+install(EXPORT balcalTargets NAMESPACE balcal:: DESTINATION ${CMAKE_INSTALL_DATADIR}/balcal/cmake)
+configure_package_config_file(cmake/balcalConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/balcalConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/balcal/cmake)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/balcalConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/balcalConfig.cmake ${PROJECT_BINARY_DIR}/balcalConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/balcal/cmake)
+
+# --- Project targets -------------------------------------------------------------------------
+if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS)
+  add_subdirectory(src)
+endif()
+if(BALCAL_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(BALCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BALCAL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/balcal.cpp)
+  find_package(CLI11 REQUIRED)
+  add_executable(balcal_cli balcal.cpp)
+  set_target_properties(balcal_cli PROPERTIES OUTPUT_NAME balcal)
+  target_link_libraries(balcal_cli PRIVATE balcal_app CLI11::CLI11 balcal_warnings)
+  target_compile_definitions(balcal_cli PRIVATE BALCAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  install(TARGETS balcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,82 @@
+#pragma once
+/// \file angles.hpp
+/// Degree/radian conversion, angle wrapping and a sine/cosine in degrees that is exact at
+/// multiples of 90° (so the turntable's x-up, y-up and z-up positions give exact 0 and 1).
+
+#include <cmath>
+#include <numbers>
+
+namespace balcal {
+
+/// Degrees to radians.
+template <class Scalar>
+[[nodiscard]] constexpr Scalar deg_to_rad(Scalar deg) noexcept {
+  return deg * (std::numbers::pi_v<Scalar> / Scalar(180));
+}
+
+/// Radians to degrees.
+template <class Scalar>
+[[nodiscard]] constexpr Scalar rad_to_deg(Scalar rad) noexcept {
+  return rad * (Scalar(180) / std::numbers::pi_v<Scalar>);
+}
+
+/// Wraps an angle in degrees into [0°, 360°). Non-finite input is returned unchanged.
+template <class Scalar>
+[[nodiscard]] Scalar wrap_deg_360(Scalar deg) noexcept;
+
+/// Wraps an angle in degrees into (−180°, 180°]: the convention for toolface errors dT.
+/// Non-finite input is returned unchanged.
+template <class Scalar>
+[[nodiscard]] Scalar wrap_deg_180(Scalar deg) noexcept;
+
+/// Sine and cosine of an angle in degrees.
+template <class Scalar>
+struct SinCos {
+  Scalar sin;
+  Scalar cos;
+};
+
+/// Sine and cosine of `deg` degrees. The argument is reduced in degrees (exactly, by fmod)
+/// before conversion to radians, so multiples of 90° give exact 0 and ±1 and large angles
+/// keep their accuracy.
+template <class Scalar>
+[[nodiscard]] SinCos<Scalar> sincos_deg(Scalar deg) noexcept;
+
+// ---------------------------------------------------------------------------------------------
+
+template <class Scalar>
+Scalar wrap_deg_360(Scalar deg) noexcept {
+  if (!std::isfinite(deg)) return deg;
+  Scalar r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  if (r < Scalar(0)) r += Scalar(360);
+  // r + 360 may round up to exactly 360 for tiny negative r.
+  if (r >= Scalar(360)) r = Scalar(0);
+  return r;
+}
+
+template <class Scalar>
+Scalar wrap_deg_180(Scalar deg) noexcept {
+  if (!std::isfinite(deg)) return deg;
+  Scalar r = wrap_deg_360(deg);  // [0, 360)
+  if (r > Scalar(180)) r -= Scalar(360);
+  return r;
+}
+
+template <class Scalar>
+SinCos<Scalar> sincos_deg(Scalar deg) noexcept {
+  // Reduce to r in [−45°, 45°] and a quadrant q, both exact in floating point.
+  Scalar a = wrap_deg_360(deg);
+  if (!std::isfinite(a)) return {a - a, a - a};  // NaN for NaN/Inf
+  int q = static_cast<int>(std::floor((a + Scalar(45)) / Scalar(90)));
+  Scalar r = a - Scalar(90) * static_cast<Scalar>(q);
+  const Scalar s = std::sin(deg_to_rad(r));
+  const Scalar c = std::cos(deg_to_rad(r));
+  switch (q & 3) {
+    case 0: return {s, c};
+    case 1: return {c, -s};
+    case 2: return {-s, -c};
+    default: return {-c, s};
+  }
+}
+
+}  // namespace balcal

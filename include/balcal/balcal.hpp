@@ -1,0 +1,11 @@
+#pragma once
+/// \file balcal.hpp
+/// Umbrella header: everything in the balcal core.
+
+#include "balcal/angles.hpp"
+#include "balcal/attitude.hpp"
+#include "balcal/correction.hpp"
+#include "balcal/design.hpp"
+#include "balcal/stats.hpp"
+#include "balcal/types.hpp"
+#include "balcal/version.hpp"

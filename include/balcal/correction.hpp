@@ -1,0 +1,321 @@
+#pragma once
+/// \file correction.hpp
+/// The generic N-point correction engine: from a Design and the averaged readings at its
+/// positions to a Correction that maps a raw reading M to a corrected vector G = C·M.
+///
+/// Every matrix is checked before it is returned: readings finite, each triplet's relative
+/// determinant and condition number within CalibrationLimits, the result finite. A failure is a
+/// CalibrationStatus naming the group (or position) and the figure, never a NaN matrix.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <span>
+
+#include <Eigen/Dense>
+
+#include "balcal/attitude.hpp"
+#include "balcal/design.hpp"
+#include "balcal/types.hpp"
+
+namespace balcal {
+
+/// Outcome of calibrate().
+enum class CalibrationStatus {
+  ok,
+  invalid_design,          ///< no positions, a group index out of range, or too few positions
+  reading_count_mismatch,  ///< readings.size() differs from the design's position_count
+  missing_reading,         ///< ReadingAverager: a design position has no reading (see position)
+  non_finite_reading,      ///< a reading has a NaN or infinite component (see position)
+  singular_group,          ///< a triplet's relative determinant is below min_relative_det
+  ill_conditioned_group,   ///< a triplet's (or LS's) condition number exceeds max_condition
+  non_finite_matrix,       ///< the combined matrix is not finite (overflow)
+};
+
+[[nodiscard]] constexpr const char* to_string(CalibrationStatus s) noexcept {
+  switch (s) {
+    case CalibrationStatus::ok: return "ok";
+    case CalibrationStatus::invalid_design: return "invalid design";
+    case CalibrationStatus::reading_count_mismatch: return "reading count differs from design";
+    case CalibrationStatus::missing_reading: return "missing reading";
+    case CalibrationStatus::non_finite_reading: return "non-finite reading";
+    case CalibrationStatus::singular_group: return "singular group";
+    case CalibrationStatus::ill_conditioned_group: return "ill-conditioned group";
+    case CalibrationStatus::non_finite_matrix: return "non-finite matrix";
+  }
+  return "unknown";
+}
+
+/// Thresholds applied by calibrate(). The defaults depend on the scalar's precision ε.
+template <class Scalar>
+struct CalibrationLimits {
+  /// Largest accepted 2-norm condition number of a reading matrix S (3×3 for a triplet, 3×N for
+  /// least squares). Default 0.01/ε (4.5e13 in double, 8.4e4 in float): a relative rounding
+  /// error of the matrix up to about 1%. For reference, an EABC quadrant triplet at
+  /// Ic = 0.612° has condition 1482, an ABC triplet 199.
+  Scalar max_condition = Scalar(0.01) / std::numeric_limits<Scalar>::epsilon();
+  /// Smallest accepted relative determinant |det S|/(‖s₁‖·‖s₂‖·‖s₃‖) of a triplet (1 for
+  /// orthogonal columns, 0 for dependent ones). Default ε. For reference: sin²Ic·cosIc times
+  /// twice the triangle area on the unit circle, 1.53e-5 for an EABC quadrant at Ic = 0.612°.
+  Scalar min_relative_det = std::numeric_limits<Scalar>::epsilon();
+};
+
+namespace detail {
+template <class S>
+struct CorrectionBuilder;
+}  // namespace detail
+
+/// A correction ready to apply. Built only by calibrate(); fixed-size, trivially copyable.
+template <class Scalar>
+class Correction {
+ public:
+  /// The rule of the design this correction came from.
+  [[nodiscard]] CombineRule rule() const noexcept { return rule_; }
+  /// The combined matrix: the mean of the group matrices (mean and sector rules) or the least
+  /// squares matrix. In sector mode it chooses the sector (see sector_of()).
+  [[nodiscard]] const Matrix3<Scalar>& matrix() const noexcept { return matrix_; }
+  /// Number of triplet groups (0 for least squares).
+  [[nodiscard]] int group_count() const noexcept { return group_count_; }
+  /// Paper eq. (3): C_g = W_g·S_g⁻¹ of group g. Precondition: 0 ≤ g < group_count().
+  [[nodiscard]] const Matrix3<Scalar>& group_matrix(int g) const noexcept { return groups_[g]; }
+  /// Condition number of S_g. Precondition: 0 ≤ g < group_count().
+  [[nodiscard]] Scalar group_condition(int g) const noexcept { return group_condition_[g]; }
+  /// Relative determinant |det S_g|/(‖s₁‖‖s₂‖‖s₃‖). Precondition: 0 ≤ g < group_count().
+  [[nodiscard]] Scalar group_relative_det(int g) const noexcept { return group_relative_det_[g]; }
+  /// Worst condition number over the groups, or cond(S) (3×N) for least squares.
+  [[nodiscard]] Scalar condition() const noexcept { return condition_; }
+  /// Sector rule: the group [0, group_count) whose sector holds the toolface of matrix()·M;
+  /// −1 for the other rules, and when that toolface is undefined (M along the tool axis).
+  [[nodiscard]] int sector_of(const Vector3<Scalar>& M) const noexcept;
+  /// The matrix that corrects M: the sector's group matrix, or matrix().
+  [[nodiscard]] const Matrix3<Scalar>& matrix_for(const Vector3<Scalar>& M) const noexcept;
+  /// G = C·M with C = matrix_for(M).
+  [[nodiscard]] Vector3<Scalar> apply(const Vector3<Scalar>& M) const noexcept {
+    return matrix_for(M) * M;
+  }
+  /// Sector rule: toolface where sector 0 starts, degrees; sector width 360°/group_count().
+  [[nodiscard]] Scalar sector_origin_deg() const noexcept { return sector_origin_deg_; }
+
+ private:
+  template <class S>
+  friend struct detail::CorrectionBuilder;
+
+  CombineRule rule_ = CombineRule::mean;
+  Matrix3<Scalar> matrix_ = Matrix3<Scalar>::Identity();
+  int group_count_ = 0;
+  std::array<Matrix3<Scalar>, max_design_groups> groups_{};
+  std::array<Scalar, max_design_groups> group_condition_{};
+  std::array<Scalar, max_design_groups> group_relative_det_{};
+  Scalar condition_ = 1;
+  Scalar sector_origin_deg_ = 0;
+};
+
+/// Result of calibrate(): a status the caller must look at, and the correction when ok.
+template <class Scalar>
+struct [[nodiscard]] CalibrationResult {
+  CalibrationStatus status = CalibrationStatus::ok;
+  int group = -1;     ///< failing group for singular/ill-conditioned, else −1
+  int position = -1;  ///< failing position for missing/non-finite readings, else −1
+  Scalar figure = 0;  ///< the failing figure: condition number or relative determinant
+  std::optional<Correction<Scalar>> correction;  ///< set exactly when status == ok
+
+  [[nodiscard]] bool ok() const noexcept { return status == CalibrationStatus::ok; }
+};
+
+/// Builds the correction of `design` from the averaged readings at its positions
+/// (readings[i] at design.positions[i], raw units: volts, counts or g).
+/// Paper eq. (3) per triplet, C_g = W_g·S_g⁻¹ with W_g = [g(p₁) g(p₂) g(p₃)] and S_g the readings;
+/// combined by the design's rule; least squares C = W·Sᵀ(S·Sᵀ)⁻¹ solved by Householder QR of Sᵀ
+/// (not the normal equations, which square the condition number). No heap, no exceptions.
+template <class Scalar>
+[[nodiscard]] CalibrationResult<Scalar> calibrate(const Design<Scalar>& design,
+                                                  std::span<const Vector3<Scalar>> readings,
+                                                  const CalibrationLimits<Scalar>& limits = {}) noexcept;
+
+/// Averages repeated readings per design position (the paper averages 4 per position).
+template <class Scalar>
+class ReadingAverager {
+ public:
+  ReadingAverager() noexcept { sums_.fill(Vector3<Scalar>::Zero()); }
+  /// Adds one reading at design position `position`. Returns false (and ignores it) when the
+  /// position is out of [0, max_design_positions).
+  bool add(int position, const Vector3<Scalar>& reading) noexcept;
+  /// Number of readings added at `position`.
+  [[nodiscard]] int count(int position) const noexcept { return counts_[position]; }
+  /// Mean of the readings at `position`. Precondition: count(position) > 0.
+  [[nodiscard]] Vector3<Scalar> mean(int position) const noexcept {
+    return sums_[position] / static_cast<Scalar>(counts_[position]);
+  }
+  /// Calibrates `design` from the means; missing_reading names the first position without one.
+  [[nodiscard]] CalibrationResult<Scalar> calibrate(
+      const Design<Scalar>& design, const CalibrationLimits<Scalar>& limits = {}) const noexcept;
+
+ private:
+  std::array<Vector3<Scalar>, max_design_positions> sums_{};
+  std::array<int, max_design_positions> counts_{};
+};
+
+// ---------------------------------------------------------------------------------------------
+
+namespace detail {
+
+/// Condition number σ_max/σ_min of a 3×3 matrix (infinity when singular).
+template <class Scalar>
+[[nodiscard]] Scalar condition_number(const Matrix3<Scalar>& m) noexcept {
+  const Eigen::JacobiSVD<Matrix3<Scalar>> svd(m);
+  const Vector3<Scalar> s = svd.singularValues();
+  if (!(s(2) > Scalar(0))) return std::numeric_limits<Scalar>::infinity();
+  return s(0) / s(2);
+}
+
+/// |det m| / (‖m₀‖‖m₁‖‖m₂‖): Hadamard's ratio, scale-free, 0 for dependent columns.
+template <class Scalar>
+[[nodiscard]] Scalar relative_determinant(const Matrix3<Scalar>& m) noexcept {
+  const Scalar norms = m.col(0).norm() * m.col(1).norm() * m.col(2).norm();
+  if (!(norms > Scalar(0))) return Scalar(0);
+  return std::abs(m.determinant()) / norms;
+}
+
+template <class S>
+struct CorrectionBuilder {
+  static CalibrationResult<S> build(const Design<S>& design, std::span<const Vector3<S>> readings,
+                                    const CalibrationLimits<S>& limits) noexcept {
+    CalibrationResult<S> result;
+    const auto fail = [&result](CalibrationStatus status, int group, int position, S figure) {
+      result.status = status;
+      result.group = group;
+      result.position = position;
+      result.figure = figure;
+      return result;
+    };
+
+    const int n = design.position_count;
+    if (n < 3 || n > max_design_positions) return fail(CalibrationStatus::invalid_design, -1, -1, 0);
+    if (design.rule != CombineRule::least_squares &&
+        (design.group_count < 1 || design.group_count > max_design_groups)) {
+      return fail(CalibrationStatus::invalid_design, -1, -1, 0);
+    }
+    if (readings.size() != static_cast<std::size_t>(n)) {
+      return fail(CalibrationStatus::reading_count_mismatch, -1, -1, 0);
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!readings[i].allFinite()) return fail(CalibrationStatus::non_finite_reading, -1, i, 0);
+    }
+
+    Correction<S> c;
+    c.rule_ = design.rule;
+    c.sector_origin_deg_ = design.sector_origin_deg;
+
+    if (design.rule == CombineRule::least_squares) {
+      // Sᵀ·Cᵀ = Wᵀ in the least-squares sense, N×3 with fixed maximum size: no heap.
+      using Tall = Eigen::Matrix<S, Eigen::Dynamic, 3, Eigen::ColMajor, max_design_positions, 3>;
+      Tall st(n, 3);
+      Tall wt(n, 3);
+      for (int i = 0; i < n; ++i) {
+        st.row(i) = readings[i].transpose();
+        wt.row(i) = gravity_vector_deg(design.positions[i].inclination_deg,
+                                       design.positions[i].toolface_deg).transpose();
+      }
+      const Eigen::HouseholderQR<Tall> qr(st);
+      const Matrix3<S> r = qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
+      const S cond = condition_number(r);
+      if (!(cond <= limits.max_condition)) {
+        return fail(CalibrationStatus::ill_conditioned_group, -1, -1, cond);
+      }
+      c.matrix_ = qr.solve(wt).transpose();
+      c.condition_ = cond;
+    } else {
+      Matrix3<S> sum = Matrix3<S>::Zero();
+      S worst = 0;
+      for (int g = 0; g < design.group_count; ++g) {
+        const Triplet& t = design.groups[g];
+        Matrix3<S> w;
+        Matrix3<S> s;
+        for (int k = 0; k < 3; ++k) {
+          if (t[k] < 0 || t[k] >= n) return fail(CalibrationStatus::invalid_design, g, -1, 0);
+          const Position<S>& p = design.positions[t[k]];
+          w.col(k) = gravity_vector_deg(p.inclination_deg, p.toolface_deg);
+          s.col(k) = readings[t[k]];
+        }
+        const S rel_det = relative_determinant(s);
+        if (!(rel_det >= limits.min_relative_det)) {
+          return fail(CalibrationStatus::singular_group, g, -1, rel_det);
+        }
+        const S cond = condition_number(s);
+        if (!(cond <= limits.max_condition)) {
+          return fail(CalibrationStatus::ill_conditioned_group, g, -1, cond);
+        }
+        // C_g = W·S⁻¹  ⇔  Sᵀ·C_gᵀ = Wᵀ.
+        c.groups_[g] = s.transpose().fullPivLu().solve(w.transpose()).transpose();
+        c.group_condition_[g] = cond;
+        c.group_relative_det_[g] = rel_det;
+        sum += c.groups_[g];
+        worst = std::max(worst, cond);
+      }
+      c.group_count_ = design.group_count;
+      c.matrix_ = sum / static_cast<S>(design.group_count);
+      c.condition_ = worst;
+    }
+
+    if (!c.matrix_.allFinite()) return fail(CalibrationStatus::non_finite_matrix, -1, -1, 0);
+    for (int g = 0; g < c.group_count_; ++g) {
+      if (!c.groups_[g].allFinite()) return fail(CalibrationStatus::non_finite_matrix, g, -1, 0);
+    }
+    result.correction = c;
+    return result;
+  }
+};
+
+}  // namespace detail
+
+template <class Scalar>
+int Correction<Scalar>::sector_of(const Vector3<Scalar>& M) const noexcept {
+  if (rule_ != CombineRule::sector || group_count_ < 1) return -1;
+  const AttitudeDeg<Scalar> a = solve_attitude_deg<Scalar>(matrix_ * M);
+  if (!a.toolface_valid()) return -1;
+  const Scalar width = Scalar(360) / static_cast<Scalar>(group_count_);
+  const int g = static_cast<int>(std::floor(wrap_deg_360(a.toolface_deg - sector_origin_deg_) / width));
+  return std::clamp(g, 0, group_count_ - 1);  // rounding at 360° − tiny
+}
+
+template <class Scalar>
+const Matrix3<Scalar>& Correction<Scalar>::matrix_for(const Vector3<Scalar>& M) const noexcept {
+  const int g = sector_of(M);
+  return g < 0 ? matrix_ : groups_[g];
+}
+
+template <class Scalar>
+CalibrationResult<Scalar> calibrate(const Design<Scalar>& design,
+                                    std::span<const Vector3<Scalar>> readings,
+                                    const CalibrationLimits<Scalar>& limits) noexcept {
+  return detail::CorrectionBuilder<Scalar>::build(design, readings, limits);
+}
+
+template <class Scalar>
+bool ReadingAverager<Scalar>::add(int position, const Vector3<Scalar>& reading) noexcept {
+  if (position < 0 || position >= max_design_positions) return false;
+  sums_[position] += reading;
+  ++counts_[position];
+  return true;
+}
+
+template <class Scalar>
+CalibrationResult<Scalar> ReadingAverager<Scalar>::calibrate(
+    const Design<Scalar>& design, const CalibrationLimits<Scalar>& limits) const noexcept {
+  std::array<Vector3<Scalar>, max_design_positions> means{};
+  const int n = std::clamp(design.position_count, 0, max_design_positions);
+  for (int i = 0; i < n; ++i) {
+    if (counts_[i] == 0) {
+      CalibrationResult<Scalar> r;
+      r.status = CalibrationStatus::missing_reading;
+      r.position = i;
+      return r;
+    }
+    means[i] = mean(i);
+  }
+  return balcal::calibrate(design, std::span<const Vector3<Scalar>>(means.data(), n), limits);
+}
+
+}  // namespace balcal

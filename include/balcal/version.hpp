@@ -1,0 +1,10 @@
+#pragma once
+/// \file version.hpp
+/// The library version (semantic versioning; 0.x while the API settles).
+
+namespace balcal {
+inline constexpr int version_major = 0;
+inline constexpr int version_minor = 1;
+inline constexpr int version_patch = 0;
+inline constexpr const char* version_string = "0.1.0";
+}  // namespace balcal

@@ -1,0 +1,29 @@
+find_package(Catch2 2.13 REQUIRED)
+
+# One Catch2 executable per test source; each registered with ctest under its own name.
+add_library(balcal_catch_main STATIC catch_main.cpp)
+target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
+
+function(balcal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    set(ARG_SOURCES ${name}.cpp)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE balcal::balcal balcal_catch_main balcal_warnings ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE ${ARG_DEFINITIONS}
+    BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+# Every tests/test_*.cpp is one test executable; all link the app library when it exists, so a
+# new test needs no edit here.
+file(GLOB balcal_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS balcal_test_sources)
+  get_filename_component(name ${src} NAME_WE)
+  if(TARGET balcal_app)
+    balcal_add_test(${name} SOURCES ${src} LIBS balcal_app)
+  else()
+    balcal_add_test(${name} SOURCES ${src})
+  endif()
+endforeach()
