@@ -1,6 +1,8 @@
+# The balcal command-line app: main in balcal.cpp, one cmd_<name>.cpp per sub-command.
+file(GLOB balcal_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/balcal.cpp)
   find_package(CLI11 REQUIRED)
-  add_executable(balcal_cli balcal.cpp)
+  add_executable(balcal_cli ${balcal_cli_sources})
   set_target_properties(balcal_cli PROPERTIES OUTPUT_NAME balcal)
   target_link_libraries(balcal_cli PRIVATE balcal_app CLI11::CLI11 balcal_warnings)
   target_compile_definitions(balcal_cli PRIVATE BALCAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

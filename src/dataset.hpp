@@ -1,0 +1,50 @@
+#pragma once
+/// \file dataset.hpp
+/// Inclination sets and calibration positions found in a TurntableData (docs/csv.md).
+/// Positions whose reference inclinations agree within the set tolerance form a set, labelled by
+/// their mean inclination. Positions at I = 90° (T = 0°: x-up, T = 90°: y-up) and I = 0° (z-up)
+/// are TC's calibration positions, not test sets.
+
+#include <optional>
+#include <vector>
+
+#include "turntable_csv.hpp"
+
+namespace balcal::app {
+
+struct DatasetOptions {
+  double set_tolerance_deg = 0.05;       ///< --set-tolerance
+  double position_tolerance_deg = 0.01;  ///< --position-tolerance
+};
+
+/// One inclination set: indices into TurntableData::positions, sorted by toolface.
+struct InclinationSet {
+  double inclination_deg = 0;  ///< mean reference inclination of its positions
+  std::vector<int> positions;
+};
+
+/// TC's calibration positions (indices into TurntableData::positions), when present.
+struct TcPositions {
+  std::optional<int> x_up;  ///< I = 90°, T = 0° (within the position tolerance)
+  std::optional<int> y_up;  ///< I = 90°, T = 90°
+  std::vector<int> z_up;    ///< every position at I = 0° (its toolface is meaningless); their
+                            ///< readings are averaged, weighted by reading_count
+};
+
+struct Dataset {
+  TurntableData data;
+  std::vector<InclinationSet> sets;  ///< sorted by decreasing inclination, as the paper lists them
+  TcPositions tc;
+};
+
+/// Groups positions into sets and finds TC's positions. Positions within the set tolerance of
+/// 0° are z-up; those at 90° with T = 0° or 90° are x-up and y-up; every other position belongs
+/// to a set (a set may also lie at 90°).
+[[nodiscard]] Dataset build_dataset(TurntableData data, const DatasetOptions& options);
+
+/// The position of `set` whose toolface is within `tolerance_deg` of `toolface_deg` (compared
+/// across 0°/360°), or nullopt.
+[[nodiscard]] std::optional<int> find_in_set(const Dataset& dataset, const InclinationSet& set,
+                                             double toolface_deg, double tolerance_deg);
+
+}  // namespace balcal::app

@@ -1,0 +1,81 @@
+#pragma once
+/// \file evaluate.hpp
+/// Runs correction methods on the inclination sets of a Dataset: calibrate from the method's
+/// positions, correct every position of the set, and collect the paper's error statistics.
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "balcal/correction.hpp"
+#include "balcal/design.hpp"
+#include "balcal/stats.hpp"
+#include "dataset.hpp"
+
+namespace balcal::app {
+
+/// The methods the app offers (docs/methods.md).
+enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
+
+/// "TC", "BC", "ABC", "EABC", "EABC-sector", "LS".
+[[nodiscard]] std::string_view method_name(Method m) noexcept;
+/// Parses a method name (case-insensitive); nullopt when unknown.
+[[nodiscard]] std::optional<Method> parse_method(std::string_view name) noexcept;
+/// All methods, in the order above.
+[[nodiscard]] const std::vector<Method>& all_methods();
+
+/// The design of `m` at calibration inclination `ic_deg` (ignored by TC).
+[[nodiscard]] balcal::Design<double> method_design(Method m, double ic_deg) noexcept;
+
+struct EvaluationOptions {
+  std::vector<Method> methods{Method::TC, Method::ABC, Method::EABC};
+  /// nullopt: each set is calibrated from its own positions (the paper's protocol, "per-set");
+  /// a value X: the set nearest X calibrates every set.
+  std::optional<double> cal_inclination_deg;
+  double position_tolerance_deg = 0.01;
+  /// TC's calibration positions from another file (--cal FILE); nullptr: from the dataset.
+  const Dataset* tc_source = nullptr;
+};
+
+/// Error of one corrected position, degrees.
+struct PointError {
+  double inclination_ref_deg = 0;
+  double toolface_ref_deg = 0;
+  double inclination_error_deg = 0;  ///< dI = I_solved − I_ref
+  double toolface_error_deg = 0;     ///< dT wrapped into (−180°, 180°]; 0 when !toolface_defined
+  bool toolface_defined = false;
+  int sector = -1;                   ///< sector mode: the group that corrected this position
+};
+
+/// One method on one set.
+struct MethodSetResult {
+  Method method = Method::TC;
+  int set_index = 0;
+  double set_inclination_deg = 0;
+  bool available = false;
+  std::string unavailable_reason;  ///< why not, when !available (names the missing position)
+  double calibration_inclination_deg = 0;  ///< inclination of the set that calibrated (TC: 0)
+  balcal::ErrorStats<double> stats;
+  std::vector<PointError> points;  ///< the set's positions, in toolface order
+  std::optional<balcal::Correction<double>> correction;
+};
+
+/// Every method on every set.
+struct Evaluation {
+  std::string source;                      ///< input file name(s), for reports
+  std::vector<double> set_inclinations_deg;
+  std::vector<Method> methods;
+  std::vector<MethodSetResult> results;    ///< method-major: results[m * sets + s]
+
+  [[nodiscard]] const MethodSetResult& at(std::size_t method_index, std::size_t set_index) const {
+    return results[method_index * set_inclinations_deg.size() + set_index];
+  }
+};
+
+/// Runs every method of `options` on every set of `dataset`. A method that cannot run on a set
+/// (missing positions, singular design) is recorded as unavailable with the reason; the others
+/// still run. Throws InputError only when the dataset has no inclination set.
+[[nodiscard]] Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options);
+
+}  // namespace balcal::app

@@ -1,0 +1,37 @@
+#pragma once
+/// \file input_error.hpp
+/// The one exception type for bad input files. The app prints what() and exits with code 2.
+
+#include <stdexcept>
+#include <string>
+
+namespace balcal::app {
+
+/// Bad input data. what() reads "FILE:LINE: column 'NAME': MESSAGE" (line and column when known),
+/// or "METHOD: MESSAGE" style text for errors that are not tied to one line.
+class InputError : public std::runtime_error {
+ public:
+  /// `line` 0 = not tied to a line; `column` empty = not tied to a column.
+  InputError(const std::string& file, long line, const std::string& column, const std::string& message)
+      : std::runtime_error(format(file, line, column, message)), file_(file), line_(line), column_(column) {}
+
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] long line() const noexcept { return line_; }
+  [[nodiscard]] const std::string& column() const noexcept { return column_; }
+
+ private:
+  static std::string format(const std::string& file, long line, const std::string& column,
+                            const std::string& message) {
+    std::string s = file;
+    if (line > 0) s += ":" + std::to_string(line);
+    s += ": ";
+    if (!column.empty()) s += "column '" + column + "': ";
+    return s + message;
+  }
+
+  std::string file_;
+  long line_;
+  std::string column_;
+};
+
+}  // namespace balcal::app

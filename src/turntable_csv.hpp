@@ -1,0 +1,43 @@
+#pragma once
+/// \file turntable_csv.hpp
+/// Reader for turntable CSV files (docs/csv.md): a header row naming at least the columns
+/// inclination_deg, toolface_deg, ax, ay, az (any order, extra columns ignored); '#' comment
+/// lines; blank lines skipped; CRLF accepted. Rows at the same (inclination_deg, toolface_deg),
+/// compared as exact numbers, are averaged into one position. Streaming: memory grows with the
+/// number of positions, not rows.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace balcal::app {
+
+/// One turntable position with its averaged reading.
+struct TurntablePosition {
+  double inclination_deg = 0;  ///< reference inclination from the file, degrees
+  double toolface_deg = 0;     ///< reference toolface from the file, degrees
+  Eigen::Vector3d mean_reading = Eigen::Vector3d::Zero();  ///< mean of (ax, ay, az), file's unit
+  int reading_count = 0;       ///< rows averaged
+  long first_line = 0;         ///< 1-based line of the first row at this position
+};
+
+/// A whole file.
+struct TurntableData {
+  std::string source;                       ///< file name as given (for messages)
+  std::vector<TurntablePosition> positions;  ///< in order of first appearance
+  std::vector<std::string> comments;        ///< text of the '#' lines, without the leading '#'
+  long row_count = 0;                       ///< data rows read
+};
+
+/// Reads a turntable CSV from a stream. `source` names it in messages.
+/// Throws InputError (file, line, column) on: no header, a missing required column, a duplicated
+/// required column, a row with too few or too many fields, a non-numeric or non-finite field,
+/// and a file without data rows.
+[[nodiscard]] TurntableData read_turntable_csv(std::istream& in, const std::string& source);
+
+/// Opens and reads `path`; throws InputError when it cannot be opened.
+[[nodiscard]] TurntableData read_turntable_csv_file(const std::string& path);
+
+}  // namespace balcal::app
