@@ -22,11 +22,13 @@ class InputError : public std::runtime_error {
  private:
   static std::string format(const std::string& file, long line, const std::string& column,
                             const std::string& message) {
+    // Appends only: GCC 12's -Wrestrict misfires on `s += "x" + std::string` at -O3.
     std::string s = file;
-    if (line > 0) s += ":" + std::to_string(line);
-    s += ": ";
-    if (!column.empty()) s += "column '" + column + "': ";
-    return s + message;
+    if (line > 0) s.append(":").append(std::to_string(line));
+    s.append(": ");
+    if (!column.empty()) s.append("column '").append(column).append("': ");
+    s.append(message);
+    return s;
   }
 
   std::string file_;

@@ -27,3 +27,21 @@ foreach(src IN LISTS balcal_test_sources)
     balcal_add_test(${name} SOURCES ${src})
   endif()
 endforeach()
+
+# The installed package works for a consumer project (find_package(balcal 0.1)).
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+
+# The README's C++ example compiles and runs: its first ```cpp block is extracted at configure time.
+file(READ ${PROJECT_SOURCE_DIR}/README.md balcal_readme)
+string(REGEX MATCH "```cpp\n([^`]*)```" balcal_readme_block "${balcal_readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no ```cpp example block")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp "${CMAKE_MATCH_1}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
+target_link_libraries(readme_example PRIVATE balcal::balcal balcal_warnings)
+add_test(NAME readme_example COMMAND readme_example)

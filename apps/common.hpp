@@ -1,0 +1,44 @@
+#pragma once
+/// \file common.hpp
+/// Options and input loading shared by `balcal stats` and `balcal calibrate`.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "dataset.hpp"
+#include "evaluate.hpp"
+
+namespace balcal::cli {
+
+/// Options every data-reading command takes.
+struct DataOptions {
+  std::vector<std::string> files;
+  double set_tolerance_deg = 0.05;
+  double position_tolerance_deg = 0.01;
+  std::string cal_inclination = "per-set";  ///< "per-set" or a number, degrees
+  std::string cal_file;                     ///< TC positions from this file; empty: from the data
+};
+
+/// Registers --set-tolerance, --position-tolerance, --cal-inclination and --cal on `cmd`.
+void add_data_options(CLI::App& cmd, DataOptions& options);
+
+/// The bundled sample, data/sample_turntable.csv.
+[[nodiscard]] std::string sample_data_path();
+
+/// Reads and merges `options.files` (positions at the same exact (I, T) in several files are
+/// averaged together) into one dataset. Throws InputError.
+[[nodiscard]] app::Dataset load_dataset(const DataOptions& options);
+
+/// The TC source dataset of --cal, if given.
+[[nodiscard]] std::optional<app::Dataset> load_tc_source(const DataOptions& options);
+
+/// The --cal-inclination value: nullopt for "per-set". Throws InputError when it is neither.
+[[nodiscard]] std::optional<double> parse_cal_inclination(const std::string& text);
+
+/// Parses a comma-separated method list ("TC,ABC,EABC"). Throws InputError on an unknown name.
+[[nodiscard]] std::vector<app::Method> parse_methods(const std::string& text);
+
+}  // namespace balcal::cli
