@@ -1,0 +1,72 @@
+// `balcal calibrate`: the correction matrices of one method, for people and for firmware.
+
+#include <iostream>
+#include <sstream>
+
+#include "calibration_export.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "input_error.hpp"
+
+namespace balcal::cli {
+
+namespace {
+
+struct CalibrateOptions {
+  DataOptions data;
+  std::string method = "EABC";
+  std::string format = "text";
+};
+
+void run_calibrate(const CalibrateOptions& o) {
+  const auto format = app::parse_calibration_format(o.format);
+  if (!format) {
+    throw app::InputError("--format", 0, "", "unknown format '" + o.format + "' (text, json, cpp)");
+  }
+  const auto method = app::parse_method(o.method);
+  if (!method) {
+    throw app::InputError("--method", 0, "",
+                          "unknown method '" + o.method + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+  }
+  app::EvaluationOptions eval;
+  eval.methods = {*method};
+  eval.cal_inclination_deg = parse_cal_inclination(o.data.cal_inclination);
+  eval.position_tolerance_deg = o.data.position_tolerance_deg;
+
+  const app::Dataset dataset = load_dataset(o.data);
+  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
+  if (tc_source) eval.tc_source = &*tc_source;
+  const app::Evaluation evaluation = app::evaluate(dataset, eval);
+  const app::CalibrationExport calibration = app::make_calibration_export(evaluation, *method);
+  if (calibration.entries.empty()) {
+    std::string reason = calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;
+    throw app::InputError(evaluation.source, 0, "",
+                          std::string(app::method_name(*method)) + " cannot calibrate: " + reason);
+  }
+  std::ostringstream text;
+  app::write_calibration(text, calibration, *format);
+  std::cout << text.str() << std::flush;
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app) {
+  auto options = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "Correction matrices of one method with their condition numbers: per inclination set "
+      "(--cal-inclination per-set) or one for all sets (--cal-inclination X). --format cpp writes "
+      "a C++ header with constexpr arrays for a firmware build.\n"
+      "Example: balcal calibrate data/sample_turntable.csv --method EABC --cal-inclination 1.2 --format cpp");
+  cmd->add_option("files", options->data.files,
+                  "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
+                  "bundled data/sample_turntable.csv");
+  cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
+      ->capture_default_str();
+  cmd->add_option("--format", options->format, "Output format: text, json or cpp (docs/output.md)")
+      ->capture_default_str();
+  add_data_options(*cmd, options->data);
+  cmd->callback([options] { run_calibrate(*options); });
+}
+
+}  // namespace balcal::cli

@@ -1,0 +1,80 @@
+// `balcal stats`: the paper's error tables (Tables 1–3) per method and inclination set.
+
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "input_error.hpp"
+#include "plot_svg.hpp"
+#include "report.hpp"
+
+namespace balcal::cli {
+
+namespace {
+
+struct StatsOptions {
+  DataOptions data;
+  std::string methods = "TC,ABC,EABC";
+  std::string format = "text";
+  std::string baseline;
+  std::string plot_dir;
+};
+
+void run_stats(const StatsOptions& o) {
+  const auto format = app::parse_report_format(o.format);
+  if (!format) {
+    throw app::InputError("--format", 0, "", "unknown format '" + o.format + "' (text, md, csv, json)");
+  }
+  app::ReportOptions report;
+  report.format = *format;
+  if (!o.baseline.empty()) {
+    report.baseline = app::parse_method(o.baseline);
+    if (!report.baseline) throw app::InputError("--baseline", 0, "", "unknown method '" + o.baseline + "'");
+  }
+  app::EvaluationOptions eval;
+  eval.methods = parse_methods(o.methods);
+  eval.cal_inclination_deg = parse_cal_inclination(o.data.cal_inclination);
+  eval.position_tolerance_deg = o.data.position_tolerance_deg;
+
+  const app::Dataset dataset = load_dataset(o.data);
+  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
+  if (tc_source) eval.tc_source = &*tc_source;
+  const app::Evaluation evaluation = app::evaluate(dataset, eval);
+
+  // Build the whole report before printing anything: bad input leaves stdout empty.
+  std::ostringstream text;
+  app::write_stats_report(text, evaluation, report);
+  if (!o.plot_dir.empty()) app::write_plots(evaluation, o.plot_dir);
+  std::cout << text.str() << std::flush;
+}
+
+}  // namespace
+
+void add_stats_command(CLI::App& app) {
+  auto options = std::make_shared<StatsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "stats",
+      "Error tables per method and inclination set (the paper's Tables 1-3): mean, peak-to-peak "
+      "and standard deviation of the inclination and toolface errors, degrees, then a comparison "
+      "of the methods in percent.\n"
+      "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-sector --format md");
+  cmd->add_option("files", options->data.files,
+                  "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
+                  "bundled data/sample_turntable.csv");
+  cmd->add_option("--methods", options->methods,
+                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-sector, LS")
+      ->capture_default_str();
+  cmd->add_option("--format", options->format, "Output format: text, md, csv or json (docs/output.md)")
+      ->capture_default_str();
+  cmd->add_option("--baseline", options->baseline,
+                  "Compare every method with this one; default: each method with the one listed "
+                  "before it (ABC vs TC, EABC vs ABC, as the paper does)");
+  cmd->add_option("--plot", options->plot_dir,
+                  "Also write SVG figures into this directory: dI and dT against toolface per method "
+                  "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5)");
+  add_data_options(*cmd, options->data);
+  cmd->callback([options] { run_stats(*options); });
+}
+
+}  // namespace balcal::cli
