@@ -21,6 +21,21 @@ struct StatsOptions {
   std::string plot_dir;
 };
 
+/// A method unavailable on some sets is reported in its table; one that runs on no set at all
+/// (e.g. TC without its positions in the file) is bad input: exit 2, nothing on stdout.
+void require_each_method_runs(const app::Evaluation& evaluation) {
+  const std::size_t sets = evaluation.set_inclinations_deg.size();
+  for (std::size_t m = 0; m < evaluation.methods.size(); ++m) {
+    bool any = false;
+    for (std::size_t s = 0; s < sets; ++s) any = any || evaluation.at(m, s).available;
+    if (!any) {
+      throw app::InputError(evaluation.source, 0, "",
+                            std::string(app::method_name(evaluation.methods[m])) +
+                                " cannot run on any set: " + evaluation.at(m, 0).unavailable_reason);
+    }
+  }
+}
+
 void run_stats(const StatsOptions& o) {
   const auto format = app::parse_report_format(o.format);
   if (!format) {
@@ -41,6 +56,7 @@ void run_stats(const StatsOptions& o) {
   const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
   if (tc_source) eval.tc_source = &*tc_source;
   const app::Evaluation evaluation = app::evaluate(dataset, eval);
+  require_each_method_runs(evaluation);
 
   // Build the whole report before printing anything: bad input leaves stdout empty.
   std::ostringstream text;

@@ -28,6 +28,12 @@ foreach(src IN LISTS balcal_test_sources)
   endif()
 endforeach()
 
+# CLI tests run the balcal executable.
+if(TARGET test_cli AND TARGET balcal_cli)
+  target_compile_definitions(test_cli PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
+  add_dependencies(test_cli balcal_cli)
+endif()
+
 # The installed package works for a consumer project (find_package(balcal 0.1)).
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
