@@ -43,8 +43,13 @@ struct Dataset {
 [[nodiscard]] Dataset build_dataset(TurntableData data, const DatasetOptions& options);
 
 /// The position of `set` whose toolface is within `tolerance_deg` of `toolface_deg` (compared
-/// across 0°/360°), or nullopt.
+/// across 0°/360°), or nullopt. When several match (a sweep holding both 0° and 360°), the
+/// nearest; on a tie, the first in the set's toolface order.
 [[nodiscard]] std::optional<int> find_in_set(const Dataset& dataset, const InclinationSet& set,
                                              double toolface_deg, double tolerance_deg);
+
+/// z-up's reading for TC: the mean of the readings of every tc.z_up position, weighted by
+/// reading_count (so it is the mean of all their rows); nullopt when there is no z-up position.
+[[nodiscard]] std::optional<Eigen::Vector3d> mean_z_up_reading(const Dataset& dataset);
 
 }  // namespace balcal::app

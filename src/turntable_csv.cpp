@@ -1,0 +1,322 @@
+/// \file turntable_csv.cpp
+/// Streaming reader for turntable CSV files; the format and every message are in docs/csv.md.
+
+#include "turntable_csv.hpp"
+
+#include <array>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <istream>
+#include <string_view>
+#include <system_error>
+#include <unordered_map>
+
+#include "input_error.hpp"
+
+namespace balcal::app {
+namespace {
+
+constexpr std::array<std::string_view, 5> kRequired{"inclination_deg", "toolface_deg", "ax", "ay",
+                                                     "az"};
+enum Req { kIncl = 0, kTool = 1, kAx = 2, kAy = 3, kAz = 4 };
+
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
+
+[[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+[[nodiscard]] std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
+void split(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  for (;;) {
+    const auto comma = line.find(',');
+    out.push_back(trim(line.substr(0, comma)));
+    if (comma == std::string_view::npos) return;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+/// The text quoted for a message: at most 40 characters, control bytes escaped.
+[[nodiscard]] std::string quote(std::string_view s) {
+  constexpr std::size_t kMax = 40;
+  std::string q = "'";
+  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7F) {
+      constexpr std::string_view hex = "0123456789ABCDEF";
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 0xF];
+    } else {
+      q += static_cast<char>(c);
+    }
+  }
+  if (s.size() > kMax) q += "...";
+  return q + "'";
+}
+
+[[nodiscard]] bool all_digits(std::string_view s) noexcept {
+  if (s.empty()) return false;
+  for (const char c : s)
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+/// An optional sign followed by digits: the integer part of a number split by a decimal comma.
+[[nodiscard]] bool integer_like(std::string_view s) noexcept {
+  if (!s.empty() && (s.front() == '-' || s.front() == '+')) s.remove_prefix(1);
+  return all_digits(s);
+}
+
+enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
+
+/// Parses the whole of a trimmed field as a double, locale-independently (std::from_chars).
+/// One leading '+' is accepted; "nan"/"inf"/"infinity" parse but are reported non-finite.
+[[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept {
+  if (s.empty()) return NumberStatus::empty;
+  std::string_view body = s;
+  if (body.front() == '+') {
+    body.remove_prefix(1);
+    if (body.empty() || body.front() == '-' || body.front() == '+') return NumberStatus::not_a_number;
+  }
+  const char* first = body.data();
+  const char* last = body.data() + body.size();
+  const auto [ptr, ec] = std::from_chars(first, last, value, std::chars_format::general);
+  if (ec == std::errc::invalid_argument || ptr != last) return NumberStatus::not_a_number;
+  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
+  if (ec != std::errc{}) return NumberStatus::not_a_number;
+  if (!std::isfinite(value)) return NumberStatus::non_finite;
+  return NumberStatus::ok;
+}
+
+/// The exact (inclination, toolface) pair of a position. −0 is stored as +0 so that equal
+/// numbers hash equally.
+struct PositionKey {
+  double inclination;
+  double toolface;
+  bool operator==(const PositionKey&) const = default;
+};
+
+struct PositionKeyHash {
+  std::size_t operator()(const PositionKey& k) const noexcept {
+    const auto a = std::bit_cast<std::uint64_t>(k.inclination);
+    const auto b = std::bit_cast<std::uint64_t>(k.toolface);
+    // Combine the two bit patterns, then a splitmix64 finaliser.
+    std::uint64_t h = a ^ (b + 0x9E3779B97F4A7C15ULL + (a << 6) + (a >> 2));
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 27;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+[[nodiscard]] std::string required_list() {
+  std::string s;
+  for (const auto name : kRequired) {
+    if (!s.empty()) s += ", ";
+    s += name;
+  }
+  return s;
+}
+
+[[nodiscard]] char ascii_lower(char c) noexcept {
+  return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+}
+
+[[nodiscard]] bool iequals(std::string_view a, std::string_view b) noexcept {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (ascii_lower(a[i]) != ascii_lower(b[i])) return false;
+  return true;
+}
+
+/// Finds the required columns in the header fields; throws InputError on a missing or duplicated
+/// required column, or on a line that holds numbers instead of names.
+[[nodiscard]] std::array<std::size_t, kRequired.size()> map_header(
+    const std::vector<std::string_view>& names, const std::string& source, long line) {
+  constexpr auto kNone = static_cast<std::size_t>(-1);
+  std::array<std::size_t, kRequired.size()> index{};
+  index.fill(kNone);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    for (std::size_t r = 0; r < kRequired.size(); ++r) {
+      if (names[i] != kRequired[r]) continue;
+      if (index[r] != kNone)
+        throw InputError(source, line, std::string(kRequired[r]),
+                         "duplicated required column (fields " + std::to_string(index[r] + 1) +
+                             " and " + std::to_string(i + 1) + " of the header)");
+      index[r] = i;
+    }
+  }
+  for (std::size_t r = 0; r < kRequired.size(); ++r) {
+    if (index[r] != kNone) continue;
+    // The header is missing a column: say why as precisely as we can.
+    bool numeric = true;
+    for (const auto f : names) {
+      double v = 0;
+      if (parse_number(f, v) != NumberStatus::ok) numeric = false;
+    }
+    if (numeric)
+      throw InputError(source, line, "",
+                       "no header row: the first line that is not a comment or blank holds numbers; "
+                       "it must name the columns " + required_list());
+    std::string message = "missing required column (required: " + required_list() + "; the header has ";
+    for (std::size_t i = 0; i < names.size(); ++i) message += (i ? ", " : "") + quote(names[i]);
+    message += ")";
+    for (const auto f : names) {
+      if (iequals(f, kRequired[r])) {
+        message += "; found " + quote(f) + ", but column names are case-sensitive";
+        break;
+      }
+    }
+    if (names.size() == 1 && (names[0].find(';') != std::string_view::npos ||
+                              names[0].find('\t') != std::string_view::npos))
+      message += "; the field separator must be a comma, not a semicolon or tab";
+    throw InputError(source, line, std::string(kRequired[r]), message);
+  }
+  return index;
+}
+
+/// The message for a row whose field count differs from the header's.
+[[nodiscard]] std::string field_count_message(const std::vector<std::string_view>& fields,
+                                              std::size_t expected) {
+  const std::size_t found = fields.size();
+  std::string message = std::string(found < expected ? "too few" : "too many") +
+                        " fields: expected " + std::to_string(expected) + " (as in the header), found " +
+                        std::to_string(found);
+  if (found > expected && found - expected <= expected) {
+    for (std::size_t i = 1; i < found; ++i) {
+      if (integer_like(fields[i - 1]) && all_digits(fields[i])) {
+        const std::string a(fields[i - 1]);
+        const std::string b(fields[i]);
+        message += "; is '" + a + "," + b +
+                   "' one number written with a decimal comma? Write numbers with a decimal point ("
+                   + a + "." + b + ")";
+        break;
+      }
+    }
+  }
+  return message;
+}
+
+}  // namespace
+
+TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
+  TurntableData data;
+  data.source = source;
+
+  // Accumulated sums while reading; turned into means at the end.
+  std::unordered_map<PositionKey, int, PositionKeyHash> index_of;
+  std::vector<Eigen::Vector3d> sums;
+
+  std::string raw;
+  std::vector<std::string_view> fields;
+  std::vector<std::string> header_names;  // owned copies: `raw` is overwritten line by line
+  std::vector<int> role;  // per header field: the index in kRequired, or −1 for an extra column
+  bool have_header = false;
+  long header_line = 0;
+  long line_no = 0;
+
+  while (std::getline(in, raw)) {
+    ++line_no;
+    std::string_view line = raw;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line_no == 1) {
+      if (line.starts_with(kBom)) {
+        line.remove_prefix(kBom.size());
+      } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
+        throw InputError(source, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
+      }
+    }
+    const std::string_view content = trim(line);
+    if (content.empty()) continue;
+    if (content.front() == '#') {
+      // Everything after the '#' on a comment line, as written (only the line end removed).
+      data.comments.emplace_back(line.substr(line.find('#') + 1));
+      continue;
+    }
+
+    split(line, fields);
+    if (!have_header) {
+      const auto col = map_header(fields, source, line_no);
+      header_names.assign(fields.begin(), fields.end());
+      role.assign(fields.size(), -1);
+      for (std::size_t r = 0; r < kRequired.size(); ++r) role[col[r]] = static_cast<int>(r);
+      have_header = true;
+      header_line = line_no;
+      continue;
+    }
+
+    if (fields.size() != header_names.size()) {
+      const std::string column = fields.size() < header_names.size() ? header_names[fields.size()] : "";
+      throw InputError(source, line_no, column, field_count_message(fields, header_names.size()));
+    }
+
+    // Parse the required fields left to right, so the first bad one in the row is reported.
+    std::array<double, kRequired.size()> v{};
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (role[i] < 0) continue;  // an extra column: ignored
+      const auto r = static_cast<std::size_t>(role[i]);
+      const std::string_view f = fields[i];
+      const auto fail = [&](const std::string& message) {
+        throw InputError(source, line_no, std::string(kRequired[r]), message);
+      };
+      switch (parse_number(f, v[r])) {
+        case NumberStatus::ok: break;
+        case NumberStatus::empty: fail("empty field (a number is required)"); break;
+        case NumberStatus::not_a_number: fail("not a number: " + quote(f)); break;
+        case NumberStatus::non_finite:
+          fail("non-finite value " + quote(f) + " (NaN and infinity are not accepted)");
+          break;
+        case NumberStatus::out_of_range: fail("number " + quote(f) + " is out of the range of a double"); break;
+      }
+      if (v[r] == 0) v[r] = 0;  // −0 → +0: equal keys must hash equally
+      if (r == kIncl && (v[r] < 0 || v[r] > 180))
+        fail("inclination " + quote(f) + " is out of range (0 to 180 degrees)");
+    }
+
+    ++data.row_count;
+    const Eigen::Vector3d reading(v[kAx], v[kAy], v[kAz]);
+    const auto [it, inserted] =
+        index_of.try_emplace(PositionKey{v[kIncl], v[kTool]}, static_cast<int>(data.positions.size()));
+    if (inserted) {
+      TurntablePosition p;
+      p.inclination_deg = v[kIncl];
+      p.toolface_deg = v[kTool];
+      p.reading_count = 1;
+      p.first_line = line_no;
+      data.positions.push_back(p);
+      sums.push_back(reading);
+    } else {
+      ++data.positions[static_cast<std::size_t>(it->second)].reading_count;
+      sums[static_cast<std::size_t>(it->second)] += reading;
+    }
+  }
+  if (in.bad()) throw InputError(source, 0, "", "read error after line " + std::to_string(line_no));
+
+  if (!have_header)
+    throw InputError(source, 0, "",
+                     "no header row (the file is empty or holds only comments and blank lines)");
+  if (data.row_count == 0)
+    throw InputError(source, header_line, "", "no data rows (the header is the last line that is "
+                                              "not a comment or blank)");
+
+  for (std::size_t i = 0; i < data.positions.size(); ++i)
+    data.positions[i].mean_reading = sums[i] / static_cast<double>(data.positions[i].reading_count);
+  return data;
+}
+
+TurntableData read_turntable_csv_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
+  return read_turntable_csv(in, path);
+}
+
+}  // namespace balcal::app

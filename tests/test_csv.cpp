@@ -1,0 +1,366 @@
+// Tests of the turntable CSV reader (src/turntable_csv.cpp, docs/csv.md).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <streambuf>
+#include <string>
+
+#include "input_error.hpp"
+#include "turntable_csv.hpp"
+
+using balcal::app::InputError;
+using balcal::app::read_turntable_csv;
+using balcal::app::TurntableData;
+
+namespace {
+
+TurntableData read(const std::string& text, const std::string& source = "t.csv") {
+  std::istringstream in(text);
+  return read_turntable_csv(in, source);
+}
+
+/// The InputError that reading `text` throws (fails the test when none is thrown).
+InputError error_of(const std::string& text) {
+  try {
+    (void)read(text);
+  } catch (const InputError& e) {
+    return e;
+  }
+  FAIL("no InputError thrown for:\n" << text);
+  return InputError("", 0, "", "");
+}
+
+const std::string kHeader = "inclination_deg,toolface_deg,ax,ay,az\n";
+
+}  // namespace
+
+TEST_CASE("csv: columns are found by name in any order; extra columns are ignored") {
+  const auto d = read(
+      "az, note ,toolface_deg,ay,inclination_deg,ax\n"
+      "4.9, first ,30,0.2,5.004,0.1\n"
+      "4.8,anything at all,60,-0.25,3.006,-0.125\n");
+  REQUIRE(d.positions.size() == 2);
+  CHECK(d.row_count == 2);
+  CHECK(d.source == "t.csv");
+  const auto& p = d.positions[0];
+  CHECK(p.inclination_deg == 5.004);
+  CHECK(p.toolface_deg == 30.0);
+  CHECK(p.mean_reading.x() == 0.1);
+  CHECK(p.mean_reading.y() == 0.2);
+  CHECK(p.mean_reading.z() == 4.9);
+  CHECK(p.reading_count == 1);
+  CHECK(p.first_line == 2);
+  const auto& q = d.positions[1];
+  CHECK(q.inclination_deg == 3.006);
+  CHECK(q.toolface_deg == 60.0);
+  CHECK(q.mean_reading.x() == -0.125);
+  CHECK(q.mean_reading.y() == -0.25);
+  CHECK(q.mean_reading.z() == 4.8);
+  CHECK(q.first_line == 3);
+}
+
+TEST_CASE("csv: comments, blank lines, CRLF, BOM and spaces around fields") {
+  const auto d = read(
+      "\xEF\xBB\xBF# turntable TX-4S, unit V\r\n"
+      "\r\n"
+      "   \t \r\n"
+      "  inclination_deg , toolface_deg ,ax,ay,  az  \r\n"
+      "#second comment\r\n"
+      "  1.206 ,\t 90 , 0.5 ,-1.5e-2, 4.99 \r\n"
+      "\r\n"
+      "1.206,180,+0.25,0,5\r\n");
+  REQUIRE(d.comments.size() == 2);
+  CHECK(d.comments[0] == " turntable TX-4S, unit V");
+  CHECK(d.comments[1] == "second comment");
+  REQUIRE(d.positions.size() == 2);
+  CHECK(d.row_count == 2);
+  CHECK(d.positions[0].inclination_deg == 1.206);
+  CHECK(d.positions[0].toolface_deg == 90.0);
+  CHECK(d.positions[0].mean_reading.x() == 0.5);
+  CHECK(d.positions[0].mean_reading.y() == -0.015);
+  CHECK(d.positions[0].mean_reading.z() == 4.99);
+  CHECK(d.positions[0].first_line == 6);
+  CHECK(d.positions[1].mean_reading.x() == 0.25);
+  CHECK(d.positions[1].first_line == 8);
+}
+
+TEST_CASE("csv: a header preceded by a BOM alone on the first line is still found") {
+  const auto d = read("\xEF\xBB\xBF" + kHeader + "0.612,5,1,2,3\n");
+  REQUIRE(d.positions.size() == 1);
+  CHECK(d.positions[0].inclination_deg == 0.612);
+}
+
+TEST_CASE("csv: rows at the same exact position are averaged") {
+  const auto d = read(kHeader +
+                      "5.004,45,0.25,1,4\n"
+                      "3.006,45,9,9,9\n"
+                      "5.004,45,0.5,2,5\n"
+                      "5.004,45,0.75,3,6\n"
+                      "5.0040,45.0,1.0,-2,7\n"  // the same numbers written differently
+                      "5.00401,45,7,7,7\n");     // a different position
+  REQUIRE(d.positions.size() == 3);
+  CHECK(d.row_count == 6);
+  const auto& p = d.positions[0];
+  CHECK(p.reading_count == 4);
+  CHECK(p.first_line == 2);
+  CHECK(p.mean_reading.x() == 0.625);  // (0.25 + 0.5 + 0.75 + 1) / 4, exact in binary
+  CHECK(p.mean_reading.y() == 1.0);
+  CHECK(p.mean_reading.z() == 5.5);
+  CHECK(d.positions[1].inclination_deg == 3.006);
+  CHECK(d.positions[1].reading_count == 1);
+  CHECK(d.positions[1].first_line == 3);
+  CHECK(d.positions[2].inclination_deg == 5.00401);
+  CHECK(d.positions[2].first_line == 7);
+}
+
+TEST_CASE("csv: toolface is stored as given; 0, 360 and 720 are distinct positions") {
+  const auto d = read(kHeader + "90,0,1,0,0\n90,360,2,0,0\n90,720,3,0,0\n90,-90,4,0,0\n0,-0,0,0,1\n0,0,0,0,3\n");
+  REQUIRE(d.positions.size() == 5);
+  CHECK(d.positions[1].toolface_deg == 360.0);
+  CHECK(d.positions[2].toolface_deg == 720.0);
+  CHECK(d.positions[3].toolface_deg == -90.0);
+  // −0 and 0 are the same number, hence the same position.
+  CHECK(d.positions[4].reading_count == 2);
+  CHECK(d.positions[4].mean_reading.z() == 2.0);
+  CHECK_FALSE(std::signbit(d.positions[4].toolface_deg));
+}
+
+TEST_CASE("csv: number syntax is from_chars' general format plus one leading '+'") {
+  const auto d = read(kHeader + "1,2,.5,5.,1E3\n1,3,+0.5,-.5e+2,1e-3\n");
+  REQUIRE(d.positions.size() == 2);
+  CHECK(d.positions[0].mean_reading == Eigen::Vector3d(0.5, 5.0, 1000.0));
+  CHECK(d.positions[1].mean_reading == Eigen::Vector3d(0.5, -50.0, 0.001));
+  CHECK(std::string(error_of(kHeader + "1,2,1e,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '1e'");
+  CHECK(std::string(error_of(kHeader + "1,2,3,1e-400,5\n").what()) ==
+        "t.csv:2: column 'ay': number '1e-400' is out of the range of a double");
+}
+
+TEST_CASE("csv: inclination 0 and 180 are in range") {
+  const auto d = read(kHeader + "0,0,0,0,1\n180,0,0,0,-1\n");
+  CHECK(d.positions.size() == 2);
+}
+
+TEST_CASE("csv: no header row") {
+  for (const std::string text : {"", "\n\n  \n", "# only a comment\n\n", "\xEF\xBB\xBF"}) {
+    const auto e = error_of(text);
+    CHECK(std::string(e.what()) ==
+          "t.csv: no header row (the file is empty or holds only comments and blank lines)");
+    CHECK(e.line() == 0);
+    CHECK(e.file() == "t.csv");
+  }
+}
+
+TEST_CASE("csv: a first line of numbers is reported as a missing header") {
+  const auto e = error_of("# c\n5.004,0,0.1,0.2,4.9\n5.004,5,0.1,0.2,4.9\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:2: no header row: the first line that is not a comment or blank holds numbers; it must "
+        "name the columns inclination_deg, toolface_deg, ax, ay, az");
+}
+
+TEST_CASE("csv: no data rows") {
+  const auto e = error_of("# comment\n" + kHeader + "# trailing comment\n\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:2: no data rows (the header is the last line that is not a comment or blank)");
+  CHECK(e.line() == 2);
+}
+
+TEST_CASE("csv: missing required column") {
+  const auto e = error_of("\n#c\ninclination_deg,toolface_deg,ax,az\n1,2,3,4\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:3: column 'ay': missing required column (required: inclination_deg, toolface_deg, ax, "
+        "ay, az; the header has 'inclination_deg', 'toolface_deg', 'ax', 'az')");
+  CHECK(e.line() == 3);
+  CHECK(e.column() == "ay");
+}
+
+TEST_CASE("csv: missing column hints: case, separator") {
+  const auto e1 = error_of("inclination_deg,toolface_deg,AX,ay,az\n1,2,3,4,5\n");
+  CHECK(e1.column() == "ax");
+  CHECK_THAT(e1.what(), Catch::Matchers::EndsWith("; found 'AX', but column names are case-sensitive"));
+  const auto e2 = error_of("inclination_deg;toolface_deg;ax;ay;az\n1;2;3;4;5\n");
+  CHECK(e2.column() == "inclination_deg");
+  CHECK_THAT(e2.what(),
+             Catch::Matchers::EndsWith("; the field separator must be a comma, not a semicolon or tab"));
+}
+
+TEST_CASE("csv: duplicated required column") {
+  const auto e = error_of("ax,inclination_deg,toolface_deg,ay,az,ax\n1,2,3,4,5,6\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:1: column 'ax': duplicated required column (fields 1 and 6 of the header)");
+  CHECK(e.column() == "ax");
+  // A duplicated extra column is ignored like any extra column.
+  const auto d = read("note,inclination_deg,toolface_deg,ax,ay,az,note\nx,1,2,3,4,5,y\n");
+  CHECK(d.positions.size() == 1);
+}
+
+TEST_CASE("csv: too few fields") {
+  const auto e = error_of(kHeader + "1,2,3,4,5\n1,2,3,4\n");
+  CHECK(std::string(e.what()) == "t.csv:3: column 'az': too few fields: expected 5 (as in the header), found 4");
+  CHECK(e.line() == 3);
+  CHECK(e.column() == "az");
+}
+
+TEST_CASE("csv: too many fields") {
+  const auto e = error_of(kHeader + "1.5,2.5,3.5,4.5,5.5,6.5\n");
+  CHECK(std::string(e.what()) == "t.csv:2: too many fields: expected 5 (as in the header), found 6");
+  CHECK(e.line() == 2);
+  CHECK(e.column().empty());
+}
+
+TEST_CASE("csv: a decimal comma shows up as too many fields, with a hint") {
+  const auto e = error_of(kHeader + "1,206,90,0.5,0.25,4.99\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:2: too many fields: expected 5 (as in the header), found 6; is '1,206' one number "
+        "written with a decimal comma? Write numbers with a decimal point (1.206)");
+  const auto e2 = error_of(kHeader + "0.612,5,-0,00123,0.5,4.99\n");
+  CHECK_THAT(e2.what(), Catch::Matchers::EndsWith("is '-0,00123' one number written with a decimal comma? "
+                                                  "Write numbers with a decimal point (-0.00123)"));
+}
+
+TEST_CASE("csv: non-numeric fields are quoted") {
+  const auto e = error_of(kHeader + "1,2,3,4,5\n1,2,3,4x,5\n");
+  CHECK(std::string(e.what()) == "t.csv:3: column 'ay': not a number: '4x'");
+  CHECK(e.line() == 3);
+  CHECK(e.column() == "ay");
+  // The whole trimmed field must be a number; a leading '+' is the only extra accepted.
+  CHECK(std::string(error_of(kHeader + "1,2,3 4,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '3 4'");
+  CHECK(std::string(error_of(kHeader + "1,2,0x10,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '0x10'");
+  CHECK(std::string(error_of(kHeader + "1,2,++3,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '++3'");
+  CHECK(std::string(error_of(kHeader + "1,2,+-3,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '+-3'");
+  CHECK(std::string(error_of(kHeader + "1,2,3,4,\"5\"\n").what()) == "t.csv:2: column 'az': not a number: '\"5\"'");
+  // The first bad field in file order is the one reported.
+  CHECK(std::string(error_of("az,ax,ay,toolface_deg,inclination_deg\nz,x,0,0,0\n").what()) ==
+        "t.csv:2: column 'az': not a number: 'z'");
+  // Long or binary text is shortened and escaped.
+  CHECK(std::string(error_of(kHeader + "1,2,3,4," + std::string(50, 'a') + "\n").what()) ==
+        "t.csv:2: column 'az': not a number: '" + std::string(40, 'a') + "...'");
+  CHECK(std::string(error_of(kHeader + "1,2,3,4,5\x01\n").what()) ==
+        "t.csv:2: column 'az': not a number: '5\\x01'");
+}
+
+TEST_CASE("csv: empty fields") {
+  const auto e = error_of(kHeader + "1,2,,4,5\n");
+  CHECK(std::string(e.what()) == "t.csv:2: column 'ax': empty field (a number is required)");
+}
+
+TEST_CASE("csv: extra columns are not validated") {
+  const auto d = read("inclination_deg,toolface_deg,ax,ay,az,comment\n1,2,3,4,5,\n1,2,3,4,5,nan\n");
+  CHECK(d.positions.size() == 1);
+  CHECK(d.positions[0].reading_count == 2);
+}
+
+TEST_CASE("csv: NaN and infinity are non-finite") {
+  for (const std::string bad : {"nan", "NaN", "-nan", "inf", "-inf", "+inf", "Infinity", "nan(0x1)"}) {
+    const auto e = error_of(kHeader + "1,2,3," + bad + ",5\n");
+    CHECK(std::string(e.what()) ==
+          "t.csv:2: column 'ay': non-finite value '" + bad + "' (NaN and infinity are not accepted)");
+    CHECK(e.column() == "ay");
+  }
+}
+
+TEST_CASE("csv: numbers beyond the range of a double") {
+  const auto e = error_of(kHeader + "1,1e400,3,4,5\n");
+  CHECK(std::string(e.what()) == "t.csv:2: column 'toolface_deg': number '1e400' is out of the range of a double");
+}
+
+TEST_CASE("csv: inclination out of range") {
+  const auto e = error_of(kHeader + "5,0,1,2,3\n-0.001,0,1,2,3\n");
+  CHECK(std::string(e.what()) ==
+        "t.csv:3: column 'inclination_deg': inclination '-0.001' is out of range (0 to 180 degrees)");
+  CHECK(e.line() == 3);
+  const auto e2 = error_of(kHeader + "180.0001,0,1,2,3\n");
+  CHECK(std::string(e2.what()) ==
+        "t.csv:2: column 'inclination_deg': inclination '180.0001' is out of range (0 to 180 degrees)");
+}
+
+TEST_CASE("csv: UTF-16 files are recognised") {
+  const auto e = error_of(std::string("\xFF\xFEi\0n\0", 6));
+  CHECK(std::string(e.what()) == "t.csv:1: the file is UTF-16 encoded; save it as UTF-8 or ASCII");
+}
+
+TEST_CASE("csv: line numbers count comments, blank lines and CRLF lines") {
+  const auto e = error_of("# a\r\n\r\n" + std::string("inclination_deg,toolface_deg,ax,ay,az\r\n") +
+                          "1,2,3,4,5\r\n# b\r\n\r\n1,2,3,4,five\r\n");
+  CHECK(std::string(e.what()) == "t.csv:7: column 'az': not a number: 'five'");
+}
+
+TEST_CASE("csv: a file is read and named in messages") {
+  const std::string path = BALCAL_SOURCE_DIR "/tests/data/turntable_small.csv";
+  const auto d = balcal::app::read_turntable_csv_file(path);
+  CHECK(d.source == path);
+  REQUIRE(d.comments.size() == 2);
+  CHECK(d.comments[1] == " unit: V (5 V/g)");
+  REQUIRE(d.positions.size() == 2);
+  CHECK(d.row_count == 4);
+  CHECK(d.positions[0].toolface_deg == 45.0);
+  CHECK(d.positions[0].reading_count == 2);
+  CHECK(d.positions[0].mean_reading.x() == Approx(0.30813).epsilon(1e-14));
+  CHECK(d.positions[0].mean_reading.z() == Approx(4.98094).epsilon(1e-14));
+  CHECK(d.positions[1].first_line == 6);
+  CHECK(d.positions[1].mean_reading.y() == Approx(0.30816).epsilon(1e-14));
+
+  const std::string missing = BALCAL_SOURCE_DIR "/tests/data/no_such_file.csv";
+  try {
+    (void)balcal::app::read_turntable_csv_file(missing);
+    FAIL("no InputError");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()) == missing + ": cannot open the file for reading");
+  }
+}
+
+namespace {
+
+/// A stream of generated turntable rows, produced one line at a time: the text of the whole file
+/// never exists in memory.
+class GeneratedRows : public std::streambuf {
+ public:
+  explicit GeneratedRows(long rows) : rows_(rows) {}
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    if (next_ > rows_) return traits_type::eof();
+    if (next_ == 0) {
+      line_ = "inclination_deg,toolface_deg,ax,ay,az\r\n";
+    } else {
+      // 5 inclinations × 73 toolfaces (0..360 in 5° steps) = 365 positions, cycled.
+      static constexpr const char* kIncl[] = {"5.004", "3.006", "1.998", "1.206", "0.612"};
+      const long k = (next_ - 1) % 365;
+      line_ = std::string(kIncl[k / 73]) + "," + std::to_string(5 * (k % 73)) + "," +
+              std::to_string(next_ % 7) + ",0.25,-" + std::to_string(next_ % 3) + "\r\n";
+    }
+    ++next_;
+    setg(line_.data(), line_.data(), line_.data() + line_.size());
+    return traits_type::to_int_type(*gptr());
+  }
+
+ private:
+  long rows_;
+  long next_ = 0;  // 0: the header; then data rows 1..rows_
+  std::string line_;
+};
+
+}  // namespace
+
+TEST_CASE("csv: a generated stream of 100000 rows is read position by position") {
+  constexpr long kRows = 100000;
+  GeneratedRows buf(kRows);
+  std::istream in(&buf);
+  const auto d = read_turntable_csv(in, "generated");
+  CHECK(d.row_count == kRows);
+  REQUIRE(d.positions.size() == 365);
+  long total = 0;
+  for (const auto& p : d.positions) total += p.reading_count;
+  CHECK(total == kRows);
+  // 100000 = 273·365 + 355: the first 355 positions hold 274 rows, the last 10 hold 273.
+  CHECK(d.positions[0].reading_count == 274);
+  CHECK(d.positions[364].reading_count == 273);
+  CHECK(d.positions[0].inclination_deg == 5.004);
+  CHECK(d.positions[0].toolface_deg == 0.0);
+  CHECK(d.positions[72].toolface_deg == 360.0);
+  CHECK(d.positions[73].inclination_deg == 3.006);
+  CHECK(d.positions[364].inclination_deg == 0.612);
+  CHECK(d.positions[364].first_line == 366);
+  CHECK(d.positions[0].mean_reading.y() == 0.25);
+}
