@@ -1,0 +1,878 @@
+#pragma once
+/// \file batch.hpp
+/// Batch attitude solver: I and T (degrees) and a status for N samples at once, optionally through
+/// a Correction (mean, least-squares or sector rule), with the semantics of solve_attitude_deg()
+/// for every sample (docs/batch.md).
+///
+/// - Inputs: structure of arrays (VectorColumns: three spans) or an array of Vector3.
+/// - Outputs: AttitudeColumns, three spans (inclination, toolface, status); an empty span is not
+///   written, so outputs that are not asked for cost nothing.
+/// - No heap allocation, no exceptions, no global state. The parallel front end
+///   solve_attitudes_deg_parallel() starts std::threads, and only that one does.
+/// - SIMD through xsimd when <xsimd/xsimd.hpp> is found (BALCAL_BATCH_SIMD=0 forces the scalar
+///   fallback), for the widest instruction set the compiler flags enable (-mavx2 -mfma,
+///   -mavx512f -mavx512dq, ...). This header never sets target flags: the baseline x86-64 build
+///   uses SSE2. The functions live in an inline namespace named after that instruction set, so
+///   translation units built with different flags can be linked into one program (run-time
+///   dispatch, see bench/kernels.hpp) without breaking the one-definition rule.
+///
+/// Accuracy against solve_attitude_deg() (measured by tests/test_batch.cpp):
+/// - atan2 is a branch-free minimax polynomial (relative error 5.4e-17 in double, 3.0e-8 in
+///   float before rounding) with one division per sample for both angles; in double the angles
+///   agree with std::atan2 within 1e-12°.
+/// - With a correction, G = C·M is evaluated with fused multiply-adds where the ISA has them, so
+///   G may differ from Eigen's product by a rounding; the toolface then differs by up to about
+///   4ε·|G|/hypot(gx, gy) rad (ε = machine epsilon), which matters near vertical only.
+/// - Float: toolface error grows as about 3.5e-6°/I(deg) close to vertical (rounding of C·m in
+///   float, not of this solver); use double below a few degrees of inclination.
+/// - Statuses are always those of the scalar path: samples that are not finite, zero, tiny or
+///   huge, within a factor 2 of the toolface threshold, or (sector rule) close to a sector edge
+///   are solved by the scalar code itself.
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <thread>
+#include <type_traits>
+
+#include "balcal/attitude.hpp"
+#include "balcal/correction.hpp"
+#include "balcal/design.hpp"
+#include "balcal/types.hpp"
+
+#ifndef BALCAL_BATCH_SIMD
+#if defined(__has_include)
+#if __has_include(<xsimd/xsimd.hpp>) && (defined(__SSE2__) || defined(__aarch64__))
+#define BALCAL_BATCH_SIMD 1
+#endif
+#endif
+#endif
+#ifndef BALCAL_BATCH_SIMD
+#define BALCAL_BATCH_SIMD 0
+#endif
+
+#if BALCAL_BATCH_SIMD
+#include <xsimd/xsimd.hpp>
+#endif
+
+// The inline namespace that holds the batch kernels: one per instruction set (and FMA or not).
+#if !BALCAL_BATCH_SIMD
+#define BALCAL_DETAIL_BATCH_ISA scalar
+#elif defined(__AVX512F__)
+#define BALCAL_DETAIL_BATCH_ISA avx512
+#elif defined(__AVX2__)
+#define BALCAL_DETAIL_BATCH_ISA avx2
+#elif defined(__AVX__)
+#define BALCAL_DETAIL_BATCH_ISA avx
+#elif defined(__SSE4_1__)
+#define BALCAL_DETAIL_BATCH_ISA sse4
+#elif defined(__SSE2__)
+#define BALCAL_DETAIL_BATCH_ISA sse2
+#else
+#define BALCAL_DETAIL_BATCH_ISA neon
+#endif
+#if defined(__FMA__) || defined(__aarch64__)
+#define BALCAL_DETAIL_BATCH_FMA fma
+#else
+#define BALCAL_DETAIL_BATCH_FMA nofma
+#endif
+#define BALCAL_DETAIL_BATCH_CAT3(a, b, c) a##_##b##_##c
+#define BALCAL_DETAIL_BATCH_NS_(a, b, c) BALCAL_DETAIL_BATCH_CAT3(a, b, c)
+#define BALCAL_DETAIL_BATCH_NS \
+  BALCAL_DETAIL_BATCH_NS_(batch_v1, BALCAL_DETAIL_BATCH_ISA, BALCAL_DETAIL_BATCH_FMA)
+#if defined(__GNUC__) || defined(__clang__)
+#define BALCAL_DETAIL_BATCH_INLINE [[gnu::always_inline]] inline
+#define BALCAL_DETAIL_BATCH_COLD [[gnu::noinline, gnu::cold]]
+#elif defined(_MSC_VER)
+#define BALCAL_DETAIL_BATCH_INLINE __forceinline
+#define BALCAL_DETAIL_BATCH_COLD __declspec(noinline)
+#else
+#define BALCAL_DETAIL_BATCH_INLINE inline
+#define BALCAL_DETAIL_BATCH_COLD
+#endif
+#define BALCAL_DETAIL_BATCH_STR_(x) #x
+#define BALCAL_DETAIL_BATCH_STR(x) BALCAL_DETAIL_BATCH_STR_(x)
+
+namespace balcal {
+
+/// Structure-of-arrays input: the x, y and z components of N vectors, each span of size N.
+template <class Scalar>
+struct VectorColumns {
+  std::span<const Scalar> x;
+  std::span<const Scalar> y;
+  std::span<const Scalar> z;
+
+  [[nodiscard]] std::size_t size() const noexcept { return x.size(); }
+  /// Samples [begin, end). Precondition: begin ≤ end ≤ size().
+  [[nodiscard]] VectorColumns subrange(std::size_t begin, std::size_t end) const noexcept {
+    return {x.subspan(begin, end - begin), y.subspan(begin, end - begin),
+            z.subspan(begin, end - begin)};
+  }
+};
+
+/// The three columns of an N×3 column-major Eigen matrix or Map (no copy; the matrix must outlive
+/// the result).
+template <class Derived>
+[[nodiscard]] VectorColumns<typename Derived::Scalar> columns_of(
+    const Eigen::PlainObjectBase<Derived>& m) noexcept {
+  static_assert(Derived::ColsAtCompileTime == 3, "columns_of: the matrix must have 3 columns");
+  static_assert(!Derived::IsRowMajor, "columns_of: the matrix must be column-major");
+  const auto n = static_cast<std::size_t>(m.rows());
+  return {{m.col(0).data(), n}, {m.col(1).data(), n}, {m.col(2).data(), n}};
+}
+
+/// As columns_of() for an Eigen::Map of an N×3 column-major matrix with unit inner stride.
+template <class Scalar, int Options, class Stride>
+[[nodiscard]] VectorColumns<Scalar> columns_of(
+    const Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 3>, Options, Stride>& m) noexcept {
+  static_assert(Stride::InnerStrideAtCompileTime == 1 || Stride::InnerStrideAtCompileTime == 0,
+                "columns_of: unit inner stride required");
+  const auto n = static_cast<std::size_t>(m.rows());
+  return {{m.col(0).data(), n}, {m.col(1).data(), n}, {m.col(2).data(), n}};
+}
+
+/// Outputs of a batch solve. Each span has size N or is empty (then it is not written).
+template <class Scalar>
+struct AttitudeColumns {
+  std::span<Scalar> inclination_deg;  ///< I in [0°, 180°]; NaN for non-finite input
+  std::span<Scalar> toolface_deg;     ///< T in [0°, 360°); 0 when undefined, NaN when non-finite
+  std::span<AttitudeStatus> status;   ///< as solve_attitude_deg()
+
+  /// Samples [begin, end) of the non-empty spans.
+  [[nodiscard]] AttitudeColumns subrange(std::size_t begin, std::size_t end) const noexcept {
+    const auto sub = [begin, end](auto s) { return s.empty() ? s : s.subspan(begin, end - begin); };
+    return {sub(inclination_deg), sub(toolface_deg), sub(status)};
+  }
+};
+
+/// How many samples of a batch ended in each status (always counted, even when the status span
+/// is empty).
+struct BatchCounts {
+  std::size_t ok = 0;
+  std::size_t toolface_undefined = 0;
+  std::size_t zero_vector = 0;
+  std::size_t non_finite_input = 0;
+
+  [[nodiscard]] std::size_t total() const noexcept {
+    return ok + toolface_undefined + zero_vector + non_finite_input;
+  }
+  BatchCounts& operator+=(const BatchCounts& o) noexcept {
+    ok += o.ok;
+    toolface_undefined += o.toolface_undefined;
+    zero_vector += o.zero_vector;
+    non_finite_input += o.non_finite_input;
+    return *this;
+  }
+  void add(AttitudeStatus s) noexcept {
+    switch (s) {
+      case AttitudeStatus::ok: ++ok; break;
+      case AttitudeStatus::toolface_undefined: ++toolface_undefined; break;
+      case AttitudeStatus::zero_vector: ++zero_vector; break;
+      case AttitudeStatus::non_finite_input: ++non_finite_input; break;
+    }
+  }
+  friend bool operator==(const BatchCounts&, const BatchCounts&) = default;
+};
+
+/// Most threads the parallel front end starts.
+inline constexpr unsigned max_batch_threads = 64;
+
+/// How the parallel front end splits a batch.
+struct ParallelOptions {
+  unsigned threads = 1;  ///< threads to use, the calling one included (clamped to [1, 64])
+  /// A batch is split only so far that every thread gets at least this many samples: below about
+  /// 2·10⁴ samples in all, starting a thread costs more than it saves (bench/README.md).
+  std::size_t min_samples_per_thread = 10000;
+};
+
+/// Runs f(begin, end) -> BatchCounts over contiguous chunks of [0, n) on up to opt.threads
+/// threads (the calling thread takes the first chunk) and sums the counts. Chunk starts are
+/// multiples of 64. When a thread cannot be started its chunk runs on the calling thread.
+/// Starts std::threads (which allocate); f must not throw.
+template <class F>
+BatchCounts parallel_chunks(std::size_t n, const ParallelOptions& opt, F&& f);
+
+inline namespace BALCAL_DETAIL_BATCH_NS {
+
+/// Name of the instruction set the batch kernels of this translation unit were compiled for
+/// ("avx512_fma", "avx2_fma", "sse2_nofma", "scalar_nofma", ...).
+[[nodiscard]] constexpr const char* batch_isa() noexcept {
+  return BALCAL_DETAIL_BATCH_STR(BALCAL_DETAIL_BATCH_ISA) "_" BALCAL_DETAIL_BATCH_STR(
+      BALCAL_DETAIL_BATCH_FMA);
+}
+
+/// Samples per SIMD vector in this translation unit (1 for the scalar fallback).
+template <class Scalar>
+[[nodiscard]] constexpr std::size_t batch_simd_width() noexcept;
+
+/// Solves I and T (degrees) and the status of every sample G: out[i] = solve_attitude_deg(G[i]).
+/// Preconditions (asserted): the three input spans have one size N; each output span has size N
+/// or is empty. No heap, no exceptions.
+template <class Scalar>
+BatchCounts solve_attitudes_deg(VectorColumns<Scalar> g, AttitudeColumns<Scalar> out) noexcept;
+
+/// As above for an array of vectors.
+template <class Scalar>
+BatchCounts solve_attitudes_deg(std::span<const Vector3<std::type_identity_t<Scalar>>> g,
+                                AttitudeColumns<Scalar> out) noexcept;
+
+/// Corrects and solves raw readings M: out[i] = solve_attitude_deg(c.apply(M[i])), with the
+/// correction's rule (mean, least squares, or sector: each sample's sector chosen from the
+/// toolface of c.matrix()·M as Correction::sector_of() does).
+template <class Scalar>
+BatchCounts solve_attitudes_deg(const Correction<Scalar>& c, VectorColumns<Scalar> m,
+                                AttitudeColumns<Scalar> out) noexcept;
+
+/// As above for an array of raw readings.
+template <class Scalar>
+BatchCounts solve_attitudes_deg(const Correction<Scalar>& c,
+                                std::span<const Vector3<std::type_identity_t<Scalar>>> m,
+                                AttitudeColumns<Scalar> out) noexcept;
+
+/// The four solves above, split over opt.threads threads for large batches. Results are
+/// bit-identical to the single-threaded call for any thread count.
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, VectorColumns<Scalar> g,
+                                         AttitudeColumns<Scalar> out);
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt,
+                                         std::span<const Vector3<std::type_identity_t<Scalar>>> g,
+                                         AttitudeColumns<Scalar> out);
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Correction<Scalar>& c,
+                                         VectorColumns<Scalar> m, AttitudeColumns<Scalar> out);
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Correction<Scalar>& c,
+                                         std::span<const Vector3<std::type_identity_t<Scalar>>> m,
+                                         AttitudeColumns<Scalar> out);
+
+/// The batch path's atan(t) for t in [0, 1] (exposed for tests): t + t·s·P(s), s = t², P a
+/// minimax polynomial (19 coefficients in double, 8 in float).
+template <class Scalar>
+[[nodiscard]] Scalar batch_atan01(Scalar t) noexcept;
+
+/// The batch path's atan2(y, x) in radians, (−π, π] (exposed for tests). Precondition:
+/// (x, y) ≠ (0, 0), both finite.
+template <class Scalar>
+[[nodiscard]] Scalar batch_atan2(Scalar y, Scalar x) noexcept;
+
+}  // namespace BALCAL_DETAIL_BATCH_NS
+
+// ---------------------------------------------------------------------------------------------
+
+template <class F>
+BatchCounts parallel_chunks(std::size_t n, const ParallelOptions& opt, F&& f) {
+  constexpr std::size_t granule = 64;
+  std::size_t threads = std::clamp<unsigned>(opt.threads, 1u, max_batch_threads);
+  const std::size_t per = std::max<std::size_t>(opt.min_samples_per_thread, 1);
+  threads = std::min(threads, std::max<std::size_t>(n / per, 1));
+  if (threads <= 1) return f(std::size_t(0), n);
+
+  std::size_t chunk = (n + threads - 1) / threads;
+  chunk = (chunk + granule - 1) / granule * granule;
+  std::array<std::thread, max_batch_threads> pool;
+  std::array<BatchCounts, max_batch_threads> counts{};
+  for (std::size_t k = 1; k < threads; ++k) {
+    const std::size_t begin = std::min(n, k * chunk);
+    const std::size_t end = std::min(n, begin + chunk);
+    if (begin >= end) break;
+    try {
+      pool[k] = std::thread([&f, &counts, k, begin, end] { counts[k] = f(begin, end); });
+    } catch (...) {
+      counts[k] = f(begin, end);
+    }
+  }
+  counts[0] = f(std::size_t(0), std::min(n, chunk));
+  BatchCounts total;
+  for (std::size_t k = 0; k < threads; ++k) {
+    if (pool[k].joinable()) pool[k].join();
+    total += counts[k];
+  }
+  return total;
+}
+
+inline namespace BALCAL_DETAIL_BATCH_NS {
+namespace detail::batch {
+
+// ---- coefficients -------------------------------------------------------------------------
+
+/// Minimax coefficients of P in atan(t) = t + t·s·P(s), s = t², t in [0, 1], relative error
+/// (Remez exchange, docs/batch.md): 5.39e-17 in double (19 terms), 3.04e-8 in float (8 terms).
+template <class Scalar>
+struct AtanPoly;
+
+template <>
+struct AtanPoly<double> {
+  static constexpr std::array<double, 19> c = {
+      -0.3333333333333282039002889,   0.1999999999987587547657776,
+      -0.1428571427668246343167276,   0.1111111079908231499005617,
+      -0.09090902853607466518541379,  0.07692227158764003864521483,
+      -0.0666594679629108508810031,   0.05877683317592678164700544,
+      -0.05240424002370343690538101,  0.04676728891853679790027573,
+      -0.04097384184898166491224036,  0.03412553861838052790107952,
+      -0.02587304121674803728535547,  0.01699579710481588073277155,
+      -0.009177329795619292114015454, 0.003841386493277909424991878,
+      -0.001154882930517393779820308, 0.0002201219370407130616748439,
+      -0.00001987401304406508747391952};
+  /// Below it atan(t) rounds to t: t²/3 < ε/2. Clamping keeps s = t² out of the subnormals.
+  static constexpr double t_min = 0x1p-30;
+};
+
+template <>
+struct AtanPoly<float> {
+  static constexpr std::array<float, 8> c = {
+      -0.3333321385907401399761261f, 0.199947573825426310577372f,
+      -0.1421586738180600824685001f, 0.1067399362450655489974316f,
+      -0.07549197658002098916460155f, 0.04297348582563424261622056f,
+      -0.01611413986449447576733317f, 0.002834096355576202577520814f};
+  static constexpr float t_min = 0x1p-13f;
+};
+
+/// Figures of the fast path, per scalar.
+template <class Scalar>
+struct Limits {
+  /// Fast path only when hypot(gx, gy) > 2·toolface_threshold·|G| (squared: 4·thr²): nearer the
+  /// threshold the scalar path decides, so statuses equal solve_attitude_deg()'s exactly.
+  static constexpr Scalar k_regular = Scalar(4) * toolface_threshold<Scalar>() * toolface_threshold<Scalar>();
+  /// |G|² range of the fast path: no overflow, underflow or subnormal in its products.
+  static constexpr Scalar n2_min = std::is_same_v<Scalar, double> ? Scalar(0x1p-600) : Scalar(0x1p-80f);
+  static constexpr Scalar n2_max = std::is_same_v<Scalar, double> ? Scalar(0x1p+1000) : Scalar(0x1p+120f);
+  /// Sector rule: a sample whose toolface (degrees) lies within
+  /// sector_margin_abs + sector_margin_rel·|G|/hypot(gx, gy) of a sector edge is solved by the
+  /// scalar path (covers the polynomial's error and a differently rounded C·M).
+  static constexpr Scalar sector_margin_abs = std::is_same_v<Scalar, double> ? Scalar(1e-9) : Scalar(1e-3);
+  static constexpr Scalar sector_margin_rel =
+      Scalar(64) * std::numeric_limits<Scalar>::epsilon() * (Scalar(180) / std::numbers::pi_v<Scalar>);
+};
+
+// ---- vector operations: xsimd batches, or plain scalars for the fallback --------------------
+
+#if BALCAL_BATCH_SIMD
+template <class S>
+using Vec = xsimd::batch<S>;
+template <class S>
+using Mask = xsimd::batch_bool<S>;
+template <class S>
+inline constexpr std::size_t width = Vec<S>::size;
+
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> load(const S* p) noexcept { return Vec<S>::load_unaligned(p); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store(S* p, const Vec<S>& v) noexcept { v.store_unaligned(p); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> fmadd(const Vec<S>& a, const Vec<S>& b, const Vec<S>& c) noexcept {
+  return xsimd::fma(a, b, c);
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a, const Vec<S>& b) noexcept {
+  return xsimd::select(m, a, b);
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noexcept { return a && b; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE bool all_of(const Mask<S>& m) noexcept { return xsimd::all(m); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vabs(const Vec<S>& v) noexcept { return xsimd::abs(v); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vsqrt(const Vec<S>& v) noexcept { return xsimd::sqrt(v); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vmin(const Vec<S>& a, const Vec<S>& b) noexcept { return xsimd::min(a, b); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vmax(const Vec<S>& a, const Vec<S>& b) noexcept { return xsimd::max(a, b); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vfloor(const Vec<S>& v) noexcept { return xsimd::floor(v); }
+/// a with the sign bit of s (a ≥ 0): bitwise OR of the sign, no mask XOR (broken for AVX-512
+/// masks in Debian's xsimd 8.1.0).
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> or_sign(const Vec<S>& a, const Vec<S>& s) noexcept { return a | xsimd::bitofsign(s); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, const Mask<S>& m) noexcept { m.store_unaligned(p); }
+#else
+template <class S>
+using Vec = S;
+template <class S>
+using Mask = bool;
+template <class S>
+inline constexpr std::size_t width = 1;
+
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S load(const S* p) noexcept { return *p; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store(S* p, S v) noexcept { *p = v; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S fmadd(S a, S b, S c) noexcept { return a * b + c; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept { return m ? a : b; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept { return a && b; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE bool all_of(bool m) noexcept { return m; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vabs(S v) noexcept { return std::abs(v); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vsqrt(S v) noexcept { return std::sqrt(v); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vmin(S a, S b) noexcept { return a < b ? a : b; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vmax(S a, S b) noexcept { return a > b ? a : b; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S vfloor(S v) noexcept { return std::floor(v); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S or_sign(S a, S s) noexcept { return std::copysign(a, s); }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, bool m) noexcept { *p = m; }
+#endif
+
+// ---- atan, atan2 ----------------------------------------------------------------------------
+
+/// Polynomial P(s) = Σ c[k]·s^k by Estrin's scheme: pairs c[2i] + c[2i+1]·s, then pairs of
+/// those with s², s⁴, ... Short dependency chains let the two atan evaluations of a sample and
+/// neighbouring vectors overlap in the pipeline. Fully unrolled at compile time.
+template <class S, class V, std::size_t N, std::size_t Offset = 0, std::size_t Stride = 1>
+struct Estrin {
+  // Evaluates Σ_k c[Offset + k·Stride]·x^k over the k with Offset + k·Stride < N, where x = s^Stride
+  // and pw[j] = s^(2^j).
+  static constexpr std::size_t count = Offset < N ? (N - Offset + Stride - 1) / Stride : 0;
+  template <std::size_t Level>
+  BALCAL_DETAIL_BATCH_INLINE static V eval(const std::array<S, N>& c, const std::array<V, 6>& pw) noexcept {
+    if constexpr (count == 1) {
+      return V(c[Offset]);
+    } else {
+      // even terms + x · odd terms, x = s^(Stride) = pw[Level]
+      const V even = Estrin<S, V, N, Offset, Stride * 2>::template eval<Level + 1>(c, pw);
+      const V odd = Estrin<S, V, N, Offset + Stride, Stride * 2>::template eval<Level + 1>(c, pw);
+      return fmadd<S>(odd, pw[Level], even);
+    }
+  }
+};
+
+template <class S, class V, std::size_t N>
+BALCAL_DETAIL_BATCH_INLINE V estrin(const V& s, const std::array<S, N>& c) noexcept {
+  static_assert(N >= 2 && N <= 64);
+  // Only the powers s^(2^j) the scheme uses: higher ones would underflow into subnormals.
+  constexpr std::size_t levels = std::bit_width(N - 1);
+  std::array<V, 6> pw;
+  pw[0] = s;
+  for (std::size_t j = 1; j < levels; ++j) pw[j] = pw[j - 1] * pw[j - 1];
+  return Estrin<S, V, N>::template eval<0>(c, pw);
+}
+
+/// Horner's scheme, for comparison (bench: BALCAL_BATCH_HORNER).
+template <class S, class V, std::size_t N>
+BALCAL_DETAIL_BATCH_INLINE V horner(const V& s, const std::array<S, N>& c) noexcept {
+  V p(c[N - 1]);
+  for (std::size_t k = N - 1; k-- > 0;) p = fmadd<S>(p, s, V(c[k]));
+  return p;
+}
+
+/// atan(t), t in [0, 1] (and garbage, never a trap, outside).
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
+  const V tc = vmax<S>(t, V(AtanPoly<S>::t_min));
+  const V s = tc * tc;
+#ifdef BALCAL_BATCH_HORNER
+  const V p = horner<S>(s, AtanPoly<S>::c);
+#else
+  const V p = estrin<S>(s, AtanPoly<S>::c);
+#endif
+  const V ts = vsel<S>(t >= V(AtanPoly<S>::t_min), tc * s, V(S(0)));
+  return fmadd<S>(ts, p, t);
+}
+
+/// atan2(y, x) in radians, (−π, π], with its own division (solve_core() shares one division
+/// between two angles instead). Precondition: (x, y) ≠ (0, 0), finite.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
+  constexpr S pi = std::numbers::pi_v<S>;
+  const V ax = vabs<S>(x);
+  const V ay = vabs<S>(y);
+  V a = atan01<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay));
+  a = vsel<S>(ay > ax, V(pi / S(2)) - a, a);
+  a = vsel<S>(x < V(S(0)), V(pi) - a, a);
+  return or_sign<S>(a, y);
+}
+
+// ---- the per-vector solve --------------------------------------------------------------------
+
+/// I and T (degrees) of G = (gx, gy, gz) with h2 = gx² + gy², valid where the fast-path mask is
+/// set. One division serves both angles: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2, V& inc_deg,
+                       V& tf_deg) noexcept {
+  constexpr S pi = std::numbers::pi_v<S>;
+  constexpr S half_pi = pi / S(2);
+  constexpr S r2d = S(180) / pi;
+  const V h = vsqrt<S>(h2);
+  const V ax = vabs<S>(gx);
+  const V ay = vabs<S>(gy);
+  const V az = vabs<S>(gz);
+  const V n1 = vmin<S>(h, az);
+  const V d1 = vmax<S>(h, az);
+  const V n2 = vmin<S>(ax, ay);
+  const V d2 = vmax<S>(ax, ay);
+  const V r = V(S(1)) / (d1 * d2);
+  const V t1 = (n1 * d2) * r;
+  const V t2 = (n2 * d1) * r;
+  V a1 = atan01<S>(t1);
+  V a2 = atan01<S>(t2);
+  a1 = vsel<S>(h > az, V(half_pi) - a1, a1);
+  a1 = vsel<S>(gz < V(S(0)), V(pi) - a1, a1);
+  a2 = vsel<S>(ay > ax, V(half_pi) - a2, a2);
+  a2 = vsel<S>(gx < V(S(0)), V(pi) - a2, a2);
+  a2 = or_sign<S>(a2, gy);
+  inc_deg = a1 * V(r2d);
+  V t = a2 * V(r2d);
+  t = vsel<S>(t < V(S(0)), t + V(S(360)), t);
+  tf_deg = vsel<S>(t >= V(S(360)), V(S(0)), t);
+}
+
+/// Fast-path mask of G: finite, in range, and clear of the toolface threshold.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE auto regular_mask(const V& h2, const V& n2) noexcept {
+  using L = Limits<S>;
+  return mand<S>(mand<S>(h2 > V(L::k_regular) * n2, n2 >= V(L::n2_min)), n2 <= V(L::n2_max));
+}
+
+enum class Mode { none, matrix, sector };
+
+/// A correction unpacked for the kernel: row-major coefficients, broadcast per vector.
+template <class S>
+struct Params {
+  const Correction<S>* correction = nullptr;
+  std::array<S, 9> c{};  // matrix(), row-major
+  int groups = 0;
+  std::array<std::array<S, 9>, max_design_groups> gc{};
+  S origin_deg = 0;
+  S width_deg = 360;
+  S inv_width = S(1) / S(360);
+};
+
+template <class S>
+inline std::array<S, 9> row_major(const Matrix3<S>& m) noexcept {
+  std::array<S, 9> a{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) a[static_cast<std::size_t>(3 * i + j)] = m(i, j);
+  }
+  return a;
+}
+
+template <class S>
+inline Params<S> make_params(const Correction<S>* c) noexcept {
+  Params<S> p;
+  p.correction = c;
+  if (c == nullptr) return p;
+  p.c = row_major(c->matrix());
+  if (c->rule() == CombineRule::sector && c->group_count() >= 1) {
+    p.groups = c->group_count();
+    for (int g = 0; g < p.groups; ++g) p.gc[static_cast<std::size_t>(g)] = row_major(c->group_matrix(g));
+    p.origin_deg = c->sector_origin_deg();
+    p.width_deg = S(360) / static_cast<S>(p.groups);
+    p.inv_width = S(1) / p.width_deg;
+  }
+  return p;
+}
+
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE void mat_vec(const std::array<V, 9>& c, const V& mx, const V& my, const V& mz, V& gx, V& gy,
+                    V& gz) noexcept {
+  gx = fmadd<S>(c[0], mx, fmadd<S>(c[1], my, c[2] * mz));
+  gy = fmadd<S>(c[3], mx, fmadd<S>(c[4], my, c[5] * mz));
+  gz = fmadd<S>(c[6], mx, fmadd<S>(c[7], my, c[8] * mz));
+}
+
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE std::array<V, 9> broadcast(const std::array<S, 9>& c) noexcept {
+  std::array<V, 9> v;
+  for (std::size_t k = 0; k < 9; ++k) v[k] = V(c[k]);
+  return v;
+}
+
+/// Solves one sample on the scalar path (the reference semantics).
+template <class S, Mode mode>
+inline AttitudeDeg<S> solve_one(const Params<S>& p, S x, S y, S z) noexcept {
+  const Vector3<S> m(x, y, z);
+  if constexpr (mode == Mode::none) {
+    return solve_attitude_deg<S>(m);
+  } else {
+    return solve_attitude_deg<S>(p.correction->apply(m));
+  }
+}
+
+/// Redoes the lanes without `regular[j]` on the scalar path (rare: kept out of the hot loop).
+template <class S, Mode mode>
+BALCAL_DETAIL_BATCH_COLD void fix_lanes(const Params<S>& p, const bool* regular, const S* x,
+                                        const S* y, const S* z, S* inc, S* tf, AttitudeStatus* st,
+                                        std::size_t n, BatchCounts& counts) noexcept {
+  for (std::size_t j = 0; j < n; ++j) {
+    if (regular[j]) continue;
+    const AttitudeDeg<S> a = solve_one<S, mode>(p, x[j], y[j], z[j]);
+    if (inc != nullptr) inc[j] = a.inclination_deg;
+    if (tf != nullptr) tf[j] = a.toolface_deg;
+    if (st != nullptr) st[j] = a.status;
+    --counts.ok;
+    counts.add(a.status);
+  }
+}
+
+/// Solves n ≤ width samples from x, y, z (each readable for `width` values) into the outputs
+/// (each writable for n values, or null). Lanes the fast path does not cover are redone by
+/// solve_one().
+template <class S, Mode mode>
+BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv, const S* x,
+                         const S* y, const S* z, S* inc, S* tf, AttitudeStatus* st, std::size_t n,
+                         bool full, BatchCounts& counts) noexcept {
+  using V = Vec<S>;
+  constexpr std::size_t W = width<S>;
+  const V mx = load(x);
+  const V my = load(y);
+  const V mz = load(z);
+  V gx, gy, gz;
+  auto extra = Mask<S>(true);
+  if constexpr (mode == Mode::none) {
+    gx = mx;
+    gy = my;
+    gz = mz;
+  } else if constexpr (mode == Mode::matrix) {
+    mat_vec<S>(cv, mx, my, mz, gx, gy, gz);
+  } else {
+    // Sector: toolface of matrix()·M chooses the group matrix (Correction::sector_of()).
+    V ux, uy, uz;
+    mat_vec<S>(cv, mx, my, mz, ux, uy, uz);
+    const V uh2 = fmadd<S>(uy, uy, ux * ux);
+    const V un2 = fmadd<S>(uz, uz, uh2);
+    V i0, t0;
+    solve_core<S>(ux, uy, uz, uh2, i0, t0);
+    V a = t0 - V(p.origin_deg);
+    a = a - V(S(360)) * vfloor<S>(a * V(S(1) / S(360)));
+    const V q = a * V(p.inv_width);
+    V gi = vfloor<S>(q);
+    const V f = q - gi;
+    const V dist = vmin<S>(f, V(S(1)) - f) * V(p.width_deg);
+    const V uh = vsqrt<S>(uh2);
+    const V margin = fmadd<S>(V(Limits<S>::sector_margin_abs), uh,
+                              V(Limits<S>::sector_margin_rel) * vsqrt<S>(un2));
+    extra = mand<S>(regular_mask<S>(uh2, un2), dist * uh > margin);
+    gi = vmin<S>(vmax<S>(gi, V(S(0))), V(static_cast<S>(p.groups - 1)));
+    std::array<V, 9> m = broadcast<S, V>(p.gc[0]);
+    for (int g = 1; g < p.groups; ++g) {
+      const auto sel = gi == V(static_cast<S>(g));
+      for (std::size_t k = 0; k < 9; ++k) m[k] = vsel<S>(sel, V(p.gc[static_cast<std::size_t>(g)][k]), m[k]);
+    }
+    mat_vec<S>(m, mx, my, mz, gx, gy, gz);
+  }
+  const V h2 = fmadd<S>(gy, gy, gx * gx);
+  const V n2 = fmadd<S>(gz, gz, h2);
+  const auto regular = mand<S>(regular_mask<S>(h2, n2), extra);
+  V inc_v, tf_v;
+  solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
+  if (full) {
+    if (inc != nullptr) store(inc, inc_v);
+    if (tf != nullptr) store(tf, tf_v);
+    if (st != nullptr) std::fill_n(st, W, AttitudeStatus::ok);
+  } else {
+    alignas(64) std::array<S, W> bi;
+    alignas(64) std::array<S, W> bt;
+    store(bi.data(), inc_v);
+    store(bt.data(), tf_v);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (inc != nullptr) inc[j] = bi[j];
+      if (tf != nullptr) tf[j] = bt[j];
+      if (st != nullptr) st[j] = AttitudeStatus::ok;
+    }
+  }
+  counts.ok += n;
+  if (all_of<S>(regular)) [[likely]] return;
+  std::array<bool, W> lanes;
+  store_mask<S>(lanes.data(), regular);
+  fix_lanes<S, mode>(p, lanes.data(), x, y, z, inc, tf, st, n, counts);
+}
+
+/// Structure-of-arrays kernel over n samples. The last, partial vector is solved through a
+/// padded copy by the same vector code, so every sample takes the same arithmetic wherever it
+/// sits in a batch (hence identical results for any split over threads).
+template <class S, Mode mode>
+inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S* z, S* inc, S* tf,
+                             AttitudeStatus* st, std::size_t n) noexcept {
+  constexpr std::size_t W = width<S>;
+  const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
+  BatchCounts counts;
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) {
+    solve_vector<S, mode>(p, cv, x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
+                          st ? st + i : nullptr, W, true, counts);
+  }
+  if (i < n) {
+    alignas(64) std::array<S, W> bx;
+    alignas(64) std::array<S, W> by;
+    alignas(64) std::array<S, W> bz;
+    bx.fill(S(0));
+    by.fill(S(0));
+    bz.fill(S(1));
+    const std::size_t k = n - i;
+    std::copy_n(x + i, k, bx.data());
+    std::copy_n(y + i, k, by.data());
+    std::copy_n(z + i, k, bz.data());
+    solve_vector<S, mode>(p, cv, bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
+                          tf ? tf + i : nullptr, st ? st + i : nullptr, k, false, counts);
+  }
+  return counts;
+}
+
+/// Array-of-structures kernel: blocks of `block` samples are transposed into stack buffers (in
+/// L1) and solved by solve_soa().
+template <class S, Mode mode>
+inline BatchCounts solve_aos(const Params<S>& p, const S* xyz, S* inc, S* tf, AttitudeStatus* st,
+                             std::size_t n) noexcept {
+  constexpr std::size_t block = 512;
+  alignas(64) std::array<S, block> bx;
+  alignas(64) std::array<S, block> by;
+  alignas(64) std::array<S, block> bz;
+  BatchCounts counts;
+  for (std::size_t i = 0; i < n; i += block) {
+    const std::size_t k = std::min(block, n - i);
+    const S* src = xyz + 3 * i;
+    for (std::size_t j = 0; j < k; ++j) {
+      bx[j] = src[3 * j];
+      by[j] = src[3 * j + 1];
+      bz[j] = src[3 * j + 2];
+    }
+    counts += solve_soa<S, mode>(p, bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
+                                 tf ? tf + i : nullptr, st ? st + i : nullptr, k);
+  }
+  return counts;
+}
+
+template <class S>
+inline std::size_t checked_size(std::size_t n, const AttitudeColumns<S>& out) noexcept {
+  assert(out.inclination_deg.empty() || out.inclination_deg.size() == n);
+  assert(out.toolface_deg.empty() || out.toolface_deg.size() == n);
+  assert(out.status.empty() || out.status.size() == n);
+  // Never write past a span, even when the (compiled-out) asserts would have failed.
+  if (!out.inclination_deg.empty()) n = std::min(n, out.inclination_deg.size());
+  if (!out.toolface_deg.empty()) n = std::min(n, out.toolface_deg.size());
+  if (!out.status.empty()) n = std::min(n, out.status.size());
+  return n;
+}
+
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S* data_or_null(std::span<S> s) noexcept { return s.empty() ? nullptr : s.data(); }
+
+template <class S>
+inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g, AttitudeColumns<S> out) noexcept {
+  assert(g.y.size() == g.x.size() && g.z.size() == g.x.size());
+  const std::size_t n = checked_size(std::min({g.x.size(), g.y.size(), g.z.size()}), out);
+  const Params<S> p = make_params(c);
+  S* inc = data_or_null(out.inclination_deg);
+  S* tf = data_or_null(out.toolface_deg);
+  AttitudeStatus* st = data_or_null(out.status);
+  if (c == nullptr) return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
+  if (p.groups > 0) return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
+  return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
+}
+
+template <class S>
+inline BatchCounts run_aos(const Correction<S>* c, std::span<const Vector3<S>> g,
+                           AttitudeColumns<S> out) noexcept {
+  static_assert(sizeof(Vector3<S>) == 3 * sizeof(S), "Vector3 must be three packed scalars");
+  const std::size_t n = checked_size(g.size(), out);
+  const Params<S> p = make_params(c);
+  const S* xyz = g.empty() ? nullptr : g.data()->data();
+  S* inc = data_or_null(out.inclination_deg);
+  S* tf = data_or_null(out.toolface_deg);
+  AttitudeStatus* st = data_or_null(out.status);
+  if (c == nullptr) return solve_aos<S, Mode::none>(p, xyz, inc, tf, st, n);
+  if (p.groups > 0) return solve_aos<S, Mode::sector>(p, xyz, inc, tf, st, n);
+  return solve_aos<S, Mode::matrix>(p, xyz, inc, tf, st, n);
+}
+
+}  // namespace detail::batch
+
+template <class Scalar>
+constexpr std::size_t batch_simd_width() noexcept {
+  return detail::batch::width<Scalar>;
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg(VectorColumns<Scalar> g, AttitudeColumns<Scalar> out) noexcept {
+  return detail::batch::run_soa<Scalar>(nullptr, g, out);
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg(std::span<const Vector3<std::type_identity_t<Scalar>>> g,
+                                AttitudeColumns<Scalar> out) noexcept {
+  return detail::batch::run_aos<Scalar>(nullptr, g, out);
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg(const Correction<Scalar>& c, VectorColumns<Scalar> m,
+                                AttitudeColumns<Scalar> out) noexcept {
+  return detail::batch::run_soa<Scalar>(&c, m, out);
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg(const Correction<Scalar>& c,
+                                std::span<const Vector3<std::type_identity_t<Scalar>>> m,
+                                AttitudeColumns<Scalar> out) noexcept {
+  return detail::batch::run_aos<Scalar>(&c, m, out);
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, VectorColumns<Scalar> g,
+                                         AttitudeColumns<Scalar> out) {
+  return parallel_chunks(g.size(), opt, [&](std::size_t b, std::size_t e) {
+    return detail::batch::run_soa<Scalar>(nullptr, g.subrange(b, e), out.subrange(b, e));
+  });
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt,
+                                         std::span<const Vector3<std::type_identity_t<Scalar>>> g,
+                                         AttitudeColumns<Scalar> out) {
+  return parallel_chunks(g.size(), opt, [&](std::size_t b, std::size_t e) {
+    return detail::batch::run_aos<Scalar>(nullptr, g.subspan(b, e - b), out.subrange(b, e));
+  });
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Correction<Scalar>& c,
+                                         VectorColumns<Scalar> m, AttitudeColumns<Scalar> out) {
+  return parallel_chunks(m.size(), opt, [&](std::size_t b, std::size_t e) {
+    return detail::batch::run_soa<Scalar>(&c, m.subrange(b, e), out.subrange(b, e));
+  });
+}
+
+template <class Scalar>
+BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Correction<Scalar>& c,
+                                         std::span<const Vector3<std::type_identity_t<Scalar>>> m,
+                                         AttitudeColumns<Scalar> out) {
+  return parallel_chunks(m.size(), opt, [&](std::size_t b, std::size_t e) {
+    return detail::batch::run_aos<Scalar>(&c, m.subspan(b, e - b), out.subrange(b, e));
+  });
+}
+
+template <class Scalar>
+Scalar batch_atan01(Scalar t) noexcept {
+  using V = detail::batch::Vec<Scalar>;
+  alignas(64) std::array<Scalar, detail::batch::width<Scalar>> r;
+  detail::batch::store(r.data(), detail::batch::atan01<Scalar>(V(t)));
+  return r[0];
+}
+
+template <class Scalar>
+Scalar batch_atan2(Scalar y, Scalar x) noexcept {
+  // The vector code on a vector of copies: the same arithmetic as the batch path.
+  using V = detail::batch::Vec<Scalar>;
+  alignas(64) std::array<Scalar, detail::batch::width<Scalar>> r;
+  detail::batch::store(r.data(), detail::batch::atan2v<Scalar>(V(y), V(x)));
+  return r[0];
+}
+
+}  // namespace BALCAL_DETAIL_BATCH_NS
+}  // namespace balcal
