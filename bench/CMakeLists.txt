@@ -1,1 +1,100 @@
-# Google Benchmark binaries, one per concept (issue 5).
+# Google Benchmark binaries, one per concept (issue 5); scripts/bench builds and runs them.
+#
+# No exported target gets a target flag: the per-instruction-set flags below are set on single
+# benchmark source files, and the binaries choose the widest kernels the CPU has at run time
+# (kernels.hpp). bench_montecarlo comes with the Monte Carlo engine (bench/README.md).
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+find_package(xsimd QUIET)
+# Debian's xsimd target links an "xtl" library that does not exist (xsimd is header-only): use
+# only its include directories.
+set(balcal_xsimd_includes "")
+if(xsimd_FOUND)
+  get_target_property(balcal_xsimd_includes xsimd INTERFACE_INCLUDE_DIRECTORIES)
+endif()
+include(CheckCXXCompilerFlag)
+
+# --- Batch kernels, one translation unit per instruction set -------------------------------
+set(balcal_bench_kernel_sources kernels_scalar.cpp)
+set(balcal_bench_kernel_defs "")
+set(balcal_x86 OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(balcal_x86 ON)
+endif()
+
+# Flags of the x86-64 micro-architecture levels v3 (AVX2, FMA, BMI1/2) and v4 (AVX-512
+# F/CD/DQ/BW/VL). Spelled out for compilers without -march=x86-64-v3.
+check_cxx_compiler_flag(-march=x86-64-v3 balcal_has_march_v3)
+if(balcal_has_march_v3)
+  set(balcal_flags_avx2 -march=x86-64-v3)
+  set(balcal_flags_avx512 -march=x86-64-v4)
+else()
+  set(balcal_flags_avx2 -mavx2 -mfma -mbmi -mbmi2)
+  set(balcal_flags_avx512 -mavx2 -mfma -mbmi -mbmi2 -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl)
+endif()
+
+if(balcal_x86 AND xsimd_FOUND)
+  list(APPEND balcal_bench_kernel_sources kernels_sse2.cpp kernels_avx2.cpp kernels_avx512.cpp)
+  list(APPEND balcal_bench_kernel_defs BALCAL_BENCH_HAVE_SSE2 BALCAL_BENCH_HAVE_AVX2 BALCAL_BENCH_HAVE_AVX512)
+  set_source_files_properties(kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2}")
+  # GCC 12 warns about its own AVX-512 intrinsics (_mm512_undefined_* in xsimd) under -Wall.
+  set_source_files_properties(kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "${balcal_flags_avx512};-Wno-uninitialized;-Wno-maybe-uninitialized")
+endif()
+
+add_library(balcal_bench_kernels STATIC ${balcal_bench_kernel_sources})
+target_link_libraries(balcal_bench_kernels PUBLIC balcal::balcal Threads::Threads PRIVATE balcal_warnings)
+target_include_directories(balcal_bench_kernels SYSTEM PUBLIC ${balcal_xsimd_includes})
+target_include_directories(balcal_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# kernels.cpp (run-time choice, baseline flags) is compiled into each binary so that it is linked
+# before the per-ISA objects of the static library: for an inline function emitted by several of
+# them the linker keeps the first copy, the baseline one (kernels.hpp).
+function(balcal_add_benchmark name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE balcal::balcal benchmark::benchmark Threads::Threads balcal_warnings)
+endfunction()
+
+balcal_add_benchmark(bench_solve kernels.cpp)
+target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
+target_compile_definitions(bench_solve PRIVATE ${balcal_bench_kernel_defs})
+balcal_add_benchmark(bench_calibrate)
+balcal_add_benchmark(bench_stats)
+
+add_custom_target(balcal_benchmarks DEPENDS bench_solve bench_calibrate bench_stats)
+
+# --- Smoke tests: every benchmark runs once, on tiny inputs (no timing is checked) -------------
+if(BALCAL_BUILD_TESTS)
+  add_test(NAME bench_solve_smoke
+           COMMAND bench_solve "--benchmark_filter=(/N:1000/|^isa/.*/N:100000/)" --benchmark_min_time=0)
+  add_test(NAME bench_calibrate_smoke COMMAND bench_calibrate --benchmark_min_time=0)
+  add_test(NAME bench_stats_smoke COMMAND bench_stats --benchmark_min_time=0)
+
+  # tests/test_batch.cpp again with the scalar fallback and with every instruction set the
+  # benchmarks dispatch to that this machine can run.
+  if(TARGET balcal_catch_main)
+    set(balcal_cpuinfo "")
+    if(EXISTS /proc/cpuinfo)
+      file(READ /proc/cpuinfo balcal_cpuinfo)
+    endif()
+    function(balcal_add_batch_test suffix)
+      cmake_parse_arguments(ARG "" "" "OPTIONS;DEFINITIONS" ${ARGN})
+      add_executable(test_batch_${suffix} ${PROJECT_SOURCE_DIR}/tests/test_batch.cpp)
+      target_link_libraries(test_batch_${suffix} PRIVATE balcal::balcal balcal_catch_main balcal_warnings)
+      target_include_directories(test_batch_${suffix} SYSTEM PRIVATE ${balcal_xsimd_includes})
+      target_compile_options(test_batch_${suffix} PRIVATE ${ARG_OPTIONS})
+      target_compile_definitions(test_batch_${suffix} PRIVATE ${ARG_DEFINITIONS})
+      add_test(NAME test_batch_${suffix} COMMAND test_batch_${suffix})
+    endfunction()
+    balcal_add_batch_test(scalar DEFINITIONS BALCAL_BATCH_SIMD=0)
+    if(balcal_x86 AND xsimd_FOUND)
+      if(balcal_cpuinfo MATCHES "[ \t]avx2[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]fma[ \t\n]")
+        balcal_add_batch_test(avx2 OPTIONS ${balcal_flags_avx2})
+      endif()
+      if(balcal_cpuinfo MATCHES "[ \t]avx512bw[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]avx512vl[ \t\n]"
+         AND balcal_cpuinfo MATCHES "[ \t]avx512dq[ \t\n]")
+        balcal_add_batch_test(avx512 OPTIONS ${balcal_flags_avx512} -Wno-uninitialized -Wno-maybe-uninitialized)
+      endif()
+    endif()
+  endif()
+endif()

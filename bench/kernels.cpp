@@ -1,0 +1,88 @@
+// Run-time choice of the batch kernels (kernels.hpp), compiled with the baseline flags.
+#include "kernels.hpp"
+
+#include <array>
+#include <cstdlib>
+#include <string_view>
+
+#include "balcal/correction.hpp"
+
+// Baseline copies of the inline functions the per-ISA kernels call on their scalar path (see
+// kernels.hpp): this object is linked before the per-ISA ones, so the linker keeps these.
+template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(const balcal::Vector3<double>&) noexcept;
+template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(const balcal::Vector3<float>&) noexcept;
+template balcal::AttitudeRad<double> balcal::detail::solve_attitude_unwrapped<double>(
+    const balcal::Vector3<double>&) noexcept;
+template balcal::AttitudeRad<float> balcal::detail::solve_attitude_unwrapped<float>(
+    const balcal::Vector3<float>&) noexcept;
+template class balcal::Correction<double>;
+template class balcal::Correction<float>;
+
+namespace balcal_bench {
+namespace {
+
+bool cpu_has_avx2() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+         __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
+#else
+  return false;
+#endif
+}
+
+bool cpu_has_avx512() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_cpu_init();
+  return cpu_has_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+struct Table {
+  std::array<const Kernels*, 4> list{};
+  std::size_t count = 0;
+};
+
+const Table& table() {
+  static const Table t = [] {
+    Table r;
+#if defined(BALCAL_BENCH_HAVE_AVX512)
+    if (cpu_has_avx512()) r.list[r.count++] = &kernels_avx512();
+#endif
+#if defined(BALCAL_BENCH_HAVE_AVX2)
+    if (cpu_has_avx2()) r.list[r.count++] = &kernels_avx2();
+#endif
+#if defined(BALCAL_BENCH_HAVE_SSE2)
+    r.list[r.count++] = &kernels_sse2();
+#endif
+    r.list[r.count++] = &kernels_scalar();
+    return r;
+  }();
+  return t;
+}
+
+}  // namespace
+
+std::span<const Kernels* const> available_kernels() {
+  const Table& t = table();
+  return {t.list.data(), t.count};
+}
+
+const Kernels& best_kernels() {
+  static const Kernels* best = [] {
+    const auto list = available_kernels();
+    if (const char* want = std::getenv("BALCAL_ISA")) {
+      for (const Kernels* k : list) {
+        if (std::string_view(k->name) == want) return k;
+      }
+    }
+    return list.front();
+  }();
+  return *best;
+}
+
+}  // namespace balcal_bench

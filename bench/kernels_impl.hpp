@@ -1,0 +1,81 @@
+// Included once per instruction set by kernels_<isa>.cpp, which defines BALCAL_BENCH_KERNELS_FN
+// (the accessor's name) and BALCAL_BENCH_KERNELS_NAME, and is compiled with that set's flags.
+#include "kernels.hpp"
+
+#include <algorithm>
+
+namespace balcal_bench {
+namespace {
+
+template <class S>
+balcal::BatchCounts soa(const balcal::Correction<S>* c, balcal::VectorColumns<S> in,
+                        balcal::AttitudeColumns<S> out) {
+  return c != nullptr ? balcal::solve_attitudes_deg(*c, in, out) : balcal::solve_attitudes_deg(in, out);
+}
+
+template <class S>
+balcal::BatchCounts aos(const balcal::Correction<S>* c, std::span<const balcal::Vector3<S>> in,
+                        balcal::AttitudeColumns<S> out) {
+  return c != nullptr ? balcal::solve_attitudes_deg<S>(*c, in, out)
+                      : balcal::solve_attitudes_deg<S>(in, out);
+}
+
+// The memory-only kernels: the same bytes as the solve, almost no arithmetic (the compiler
+// vectorizes these loops with the translation unit's instruction set).
+template <class S>
+void copy(const S* __restrict x, const S* __restrict y, const S* __restrict z, S* __restrict a,
+          S* __restrict b, balcal::AttitudeStatus* __restrict st, std::size_t n) {
+  if (st != nullptr) {
+    for (std::size_t i = 0; i < n; ++i) {
+      a[i] = x[i] + y[i];
+      b[i] = z[i];
+      st[i] = balcal::AttitudeStatus::ok;
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      a[i] = x[i] + y[i];
+      b[i] = z[i];
+    }
+  }
+}
+
+template <class S>
+void copy_aos(const S* __restrict xyz, S* __restrict a, S* __restrict b,
+              balcal::AttitudeStatus* __restrict st, std::size_t n) {
+  if (st != nullptr) {
+    for (std::size_t i = 0; i < n; ++i) {
+      a[i] = xyz[3 * i] + xyz[3 * i + 1];
+      b[i] = xyz[3 * i + 2];
+      st[i] = balcal::AttitudeStatus::ok;
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      a[i] = xyz[3 * i] + xyz[3 * i + 1];
+      b[i] = xyz[3 * i + 2];
+    }
+  }
+}
+
+}  // namespace
+
+const Kernels& BALCAL_BENCH_KERNELS_FN() {
+  static const Kernels k = [] {
+    Kernels r;
+    r.name = BALCAL_BENCH_KERNELS_NAME;
+    r.isa = balcal::batch_isa();
+    r.width_double = balcal::batch_simd_width<double>();
+    r.width_float = balcal::batch_simd_width<float>();
+    r.soa_d = &soa<double>;
+    r.aos_d = &aos<double>;
+    r.soa_f = &soa<float>;
+    r.aos_f = &aos<float>;
+    r.copy_d = &copy<double>;
+    r.copy_aos_d = &copy_aos<double>;
+    r.copy_f = &copy<float>;
+    r.copy_aos_f = &copy_aos<float>;
+    return r;
+  }();
+  return k;
+}
+
+}  // namespace balcal_bench
