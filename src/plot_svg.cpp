@@ -1,0 +1,501 @@
+/// \file plot_svg.cpp
+/// SVG figures of an Evaluation (docs/output.md): error curves against toolface and grouped bar
+/// charts comparing the methods. Plain SVG 1.1, no scripts, no external resources.
+
+#include "plot_svg.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <stdexcept>
+#include <system_error>
+
+#include <fmt/format.h>
+
+namespace balcal::app {
+
+namespace {
+
+// --- Layout (pixels) ----------------------------------------------------------------------------
+constexpr double width = 960;
+constexpr double plot_left = 90;     // room for y tick labels and the rotated y label
+constexpr double plot_right = 780;   // the legend sits right of this
+constexpr double legend_left = 800;
+constexpr double note_line = 18;
+constexpr int set_decimals = 3;
+
+/// Matplotlib's tab10: distinct on screen and in grey print.
+constexpr std::array<const char*, 10> palette{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                              "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+/// Past ten series the colours repeat with another dash pattern.
+constexpr std::array<const char*, 3> dashes{"", "7 3", "2 2"};
+
+const char* colour(std::size_t i) { return palette[i % palette.size()]; }
+const char* dash(std::size_t i) { return dashes[(i / palette.size()) % dashes.size()]; }
+/// Methods keep their colour from file to file and run to run: by enum value.
+const char* method_colour(Method m) { return colour(static_cast<std::size_t>(m)); }
+
+std::string xml_escape(std::string_view s) {
+  std::string r;
+  for (char c : s) {
+    switch (c) {
+      case '&': r += "&amp;"; break;
+      case '<': r += "&lt;"; break;
+      case '>': r += "&gt;"; break;
+      case '"': r += "&quot;"; break;
+      case '\'': r += "&apos;"; break;
+      default:
+        // XML 1.0 forbids most control characters even escaped.
+        r += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ? ' ' : c;
+    }
+  }
+  return r;
+}
+
+/// Escaped text with "_" starting a subscript up to the next space or "(": "σ_T (°)".
+std::string svg_label(std::string_view label) {
+  std::string r;
+  bool lowered = false;  // the text position is still on the subscript's baseline
+  std::size_t i = 0;
+  while (i < label.size()) {
+    const std::size_t u = std::min(label.find('_', i), label.size());
+    if (u > i) {
+      std::string_view plain = label.substr(i, u - i);
+      if (lowered) {
+        // Renderers collapse a space at the start of a tspan: shift by dx instead.
+        const bool space = plain.front() == ' ';
+        if (space) plain.remove_prefix(1);
+        r += fmt::format(R"(<tspan dy="-0.3em"{}>{}</tspan>)", space ? R"( dx="0.3em")" : "", xml_escape(plain));
+      } else {
+        r += xml_escape(plain);
+      }
+      lowered = false;
+    }
+    if (u == label.size()) break;
+    const std::size_t end = std::min(label.find_first_of(" (", u), label.size());
+    r += "<tspan dy=\"0.3em\" font-size=\"75%\">" + xml_escape(label.substr(u + 1, end - u - 1)) +
+         "</tspan>";
+    lowered = true;
+    i = end;
+  }
+  return r;
+}
+
+std::string px(double v) { return fmt::format("{:.2f}", v); }
+
+std::string set_label(double inclination_deg) {
+  return fmt::format("I = {}°", format_fixed(inclination_deg, set_decimals));
+}
+
+/// A linear axis with "nice" ticks (1, 2 or 5 × 10^k) covering [lo, hi].
+struct Axis {
+  double lo = -1;
+  double hi = 1;
+  int decimals = 0;
+  std::vector<double> ticks;
+
+  [[nodiscard]] double map(double v, double from, double to) const {
+    return from + (v - lo) / (hi - lo) * (to - from);
+  }
+};
+
+Axis nice_axis(double lo, double hi, int target_ticks) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) {
+    lo = -1;
+    hi = 1;
+  }
+  if (hi - lo <= std::max(std::abs(lo), std::abs(hi)) * 1e-9) {
+    const double pad = std::max(std::abs(hi) * 0.1, 1e-6);
+    lo -= pad;
+    hi += pad;
+  }
+  const double raw = (hi - lo) / target_ticks;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / magnitude;
+  const double step = (norm <= 1 ? 1 : norm <= 2 ? 2 : norm <= 5 ? 5 : 10) * magnitude;
+  Axis a;
+  const long first = std::lround(std::floor(lo / step + 1e-9));
+  const long last = std::lround(std::ceil(hi / step - 1e-9));
+  a.lo = static_cast<double>(first) * step;
+  a.hi = static_cast<double>(last) * step;
+  a.decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  for (long k = first; k <= last; ++k) a.ticks.push_back(static_cast<double>(k) * step);
+  return a;
+}
+
+/// Range of the values in [lo, hi], always including 0; (NaN, NaN) when there are none.
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  bool any = false;
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+    any = true;
+  }
+  [[nodiscard]] Axis axis(int target_ticks, double top_headroom = 0) const {
+    if (!any) return nice_axis(-1, 1, target_ticks);
+    const double l = std::min(lo, 0.0);
+    const double h = std::max(hi, 0.0);
+    const double span = h - l;
+    return nice_axis(l - (l < 0 ? span * top_headroom : 0), h + (h > 0 ? span * top_headroom : 0),
+                     target_ticks);
+  }
+};
+
+/// An SVG document being written.
+class Svg {
+ public:
+  Svg(double height, std::string_view title) {
+    add(R"(<?xml version="1.0" encoding="UTF-8"?>)"
+        "\n"
+        R"(<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{0}" height="{1}" )"
+        R"(viewBox="0 0 {0} {1}" font-family="DejaVu Sans, Liberation Sans, Arial, Helvetica, sans-serif" )"
+        R"(font-size="13" fill="#222">)"
+        "\n<title>{2}</title>\n"
+        R"(<rect x="0" y="0" width="{0}" height="{1}" fill="#ffffff"/>)"
+        "\n",
+        px(width), px(height), xml_escape(title));
+  }
+
+  template <class... Args>
+  void add(fmt::format_string<Args...> f, Args&&... args) {
+    fmt::format_to(std::back_inserter(text_), f, std::forward<Args>(args)...);
+  }
+
+  /// `markup` is already escaped (see svg_label / xml_escape).
+  void text(double x, double y, std::string_view markup, std::string_view anchor = "start",
+            std::string_view extra = "") {
+    add(R"(<text x="{}" y="{}" text-anchor="{}"{}{}>{}</text>)"
+        "\n",
+        px(x), px(y), anchor, extra.empty() ? "" : " ", extra, markup);
+  }
+
+  void line(double x1, double y1, double x2, double y2, std::string_view stroke, double stroke_width = 1,
+            std::string_view extra = "") {
+    add(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="{}"{}{}/>)"
+        "\n",
+        px(x1), px(y1), px(x2), px(y2), stroke, stroke_width, extra.empty() ? "" : " ", extra);
+  }
+
+  std::string finish() {
+    text_ += "</svg>\n";
+    return std::move(text_);
+  }
+
+ private:
+  std::string text_;
+};
+
+/// Axes of one panel: frame, grid, ticks with labels, axis labels.
+struct Panel {
+  double left, top, right, bottom;
+  Axis x;
+  Axis y;
+  [[nodiscard]] double px_x(double v) const { return x.map(v, left, right); }
+  [[nodiscard]] double px_y(double v) const { return y.map(v, bottom, top); }
+};
+
+void draw_y_axis(Svg& svg, const Panel& p, std::string_view y_label) {
+  for (double t : p.y.ticks) {
+    const double y = p.px_y(t);
+    svg.line(p.left, y, p.right, y, t == 0 ? "#888888" : "#e3e3e3", t == 0 ? 1.2 : 1);
+    svg.line(p.left - 5, y, p.left, y, "#333333");
+    svg.text(p.left - 8, y + 4.5, xml_escape(format_fixed(t, p.y.decimals)), "end", R"(font-size="11")");
+  }
+  const double mid = (p.top + p.bottom) / 2;
+  svg.text(22, mid, svg_label(y_label), "middle", fmt::format(R"~(transform="rotate(-90 22 {})")~", px(mid)));
+}
+
+void draw_frame(Svg& svg, const Panel& p) {
+  svg.add(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333" stroke-width="1"/>)"
+          "\n",
+          px(p.left), px(p.top), px(p.right - p.left), px(p.bottom - p.top));
+}
+
+void draw_notes(Svg& svg, double top, const std::vector<std::string>& notes) {
+  for (std::size_t i = 0; i < notes.size(); ++i) {
+    svg.text(plot_left, top + note_line * static_cast<double>(i), xml_escape(notes[i]), "start",
+             R"(font-size="12" fill="#a33" class="note")");
+  }
+}
+
+std::string reason_of(const MethodSetResult& r) {
+  return r.unavailable_reason.empty() ? std::string("no reason given") : r.unavailable_reason;
+}
+
+// --- Error curves -------------------------------------------------------------------------------
+
+enum class ErrorPanel { dI, dT };
+
+void draw_error_series(Svg& svg, const Panel& p, const Evaluation& e, std::size_t m, std::size_t s,
+                       ErrorPanel which) {
+  const MethodSetResult& r = e.at(m, s);
+  const char* c = colour(s);
+  const char* d = dash(s);
+  svg.add(R"(<g class="series" data-method="{}" data-set="{}" data-set-index="{}" data-panel="{}">)"
+          "\n",
+          xml_escape(method_name(e.methods[m])), format_fixed(e.set_inclinations_deg[s], set_decimals), s,
+          which == ErrorPanel::dI ? "dI" : "dT");
+  // Evaluation lists the points in wrapped toolface order (360° next to 0°): plot them along x.
+  std::vector<PointError> points = r.points;
+  std::stable_sort(points.begin(), points.end(), [](const PointError& a, const PointError& b) {
+    return a.toolface_ref_deg < b.toolface_ref_deg;
+  });
+  // Points without a defined toolface break the dT curve.
+  std::vector<std::vector<std::pair<double, double>>> runs(1);
+  for (const PointError& pt : points) {
+    const double v = which == ErrorPanel::dI ? pt.inclination_error_deg : pt.toolface_error_deg;
+    const bool ok = std::isfinite(v) && std::isfinite(pt.toolface_ref_deg) &&
+                    (which == ErrorPanel::dI || pt.toolface_defined);
+    if (!ok) {
+      if (!runs.back().empty()) runs.emplace_back();
+      continue;
+    }
+    runs.back().emplace_back(p.px_x(pt.toolface_ref_deg), p.px_y(v));
+  }
+  for (const auto& run : runs) {
+    if (run.empty()) continue;
+    std::string points;
+    for (const auto& [x, y] : run) {
+      fmt::format_to(std::back_inserter(points), "{}{:.2f},{:.2f}", points.empty() ? "" : " ", x, y);
+    }
+    svg.add(R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="1.6" stroke-linejoin="round"{}/>)"
+            "\n",
+            points, c, *d ? fmt::format(R"( stroke-dasharray="{}")", d) : std::string());
+  }
+  svg.add(R"(<g fill="{}">)", c);
+  for (const auto& run : runs) {
+    for (const auto& [x, y] : run) svg.add(R"(<circle cx="{}" cy="{}" r="2"/>)", px(x), px(y));
+  }
+  svg.add("</g>\n</g>\n");
+}
+
+Panel error_panel(const Evaluation& e, std::size_t m, ErrorPanel which, double top, double bottom) {
+  Range xr;
+  Range yr;
+  xr.add(0);
+  xr.add(360);
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    const MethodSetResult& r = e.at(m, s);
+    if (!r.available) continue;
+    for (const PointError& pt : r.points) {
+      if (which == ErrorPanel::dT && !pt.toolface_defined) continue;
+      xr.add(pt.toolface_ref_deg);
+      yr.add(which == ErrorPanel::dI ? pt.inclination_error_deg : pt.toolface_error_deg);
+    }
+  }
+  Panel p{plot_left, top, plot_right, bottom, {}, yr.axis(6, 0.02)};
+  // Toolface ticks every 45° (the calibration points of ABC sit on them).
+  p.x.lo = std::min(0.0, 45 * std::floor(xr.lo / 45));
+  p.x.hi = std::max(360.0, 45 * std::ceil(xr.hi / 45));
+  for (double t = p.x.lo; t <= p.x.hi + 1e-9; t += 45) p.x.ticks.push_back(t);
+  return p;
+}
+
+void draw_error_panel(Svg& svg, const Evaluation& e, std::size_t m, ErrorPanel which, double top,
+                      double bottom) {
+  const Panel p = error_panel(e, m, which, top, bottom);
+  const bool dI = which == ErrorPanel::dI;
+  svg.text(p.left, top - 10,
+           dI ? "Inclination error " + svg_label("dI") : "Toolface error " + svg_label("dT"), "start",
+           R"(font-weight="bold")");
+  for (double t : p.x.ticks) {
+    const double x = p.px_x(t);
+    svg.line(x, p.top, x, p.bottom, "#e3e3e3");
+    svg.line(x, p.bottom, x, p.bottom + 5, "#333333");
+    svg.text(x, p.bottom + 18, xml_escape(format_fixed(t, 0)), "middle", R"(font-size="11")");
+  }
+  draw_y_axis(svg, p, dI ? "dI (°)" : "dT (°)");
+  bool any = false;
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    if (!e.at(m, s).available) continue;
+    draw_error_series(svg, p, e, m, s, which);
+    any = true;
+  }
+  if (!any) {
+    svg.text((p.left + p.right) / 2, (p.top + p.bottom) / 2, "no data", "middle", R"(fill="#888")");
+  }
+  draw_frame(svg, p);
+  svg.text((p.left + p.right) / 2, p.bottom + 38, "Toolface position T (°)", "middle");
+}
+
+// --- Bar charts ---------------------------------------------------------------------------------
+
+std::string bar_value_text(double v) {
+  if (v == 0) return "0";
+  const double a = std::abs(v);
+  const int decimals = std::clamp(2 - static_cast<int>(std::floor(std::log10(a))), 0, 8);
+  return format_fixed(v, decimals);  // 3 significant digits
+}
+
+}  // namespace
+
+std::string render_error_plot(const Evaluation& e, std::size_t m) {
+  std::vector<std::string> notes;
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    const MethodSetResult& r = e.at(m, s);
+    if (!r.available) notes.push_back(fmt::format("{} not shown: unavailable: {}", set_label(r.set_inclination_deg), reason_of(r)));
+  }
+  constexpr double panel_height = 250;
+  constexpr double top1 = 90;
+  constexpr double top2 = top1 + panel_height + 95;
+  const double notes_top = top2 + panel_height + 70;
+  const double height = notes_top + note_line * static_cast<double>(notes.size());
+  const std::string name(method_name(e.methods[m]));
+
+  Svg svg(height, name + " — attitude errors against toolface position");
+  svg.text(plot_left, 32, xml_escape(name + " — attitude errors against toolface position"), "start",
+           R"(font-size="18" font-weight="bold")");
+  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "errors in degrees, one curve per inclination set"
+                                                      : "errors in degrees, one curve per inclination set — " + e.source),
+           "start", R"(font-size="12" fill="#555")");
+  draw_error_panel(svg, e, m, ErrorPanel::dI, top1, top1 + panel_height);
+  draw_error_panel(svg, e, m, ErrorPanel::dT, top2, top2 + panel_height);
+
+  // Legend: one entry per set shown.
+  svg.text(legend_left, top1 + 4, "Inclination set", "start", R"(font-weight="bold")");
+  double y = top1 + 26;
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    if (!e.at(m, s).available) continue;
+    const std::string d = *dash(s) ? fmt::format(R"(stroke-dasharray="{}")", dash(s)) : std::string();
+    svg.line(legend_left, y - 4, legend_left + 26, y - 4, colour(s), 2, d);
+    svg.add(R"(<circle cx="{}" cy="{}" r="2.5" fill="{}"/>)"
+            "\n",
+            px(legend_left + 13), px(y - 4), colour(s));
+    svg.text(legend_left + 34, y, xml_escape(set_label(e.set_inclinations_deg[s])));
+    y += 20;
+  }
+  draw_notes(svg, notes_top, notes);
+  return svg.finish();
+}
+
+std::string render_comparison_plot(const Evaluation& e, Figure f) {
+  const std::size_t sets = e.set_inclinations_deg.size();
+  const std::size_t methods = e.methods.size();
+  std::vector<std::string> notes;
+  Range yr;
+  for (std::size_t m = 0; m < methods; ++m) {
+    for (std::size_t s = 0; s < sets; ++s) {
+      const MethodSetResult& r = e.at(m, s);
+      if (!r.available) {
+        notes.push_back(fmt::format("{} at {}: unavailable: {}", method_name(e.methods[m]),
+                                    set_label(r.set_inclination_deg), reason_of(r)));
+      } else if (!std::isfinite(figure_value(r.stats, f))) {
+        notes.push_back(fmt::format("{} at {}: {} undefined (too few points)", method_name(e.methods[m]),
+                                    set_label(r.set_inclination_deg), figure_label(f)));
+      } else {
+        yr.add(figure_value(r.stats, f));
+      }
+    }
+  }
+  constexpr double top = 80;
+  constexpr double bottom = 410;
+  const double notes_top = bottom + 80;
+  const double height = notes_top + note_line * static_cast<double>(notes.size());
+  const std::string label(figure_label(f));
+  const std::string title = fmt::format("{}: {}, by method and inclination set", label, figure_description(f));
+
+  Svg svg(height, title);
+  svg.text(plot_left, 32, svg_label(label) + xml_escape(fmt::format(": {}, by method and inclination set",
+                                                                    figure_description(f))),
+           "start", R"(font-size="18" font-weight="bold")");
+  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source), "start",
+           R"(font-size="12" fill="#555")");
+
+  // Values are written vertically beyond the end of each bar, when the bars are wide enough:
+  // the axis gets room for the longest.
+  const double group = (plot_right - plot_left) / static_cast<double>(std::max<std::size_t>(sets, 1));
+  const double bar = methods == 0 ? 0 : group * 0.78 / static_cast<double>(methods);
+  const bool value_labels = bar >= 11;
+  double label_px = 0;
+  if (value_labels) {
+    for (const MethodSetResult& r : e.results) {
+      const double v = r.available ? figure_value(r.stats, f) : 0.0;
+      if (std::isfinite(v)) label_px = std::max(label_px, 5.4 * static_cast<double>(bar_value_text(v).size()) + 8);
+    }
+  }
+  const double headroom = std::max(0.04, label_px / std::max(bottom - top - label_px, 1.0));
+  Panel p{plot_left, top, plot_right, bottom, {}, yr.axis(6, headroom)};
+  draw_y_axis(svg, p, label + " (°)");
+  const double zero = p.px_y(0);
+  for (std::size_t s = 0; s < sets; ++s) {
+    const double group_left = p.left + group * static_cast<double>(s);
+    if (s > 0) svg.line(group_left, p.bottom, group_left, p.bottom + 5, "#333333");
+    svg.text(group_left + group / 2, p.bottom + 20, xml_escape(set_label(e.set_inclinations_deg[s])), "middle",
+             R"(font-size="12")");
+    for (std::size_t m = 0; m < methods; ++m) {
+      const MethodSetResult& r = e.at(m, s);
+      const double x = group_left + group * 0.11 + bar * static_cast<double>(m);
+      const double v = r.available ? figure_value(r.stats, f) : std::numeric_limits<double>::quiet_NaN();
+      if (!std::isfinite(v)) {
+        svg.text(x + bar / 2, zero - 4, "n/a", "middle", R"(font-size="9" fill="#888")");
+        continue;
+      }
+      const double y = p.px_y(v);
+      svg.add(R"(<rect class="series" data-method="{}" data-set="{}" data-set-index="{}" data-figure="{}" )"
+              R"(data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}, {}: {} = {}°</title></rect>)"
+              "\n",
+              xml_escape(method_name(e.methods[m])), format_fixed(e.set_inclinations_deg[s], set_decimals), s,
+              figure_key(f), format_shortest(v), px(x + 0.5), px(std::min(y, zero)), px(std::max(bar - 1, 0.5)),
+              px(std::abs(zero - y)), method_colour(e.methods[m]), xml_escape(method_name(e.methods[m])),
+              xml_escape(set_label(e.set_inclinations_deg[s])), xml_escape(label), format_shortest(v));
+      if (value_labels) {
+        const double lx = x + bar / 2 + 3.5;
+        const double ly = v >= 0 ? y - 4 : y + 4;
+        svg.text(lx, ly, xml_escape(bar_value_text(v)), v >= 0 ? "start" : "end",
+                 fmt::format(R"~(font-size="9" fill="#333" transform="rotate(-90 {} {})")~", px(lx), px(ly)));
+      }
+    }
+  }
+  if (sets == 0 || methods == 0) {
+    svg.text((p.left + p.right) / 2, (p.top + p.bottom) / 2, "no data", "middle", R"(fill="#888")");
+  }
+  draw_frame(svg, p);
+  svg.text((p.left + p.right) / 2, p.bottom + 46, "Inclination set", "middle");
+
+  svg.text(legend_left, top + 4, "Method", "start", R"(font-weight="bold")");
+  for (std::size_t m = 0; m < methods; ++m) {
+    const double y = top + 26 + 20 * static_cast<double>(m);
+    svg.add(R"(<rect x="{}" y="{}" width="16" height="12" fill="{}"/>)"
+            "\n",
+            px(legend_left), px(y - 10), method_colour(e.methods[m]));
+    svg.text(legend_left + 24, y, xml_escape(method_name(e.methods[m])));
+  }
+  draw_notes(svg, notes_top, notes);
+  return svg.finish();
+}
+
+std::vector<std::string> write_plots(const Evaluation& e, const std::string& directory) {
+  namespace fs = std::filesystem;
+  const fs::path dir(directory);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw std::runtime_error(fmt::format("cannot create plot directory '{}': {}", directory,
+                                         ec ? ec.message() : "not a directory"));
+  }
+  std::vector<std::string> written;
+  const auto write = [&](const std::string& name, const std::string& svg) {
+    const fs::path path = dir / name;
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    if (out) out << svg;
+    if (out) out.close();
+    if (!out) throw std::runtime_error(fmt::format("cannot write plot '{}'", path.string()));
+    written.push_back(path.string());
+  };
+  for (std::size_t m = 0; m < e.methods.size(); ++m) {
+    write(fmt::format("errors_{}.svg", method_name(e.methods[m])), render_error_plot(e, m));
+  }
+  for (Figure f : all_figures) {
+    write(fmt::format("compare_{}.svg", figure_key(f)), render_comparison_plot(e, f));
+  }
+  return written;
+}
+
+}  // namespace balcal::app
