@@ -315,7 +315,7 @@ TEST_CASE("TC, eq. 12 against the exact model over the 72-point revolution", "[p
     CHECK(r[1].max_abs < 1e-13);
     CHECK(paper::eq12_tc_statistics(i, 1.0, 0.0).inclination_mean == Approx(-2 * cosd(i) / sind(i)).epsilon(1e-12));
     // dS_0 alone: exact means 0 (eq. 12: dT_aver = dS_0); exact dI p-p 2√2·cos 2I·dS_0 (eq. 12:
-    // 2√2·dS_0, which agrees to cos 2I ≥ 0.9695 here).
+    // 2√2·dS_0, which agrees to cos 2I ≥ 0.9848 here).
     const auto o = stats(i, 0.0, 1.0);
     CHECK(std::abs(o[0].mean) < 1e-12);
     CHECK(std::abs(o[1].mean) < 1e-11);
