@@ -44,6 +44,7 @@
 #include "balcal/attitude.hpp"
 #include "balcal/correction.hpp"
 #include "balcal/design.hpp"
+#include "balcal/stats.hpp"
 #include "balcal/types.hpp"
 
 namespace balcal {
