@@ -1,0 +1,667 @@
+#include "simulate.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <istream>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <variant>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "balcal/angles.hpp"
+#include "balcal/attitude.hpp"
+#include "input_error.hpp"
+
+namespace balcal::app {
+
+// --- Rng --------------------------------------------------------------------------------------
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t& x) noexcept {
+  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
+
+}  // namespace
+
+Rng::Rng(std::uint64_t seed) noexcept {
+  std::uint64_t x = seed;
+  for (std::uint64_t& s : state_) s = splitmix64(x);
+}
+
+std::uint64_t Rng::next_u64() noexcept {
+  const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+  const std::uint64_t t = state_[1] << 17;
+  state_[2] ^= state_[0];
+  state_[3] ^= state_[1];
+  state_[1] ^= state_[2];
+  state_[0] ^= state_[3];
+  state_[2] ^= t;
+  state_[3] = rotl(state_[3], 45);
+  return result;
+}
+
+double Rng::uniform() noexcept { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+
+double Rng::normal() noexcept {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  double u = 0;
+  double v = 0;
+  double s = 0;
+  do {
+    u = 2 * uniform() - 1;
+    v = 2 * uniform() - 1;
+    s = u * u + v * v;
+  } while (s >= 1 || s == 0);
+  const double f = std::sqrt(-2 * std::log(s) / s);
+  spare_ = v * f;
+  has_spare_ = true;
+  return u * f;
+}
+
+// --- Models and plans -------------------------------------------------------------------------
+
+ErrorModel default_error_model() {
+  // docs/simulator.md explains each value and shows what the paper's evaluation gives with them.
+  ErrorModel m;
+  m.sensitivity_v_per_g = 5.0;
+  m.scale_error_ppm = {420, -310, 150};
+  m.bias_mg = {1.2, 2.4, -1.2};
+  m.misalignment_mrad = {{{0, 0.35, -0.6}, {-0.25, 0, 0.45}, {0.3, -0.4, 0}}};
+  m.quadratic_ug_per_g2 = {40, -30, 25};
+  m.cross_axis_ug_per_g2 = {{{0, 15, -20}, {10, 0, 25}, {-15, 20, 0}}};
+  m.noise_uv_rms = 130;
+  m.output_decimals = 5;
+  m.encoder_resolution_deg = 0.018;
+  m.inclination_positioning_noise_deg = 0.0008;
+  m.toolface_positioning_noise_deg = 0.002;
+  m.axis_play_deg = 0.0002;
+  m.base_tilt_inclination_deg = 0.012;
+  m.base_tilt_cross_deg = 0.011;
+  m.wobble_deg = 0.0017;
+  m.wobble_harmonic = 2;
+  m.wobble_phase_deg = 30;
+  return m;
+}
+
+ErrorModel ideal_error_model() {
+  ErrorModel m;
+  m.encoder_resolution_deg = 0;
+  m.wobble_harmonic = 0;
+  return m;
+}
+
+SimulationPlan default_simulation_plan() { return SimulationPlan{}; }
+
+namespace {
+
+/// Number of toolfaces in the plan's sweep: start + k·step ≤ stop (with a tolerance of 1e-9
+/// steps so that 360 is reached from 0 in 5° steps).
+long toolface_count(const SimulationPlan& plan) noexcept {
+  if (!(plan.toolface_step_deg > 0) || !(plan.toolface_stop_deg >= plan.toolface_start_deg)) return 0;
+  const double n = std::floor((plan.toolface_stop_deg - plan.toolface_start_deg) / plan.toolface_step_deg + 1e-9);
+  if (!(n < 1e7)) return 10'000'000;
+  return static_cast<long>(n) + 1;
+}
+
+}  // namespace
+
+std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
+  std::vector<NominalPosition> out;
+  if (plan.tc_positions) {
+    out.push_back({90, 0});
+    out.push_back({90, 90});
+    out.push_back({0, 0});
+  }
+  const long n = toolface_count(plan);
+  for (const double inclination : plan.set_inclinations_deg) {
+    for (long k = 0; k < n; ++k) {
+      out.push_back({inclination, plan.toolface_start_deg + static_cast<double>(k) * plan.toolface_step_deg});
+    }
+  }
+  return out;
+}
+
+// --- The simulation ---------------------------------------------------------------------------
+
+namespace {
+
+double quantise(double angle_deg, double resolution_deg) noexcept {
+  if (!(resolution_deg > 0)) return angle_deg;
+  return resolution_deg * std::round(angle_deg / resolution_deg);
+}
+
+Eigen::Matrix3d rotation_z_deg(double deg) noexcept {
+  const SinCos<double> t = sincos_deg(deg);
+  Eigen::Matrix3d r;
+  r << t.cos, -t.sin, 0, t.sin, t.cos, 0, 0, 0, 1;
+  return r;
+}
+
+Eigen::Matrix3d rotation_y_deg(double deg) noexcept {
+  const SinCos<double> i = sincos_deg(deg);
+  Eigen::Matrix3d r;
+  r << i.cos, 0, i.sin, 0, 1, 0, -i.sin, 0, i.cos;
+  return r;
+}
+
+}  // namespace
+
+TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept {
+  TurntableDeviation d;
+  d.inclination_error_deg = model.inclination_positioning_noise_deg * rng.normal();
+  d.toolface_error_deg = model.toolface_positioning_noise_deg * rng.normal();
+  d.play_x_deg = model.axis_play_deg * rng.normal();
+  d.play_y_deg = model.axis_play_deg * rng.normal();
+  return d;
+}
+
+TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+                           double nominal_toolface_deg, const TurntableDeviation& deviation) noexcept {
+  TrueAttitude a;
+  a.axis_inclination_deg =
+      quantise(nominal_inclination_deg, model.encoder_resolution_deg) + deviation.inclination_error_deg;
+  a.axis_toolface_deg =
+      quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg;
+
+  // Up direction in the frame of the (tilted) base.
+  const Eigen::Vector3d up_base =
+      Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
+                      std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
+          .normalized();
+  // Tilt of the toolface axis in the frame of the inclination axis: wobble plus bearing play.
+  const SinCos<double> w =
+      sincos_deg(static_cast<double>(model.wobble_harmonic) * a.axis_toolface_deg + model.wobble_phase_deg);
+  const Eigen::Vector3d tilt_rad(deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg),
+                                 deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg), 0.0);
+  const double tilt_angle = tilt_rad.norm();
+  const Eigen::Matrix3d tilt =
+      tilt_angle > 0 ? Eigen::AngleAxisd(tilt_angle, tilt_rad / tilt_angle).toRotationMatrix()
+                     : Eigen::Matrix3d::Identity();
+
+  a.gravity_g = rotation_z_deg(a.axis_toolface_deg) * tilt * rotation_y_deg(a.axis_inclination_deg) * up_base;
+  const AttitudeDeg<double> solved = solve_attitude_deg<double>(a.gravity_g);
+  a.inclination_deg = solved.inclination_deg;
+  a.toolface_deg = solved.toolface_valid() ? solved.toolface_deg : 0.0;
+  return a;
+}
+
+TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+                           double nominal_toolface_deg, Rng& rng) noexcept {
+  return true_attitude(model, nominal_inclination_deg, nominal_toolface_deg,
+                       draw_turntable_deviation(model, rng));
+}
+
+Eigen::Vector3d sensor_output_v(const ErrorModel& model, const Eigen::Vector3d& gravity_g) noexcept {
+  // Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
+  Eigen::Matrix3d axes;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) row(j) += 1e-3 * model.misalignment_mrad[i][j];
+    }
+    axes.row(i) = row.normalized().transpose();
+  }
+  const Eigen::Vector3d a = axes * gravity_g;
+  Eigen::Vector3d f;
+  for (int i = 0; i < 3; ++i) {
+    double cross = 0;
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) cross += model.cross_axis_ug_per_g2[i][j] * a(i) * a(j);
+    }
+    f(i) = (1 + 1e-6 * model.scale_error_ppm[i]) * a(i) + 1e-3 * model.bias_mg[i] +
+           1e-6 * (model.quadratic_ug_per_g2[i] * a(i) * a(i) + cross);
+  }
+  return model.sensitivity_v_per_g * f;
+}
+
+namespace {
+
+double round_to_decimals(double v, int decimals) noexcept {
+  if (decimals < 0) return v;
+  const double scale = std::pow(10.0, decimals);
+  return std::round(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
+}
+
+}  // namespace
+
+Eigen::Vector3d simulate_reading_v(const ErrorModel& model, const Eigen::Vector3d& gravity_g,
+                                   Rng& rng) noexcept {
+  Eigen::Vector3d v = sensor_output_v(model, gravity_g);
+  for (int i = 0; i < 3; ++i) {
+    v(i) = round_to_decimals(v(i) + 1e-6 * model.noise_uv_rms * rng.normal(), model.output_decimals);
+  }
+  return v;
+}
+
+std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
+                                       std::uint64_t seed) {
+  validate(SimulationConfig{model, plan, seed}, "simulation");
+  Rng rng(seed);
+  std::vector<SimulatedReading> out;
+  const std::vector<NominalPosition> positions = plan_positions(plan);
+  out.reserve(positions.size() * static_cast<std::size_t>(plan.readings_per_position));
+  for (const NominalPosition& p : positions) {
+    const TrueAttitude truth = true_attitude(model, p.inclination_deg, p.toolface_deg, rng);
+    for (int r = 0; r < plan.readings_per_position; ++r) {
+      out.push_back({p, simulate_reading_v(model, truth.gravity_g, rng)});
+    }
+  }
+  return out;
+}
+
+void write_simulation_csv(std::ostream& out, const ErrorModel& model, const SimulationPlan& plan,
+                          std::uint64_t seed) {
+  const SimulationConfig config{model, plan, seed};
+  const std::vector<SimulatedReading> rows = simulate(model, plan, seed);  // validates
+
+  fmt::memory_buffer buf;
+  auto it = std::back_inserter(buf);
+  fmt::format_to(it,
+                 "# Synthetic turntable data made by `balcal simulate`, not a measurement.\n"
+                 "# Error model and plan: docs/simulator.md. Readings ax, ay, az in volts at the nominal\n"
+                 "# sensitivity; inclination_deg and toolface_deg are the commanded (nominal) turntable\n"
+                 "# position, which the true attitude misses by the turntable errors below.\n"
+                 "# Regenerate byte for byte: balcal simulate --from THIS_FILE -o NEW_FILE\n");
+  fmt::format_to(it, "{}", format_model(config, "# "));
+  fmt::format_to(it, "inclination_deg,toolface_deg,ax,ay,az\n");
+  const int d = model.output_decimals;
+  for (const SimulatedReading& r : rows) {
+    if (d >= 0) {
+      fmt::format_to(it, "{},{},{:.{}f},{:.{}f},{:.{}f}\n", r.nominal.inclination_deg,
+                     r.nominal.toolface_deg, r.reading_v(0), d, r.reading_v(1), d, r.reading_v(2), d);
+    } else {
+      fmt::format_to(it, "{},{},{},{},{}\n", r.nominal.inclination_deg, r.nominal.toolface_deg,
+                     r.reading_v(0), r.reading_v(1), r.reading_v(2));
+    }
+  }
+  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+}
+
+// --- Model files ------------------------------------------------------------------------------
+
+namespace {
+
+using ValueRef = std::variant<double*, int*, bool*, std::uint64_t*, std::vector<double>*>;
+
+struct Parameter {
+  ParameterInfo info;
+  std::function<ValueRef(SimulationConfig&)> ref;
+  double min = -1e300;  ///< accepted range of a number or of each list element
+  double max = 1e300;
+};
+
+constexpr std::array<char, 3> axis_names{'x', 'y', 'z'};
+
+std::vector<Parameter> build_parameters() {
+  std::vector<Parameter> p;
+  std::string group;
+  const auto add = [&p, &group](std::string key, std::string unit, std::string help,
+                                std::function<ValueRef(SimulationConfig&)> ref, double min, double max) {
+    p.push_back({{std::move(key), std::move(unit), std::move(help), group}, std::move(ref), min, max});
+  };
+  group = "Run";
+  add("seed", "", "seed of the random generator (splitmix64-seeded xoshiro256**), 0 to 2^64-1",
+      [](SimulationConfig& c) -> ValueRef { return &c.seed; }, 0, 0);
+
+  group = "Accelerometer";
+  add("sensitivity_v_per_g", "V/g", "nominal sensitivity of the analogue output",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.sensitivity_v_per_g; }, 1e-9, 1e9);
+  for (int i = 0; i < 3; ++i) {
+    const char a = axis_names[i];
+    add(fmt::format("scale_error_{}_ppm", a), "ppm", fmt::format("scale-factor error of the {} axis", a),
+        [i](SimulationConfig& c) -> ValueRef { return &c.model.scale_error_ppm[i]; }, -1e5, 1e5);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const char a = axis_names[i];
+    add(fmt::format("bias_{}_mg", a), "mg", fmt::format("bias of the {} axis, 5 mV per mg at 5 V/g", a),
+        [i](SimulationConfig& c) -> ValueRef { return &c.model.bias_mg[i]; }, -1000, 1000);
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) continue;
+      const char a = axis_names[i];
+      const char b = axis_names[j];
+      add(fmt::format("misalignment_{}{}_mrad", a, b), "mrad",
+          fmt::format("tilt of the {} sensitive axis towards case axis {}", a, b),
+          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.misalignment_mrad[i][j]; }, -100, 100);
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    const char a = axis_names[i];
+    add(fmt::format("quadratic_{}_ug_per_g2", a), "ug/g^2",
+        fmt::format("quadratic nonlinearity K2 of the {} axis: adds K2*a{}^2", a, a),
+        [i](SimulationConfig& c) -> ValueRef { return &c.model.quadratic_ug_per_g2[i]; }, -1e5, 1e5);
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) continue;
+      const char a = axis_names[i];
+      const char b = axis_names[j];
+      add(fmt::format("cross_axis_{}{}_ug_per_g2", a, b), "ug/g^2",
+          fmt::format("cross-axis nonlinearity of the {} axis: adds K*a{}*a{}", a, a, b),
+          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.cross_axis_ug_per_g2[i][j]; }, -1e5, 1e5);
+    }
+  }
+  add("noise_uv_rms", "uV", "white noise of every reading of every axis, rms at the analogue output",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.noise_uv_rms; }, 0, 1e6);
+  add("output_decimals", "", "decimal places of the recorded volts (paper: 5); -1: no rounding",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.output_decimals; }, -1, 12);
+
+  group = "Turntable";
+  add("encoder_resolution_deg", "deg",
+      "turntable encoder resolution, both axes: the table reaches the nearest multiple; 0: continuous",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.encoder_resolution_deg; }, 0, 10);
+  add("inclination_positioning_noise_deg", "deg", "random positioning error (sigma) of the inclination axis",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.inclination_positioning_noise_deg; }, 0, 10);
+  add("toolface_positioning_noise_deg", "deg", "random positioning error (sigma) of the toolface axis",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.toolface_positioning_noise_deg; }, 0, 10);
+  add("axis_play_deg", "deg",
+      "random tilt (sigma per component) of the toolface axis in its bearings at each position",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.axis_play_deg; }, 0, 10);
+  add("base_tilt_inclination_deg", "deg", "tilt of the turntable base from level that adds to the inclination",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_inclination_deg; }, -10, 10);
+  add("base_tilt_cross_deg", "deg",
+      "tilt of the turntable base across the inclination plane (turns T by ~atan(tilt/sin I) near vertical)",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_cross_deg; }, -10, 10);
+  add("wobble_deg", "deg", "amplitude of the wobble (tilt) of the toolface axis",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_deg; }, -10, 10);
+  add("wobble_harmonic", "", "times the wobble turns per revolution of the toolface axis (-100 to 100)",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_harmonic; }, -100, 100);
+  add("wobble_phase_deg", "deg", "phase of the wobble at toolface 0",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_phase_deg; }, -1e6, 1e6);
+
+  group = "Plan";
+  add("sets_deg", "deg", "inclinations of the test sets, comma-separated, each 0 to 180",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.set_inclinations_deg; }, 0, 180);
+  add("toolface_start_deg", "deg", "first toolface of every set's sweep",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_start_deg; }, -3600, 3600);
+  add("toolface_stop_deg", "deg", "last toolface of the sweep (inclusive)",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_stop_deg; }, -3600, 3600);
+  add("toolface_step_deg", "deg", "toolface step of the sweep",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_step_deg; }, 1e-6, 3600);
+  add("tc_positions", "", "also record TC's x-up (90,0), y-up (90,90), z-up (0,0) positions first: true/false",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.tc_positions; }, 0, 0);
+  add("readings_per_position", "", "consecutive readings recorded at each position (paper: 4)",
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.readings_per_position; }, 1, 10000);
+  return p;
+}
+
+const std::vector<Parameter>& parameters() {
+  static const std::vector<Parameter> p = build_parameters();
+  return p;
+}
+
+const Parameter* find_parameter(std::string_view key) {
+  for (const Parameter& p : parameters()) {
+    if (p.info.key == key) return &p;
+  }
+  return nullptr;
+}
+
+std::string_view trim(std::string_view s) {
+  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  while (!s.empty() && space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string format_double(double v) { return fmt::format("{}", v); }
+
+/// Parses a finite double; returns an error message or "".
+std::string parse_double(std::string_view text, double& out) {
+  std::string_view t = trim(text);
+  if (t.empty()) return "missing value";
+  std::string_view digits = t;
+  if (digits.front() == '+') digits.remove_prefix(1);
+  double v = 0;
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v) || digits.empty()) {
+    return fmt::format("'{}' is not a finite number", t);
+  }
+  out = v;
+  return "";
+}
+
+std::string check_range(const Parameter& p, double v) {
+  if (v < p.min || v > p.max) {
+    return fmt::format("{} is out of range [{}, {}]", format_double(v), format_double(p.min),
+                       format_double(p.max));
+  }
+  return "";
+}
+
+/// Sets the parameter; returns an error message or "".
+std::string assign(const Parameter& p, SimulationConfig& config, std::string_view text) {
+  const std::string_view t = trim(text);
+  return std::visit(
+      [&](auto* target) -> std::string {
+        using T = std::remove_pointer_t<decltype(target)>;
+        if constexpr (std::is_same_v<T, double>) {
+          double v = 0;
+          if (std::string e = parse_double(t, v); !e.empty()) return e;
+          if (std::string e = check_range(p, v); !e.empty()) return e;
+          *target = v;
+        } else if constexpr (std::is_same_v<T, int>) {
+          if (t.empty()) return "missing value";
+          int v = 0;
+          std::string_view digits = t;
+          if (digits.front() == '+') digits.remove_prefix(1);
+          const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+          if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty()) {
+            return fmt::format("'{}' is not an integer", t);
+          }
+          if (std::string e = check_range(p, v); !e.empty()) return e;
+          *target = v;
+        } else if constexpr (std::is_same_v<T, bool>) {
+          std::string lower(t);
+          std::transform(lower.begin(), lower.end(), lower.begin(),
+                         [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+          if (lower == "true" || lower == "yes" || lower == "on" || lower == "1") {
+            *target = true;
+          } else if (lower == "false" || lower == "no" || lower == "off" || lower == "0") {
+            *target = false;
+          } else {
+            return fmt::format("'{}' is not true or false", t);
+          }
+        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+          if (t.empty()) return "missing value";
+          std::uint64_t v = 0;
+          const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+          if (ec != std::errc() || end != t.data() + t.size()) {
+            return fmt::format("'{}' is not an integer from 0 to 18446744073709551615", t);
+          }
+          *target = v;
+        } else {
+          // Comma-separated; an empty text is an empty list.
+          std::vector<double> values;
+          if (!t.empty()) {
+            std::string_view rest = t;
+            while (true) {
+              const std::size_t cut = rest.find(',');
+              double v = 0;
+              if (std::string e = parse_double(rest.substr(0, cut), v); !e.empty()) return e;
+              if (std::string e = check_range(p, v); !e.empty()) return e;
+              values.push_back(v);
+              if (cut == std::string_view::npos) break;
+              rest = rest.substr(cut + 1);
+            }
+          }
+          *target = std::move(values);
+        }
+        return "";
+      },
+      p.ref(config));
+}
+
+}  // namespace
+
+const std::vector<ParameterInfo>& model_parameters() {
+  static const std::vector<ParameterInfo> infos = [] {
+    std::vector<ParameterInfo> v;
+    for (const Parameter& p : parameters()) v.push_back(p.info);
+    return v;
+  }();
+  return infos;
+}
+
+std::string parameter_value(const SimulationConfig& config, std::string_view key) {
+  const Parameter* p = find_parameter(key);
+  if (p == nullptr) return "";
+  SimulationConfig copy = config;
+  return std::visit(
+      [](auto* value) -> std::string {
+        using T = std::remove_pointer_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, double>) {
+          return format_double(*value);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return *value ? "true" : "false";
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          std::string s;
+          for (const double v : *value) s += (s.empty() ? "" : ", ") + format_double(v);
+          return s;
+        } else {
+          return fmt::format("{}", *value);
+        }
+      },
+      p->ref(copy));
+}
+
+std::string try_set_parameter(SimulationConfig& config, std::string_view key, std::string_view text) {
+  const Parameter* p = find_parameter(key);
+  if (p == nullptr) return "unknown key (docs/simulator.md lists the keys)";
+  return assign(*p, config, text);
+}
+
+void set_parameter(SimulationConfig& config, std::string_view key, std::string_view text,
+                   const std::string& source, long line) {
+  if (std::string e = try_set_parameter(config, key, text); !e.empty()) {
+    throw InputError(source, line, std::string(key), e);
+  }
+}
+
+void validate(const SimulationConfig& config, const std::string& source) {
+  const SimulationPlan& plan = config.plan;
+  if (!(plan.toolface_stop_deg >= plan.toolface_start_deg)) {
+    throw InputError(source, 0, "toolface_stop_deg",
+                     fmt::format("stop {} is before start {}", format_double(plan.toolface_stop_deg),
+                                 format_double(plan.toolface_start_deg)));
+  }
+  const long toolfaces = toolface_count(plan);
+  const double rows = (static_cast<double>(toolfaces) * static_cast<double>(plan.set_inclinations_deg.size()) +
+                       (plan.tc_positions ? 3.0 : 0.0)) *
+                      plan.readings_per_position;
+  if (rows < 1) throw InputError(source, 0, "sets_deg", "the plan has no positions (no sets and no TC positions)");
+  if (rows > 1e7) {
+    throw InputError(source, 0, "toolface_step_deg",
+                     fmt::format("the plan would write {} rows (at most 10000000)", rows));
+  }
+  SimulationConfig copy = config;  // the accessors take a mutable config; nothing is changed
+  for (const Parameter& p : parameters()) {  // values set directly in the struct, not parsed
+    const std::string bad = std::visit(
+        [&p](auto* value) -> std::string {
+          using T = std::remove_pointer_t<decltype(value)>;
+          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+            const auto v = static_cast<double>(*value);
+            if (!std::isfinite(v)) return "not a finite number";
+            return check_range(p, v);
+          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            for (const double v : *value) {
+              if (!std::isfinite(v)) return "not a finite number";
+              if (std::string e = check_range(p, v); !e.empty()) return e;
+            }
+            return "";
+          } else {
+            return "";
+          }
+        },
+        p.ref(copy));
+    if (!bad.empty()) throw InputError(source, 0, std::string(p.info.key), bad);
+  }
+}
+
+std::string format_model(const SimulationConfig& config, std::string_view prefix) {
+  std::string out;
+  for (const Parameter& p : parameters()) {
+    out += fmt::format("{}{} = {}\n", prefix, p.info.key, parameter_value(config, p.info.key));
+  }
+  return out;
+}
+
+namespace {
+
+/// Parses one "key = value" line (already stripped of any comment prefix).
+void parse_model_line(SimulationConfig& config, std::string_view text, const std::string& source,
+                      long line, std::set<std::string, std::less<>>& seen) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos) {
+    throw InputError(source, line, "", fmt::format("expected 'key = value', got '{}'", trim(text)));
+  }
+  const std::string key(trim(text.substr(0, eq)));
+  if (key.empty()) throw InputError(source, line, "", "missing key before '='");
+  if (!seen.insert(key).second) throw InputError(source, line, key, "key given twice");
+  set_parameter(config, key, text.substr(eq + 1), source, line);
+}
+
+}  // namespace
+
+SimulationConfig read_model_text(std::istream& in, const std::string& source, const SimulationConfig& base) {
+  SimulationConfig config = base;
+  std::set<std::string, std::less<>> seen;
+  std::string raw;
+  long line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const std::string_view t = trim(raw);
+    if (t.empty() || t.front() == '#') continue;
+    parse_model_line(config, t, source, line, seen);
+  }
+  validate(config, source);
+  return config;
+}
+
+SimulationConfig read_model_file(const std::string& path, const SimulationConfig& base) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "cannot open model file");
+  return read_model_text(in, path, base);
+}
+
+SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string& source) {
+  SimulationConfig config;
+  std::set<std::string, std::less<>> seen;
+  std::string raw;
+  long line = 0;
+  while (std::getline(csv, raw)) {
+    ++line;
+    std::string_view t = trim(raw);
+    if (t.empty()) continue;
+    if (t.front() != '#') break;  // the header row: the comment header is over
+    t.remove_prefix(1);
+    if (t.find('=') == std::string_view::npos) continue;  // prose
+    parse_model_line(config, trim(t), source, line, seen);
+  }
+  for (const Parameter& p : parameters()) {
+    if (!seen.contains(p.info.key)) {
+      throw InputError(source, 0, std::string(p.info.key),
+                       "missing from the comment header: not a file written by balcal simulate?");
+    }
+  }
+  validate(config, source);
+  return config;
+}
+
+}  // namespace balcal::app

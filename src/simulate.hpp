@@ -1,0 +1,275 @@
+#pragma once
+/// \file simulate.hpp
+/// A realistic turntable simulator (docs/simulator.md): synthetic turntable CSV files
+/// (docs/csv.md schema `inclination_deg,toolface_deg,ax,ay,az`) made from a documented error
+/// model of a triaxial quartz-flexure accelerometer with analogue 5 V/g output and of a test
+/// turntable (encoder quantisation, positioning noise, a tilted base and a wobbling toolface axis).
+///
+/// Everything is deterministic: a seeded xoshiro256** generator and a polar normal deviate of our
+/// own (never std::normal_distribution, whose output differs between standard libraries), so a
+/// file is regenerable byte for byte from the model and seed written into its comment header.
+///
+/// Every position draws the same number of random deviates whatever the parameter values
+/// (a term switched off is multiplied by zero, not skipped): two models run with one seed share
+/// their random numbers, which keeps Monte Carlo comparisons of one term against another paired.
+
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace balcal::app {
+
+// --- Random numbers ---------------------------------------------------------------------------
+
+/// xoshiro256** (Blackman & Vigna), its 256-bit state seeded by splitmix64 from a 64-bit seed,
+/// with uniform and standard normal deviates of our own. Same seed, same sequence, everywhere.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) noexcept;
+  /// The next 64 random bits.
+  std::uint64_t next_u64() noexcept;
+  /// Uniform in [0, 1), 53 random bits.
+  double uniform() noexcept;
+  /// Standard normal N(0, 1): Marsaglia's polar method; the second deviate of each pair is kept
+  /// for the next call.
+  double normal() noexcept;
+
+ private:
+  std::array<std::uint64_t, 4> state_{};
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
+// --- The error model --------------------------------------------------------------------------
+
+/// Error model of the accelerometer triad and of the turntable (docs/simulator.md gives the
+/// equations). Axis arrays are indexed x, y, z (0, 1, 2) in the tool (case) frame. Matrix entries
+/// [i][j] with i = j are unused and must be 0. All defaults are those of default_error_model().
+///
+/// Sensor, per axis i with true specific force a = A·g (A: unit sensitive axes as rows):
+///   V_i = sensitivity·[(1 + s_i)·a_i + b_i + q_i·a_i² + Σ_{j≠i} c_ij·a_i·a_j] + n_i,
+/// rounded to output_decimals. Turntable: the true attitude is the nominal one quantised to the
+/// encoder resolution, plus positioning noise, seen through the base tilt and the axis wobble.
+struct ErrorModel {
+  // Accelerometer triad.
+  /// Nominal sensitivity of the analogue output, volts per g.
+  double sensitivity_v_per_g = 5.0;
+  /// Scale-factor error s_i of each axis, parts per million of the sensitivity.
+  std::array<double, 3> scale_error_ppm{};
+  /// Bias b_i of each axis, mg (1 mg = 1e-3 g; 5 mV at 5 V/g).
+  std::array<double, 3> bias_mg{};
+  /// Misalignment: [i][j] is the tilt of sensitive axis i towards case axis j, mrad; the
+  /// sensitive axis is A_i = normalise(e_i + Σ_j m_ij·1e-3·e_j). The axes are not orthogonal.
+  std::array<std::array<double, 3>, 3> misalignment_mrad{};
+  /// Quadratic nonlinearity q_i (K2) of each axis, µg/g².
+  std::array<double, 3> quadratic_ug_per_g2{};
+  /// Cross-axis nonlinearity: [i][j] is the coefficient c_ij of a_i·a_j in axis i's output, µg/g².
+  std::array<std::array<double, 3>, 3> cross_axis_ug_per_g2{};
+  /// White noise added to every reading of every axis, µV rms at the analogue output.
+  double noise_uv_rms = 0;
+  /// Decimal places of the recorded volts (the paper keeps 5); −1: no rounding, shortest
+  /// round-trip text in the CSV.
+  int output_decimals = 5;
+
+  // Turntable.
+  /// Encoder resolution of both turntable axes, degrees: the table reaches the multiple of this
+  /// nearest to the commanded angle; 0 = continuous.
+  double encoder_resolution_deg = 0.018;
+  /// Random positioning error (σ) of the inclination axis at each position, degrees.
+  double inclination_positioning_noise_deg = 0;
+  /// Random positioning error (σ) of the toolface axis at each position, degrees.
+  double toolface_positioning_noise_deg = 0;
+  /// Random tilt (σ per horizontal component) of the toolface axis in its bearings at each
+  /// position (bearing play), degrees.
+  double axis_play_deg = 0;
+  /// Tilt of the turntable base from level, degrees: the component that adds to the inclination
+  /// (about the inclination axis).
+  double base_tilt_inclination_deg = 0;
+  /// Tilt of the turntable base from level across the inclination plane, degrees: near vertical
+  /// it turns the toolface by about atan(tilt/sin I).
+  double base_tilt_cross_deg = 0;
+  /// Wobble of the toolface axis: amplitude of its tilt, degrees ...
+  double wobble_deg = 0;
+  /// ... turning `wobble_harmonic` times per revolution of the toolface axis (in the frame of
+  /// the inclination axis; 0 = a fixed tilt, −1 = a tilt fixed in the tool, which is a
+  /// mounting misalignment) ...
+  int wobble_harmonic = 2;
+  /// ... with this phase at toolface 0, degrees.
+  double wobble_phase_deg = 0;
+
+  friend bool operator==(const ErrorModel&, const ErrorModel&) = default;
+};
+
+/// The default model, chosen so that the paper's evaluation of its output gives figures of the
+/// paper's order (docs/simulator.md has the table).
+[[nodiscard]] ErrorModel default_error_model();
+
+/// An ideal sensor and turntable: sensitivity 5 V/g, every error term 0, rounding to 5
+/// decimals kept (set output_decimals = −1 to switch it off), encoder resolution 0.
+[[nodiscard]] ErrorModel ideal_error_model();
+
+// --- The turntable plan -----------------------------------------------------------------------
+
+/// A commanded (nominal) turntable position, degrees: what the CSV's reference columns hold.
+struct NominalPosition {
+  double inclination_deg = 0;
+  double toolface_deg = 0;
+};
+
+/// What the simulated test runs: inclination sets swept in toolface, TC's three positions, and
+/// the readings taken at each position.
+struct SimulationPlan {
+  /// Inclinations of the test sets, degrees (the paper's five by default).
+  std::vector<double> set_inclinations_deg{5.004, 3.006, 1.998, 1.206, 0.612};
+  /// Toolface sweep of every set, degrees: start, start + step, ... up to stop inclusive (both
+  /// ends: 0° to 360° in 5° steps is 73 positions).
+  double toolface_start_deg = 0;
+  double toolface_stop_deg = 360;
+  double toolface_step_deg = 5;
+  /// Also record TC's positions first: x-up (I=90°, T=0°), y-up (90°, 90°), z-up (0°, 0°).
+  bool tc_positions = true;
+  /// Consecutive readings recorded at each position (the paper averages 4).
+  int readings_per_position = 4;
+
+  friend bool operator==(const SimulationPlan&, const SimulationPlan&) = default;
+};
+
+/// The default plan: the paper's five sets at 73 toolfaces each, TC's positions, 4 readings.
+[[nodiscard]] SimulationPlan default_simulation_plan();
+
+/// The positions of a plan in the order they are written: TC's three (when enabled), then each
+/// set's toolface sweep in the order of set_inclinations_deg.
+[[nodiscard]] std::vector<NominalPosition> plan_positions(const SimulationPlan& plan);
+
+/// The seed of the bundled data/sample_turntable.csv, and the default seed.
+inline constexpr std::uint64_t sample_seed = 20240607;
+
+/// Everything that makes a file: model, plan and seed. This is what the comment header of a
+/// simulated file and a --model file hold.
+struct SimulationConfig {
+  ErrorModel model = default_error_model();
+  SimulationPlan plan = default_simulation_plan();
+  std::uint64_t seed = sample_seed;
+
+  friend bool operator==(const SimulationConfig&, const SimulationConfig&) = default;
+};
+
+// --- The simulation ---------------------------------------------------------------------------
+
+/// The random part of one turntable position, drawn by draw_turntable_deviation().
+struct TurntableDeviation {
+  double inclination_error_deg = 0;  ///< positioning error of the inclination axis
+  double toolface_error_deg = 0;     ///< positioning error of the toolface axis
+  double play_x_deg = 0;             ///< bearing play tilt, about the inclination axis
+  double play_y_deg = 0;             ///< bearing play tilt, across
+};
+
+/// Draws the positioning errors and bearing play of one position: always 4 normal deviates.
+[[nodiscard]] TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept;
+
+/// The true attitude of the tool at a nominal position.
+struct TrueAttitude {
+  double inclination_deg = 0;  ///< true inclination of the tool axis, degrees
+  double toolface_deg = 0;     ///< true gravity toolface, degrees in [0°, 360°) (0 when vertical)
+  double axis_inclination_deg = 0;  ///< angle reached by the inclination axis (quantised + noise)
+  double axis_toolface_deg = 0;     ///< angle reached by the toolface axis (quantised + noise)
+  Eigen::Vector3d gravity_g = Eigen::Vector3d::UnitZ();  ///< true g in the tool frame, unit, g
+};
+
+/// The true attitude at a commanded (nominal) position, degrees, with a given random deviation:
+/// g_tool = R_z(T_a)·W(T_a)·R_y(I_a)·u_base, with I_a, T_a the axis angles reached (quantised
+/// to the encoder resolution, plus positioning errors), u_base the up direction in the tilted
+/// base, W the toolface axis's wobble and play tilt. With every turntable term 0, g_tool equals
+/// balcal::gravity_vector_deg(I, T) (paper eq. 1).
+[[nodiscard]] TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+                                         double nominal_toolface_deg,
+                                         const TurntableDeviation& deviation) noexcept;
+
+/// As above, drawing the deviation from `rng` (4 normal deviates).
+[[nodiscard]] TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+                                         double nominal_toolface_deg, Rng& rng) noexcept;
+
+/// The noise-free, unrounded sensor output, volts, for a true gravity vector in g (tool frame).
+[[nodiscard]] Eigen::Vector3d sensor_output_v(const ErrorModel& model,
+                                              const Eigen::Vector3d& gravity_g) noexcept;
+
+/// One raw reading, volts: sensor_output_v() plus white noise (always 3 normal deviates from
+/// `rng`), rounded to model.output_decimals.
+[[nodiscard]] Eigen::Vector3d simulate_reading_v(const ErrorModel& model,
+                                                 const Eigen::Vector3d& gravity_g, Rng& rng) noexcept;
+
+/// One simulated row: the nominal position and one reading.
+struct SimulatedReading {
+  NominalPosition nominal;
+  Eigen::Vector3d reading_v = Eigen::Vector3d::Zero();
+};
+
+/// Runs the plan: for each position of plan_positions() draw the turntable deviation, then
+/// readings_per_position readings. Throws InputError when the configuration is invalid.
+[[nodiscard]] std::vector<SimulatedReading> simulate(const ErrorModel& model,
+                                                     const SimulationPlan& plan, std::uint64_t seed);
+
+/// Writes a complete turntable CSV: the comment header (what made the file, every parameter and
+/// the seed, as "# key = value" lines that read_model_text() parses back), the header row
+/// `inclination_deg,toolface_deg,ax,ay,az`, one row per reading. Throws InputError (before
+/// writing anything) when the configuration is invalid.
+void write_simulation_csv(std::ostream& out, const ErrorModel& model, const SimulationPlan& plan,
+                          std::uint64_t seed);
+
+// --- Model files ------------------------------------------------------------------------------
+
+/// One parameter of a model file: its key, unit and meaning (for --help and docs).
+struct ParameterInfo {
+  std::string key;    ///< e.g. "bias_x_mg"
+  std::string unit;   ///< e.g. "mg"; empty for counts and flags
+  std::string help;   ///< one line
+  std::string group;  ///< "Run", "Accelerometer", "Turntable" or "Plan"
+};
+
+/// Every key a model file (and a simulated file's header) may hold, in the order they are written.
+[[nodiscard]] const std::vector<ParameterInfo>& model_parameters();
+
+/// The value of `key` in `config` as model-file text (doubles in shortest round-trip form).
+/// Precondition: key is one of model_parameters().
+[[nodiscard]] std::string parameter_value(const SimulationConfig& config, std::string_view key);
+
+/// Sets `key` from `text`; returns "" when done, else why not ("unknown key", "'abc' is not a
+/// finite number", "... out of range [min, max]"), leaving `config` unchanged.
+[[nodiscard]] std::string try_set_parameter(SimulationConfig& config, std::string_view key,
+                                            std::string_view text);
+
+/// Sets `key` from `text`. Throws InputError(source, line, key, message) for an unknown key or a
+/// bad value (not a number, out of range).
+void set_parameter(SimulationConfig& config, std::string_view key, std::string_view text,
+                   const std::string& source, long line);
+
+/// Checks the whole configuration (ranges that involve several keys, plan size). Throws
+/// InputError(source, 0, key, message) naming the offending key.
+void validate(const SimulationConfig& config, const std::string& source);
+
+/// The model file text of `config`: one "key = value" line per parameter, each line prefixed
+/// with `prefix` ("# " in a CSV header).
+[[nodiscard]] std::string format_model(const SimulationConfig& config, std::string_view prefix = "");
+
+/// Parses a model file: "key = value" lines; '#' starts a comment line; blank lines skipped;
+/// CRLF accepted. Keys not in the file keep their values from `base`. A key given twice is an
+/// error. Throws InputError naming source, line and key; validates the result.
+[[nodiscard]] SimulationConfig read_model_text(std::istream& in, const std::string& source,
+                                               const SimulationConfig& base = {});
+
+/// Opens and parses a model file; throws InputError when it cannot be opened.
+[[nodiscard]] SimulationConfig read_model_file(const std::string& path,
+                                               const SimulationConfig& base = {});
+
+/// The configuration recorded in a simulated CSV's comment header: the "# key = value" lines
+/// before the header row, parsed as a model file (other comment lines are ignored). Throws
+/// InputError (with the CSV's line numbers) when a header line is bad or a key is missing.
+[[nodiscard]] SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string& source);
+
+}  // namespace balcal::app

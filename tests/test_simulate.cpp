@@ -1,0 +1,708 @@
+// The turntable simulator (src/simulate.hpp, apps/cmd_simulate.cpp, docs/simulator.md).
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "balcal/balcal.hpp"
+#include "input_error.hpp"
+#include "simulate.hpp"
+
+// The command itself is compiled into this test (apps/*.cpp belong to the executable, not to a
+// library the tests link): the CLI is exercised in-process through CLI11.
+#include "../apps/cmd_simulate.cpp"
+
+namespace {
+
+using balcal::app::ErrorModel;
+using balcal::app::InputError;
+using balcal::app::SimulationConfig;
+using balcal::app::SimulationPlan;
+
+std::string csv_text(const SimulationConfig& c) {
+  std::ostringstream out;
+  balcal::app::write_simulation_csv(out, c.model, c.plan, c.seed);
+  return out.str();
+}
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+/// The data rows of a CSV text, split at commas.
+std::vector<std::vector<std::string>> data_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  bool header_seen = false;
+  for (const std::string& line : lines_of(text)) {
+    if (line.empty() || line.front() == '#') continue;
+    if (!header_seen) {
+      header_seen = true;
+      CHECK(line == "inclination_deg,toolface_deg,ax,ay,az");
+      continue;
+    }
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+/// Readings averaged per nominal position, as the paper does (4 per position).
+struct Averaged {
+  std::map<std::pair<double, double>, std::pair<Eigen::Vector3d, int>> sums;
+  std::vector<std::pair<double, double>> order;
+
+  explicit Averaged(const std::vector<balcal::app::SimulatedReading>& rows) {
+    for (const auto& r : rows) {
+      const std::pair<double, double> key{r.nominal.inclination_deg, r.nominal.toolface_deg};
+      const auto [it, inserted] = sums.try_emplace(key, Eigen::Vector3d::Zero(), 0);
+      if (inserted) order.push_back(key);
+      it->second.first += r.reading_v;
+      ++it->second.second;
+    }
+  }
+  [[nodiscard]] Eigen::Vector3d mean(double i, double t) const {
+    const auto& s = sums.at({i, t});
+    return s.first / s.second;
+  }
+};
+
+enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
+constexpr std::array<Method, 6> all_methods{Method::TC, Method::BC, Method::ABC,
+                                            Method::EABC, Method::EABC_sector, Method::LS};
+
+const char* name_of(Method m) {
+  switch (m) {
+    case Method::TC: return "TC";
+    case Method::BC: return "BC";
+    case Method::ABC: return "ABC";
+    case Method::EABC: return "EABC";
+    case Method::EABC_sector: return "EABC-sector";
+    case Method::LS: return "LS";
+  }
+  return "?";
+}
+
+/// The paper's protocol on one set: TC from its three positions, the balance methods from the
+/// set's own positions at the design toolfaces (Ic = the set's inclination); every position of
+/// the set corrected and solved; the paper's statistics.
+balcal::ErrorStats<double> evaluate_set(const Averaged& data, Method m, double set_deg) {
+  balcal::Design<double> d;
+  switch (m) {
+    case Method::TC: d = balcal::tc_design<double>(); break;
+    case Method::BC: d = balcal::bc_design(set_deg); break;
+    case Method::ABC: d = balcal::abc_design(set_deg); break;
+    case Method::EABC: d = balcal::eabc_design(set_deg); break;
+    case Method::EABC_sector: d = balcal::eabc_sector_design(set_deg); break;
+    case Method::LS: d = balcal::ls_design(set_deg); break;
+  }
+  std::vector<balcal::Vector3<double>> readings;
+  for (const auto& p : d.position_span()) readings.push_back(data.mean(p.inclination_deg, p.toolface_deg));
+  const balcal::CalibrationResult<double> cal = balcal::calibrate<double>(d, readings);
+  REQUIRE(cal.ok());
+  balcal::ErrorAccumulator<double> acc;
+  for (const auto& [i, t] : data.order) {
+    if (i != set_deg) continue;
+    acc.add(i, t, balcal::solve_attitude_deg<double>(cal.correction->apply(data.mean(i, t))));
+  }
+  return acc.result();
+}
+
+double max_abs_error(const balcal::ErrorStats<double>& s, bool toolface) {
+  const auto& series = toolface ? s.toolface_error_deg : s.inclination_error_deg;
+  return series.max_abs;
+}
+
+/// What the 5-decimal rounding alone can do to the inclination: 1.5e-6 rad (see below).
+const double raw_inclination_deg = balcal::rad_to_deg(1.5e-6);
+
+/// Every error term off: an ideal sensor and turntable. Rounding as given.
+SimulationConfig ideal_config(int decimals) {
+  SimulationConfig c;
+  c.model = balcal::app::ideal_error_model();
+  c.model.output_decimals = decimals;
+  return c;
+}
+
+}  // namespace
+
+// --- Random numbers ---------------------------------------------------------------------------
+
+TEST_CASE("Rng: same seed, same sequence; normal deviates are standard normal") {
+  balcal::app::Rng a(42);
+  balcal::app::Rng b(42);
+  balcal::app::Rng c(43);
+  bool differs = false;
+  for (int i = 0; i < 100; ++i) {
+    const std::uint64_t x = a.next_u64();
+    CHECK(x == b.next_u64());
+    differs = differs || x != c.next_u64();
+  }
+  CHECK(differs);
+
+  balcal::app::Rng r(7);
+  const int n = 200000;
+  double sum = 0;
+  double sum2 = 0;
+  double sum4 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double z = r.normal();
+    sum += z;
+    sum2 += z * z;
+    sum4 += z * z * z * z;
+  }
+  CHECK(std::abs(sum / n) < 0.01);                  // mean 0 (σ of the mean 0.0022)
+  CHECK(std::abs(sum2 / n - 1) < 0.015);            // variance 1 (σ 0.0032)
+  CHECK(std::abs(sum4 / n / ((sum2 / n) * (sum2 / n)) - 3) < 0.1);  // kurtosis 3: normal
+  for (int i = 0; i < 1000; ++i) {
+    const double u = r.uniform();
+    CHECK((u >= 0 && u < 1));
+  }
+}
+
+// --- Determinism and the bundled sample -------------------------------------------------------
+
+TEST_CASE("simulate: same seed gives identical bytes, another seed different readings") {
+  SimulationConfig c;
+  const std::string first = csv_text(c);
+  CHECK(first == csv_text(c));
+  SimulationConfig other = c;
+  other.seed = c.seed + 1;
+  const std::string second = csv_text(other);
+  CHECK(first != second);
+  // Only the readings and the seed line differ: the nominal columns are the same.
+  const auto ra = data_rows(first);
+  const auto rb = data_rows(second);
+  REQUIRE(ra.size() == rb.size());
+  int differing = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    CHECK(ra[i][0] == rb[i][0]);
+    CHECK(ra[i][1] == rb[i][1]);
+    differing += ra[i][2] != rb[i][2] ? 1 : 0;
+  }
+  CHECK(differing > static_cast<int>(ra.size()) / 2);
+}
+
+TEST_CASE("simulate: the default plan is the paper's test") {
+  const SimulationConfig c;
+  const auto positions = balcal::app::plan_positions(c.plan);
+  REQUIRE(positions.size() == 3 + 5 * 73);
+  CHECK(positions[0].inclination_deg == 90);
+  CHECK(positions[0].toolface_deg == 0);
+  CHECK(positions[1].inclination_deg == 90);
+  CHECK(positions[1].toolface_deg == 90);
+  CHECK(positions[2].inclination_deg == 0);
+  CHECK(positions[3].inclination_deg == 5.004);
+  CHECK(positions[3].toolface_deg == 0);
+  CHECK(positions[3 + 72].toolface_deg == 360);
+  CHECK(positions.back().inclination_deg == 0.612);
+  CHECK(positions.back().toolface_deg == 360);
+
+  const auto rows = data_rows(csv_text(c));
+  REQUIRE(rows.size() == (3 + 5 * 73) * 4);
+  for (const auto& r : rows) {
+    REQUIRE(r.size() == 5);
+    for (int k = 2; k < 5; ++k) {
+      const std::size_t dot = r[k].find('.');
+      REQUIRE(dot != std::string::npos);
+      CHECK(r[k].size() - dot - 1 == 5);  // 5 decimals
+    }
+  }
+  CHECK(rows[3 * 4][0] == "5.004");  // nominal columns as commanded
+  CHECK(rows[3 * 4][1] == "0");
+}
+
+TEST_CASE("data/sample_turntable.csv is the default model at the sample seed, byte for byte") {
+  const std::string path = std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv";
+  const std::string bundled = read_file(path);
+  REQUIRE(!bundled.empty());
+  SimulationConfig c;
+  REQUIRE(c.seed == balcal::app::sample_seed);
+  INFO("regenerate with: balcal simulate -o data/sample_turntable.csv (data/README.md)");
+  CHECK(bundled == csv_text(c));
+  std::istringstream in(bundled);
+  CHECK(balcal::app::read_model_from_csv_header(in, path) == c);
+}
+
+// --- Ideal sensor and turntable ---------------------------------------------------------------
+
+TEST_CASE("ideal model: readings are 5·g(I,T) to 5 decimals and every method is exact up to rounding") {
+  const SimulationConfig c = ideal_config(5);
+  const auto positions = balcal::app::plan_positions(c.plan);
+  const auto rows = data_rows(csv_text(c));
+  REQUIRE(rows.size() == positions.size() * 4);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& p = positions[i / 4];
+    const balcal::Vector3<double> g = balcal::gravity_vector_deg(p.inclination_deg, p.toolface_deg);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(rows[i][2 + k] == fmt::format("{:.5f}", 5 * g(k) + 0.0));
+    }
+  }
+
+  const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
+  for (const double set : c.plan.set_inclinations_deg) {
+    // Rounding moves each component by at most 0.5e-5 V, i.e. 1e-6 g: the horizontal
+    // direction by at most 1.5e-6/sin I rad and the inclination by 1.5e-6 rad, amplified by the
+    // calibration (from rounded readings too) by a small factor.
+    const double raw_deg = balcal::rad_to_deg(1.5e-6 / std::sin(balcal::deg_to_rad(set)));
+    for (const Method m : all_methods) {
+      INFO(name_of(m) << " at " << set);
+      const auto s = evaluate_set(data, m, set);
+      CHECK(s.toolface_error_deg.count == 73);
+      const double gain = m == Method::EABC ? 8 : 3;  // measured: up to 4.9 and 1.8
+      CHECK(max_abs_error(s, true) < gain * raw_deg);
+      CHECK(max_abs_error(s, false) < gain * raw_inclination_deg);
+    }
+  }
+}
+
+TEST_CASE("ideal model without rounding: every method exact to 1e-9 degrees") {
+  const SimulationConfig c = ideal_config(-1);
+  const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
+  for (const double set : c.plan.set_inclinations_deg) {
+    for (const Method m : all_methods) {
+      INFO(name_of(m) << " at " << set);
+      const auto s = evaluate_set(data, m, set);
+      CHECK(max_abs_error(s, true) < 1e-9);
+      CHECK(max_abs_error(s, false) < 1e-9);
+    }
+  }
+}
+
+// --- Bias and scale only ----------------------------------------------------------------------
+
+TEST_CASE("bias and scale only: balance methods exact at the calibration inclination, TC not") {
+  for (const int decimals : {-1, 5}) {
+    SimulationConfig c = ideal_config(decimals);
+    c.model.bias_mg = {1.5, -2.0, 0.8};
+    c.model.scale_error_ppm = {500, -300, 200};
+    SECTION(decimals < 0 ? "unrounded" : "rounded to 5 decimals") {
+      const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
+      for (const double set : c.plan.set_inclinations_deg) {
+        const double raw_deg = balcal::rad_to_deg(1.5e-6 / std::sin(balcal::deg_to_rad(set)));
+        for (const Method m : all_methods) {
+          INFO(name_of(m) << " at " << set << ", decimals " << decimals);
+          const auto s = evaluate_set(data, m, set);
+          if (m == Method::TC) {
+            // TC cannot absorb a bias: an error of order b/k rad in toolface (docs/methods.md).
+            CHECK(s.toolface_error_deg.peak_to_peak > 0.1);
+            continue;
+          }
+          const double gain = m == Method::EABC ? 8 : 3;  // measured: up to 4.9 and 1.8
+          CHECK(max_abs_error(s, true) < (decimals < 0 ? 1e-9 : gain * raw_deg));
+          CHECK(max_abs_error(s, false) < (decimals < 0 ? 1e-9 : gain * raw_inclination_deg));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("affine sensor (bias, scale, misalignment): balance methods still exact, unrounded") {
+  SimulationConfig c = ideal_config(-1);
+  c.model.bias_mg = {1.5, -2.0, 0.8};
+  c.model.scale_error_ppm = {500, -300, 200};
+  c.model.misalignment_mrad = {{{0, 0.5, -0.4}, {0.3, 0, 0.6}, {-0.2, 0.7, 0}}};
+  const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
+  for (const double set : c.plan.set_inclinations_deg) {
+    for (const Method m : {Method::BC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS}) {
+      INFO(name_of(m) << " at " << set);
+      const auto s = evaluate_set(data, m, set);
+      CHECK(max_abs_error(s, true) < 1e-9);
+      CHECK(max_abs_error(s, false) < 1e-9);
+    }
+  }
+}
+
+// --- The sensor and turntable terms -----------------------------------------------------------
+
+TEST_CASE("sensor_output_v: each term as documented") {
+  const Eigen::Vector3d g(0.6, 0, 0.8);
+  ErrorModel m = balcal::app::ideal_error_model();
+  CHECK((balcal::app::sensor_output_v(m, g) - 5 * g).norm() < 1e-15);
+
+  m.bias_mg = {2, 0, 0};
+  CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 0.002)).epsilon(1e-14));
+  m = balcal::app::ideal_error_model();
+  m.scale_error_ppm = {0, 0, 1000};
+  CHECK(balcal::app::sensor_output_v(m, g)(2) == Approx(5 * 0.8 * 1.001).epsilon(1e-14));
+  m = balcal::app::ideal_error_model();
+  m.quadratic_ug_per_g2 = {100, 0, 0};
+  CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 100e-6 * 0.36)).epsilon(1e-14));
+  m = balcal::app::ideal_error_model();
+  m.cross_axis_ug_per_g2[0][2] = 50;  // x output gets 50 µg/g²·ax·az
+  CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 50e-6 * 0.6 * 0.8)).epsilon(1e-14));
+  m = balcal::app::ideal_error_model();
+  m.misalignment_mrad[1][0] = 1;  // y axis tilted 1 mrad towards x: y sees 1e-3·gx
+  CHECK(balcal::app::sensor_output_v(m, g)(1) == Approx(5 * 0.6e-3 / std::sqrt(1 + 1e-6)).epsilon(1e-12));
+
+  m = balcal::app::ideal_error_model();
+  m.noise_uv_rms = 100;
+  m.output_decimals = -1;
+  balcal::app::Rng rng(3);
+  double sum2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    sum2 += (balcal::app::simulate_reading_v(m, g, rng) - 5 * g).squaredNorm();
+  }
+  CHECK(std::sqrt(sum2 / (3 * n)) == Approx(100e-6).epsilon(0.02));  // 100 µV rms per axis
+}
+
+TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobble") {
+  ErrorModel m = balcal::app::ideal_error_model();
+  const balcal::app::TurntableDeviation none;
+  auto a = balcal::app::true_attitude(m, 3.0, 100.0, none);
+  CHECK((a.gravity_g - balcal::gravity_vector_deg(3.0, 100.0)).norm() < 1e-15);
+  CHECK(a.inclination_deg == Approx(3.0).epsilon(1e-13));
+  CHECK(a.toolface_deg == Approx(100.0).epsilon(1e-13));
+
+  m.encoder_resolution_deg = 0.018;  // T = 5° is reached at 278 counts = 5.004°
+  a = balcal::app::true_attitude(m, 1.998, 5.0, none);
+  CHECK(a.axis_toolface_deg == Approx(5.004).epsilon(1e-13));
+  CHECK(a.axis_inclination_deg == Approx(1.998).epsilon(1e-13));  // 111 counts exactly
+  CHECK(a.toolface_deg == Approx(5.004).epsilon(1e-12));
+
+  m = balcal::app::ideal_error_model();
+  m.base_tilt_cross_deg = 0.01;  // near vertical the toolface turns by atan(tan 0.01°/sin I)
+  a = balcal::app::true_attitude(m, 0.612, 40.0, none);
+  const double expected_turn = balcal::rad_to_deg(
+      std::atan(std::tan(balcal::deg_to_rad(0.01)) / std::sin(balcal::deg_to_rad(0.612))));
+  CHECK(balcal::wrap_deg_180(a.toolface_deg - 40.0) == Approx(expected_turn).epsilon(1e-3));
+  CHECK(a.inclination_deg == Approx(std::hypot(0.612, 0.01)).epsilon(1e-4));
+  m = balcal::app::ideal_error_model();
+  m.base_tilt_inclination_deg = 0.01;  // adds to the inclination
+  a = balcal::app::true_attitude(m, 0.612, 40.0, none);
+  CHECK(a.inclination_deg == Approx(0.622).epsilon(1e-9));
+  CHECK(a.toolface_deg == Approx(40.0).epsilon(1e-12));
+
+  m = balcal::app::ideal_error_model();
+  m.wobble_deg = 0.002;  // the axis tilts by 0.002°, whatever the toolface
+  m.wobble_harmonic = 2;
+  for (const double t : {0.0, 33.0, 100.0, 271.0}) {
+    a = balcal::app::true_attitude(m, 0.0, t, none);
+    CHECK(a.inclination_deg == Approx(0.002).epsilon(1e-9));
+  }
+
+  // Positioning errors add to the axis angles.
+  m = balcal::app::ideal_error_model();
+  balcal::app::TurntableDeviation d;
+  d.inclination_error_deg = 0.001;
+  d.toolface_error_deg = -0.003;
+  a = balcal::app::true_attitude(m, 2.0, 50.0, d);
+  CHECK(a.inclination_deg == Approx(2.001).epsilon(1e-12));
+  CHECK(a.toolface_deg == Approx(49.997).epsilon(1e-12));
+}
+
+TEST_CASE("a term switched off does not change the other terms' random numbers") {
+  SimulationConfig with_noise;
+  SimulationConfig without_play = with_noise;
+  without_play.model.axis_play_deg = 0;
+  without_play.model.toolface_positioning_noise_deg = 0;
+  const auto a = balcal::app::simulate(with_noise.model, with_noise.plan, with_noise.seed);
+  const auto b = balcal::app::simulate(without_play.model, without_play.plan, without_play.seed);
+  REQUIRE(a.size() == b.size());
+  // Consecutive readings at one position differ by the sensor noise alone, which is the same
+  // draw in both runs.
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    if (i % 4 == 0) continue;
+    CHECK((a[i].reading_v - a[i - 1].reading_v - (b[i].reading_v - b[i - 1].reading_v)).norm() < 2.1e-5);
+  }
+}
+
+// --- The default model gives figures of the paper's order -------------------------------------
+
+TEST_CASE("default model: the paper's evaluation gives figures of the paper's order") {
+  const SimulationConfig c;
+  const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
+  // docs/simulator.md tabulates these; here the claims it makes about them.
+  const std::map<double, std::pair<double, double>> tc_pp_range{
+      {5.004, {0.3, 1.0}}, {3.006, {0.4, 1.2}}, {1.998, {0.5, 1.6}}, {1.206, {1.0, 2.5}}, {0.612, {2.0, 4.5}}};
+  for (const double set : c.plan.set_inclinations_deg) {
+    INFO("set " << set);
+    const auto tc = evaluate_set(data, Method::TC, set);
+    const auto abc = evaluate_set(data, Method::ABC, set);
+    const auto eabc = evaluate_set(data, Method::EABC, set);
+    const auto sector = evaluate_set(data, Method::EABC_sector, set);
+    CHECK(tc.toolface_error_deg.peak_to_peak > tc_pp_range.at(set).first);
+    CHECK(tc.toolface_error_deg.peak_to_peak < tc_pp_range.at(set).second);
+    CHECK(std::abs(tc.toolface_error_deg.mean) > 0.05);  // the base tilt: a toolface offset ∝ 1/sin I
+    CHECK(abc.toolface_error_deg.std_dev < tc.toolface_error_deg.std_dev / 3);
+    CHECK(sector.toolface_error_deg.std_dev < abc.toolface_error_deg.std_dev);
+    CHECK(eabc.toolface_error_deg.std_dev < tc.toolface_error_deg.std_dev);
+    CHECK(std::abs(abc.toolface_error_deg.mean) < 0.05);  // balance absorbs the base tilt
+    CHECK(std::abs(abc.inclination_error_deg.mean) < 0.003);
+    CHECK(abc.inclination_error_deg.std_dev < 0.006);
+    CHECK(tc.inclination_error_deg.std_dev > 0.005);
+  }
+}
+
+// --- Model files ------------------------------------------------------------------------------
+
+namespace {
+
+SimulationConfig unusual_config() {
+  SimulationConfig c;
+  c.seed = 18446744073709551615ULL;
+  c.model.sensitivity_v_per_g = 2.5;
+  c.model.bias_mg = {0.1 + 0.2, -1e-7, 3};
+  c.model.misalignment_mrad[2][1] = 1.0 / 3;
+  c.model.cross_axis_ug_per_g2[1][0] = -12.5;
+  c.model.noise_uv_rms = 77.7;
+  c.model.output_decimals = 6;
+  c.model.wobble_harmonic = -3;
+  c.plan.set_inclinations_deg = {2.5, 0.1};
+  c.plan.toolface_step_deg = 30;
+  c.plan.tc_positions = false;
+  c.plan.readings_per_position = 2;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("model: the comment header round-trips through the parser") {
+  const SimulationConfig c = unusual_config();
+  const std::string text = csv_text(c);
+  std::istringstream in(text);
+  CHECK(balcal::app::read_model_from_csv_header(in, "x.csv") == c);
+
+  // Every parameter is in the header, once.
+  const std::vector<std::string> lines = lines_of(text);
+  for (const auto& p : balcal::app::model_parameters()) {
+    const std::string line = "# " + p.key + " = " + balcal::app::parameter_value(c, p.key);
+    CHECK(std::count(lines.begin(), lines.end(), line) == 1);
+  }
+
+  // And the model file form.
+  std::istringstream model(balcal::app::format_model(c));
+  CHECK(balcal::app::read_model_text(model, "m.txt") == c);
+
+  const auto rows = data_rows(text);
+  CHECK(rows.size() == 2 * 13 * 2);
+  CHECK(rows[0][2].size() - rows[0][2].find('.') - 1 == 6);  // output_decimals = 6
+}
+
+TEST_CASE("model: keys not given keep the base values; comments, blanks and CRLF accepted") {
+  std::istringstream in("# a comment\r\n\r\n  bias_x_mg = 0.5\r\nsets_deg = 1, 2,3\nseed=9\n");
+  const SimulationConfig c = balcal::app::read_model_text(in, "m.txt");
+  SimulationConfig expected;
+  expected.model.bias_mg[0] = 0.5;
+  expected.plan.set_inclinations_deg = {1, 2, 3};
+  expected.seed = 9;
+  CHECK(c == expected);
+}
+
+TEST_CASE("model: bad files throw InputError naming file, line and key") {
+  struct Case {
+    std::string text;
+    long line;
+    std::string key;
+    std::string message_part;
+  };
+  const std::vector<Case> cases{
+      {"seed = 1\n\nbias_q_mg = 1\n", 3, "bias_q_mg", "unknown key"},
+      {"# c\nnoise_uv_rms = loud\n", 2, "noise_uv_rms", "not a finite number"},
+      {"noise_uv_rms = -1\n", 1, "noise_uv_rms", "out of range"},
+      {"bias_x_mg = 1e999\n", 1, "bias_x_mg", "not a finite number"},
+      {"bias_x_mg = nan\n", 1, "bias_x_mg", "not a finite number"},
+      {"output_decimals = 2.5\n", 1, "output_decimals", "not an integer"},
+      {"tc_positions = maybe\n", 1, "tc_positions", "not true or false"},
+      {"seed = -4\n", 1, "seed", "not an integer"},
+      {"sets_deg = 1,,2\n", 1, "sets_deg", "missing value"},
+      {"sets_deg = 1, 200\n", 1, "sets_deg", "out of range"},
+      {"bias_x_mg = 1\nbias_x_mg = 2\n", 2, "bias_x_mg", "given twice"},
+      {"bias_x_mg 1\n", 1, "", "expected 'key = value'"},
+      {"bias_x_mg =\n", 1, "bias_x_mg", "missing value"},
+  };
+  for (const Case& k : cases) {
+    INFO(k.text);
+    std::istringstream in(k.text);
+    try {
+      (void)balcal::app::read_model_text(in, "bad_model.txt");
+      FAIL("no InputError");
+    } catch (const InputError& e) {
+      CHECK(e.file() == "bad_model.txt");
+      CHECK(e.line() == k.line);
+      CHECK(e.column() == k.key);
+      CHECK_THAT(e.what(), Catch::Contains(k.message_part));
+      CHECK_THAT(e.what(), Catch::StartsWith("bad_model.txt:" + std::to_string(k.line) + ":"));
+    }
+  }
+}
+
+TEST_CASE("model: inconsistent plans are rejected by validate") {
+  SimulationConfig c;
+  c.plan.toolface_stop_deg = -5;
+  CHECK_THROWS_AS(balcal::app::validate(c, "x"), InputError);
+  try {
+    balcal::app::validate(c, "x");
+  } catch (const InputError& e) {
+    CHECK(e.column() == "toolface_stop_deg");
+  }
+  c = SimulationConfig{};
+  c.plan.set_inclinations_deg.clear();
+  c.plan.tc_positions = false;
+  CHECK_THROWS_AS(balcal::app::validate(c, "x"), InputError);
+  c = SimulationConfig{};
+  c.plan.toolface_step_deg = 1e-5;  // 36 million positions per set
+  CHECK_THROWS_AS(balcal::app::validate(c, "x"), InputError);
+  c = SimulationConfig{};
+  c.model.noise_uv_rms = -3;  // set in the struct, not parsed
+  CHECK_THROWS_AS(balcal::app::validate(c, "x"), InputError);
+  std::ostringstream out;
+  CHECK_THROWS_AS(balcal::app::write_simulation_csv(out, c.model, c.plan, c.seed), InputError);
+  CHECK(out.str().empty());
+
+  std::istringstream missing("# seed = 1\ninclination_deg,toolface_deg,ax,ay,az\n");
+  CHECK_THROWS_AS(balcal::app::read_model_from_csv_header(missing, "y.csv"), InputError);
+}
+
+// --- The command ------------------------------------------------------------------------------
+
+namespace {
+
+struct CliResult {
+  std::string out;
+  std::optional<std::string> error;  ///< what() of an InputError or CLI11 error
+};
+
+CliResult run_cli(std::vector<std::string> args) {
+  CLI::App app("balcal");
+  app.require_subcommand(1);
+  balcal::cli::add_simulate_command(app);
+  std::vector<const char*> argv{"balcal"};
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream captured;
+  std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
+  CliResult r;
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const InputError& e) {
+    r.error = e.what();
+  } catch (const CLI::Error& e) {
+    r.error = e.what();
+  }
+  std::cout.rdbuf(old);
+  r.out = captured.str();
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("balcal simulate: stdout, -o, --seed, options over --model, --from, --print-model") {
+  const auto dir = std::filesystem::temp_directory_path() / ("balcal_test_simulate_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+
+  const CliResult def = run_cli({"simulate"});
+  REQUIRE(!def.error);
+  CHECK(def.out == csv_text(SimulationConfig{}));
+
+  const std::string out = (dir / "a.csv").string();
+  REQUIRE(!run_cli({"simulate", "--seed", "5", "-o", out}).error);
+  SimulationConfig seeded;
+  seeded.seed = 5;
+  CHECK(read_file(out) == csv_text(seeded));
+
+  // Model file, then an option overriding one of its values.
+  const std::string model = (dir / "m.txt").string();
+  {
+    std::ofstream m(model);
+    m << "# test model\nnoise_uv_rms = 0\nbias_x_mg = 4\nsets_deg = 1.206\n";
+  }
+  const CliResult r = run_cli({"simulate", "--model", model, "--bias-x-mg", "-0.5", "--sets-deg", "2,1"});
+  REQUIRE(!r.error);
+  SimulationConfig expected;
+  expected.model.noise_uv_rms = 0;
+  expected.model.bias_mg[0] = -0.5;
+  expected.plan.set_inclinations_deg = {2, 1};
+  CHECK(r.out == csv_text(expected));
+
+  // --from regenerates a file byte for byte.
+  const CliResult again = run_cli({"simulate", "--from", out});
+  REQUIRE(!again.error);
+  CHECK(again.out == read_file(out));
+
+  // --print-model writes a model file that reads back to the same configuration.
+  const CliResult printed = run_cli({"simulate", "--print-model", "--seed", "11"});
+  REQUIRE(!printed.error);
+  std::istringstream pin(printed.out);
+  SimulationConfig eleven;
+  eleven.seed = 11;
+  CHECK(balcal::app::read_model_text(pin, "printed") == eleven);
+
+  // The bundled sample model file is the default model.
+  std::ifstream sample_model(std::string(BALCAL_SOURCE_DIR) + "/data/sample_model.txt");
+  REQUIRE(sample_model.good());
+  CHECK(balcal::app::read_model_text(sample_model, "data/sample_model.txt", eleven) == SimulationConfig{});
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("balcal simulate: bad options give a clear error and no output file") {
+  const auto dir = std::filesystem::temp_directory_path() / ("balcal_test_simulate_bad_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "never.csv").string();
+
+  CliResult r = run_cli({"simulate", "-o", out, "--noise-uv-rms", "loud"});
+  REQUIRE(r.error);
+  CHECK_THAT(*r.error, Catch::Contains("--noise-uv-rms") && Catch::Contains("not a finite number"));
+  r = run_cli({"simulate", "-o", out, "--toolface-stop-deg", "-10"});
+  REQUIRE(r.error);
+  CHECK_THAT(*r.error, Catch::Contains("toolface_stop_deg"));
+  r = run_cli({"simulate", "-o", out, "--seed"});
+  CHECK(r.error);
+  r = run_cli({"simulate", "-o", out, "--no-such-option", "1"});
+  CHECK(r.error);
+  const std::string bad_model = (dir / "bad.txt").string();
+  {
+    std::ofstream m(bad_model);
+    m << "noise_uv_rms = 1\nwobble = 3\n";
+  }
+  r = run_cli({"simulate", "-o", out, "--model", bad_model});
+  REQUIRE(r.error);
+  CHECK_THAT(*r.error, Catch::StartsWith(bad_model + ":2: column 'wobble'"));
+  r = run_cli({"simulate", "-o", out, "--model", (dir / "missing.txt").string()});
+  CHECK(r.error);
+  r = run_cli({"simulate", "-o", (dir / "no_dir" / "x.csv").string()});
+  CHECK(r.error);
+  CHECK(!std::filesystem::exists(out));
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    CHECK(entry.path().filename() == "bad.txt");  // no temporary left behind
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("balcal simulate --help names every option with its unit") {
+  CLI::App app("balcal");
+  balcal::cli::add_simulate_command(app);
+  CLI::App* cmd = app.get_subcommand("simulate");
+  const std::string help = cmd->help();
+  for (const auto& p : balcal::app::model_parameters()) {
+    std::string name = "--" + p.key;
+    std::replace(name.begin(), name.end(), '_', '-');
+    CHECK_THAT(help, Catch::Contains(name));
+    if (!p.unit.empty()) CHECK_THAT(help, Catch::Contains("(" + p.unit + ")"));
+  }
+  CHECK_THAT(help, Catch::Contains("Example"));
+}
