@@ -317,33 +317,59 @@ namespace {
 
 /// Runs `trials` noisy calibrations of `d` with `sensor`, and evaluates at each (I, T) a noisy
 /// evaluation reading; compares the sample σ and mean with the prediction.
+/// Turntable noise σ, degrees: inclination and toolface positioning, axis play.
+struct StandNoise {
+  double inclination = 0, toolface = 0, play = 0;
+};
+
+Vec3 tilted_gravity(double i_deg, double t_deg, double tx, double ty);
+
+/// A reading at nominal (I, T) with random turntable errors drawn from `rng` (4 deviates, in the
+/// simulator's order) and reading noise L·z (3 deviates).
+Vec3 noisy_reading(const AffineSensorModel<double>& sensor, double i, double t, const StandNoise& stand,
+                   const Mat3& chol, NormalRng& rng) {
+  const double di = stand.inclination * rng.normal();
+  const double dt = stand.toolface * rng.normal();
+  const double px = balcal::deg_to_rad(stand.play) * rng.normal();
+  const double py = balcal::deg_to_rad(stand.play) * rng.normal();
+  const Vec3 g = stand.inclination == 0 && stand.toolface == 0 && stand.play == 0
+                     ? Vec3(balcal::gravity_vector_deg(i, t))
+                     : tilted_gravity(i + di, t + dt, px, py);
+  return sensor.reading(g) + chol * rng.normal3();
+}
+
 void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>& sensor, const Mat3& cal_chol,
                        const Mat3& eval_chol, std::span<const std::array<double, 2>> points, int trials,
-                       std::uint64_t seed) {
-  INFO("design " << d.name << " at Ic " << d.positions[0].inclination_deg);
+                       std::uint64_t seed, const StandNoise& stand = {}) {
+  const bool check_mean = stand.inclination == 0 && stand.toolface == 0 && stand.play == 0;
+  INFO("design " << d.name << " at Ic " << d.positions[0].inclination_deg << ", stand noise " << stand.inclination
+                 << "/" << stand.toolface << "/" << stand.play << " deg");
   balcal::ReadingNoise<double> noise;
   noise.calibration = cal_chol * cal_chol.transpose();
   noise.evaluation = eval_chol * eval_chol.transpose();
+  noise.inclination_positioning_deg = stand.inclination;
+  noise.toolface_positioning_deg = stand.toolface;
+  noise.axis_play_deg = stand.play;
   const auto lin = balcal::linearize_design(d, sensor);
   REQUIRE(lin.ok());
   const balcal::ErrorPredictor<double> predictor(*lin.sensitivity, sensor, noise);
 
   const balcal::PositionVectors<double> r0 = readings_of(d, sensor);
   std::vector<balcal::SeriesAccumulator<double>> di(points.size()), dt(points.size());
-  std::vector<Vec3> m0(points.size());
-  for (std::size_t p = 0; p < points.size(); ++p) m0[p] = sensor.reading_deg(points[p][0], points[p][1]);
   NormalRng rng(seed);
   int failed = 0;  // counted, not REQUIREd per trial: Catch assertions are slow in a hot loop
   for (int n = 0; n < trials; ++n) {
     balcal::PositionVectors<double> r = r0;
-    for (int j = 0; j < r.count; ++j) r.values[j] += cal_chol * rng.normal3();
+    for (int j = 0; j < r.count; ++j) {
+      r.values[j] = noisy_reading(sensor, d.positions[j].inclination_deg, d.positions[j].toolface_deg, stand, cal_chol, rng);
+    }
     const auto c = balcal::calibrate(d, r.span());
     if (!c.ok()) {
       ++failed;
       continue;
     }
     for (std::size_t p = 0; p < points.size(); ++p) {
-      const Vec3 M = m0[p] + eval_chol * rng.normal3();
+      const Vec3 M = noisy_reading(sensor, points[p][0], points[p][1], stand, eval_chol, rng);
       const auto a = balcal::solve_attitude_deg<double>(c.correction->apply(M));
       di[p].add(a.inclination_deg - points[p][0]);
       dt[p].add(balcal::toolface_error_deg(a.toolface_deg, points[p][1]));
@@ -360,9 +386,14 @@ void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>&
               << "; mean dT predicted " << pred.toolface_error_deg << " MC " << st.mean);
     CHECK(std::abs(si.std_dev / pred.sigma.inclination_deg - 1) < se_sigma);
     CHECK(std::abs(st.std_dev / pred.sigma.toolface_deg - 1) < se_sigma);
-    // The mean is the exact nominal error (3 standard errors of a mean: 3σ/√N).
-    CHECK(std::abs(si.mean - pred.inclination_error_deg) < 3 * pred.sigma.inclination_deg / std::sqrt(trials));
-    CHECK(std::abs(st.mean - pred.toolface_error_deg) < 3 * pred.sigma.toolface_deg / std::sqrt(trials));
+    // The mean is the exact nominal error (3 standard errors of a mean: 3σ/√N) — to first order.
+    // With the stand noise the mean of dI shows the second-order bias a first-order model does not
+    // claim: measured 2.2e-4° at I = 3.006° (σ_I 0.011°) for EABC(0.612), 6.4e-5° with half the
+    // stand noise (quadratic); so those runs check σ only.
+    if (check_mean) {
+      CHECK(std::abs(si.mean - pred.inclination_error_deg) < 3 * pred.sigma.inclination_deg / std::sqrt(trials));
+      CHECK(std::abs(st.mean - pred.toolface_error_deg) < 3 * pred.sigma.toolface_deg / std::sqrt(trials));
+    }
   }
 }
 
@@ -384,6 +415,11 @@ TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations", "[
   check_monte_carlo(balcal::eabc_sector_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 2);
   check_monte_carlo(balcal::ls_design<double>(1.998), sensor, cal_chol, eval_chol, near, trials, 4);
   check_monte_carlo(balcal::tc_design<double>(), sensor, cal_chol, eval_chol, mid, trials, 5);
+  // Random turntable errors at every position (the simulator's positioning noise and bearing
+  // play, of its default size), on top of the reading noise.
+  const StandNoise stand{0.0008, 0.002, 0.0002};
+  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials, 6, stand);
+  check_monte_carlo(balcal::abc_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 7, stand);
 }
 
 TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_model][monte_carlo]") {

@@ -251,6 +251,14 @@ struct ReadingNoise {
   Matrix3<Scalar> calibration = Matrix3<Scalar>::Zero();
   /// Covariance of each evaluation reading (likewise Σ/n for a mean of n).
   Matrix3<Scalar> evaluation = Matrix3<Scalar>::Zero();
+  /// Random turntable errors, independent from position to position and common to all readings
+  /// of one position (so not reduced by averaging), σ in degrees — the simulator's terms:
+  /// positioning error of the inclination axis, of the toolface axis, and bearing play (a random
+  /// tilt of the toolface axis, σ per horizontal component). They act on calibration and
+  /// evaluation positions alike, through K (see position_noise_covariance()).
+  Scalar inclination_positioning_deg = 0;
+  Scalar toolface_positioning_deg = 0;
+  Scalar axis_play_deg = 0;
 
   /// Independent axes with standard deviations (raw units) per axis.
   [[nodiscard]] static ReadingNoise per_axis(const Vector3<Scalar>& calibration_sigma,
@@ -286,6 +294,13 @@ struct AttitudeSigma {
 template <class Scalar>
 [[nodiscard]] AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s,
                                                    const ReadingNoise<Scalar>& noise) noexcept;
+
+/// As above with a covariance per calibration position (calibration_cov[j], raw units²; the
+/// span must hold s.position_count entries) and one for the evaluation reading.
+template <class Scalar>
+[[nodiscard]] AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s,
+                                                   std::span<const Matrix3<Scalar>> calibration_cov,
+                                                   const Matrix3<Scalar>& evaluation_cov) noexcept;
 
 // --- Deterministic reading errors ------------------------------------------------------------------
 
@@ -356,6 +371,13 @@ template <class Scalar>
                                                       Scalar inclination_deg, Scalar toolface_deg,
                                                       const SystematicErrors<Scalar>& errors) noexcept;
 
+/// Reading covariance, raw units², of the random turntable errors of `noise` at nominal (I, T):
+///   K·[J_g·diag(σ_I², σ_T²)·J_gᵀ + σ_play²·J_tilt·J_tiltᵀ]·Kᵀ,
+/// J_g = gravity_jacobian(I, T), J_tilt = ∂dg/∂(tilt_x, tilt_y) (axis_tilt_gravity_change()).
+template <class Scalar>
+[[nodiscard]] Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg,
+                                                        Scalar toolface_deg, const ReadingNoise<Scalar>& noise) noexcept;
+
 // --- Predictions at an attitude and over a toolface sweep -------------------------------------------
 
 /// Where the evaluation readings come from.
@@ -397,11 +419,13 @@ struct SeriesPrediction {
   Scalar systematic_std_dev_deg = 0;        ///< its sample σ (N − 1)
   /// sqrt(E[s²]) of the noise part, s² the sample variance over the sweep of one run: the
   /// calibration noise is common to the sweep, the evaluation noise independent per point:
-  ///   E[s²] = Σ_k (a_k − ā)ᵀ·Σ_cal·(a_k − ā)/(N − 1) + Σ_k e_k/N,   e_k = A_M,k·Σ_eval·A_M,kᵀ.
+  ///   E[s²] = Σ_k Σ_j (a_kj − ā_j)·Σ_j·(a_kj − ā_j)ᵀ/(N − 1) + Σ_k e_k/N,   e_k = A_M,k·Σ_M,k·A_M,kᵀ,
+  /// a_kj the row of point k for calibration position j, Σ_j that position's covariance (reading
+  /// noise plus its turntable noise), Σ_M,k the evaluation reading's.
   Scalar noise_std_dev_deg = 0;
   /// sqrt(systematic_std_dev² + noise_std_dev²): the expected (RMS) sample σ of one run.
   Scalar std_dev_deg = 0;
-  /// σ of the sweep mean (aver) from run to run: sqrt(āᵀ·Σ_cal·ā + Σ_k e_k/N²).
+  /// σ of the sweep mean (aver) from run to run: sqrt(Σ_j ā_j·Σ_j·ā_jᵀ + Σ_k e_k/N²).
   Scalar mean_sigma_deg = 0;
   /// sqrt(mean over the points of σ_k²): the pointwise σ of attitude_sigma(), RMS over the sweep.
   Scalar point_sigma_rms_deg = 0;
@@ -417,7 +441,9 @@ struct SweepPrediction {
 };
 
 /// Binds a linearised design to a true sensor, reading noise and systematic errors, and predicts
-/// errors at evaluation attitudes. The calibration perturbation is computed once, here.
+/// errors at evaluation attitudes. The calibration perturbation and the covariance of every
+/// calibration position (reading noise plus position_noise_covariance()) are computed once, here;
+/// each evaluation reading gets the evaluation covariance plus its own turntable noise.
 template <class Scalar>
 class ErrorPredictor {
  public:
@@ -445,6 +471,7 @@ class ErrorPredictor {
   struct Evaluated {
     AttitudeSensitivity<Scalar> sens;
     Vector3<Scalar> eval_dm;
+    Matrix3<Scalar> eval_cov;
     int shared = -1;
   };
   [[nodiscard]] Evaluated evaluate(Scalar inclination_deg, Scalar toolface_deg) const noexcept;
@@ -455,6 +482,7 @@ class ErrorPredictor {
   SystematicErrors<Scalar> errors_;
   ReadingSharing sharing_;
   PositionVectors<Scalar> cal_dm_;
+  std::array<Matrix3<Scalar>, max_design_positions> cal_cov_{};  ///< per calibration position
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -650,6 +678,15 @@ template <class Scalar>
 
 template <class Scalar>
 AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, const ReadingNoise<Scalar>& noise) noexcept {
+  std::array<Matrix3<Scalar>, max_design_positions> cov;
+  const int n = std::clamp(s.position_count, 0, max_design_positions);
+  for (int j = 0; j < n; ++j) cov[j] = noise.calibration;
+  return attitude_sigma(s, std::span<const Matrix3<Scalar>>(cov.data(), static_cast<std::size_t>(n)), noise.evaluation);
+}
+
+template <class Scalar>
+AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, std::span<const Matrix3<Scalar>> calibration_cov,
+                                     const Matrix3<Scalar>& evaluation_cov) noexcept {
   constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   AttitudeSigma<Scalar> out;
   out.status = s.status;
@@ -659,8 +696,9 @@ AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, const
     return out;
   }
   Eigen::Matrix<Scalar, 2, 2> cal = Eigen::Matrix<Scalar, 2, 2>::Zero();
-  for (int j = 0; j < s.position_count; ++j) cal += detail::row_covariance(s.calibration[j], noise.calibration);
-  const Eigen::Matrix<Scalar, 2, 2> ev = detail::row_covariance(s.evaluation, noise.evaluation);
+  const int n = std::min(s.position_count, static_cast<int>(calibration_cov.size()));
+  for (int j = 0; j < n; ++j) cal += detail::row_covariance(s.calibration[j], calibration_cov[j]);
+  const Eigen::Matrix<Scalar, 2, 2> ev = detail::row_covariance(s.evaluation, evaluation_cov);
   const Eigen::Matrix<Scalar, 2, 2> total = cal + ev;
   out.inclination_deg = detail::sqrt_rad_to_deg(total(0, 0));
   out.toolface_deg = detail::sqrt_rad_to_deg(total(1, 1));
@@ -754,6 +792,22 @@ Vector3<Scalar> evaluation_perturbation(const AffineSensorModel<Scalar>& sensor,
 }
 
 template <class Scalar>
+Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg,
+                                          Scalar toolface_deg, const ReadingNoise<Scalar>& noise) noexcept {
+  const Scalar si = deg_to_rad(noise.inclination_positioning_deg);
+  const Scalar st = deg_to_rad(noise.toolface_positioning_deg);
+  const Scalar sp = deg_to_rad(noise.axis_play_deg);
+  if (si == Scalar(0) && st == Scalar(0) && sp == Scalar(0)) return Matrix3<Scalar>::Zero();
+  Eigen::Matrix<Scalar, 3, 4> j;  // reading change per radian of δI, δT, tilt_x, tilt_y
+  j.template leftCols<2>() = gravity_jacobian(inclination_deg, toolface_deg);
+  j.col(2) = axis_tilt_gravity_change(inclination_deg, toolface_deg, Scalar(1), Scalar(0));
+  j.col(3) = axis_tilt_gravity_change(inclination_deg, toolface_deg, Scalar(0), Scalar(1));
+  j = sensor.K * j;
+  const Eigen::Matrix<Scalar, 4, 1> var(si * si, st * st, sp * sp, sp * sp);
+  return j * var.asDiagonal() * j.transpose();
+}
+
+template <class Scalar>
 ErrorPredictor<Scalar>::ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity,
                                        const AffineSensorModel<Scalar>& sensor, const ReadingNoise<Scalar>& noise,
                                        const SystematicErrors<Scalar>& errors, ReadingSharing sharing) noexcept
@@ -762,7 +816,13 @@ ErrorPredictor<Scalar>::ErrorPredictor(const DesignSensitivity<Scalar>& sensitiv
       noise_(noise),
       errors_(errors),
       sharing_(sharing),
-      cal_dm_(balcal::calibration_perturbation(sensitivity.design(), sensor, errors)) {}
+      cal_dm_(balcal::calibration_perturbation(sensitivity.design(), sensor, errors)) {
+  const Design<Scalar>& d = sensitivity_.design();
+  for (int j = 0; j < d.position_count; ++j) {
+    cal_cov_[j] = noise_.calibration +
+                  position_noise_covariance(sensor_, d.positions[j].inclination_deg, d.positions[j].toolface_deg, noise_);
+  }
+}
 
 template <class Scalar>
 typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(Scalar inclination_deg,
@@ -785,10 +845,12 @@ typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(Scal
                                           : sensor_.reading_deg(inclination_deg, toolface_deg);
   e.sens = sensitivity_.attitude_sensitivity(m);
   e.eval_dm = evaluation_perturbation(sensor_, inclination_deg, toolface_deg, errors_);
+  e.eval_cov = noise_.evaluation + position_noise_covariance(sensor_, inclination_deg, toolface_deg, noise_);
   if (e.shared >= 0) {
     e.sens.calibration[e.shared] += e.sens.evaluation;
     e.sens.evaluation.setZero();
     e.eval_dm.setZero();
+    e.eval_cov.setZero();
   }
   return e;
 }
@@ -808,7 +870,8 @@ PointPrediction<Scalar> ErrorPredictor<Scalar>::point(Scalar inclination_deg, Sc
   p.systematic = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
   p.inclination_error_deg = p.nominal_inclination_error_deg + p.systematic.inclination_deg;
   p.toolface_error_deg = p.nominal_toolface_error_deg + p.systematic.toolface_deg;
-  p.sigma = attitude_sigma(e.sens, noise_);
+  p.sigma = attitude_sigma(e.sens, std::span<const Matrix3<Scalar>>(cal_cov_.data(), static_cast<std::size_t>(e.sens.position_count)),
+                           e.eval_cov);
   return p;
 }
 
@@ -826,7 +889,8 @@ struct SeriesPredictionAccumulator {
   Scalar sum_cal_var = 0;   // Σ_k Σ_j a_kj·Σ_cal·a_kjᵀ
   Scalar sum_eval_var = 0;  // Σ_k e_k
 
-  void add(Scalar systematic_deg, const AttitudeSensitivity<Scalar>& s, int row, const ReadingNoise<Scalar>& noise) noexcept {
+  void add(Scalar systematic_deg, const AttitudeSensitivity<Scalar>& s, int row, const Matrix3<Scalar>* cal_cov,
+           const Matrix3<Scalar>& eval_cov) noexcept {
     if (n == 0) {
       for (int j = 0; j < s.position_count; ++j) sum_a[j].setZero();
     }
@@ -838,13 +902,13 @@ struct SeriesPredictionAccumulator {
     for (int j = 0; j < s.position_count; ++j) {
       const GradientRow<Scalar> a = s.calibration[j].row(row);
       sum_a[j] += a;
-      sum_cal_var += a * noise.calibration * a.transpose();
+      sum_cal_var += a * cal_cov[j] * a.transpose();
     }
     const GradientRow<Scalar> e = s.evaluation.row(row);
-    sum_eval_var += e * noise.evaluation * e.transpose();
+    sum_eval_var += e * eval_cov * e.transpose();
   }
 
-  [[nodiscard]] SeriesPrediction<Scalar> result(int position_count, const ReadingNoise<Scalar>& noise) const noexcept {
+  [[nodiscard]] SeriesPrediction<Scalar> result(int position_count, const Matrix3<Scalar>* cal_cov) const noexcept {
     constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
     SeriesPrediction<Scalar> r;
     r.count = n;
@@ -864,7 +928,7 @@ struct SeriesPredictionAccumulator {
     Scalar mean_cal_var = 0;  // āᵀ·Σ_cal·ā
     for (int j = 0; j < position_count; ++j) {
       const GradientRow<Scalar> abar = sum_a[j] / nn;
-      mean_cal_var += abar * noise.calibration * abar.transpose();
+      mean_cal_var += abar * cal_cov[j] * abar.transpose();
     }
     const Scalar noise_var = std::max(sum_cal_var - nn * mean_cal_var, Scalar(0)) / (nn - Scalar(1)) + sum_eval_var / nn;
     r.noise_std_dev_deg = sqrt_rad_to_deg(noise_var);
@@ -891,12 +955,12 @@ SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(Scalar inclination_deg,
       continue;
     }
     const AttitudeError<Scalar> sys = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
-    inc.add(e.sens.solved.inclination_deg - inclination_deg + sys.inclination_deg, e.sens, 0, noise_);
-    tf.add(toolface_error_deg(e.sens.solved.toolface_deg, t) + sys.toolface_deg, e.sens, 1, noise_);
+    inc.add(e.sens.solved.inclination_deg - inclination_deg + sys.inclination_deg, e.sens, 0, cal_cov_.data(), e.eval_cov);
+    tf.add(toolface_error_deg(e.sens.solved.toolface_deg, t) + sys.toolface_deg, e.sens, 1, cal_cov_.data(), e.eval_cov);
   }
   const int n = sensitivity_.position_count();
-  out.inclination = inc.result(n, noise_);
-  out.toolface = tf.result(n, noise_);
+  out.inclination = inc.result(n, cal_cov_.data());
+  out.toolface = tf.result(n, cal_cov_.data());
   return out;
 }
 
