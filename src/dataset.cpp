@@ -87,9 +87,12 @@ Dataset build_dataset(TurntableData data, const DatasetOptions& options) {
   }
 
   for (auto& set : ds.sets) {
-    double sum = 0;
-    for (const int i : set.positions) sum += at(i).inclination_deg;
-    set.inclination_deg = sum / static_cast<double>(set.positions.size());
+    // Mean as first + mean offset: exact when all inclinations are equal (the usual case), so
+    // a set at 5.004° is labelled 5.004, not 5.004000000000003.
+    const double first = at(set.positions.front()).inclination_deg;
+    double offset_sum = 0;
+    for (const int i : set.positions) offset_sum += at(i).inclination_deg - first;
+    set.inclination_deg = first + offset_sum / static_cast<double>(set.positions.size());
     // Toolface order: wrapped toolface, then the value as given (0° before 360°), inclination,
     // file order.
     const auto key = [&](int i) {

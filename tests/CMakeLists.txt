@@ -29,10 +29,12 @@ foreach(src IN LISTS balcal_test_sources)
 endforeach()
 
 # CLI tests run the balcal executable.
-if(TARGET test_cli AND TARGET balcal_cli)
-  target_compile_definitions(test_cli PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
-  add_dependencies(test_cli balcal_cli)
-endif()
+foreach(t IN ITEMS test_cli test_bad_input)
+  if(TARGET ${t} AND TARGET balcal_cli)
+    target_compile_definitions(${t} PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
+    add_dependencies(${t} balcal_cli)
+  endif()
+endforeach()
 
 # The installed package works for a consumer project (find_package(balcal 0.1)).
 add_test(NAME install_consumer
