@@ -230,3 +230,74 @@ TEST_CASE("one set's TC and ABC figures recomputed from the raw CSV with plain a
     CHECK(app[5] == Approx(f.sigma_T).margin(1e-10));
   }
 }
+
+namespace {
+
+/// The simulator's default model with every error term set to zero except those named in
+/// `keep` (key prefixes), unrounded output. Written as a model file for --model.
+std::string model_with_only(const std::vector<std::string>& keep) {
+  const auto printed = run_balcal("simulate --print-model");
+  REQUIRE(printed.exit_code == 0);
+  const std::vector<std::string> error_terms{
+      "scale_error_", "bias_",          "misalignment_",       "quadratic_",  "cross_axis_",
+      "noise_",       "encoder_",       "inclination_positioning", "toolface_positioning",
+      "axis_play",    "base_tilt_",     "wobble_deg",          "wobble_phase"};
+  std::istringstream in(printed.out);
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto starts = [&](const std::string& p) { return line.rfind(p, 0) == 0; };
+    const bool is_error_term =
+        std::any_of(error_terms.begin(), error_terms.end(), starts) &&
+        std::none_of(keep.begin(), keep.end(), starts);
+    if (is_error_term) {
+      out << line.substr(0, line.find('=')) << "= 0\n";
+    } else if (starts("output_decimals")) {
+      out << "output_decimals = -1\n";
+    } else {
+      out << line << '\n';
+    }
+  }
+  return out.str();
+}
+
+/// `balcal stats --format csv` of data simulated with `model`, all methods.
+std::string stats_of_model(const std::string& name, const std::string& model) {
+  const auto dir = balcal::test::temp_dir(name);
+  balcal::test::write_file(dir / "model.txt", model);
+  const auto sim = run_balcal("simulate --model '" + (dir / "model.txt").string() + "' -o '" +
+                              (dir / "data.csv").string() + "'");
+  REQUIRE(sim.exit_code == 0);
+  const auto r = run_balcal("stats --format csv --methods TC,BC,ABC,EABC,EABC-sector,LS '" +
+                            (dir / "data.csv").string() + "'");
+  REQUIRE(r.exit_code == 0);
+  return r.out;
+}
+
+}  // namespace
+
+TEST_CASE("simulate -> stats: every error term off gives zero error for every method") {
+  const std::string csv = stats_of_model("ideal", model_with_only({}));
+  for (const char* method : {"TC", "BC", "ABC", "EABC", "EABC-sector", "LS"}) {
+    for (const double inc : {5.004, 3.006, 1.998, 1.206, 0.612}) {
+      INFO(method << " at " << inc);
+      for (const double figure : csv_row(csv, method, inc)) CHECK(std::abs(figure) < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("simulate -> stats: with bias and scale only, balance methods are exact and TC is not") {
+  const std::string csv = stats_of_model("bias_scale", model_with_only({"bias_", "scale_error_"}));
+  for (const double inc : {5.004, 3.006, 1.998, 1.206, 0.612}) {
+    for (const char* method : {"BC", "ABC", "EABC", "EABC-sector", "LS"}) {
+      INFO(method << " at " << inc);
+      for (const double figure : csv_row(csv, method, inc)) CHECK(std::abs(figure) < 1e-9);
+    }
+    // TC leaves G = g − C·b·(gx + gy + gz − 1): a horizontal error ∝ sin I, so a toolface error
+    // of order |b|/k radians at every inclination (bias 1.2–2.4 mg here: dT p-p ≈ 0.22°).
+    const std::vector<double> tc = csv_row(csv, "TC", inc);
+    INFO("TC at " << inc);
+    CHECK(tc[3] > 0.1);  // dT p-p, degrees
+    CHECK(tc[3] < 0.5);
+  }
+}
