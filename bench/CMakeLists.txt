@@ -93,7 +93,9 @@ if(BALCAL_BUILD_TESTS)
       endif()
       if(balcal_cpuinfo MATCHES "[ \t]avx512bw[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]avx512vl[ \t\n]"
          AND balcal_cpuinfo MATCHES "[ \t]avx512dq[ \t\n]")
-        balcal_add_batch_test(avx512 OPTIONS ${balcal_flags_avx512} -Wno-uninitialized -Wno-maybe-uninitialized)
+        # GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet loads of small matrices.
+        balcal_add_batch_test(avx512 OPTIONS ${balcal_flags_avx512} -Wno-uninitialized -Wno-maybe-uninitialized
+                              -Wno-array-bounds -Wno-stringop-overflow)
       endif()
     endif()
   endif()

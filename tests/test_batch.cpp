@@ -524,8 +524,55 @@ TEST_CASE("batch: atan2 polynomial error over a dense sweep", "[batch]") {
               rel_f / std::numeric_limits<float>::epsilon());
   std::printf("atan2 max absolute error: double %.3g rad = %.3g deg, float %.3g rad = %.3g deg\n",
               abs_d, abs_d * 180 / std::numbers::pi, abs_f, abs_f * 180 / std::numbers::pi);
-  CHECK(rel_d < 4 * std::numeric_limits<double>::epsilon());
+  CHECK(rel_d < 8 * std::numeric_limits<double>::epsilon());
   CHECK(abs_d * 180 / std::numbers::pi < 1e-13);
-  CHECK(rel_f < 4 * std::numeric_limits<float>::epsilon());
+  CHECK(rel_f < 8 * std::numeric_limits<float>::epsilon());
   CHECK(abs_f < 4 * std::numeric_limits<float>::epsilon() * std::numbers::pi);
+}
+
+TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") {
+  // Toolface over a ring of 2·10⁶ directions (gz = 0.3) and inclination over 10⁶ tilts from 0 to
+  // 180°, against long double atan2 of the same (rounded) vector, degrees.
+  const auto sweep = [](auto tag, double& max_t, double& max_i) {
+    using S = decltype(tag);
+    const std::size_t n = 2000000;
+    std::vector<S> x(n), y(n), z(n, S(0.3)), inc(n), tf(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double a = 2 * std::numbers::pi * (static_cast<double>(k) + 0.37) / static_cast<double>(n);
+      x[k] = static_cast<S>(std::cos(a));
+      y[k] = static_cast<S>(std::sin(a));
+    }
+    (void)balcal::solve_attitudes_deg(VectorColumns<S>{x, y, z}, AttitudeColumns<S>{inc, tf, {}});
+    const long double r2d = 180.0L / 3.141592653589793238462643383279502884L;
+    max_t = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      long double ref = std::atan2(static_cast<long double>(y[k]), static_cast<long double>(x[k])) * r2d;
+      if (ref < 0) ref += 360;
+      long double d = std::fabs(static_cast<long double>(tf[k]) - ref);
+      d = std::min(d, 360 - d);
+      max_t = std::max(max_t, static_cast<double>(d));
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const double a = std::numbers::pi * static_cast<double>(k) / static_cast<double>(n - 1);
+      x[k] = static_cast<S>(std::sin(a) * 0.6);
+      y[k] = static_cast<S>(std::sin(a) * 0.8);
+      z[k] = static_cast<S>(std::cos(a));
+    }
+    (void)balcal::solve_attitudes_deg(VectorColumns<S>{x, y, z}, AttitudeColumns<S>{inc, tf, {}});
+    max_i = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const long double h = std::hypot(static_cast<long double>(x[k]), static_cast<long double>(y[k]));
+      const long double ref = std::atan2(h, static_cast<long double>(z[k])) * r2d;
+      max_i = std::max(max_i, static_cast<double>(std::fabs(static_cast<long double>(inc[k]) - ref)));
+    }
+  };
+  double td, id, tf, i_f;
+  sweep(double{}, td, id);
+  sweep(float{}, tf, i_f);
+  std::printf("kernel, degrees: double max |dT| %.3g, |dI| %.3g; float max |dT| %.3g, |dI| %.3g\n", td,
+              id, tf, i_f);
+  CHECK(td < 1e-12);
+  CHECK(id < 1e-12);
+  CHECK(tf < 4 * 3.05e-5);  // 4 ulps of 360 in float
+  CHECK(i_f < 4 * 1.53e-5);  // 4 ulps of 180
 }

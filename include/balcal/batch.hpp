@@ -299,7 +299,7 @@ BatchCounts parallel_chunks(std::size_t n, const ParallelOptions& opt, F&& f) {
 }
 
 inline namespace BALCAL_DETAIL_BATCH_NS {
-namespace detail::batch {
+namespace batch_detail {
 
 // ---- coefficients -------------------------------------------------------------------------
 
@@ -310,29 +310,49 @@ struct AtanPoly;
 
 template <>
 struct AtanPoly<double> {
-  static constexpr std::array<double, 19> c = {
-      -0.3333333333333282039002889,   0.1999999999987587547657776,
-      -0.1428571427668246343167276,   0.1111111079908231499005617,
-      -0.09090902853607466518541379,  0.07692227158764003864521483,
-      -0.0666594679629108508810031,   0.05877683317592678164700544,
-      -0.05240424002370343690538101,  0.04676728891853679790027573,
-      -0.04097384184898166491224036,  0.03412553861838052790107952,
-      -0.02587304121674803728535547,  0.01699579710481588073277155,
-      -0.009177329795619292114015454, 0.003841386493277909424991878,
-      -0.001154882930517393779820308, 0.0002201219370407130616748439,
-      -0.00001987401304406508747391952};
-  /// Below it atan(t) rounds to t: t²/3 < ε/2. Clamping keeps s = t² out of the subnormals.
+  static constexpr std::array<long double, 19> c = {
+      -0.3333333333333282039002889L,   0.1999999999987587547657776L,
+      -0.1428571427668246343167276L,   0.1111111079908231499005617L,
+      -0.09090902853607466518541379L,  0.07692227158764003864521483L,
+      -0.0666594679629108508810031L,   0.05877683317592678164700544L,
+      -0.05240424002370343690538101L,  0.04676728891853679790027573L,
+      -0.04097384184898166491224036L,  0.03412553861838052790107952L,
+      -0.02587304121674803728535547L,  0.01699579710481588073277155L,
+      -0.009177329795619292114015454L, 0.003841386493277909424991878L,
+      -0.001154882930517393779820308L, 0.0002201219370407130616748439L,
+      -0.00001987401304406508747391952L};
+  /// s is computed from max(t, t_min): below t_min, t·P(t_min²) differs from atan(t) by at
+  /// most t_min²/3 relative (3e-19), and s never reaches the subnormals.
   static constexpr double t_min = 0x1p-30;
 };
 
 template <>
 struct AtanPoly<float> {
-  static constexpr std::array<float, 8> c = {
-      -0.3333321385907401399761261f, 0.199947573825426310577372f,
-      -0.1421586738180600824685001f, 0.1067399362450655489974316f,
-      -0.07549197658002098916460155f, 0.04297348582563424261622056f,
-      -0.01611413986449447576733317f, 0.002834096355576202577520814f};
-  static constexpr float t_min = 0x1p-13f;
+  static constexpr std::array<long double, 8> c = {
+      -0.3333321385907401399761261L, 0.199947573825426310577372L,
+      -0.1421586738180600824685001L, 0.1067399362450655489974316L,
+      -0.07549197658002098916460155L, 0.04297348582563424261622056L,
+      -0.01611413986449447576733317L, 0.002834096355576202577520814L};
+  /// t_min²/3 = 2e-8 relative, a third of half an ulp.
+  static constexpr float t_min = 0x1p-12f;
+};
+
+/// The polynomial Q(s) = scale·(1 + s·P(s)) so that scale·atan(t) = t·Q(t²): one multiplication
+/// at the end, and degrees (scale = 180/π) at no extra cost.
+template <class S, std::size_t N>
+constexpr std::array<S, N + 1> scaled_atan_poly(const std::array<long double, N>& c,
+                                                long double scale) noexcept {
+  std::array<S, N + 1> q{};
+  q[0] = static_cast<S>(scale);
+  for (std::size_t k = 0; k < N; ++k) q[k + 1] = static_cast<S>(c[k] * scale);
+  return q;
+}
+
+template <class S>
+struct AtanTables {
+  static constexpr long double pi_l = 3.141592653589793238462643383279502884L;
+  static constexpr auto rad = scaled_atan_poly<S>(AtanPoly<S>::c, 1.0L);
+  static constexpr auto deg = scaled_atan_poly<S>(AtanPoly<S>::c, 180.0L / pi_l);
 };
 
 /// Figures of the fast path, per scalar.
@@ -464,7 +484,7 @@ BALCAL_DETAIL_BATCH_INLINE V estrin(const V& s, const std::array<S, N>& c) noexc
   return Estrin<S, V, N>::template eval<0>(c, pw);
 }
 
-/// Horner's scheme, for comparison (bench: BALCAL_BATCH_HORNER).
+/// Horner's scheme.
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V horner(const V& s, const std::array<S, N>& c) noexcept {
   V p(c[N - 1]);
@@ -472,18 +492,30 @@ BALCAL_DETAIL_BATCH_INLINE V horner(const V& s, const std::array<S, N>& c) noexc
   return p;
 }
 
-/// atan(t), t in [0, 1] (and garbage, never a trap, outside).
-template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
+/// scale·atan(t) for t in [0, 1] (garbage, never a trap, outside) with `q` one of AtanTables.
+/// Double: Estrin's scheme (20 terms; measured 5–15% faster than Horner's with AVX2 and
+/// AVX-512). Float: Horner's (9 terms; Estrin's s⁸ would reach the subnormals, and Horner's is
+/// faster there anyway). BALCAL_BATCH_POLY=1 forces Horner, 2 Estrin (for measurements).
+template <class S, class V, std::size_t N>
+BALCAL_DETAIL_BATCH_INLINE V atan01_scaled(const V& t, const std::array<S, N>& q) noexcept {
   const V tc = vmax<S>(t, V(AtanPoly<S>::t_min));
   const V s = tc * tc;
-#ifdef BALCAL_BATCH_HORNER
-  const V p = horner<S>(s, AtanPoly<S>::c);
+#if defined(BALCAL_BATCH_POLY)
+  constexpr bool use_estrin = BALCAL_BATCH_POLY == 2;
 #else
-  const V p = estrin<S>(s, AtanPoly<S>::c);
+  constexpr bool use_estrin = std::is_same_v<S, double>;
 #endif
-  const V ts = vsel<S>(t >= V(AtanPoly<S>::t_min), tc * s, V(S(0)));
-  return fmadd<S>(ts, p, t);
+  if constexpr (use_estrin) {
+    return t * estrin<S>(s, q);
+  } else {
+    return t * horner<S>(s, q);
+  }
+}
+
+/// atan(t) in radians, t in [0, 1].
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
+  return atan01_scaled<S>(t, AtanTables<S>::rad);
 }
 
 /// atan2(y, x) in radians, (−π, π], with its own division (solve_core() shares one division
@@ -506,9 +538,6 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2, V& inc_deg,
                        V& tf_deg) noexcept {
-  constexpr S pi = std::numbers::pi_v<S>;
-  constexpr S half_pi = pi / S(2);
-  constexpr S r2d = S(180) / pi;
   const V h = vsqrt<S>(h2);
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
@@ -520,15 +549,13 @@ BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz
   const V r = V(S(1)) / (d1 * d2);
   const V t1 = (n1 * d2) * r;
   const V t2 = (n2 * d1) * r;
-  V a1 = atan01<S>(t1);
-  V a2 = atan01<S>(t2);
-  a1 = vsel<S>(h > az, V(half_pi) - a1, a1);
-  a1 = vsel<S>(gz < V(S(0)), V(pi) - a1, a1);
-  a2 = vsel<S>(ay > ax, V(half_pi) - a2, a2);
-  a2 = vsel<S>(gx < V(S(0)), V(pi) - a2, a2);
-  a2 = or_sign<S>(a2, gy);
-  inc_deg = a1 * V(r2d);
-  V t = a2 * V(r2d);
+  V a1 = atan01_scaled<S>(t1, AtanTables<S>::deg);
+  V a2 = atan01_scaled<S>(t2, AtanTables<S>::deg);
+  a1 = vsel<S>(h > az, V(S(90)) - a1, a1);
+  inc_deg = vsel<S>(gz < V(S(0)), V(S(180)) - a1, a1);
+  a2 = vsel<S>(ay > ax, V(S(90)) - a2, a2);
+  a2 = vsel<S>(gx < V(S(0)), V(S(180)) - a2, a2);
+  V t = or_sign<S>(a2, gy);
   t = vsel<S>(t < V(S(0)), t + V(S(360)), t);
   tf_deg = vsel<S>(t >= V(S(360)), V(S(0)), t);
 }
@@ -792,42 +819,42 @@ inline BatchCounts run_aos(const Correction<S>* c, std::span<const Vector3<S>> g
   return solve_aos<S, Mode::matrix>(p, xyz, inc, tf, st, n);
 }
 
-}  // namespace detail::batch
+}  // namespace batch_detail
 
 template <class Scalar>
 constexpr std::size_t batch_simd_width() noexcept {
-  return detail::batch::width<Scalar>;
+  return batch_detail::width<Scalar>;
 }
 
 template <class Scalar>
 BatchCounts solve_attitudes_deg(VectorColumns<Scalar> g, AttitudeColumns<Scalar> out) noexcept {
-  return detail::batch::run_soa<Scalar>(nullptr, g, out);
+  return batch_detail::run_soa<Scalar>(nullptr, g, out);
 }
 
 template <class Scalar>
 BatchCounts solve_attitudes_deg(std::span<const Vector3<std::type_identity_t<Scalar>>> g,
                                 AttitudeColumns<Scalar> out) noexcept {
-  return detail::batch::run_aos<Scalar>(nullptr, g, out);
+  return batch_detail::run_aos<Scalar>(nullptr, g, out);
 }
 
 template <class Scalar>
 BatchCounts solve_attitudes_deg(const Correction<Scalar>& c, VectorColumns<Scalar> m,
                                 AttitudeColumns<Scalar> out) noexcept {
-  return detail::batch::run_soa<Scalar>(&c, m, out);
+  return batch_detail::run_soa<Scalar>(&c, m, out);
 }
 
 template <class Scalar>
 BatchCounts solve_attitudes_deg(const Correction<Scalar>& c,
                                 std::span<const Vector3<std::type_identity_t<Scalar>>> m,
                                 AttitudeColumns<Scalar> out) noexcept {
-  return detail::batch::run_aos<Scalar>(&c, m, out);
+  return batch_detail::run_aos<Scalar>(&c, m, out);
 }
 
 template <class Scalar>
 BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, VectorColumns<Scalar> g,
                                          AttitudeColumns<Scalar> out) {
   return parallel_chunks(g.size(), opt, [&](std::size_t b, std::size_t e) {
-    return detail::batch::run_soa<Scalar>(nullptr, g.subrange(b, e), out.subrange(b, e));
+    return batch_detail::run_soa<Scalar>(nullptr, g.subrange(b, e), out.subrange(b, e));
   });
 }
 
@@ -836,7 +863,7 @@ BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt,
                                          std::span<const Vector3<std::type_identity_t<Scalar>>> g,
                                          AttitudeColumns<Scalar> out) {
   return parallel_chunks(g.size(), opt, [&](std::size_t b, std::size_t e) {
-    return detail::batch::run_aos<Scalar>(nullptr, g.subspan(b, e - b), out.subrange(b, e));
+    return batch_detail::run_aos<Scalar>(nullptr, g.subspan(b, e - b), out.subrange(b, e));
   });
 }
 
@@ -844,7 +871,7 @@ template <class Scalar>
 BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Correction<Scalar>& c,
                                          VectorColumns<Scalar> m, AttitudeColumns<Scalar> out) {
   return parallel_chunks(m.size(), opt, [&](std::size_t b, std::size_t e) {
-    return detail::batch::run_soa<Scalar>(&c, m.subrange(b, e), out.subrange(b, e));
+    return batch_detail::run_soa<Scalar>(&c, m.subrange(b, e), out.subrange(b, e));
   });
 }
 
@@ -853,24 +880,24 @@ BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Corre
                                          std::span<const Vector3<std::type_identity_t<Scalar>>> m,
                                          AttitudeColumns<Scalar> out) {
   return parallel_chunks(m.size(), opt, [&](std::size_t b, std::size_t e) {
-    return detail::batch::run_aos<Scalar>(&c, m.subspan(b, e - b), out.subrange(b, e));
+    return batch_detail::run_aos<Scalar>(&c, m.subspan(b, e - b), out.subrange(b, e));
   });
 }
 
 template <class Scalar>
 Scalar batch_atan01(Scalar t) noexcept {
-  using V = detail::batch::Vec<Scalar>;
-  alignas(64) std::array<Scalar, detail::batch::width<Scalar>> r;
-  detail::batch::store(r.data(), detail::batch::atan01<Scalar>(V(t)));
+  using V = batch_detail::Vec<Scalar>;
+  alignas(64) std::array<Scalar, batch_detail::width<Scalar>> r;
+  batch_detail::store(r.data(), batch_detail::atan01<Scalar>(V(t)));
   return r[0];
 }
 
 template <class Scalar>
 Scalar batch_atan2(Scalar y, Scalar x) noexcept {
   // The vector code on a vector of copies: the same arithmetic as the batch path.
-  using V = detail::batch::Vec<Scalar>;
-  alignas(64) std::array<Scalar, detail::batch::width<Scalar>> r;
-  detail::batch::store(r.data(), detail::batch::atan2v<Scalar>(V(y), V(x)));
+  using V = batch_detail::Vec<Scalar>;
+  alignas(64) std::array<Scalar, batch_detail::width<Scalar>> r;
+  batch_detail::store(r.data(), batch_detail::atan2v<Scalar>(V(y), V(x)));
   return r[0];
 }
 
