@@ -560,6 +560,19 @@ BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz
   tf_deg = vsel<S>(t >= V(S(360)), V(S(0)), t);
 }
 
+/// Toolface only (degrees, [0°, 360°]: 360 is left for the caller's edge test), for the sector
+/// choice: one division, one polynomial.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V toolface_deg_only(const V& gx, const V& gy) noexcept {
+  const V ax = vabs<S>(gx);
+  const V ay = vabs<S>(gy);
+  V a = atan01_scaled<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay), AtanTables<S>::deg);
+  a = vsel<S>(ay > ax, V(S(90)) - a, a);
+  a = vsel<S>(gx < V(S(0)), V(S(180)) - a, a);
+  const V t = or_sign<S>(a, gy);
+  return vsel<S>(t < V(S(0)), t + V(S(360)), t);
+}
+
 /// Fast-path mask of G: finite, in range, and clear of the toolface threshold.
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE auto regular_mask(const V& h2, const V& n2) noexcept {
@@ -652,7 +665,8 @@ BALCAL_DETAIL_BATCH_COLD void fix_lanes(const Params<S>& p, const bool* regular,
 /// (each writable for n values, or null). Lanes the fast path does not cover are redone by
 /// solve_one().
 template <class S, Mode mode>
-BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv, const S* x,
+BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
+                                              const std::array<Vec<S>, 9>* gv, const S* x,
                          const S* y, const S* z, S* inc, S* tf, AttitudeStatus* st, std::size_t n,
                          bool full, BatchCounts& counts) noexcept {
   using V = Vec<S>;
@@ -674,23 +688,25 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
     mat_vec<S>(cv, mx, my, mz, ux, uy, uz);
     const V uh2 = fmadd<S>(uy, uy, ux * ux);
     const V un2 = fmadd<S>(uz, uz, uh2);
-    V i0, t0;
-    solve_core<S>(ux, uy, uz, uh2, i0, t0);
+    const V t0 = toolface_deg_only<S>(ux, uy);
     V a = t0 - V(p.origin_deg);
     a = a - V(S(360)) * vfloor<S>(a * V(S(1) / S(360)));
     const V q = a * V(p.inv_width);
     V gi = vfloor<S>(q);
     const V f = q - gi;
     const V dist = vmin<S>(f, V(S(1)) - f) * V(p.width_deg);
-    const V uh = vsqrt<S>(uh2);
-    const V margin = fmadd<S>(V(Limits<S>::sector_margin_abs), uh,
-                              V(Limits<S>::sector_margin_rel) * vsqrt<S>(un2));
-    extra = mand<S>(regular_mask<S>(uh2, un2), dist * uh > margin);
+    // Clear of the edge: dist > a + b·|U|/hypot(ux, uy), i.e. (dist − a)²·h² > b²·|U|², no sqrt.
+    constexpr S a_m = Limits<S>::sector_margin_abs;
+    constexpr S b2 = Limits<S>::sector_margin_rel * Limits<S>::sector_margin_rel;
+    const V da = dist - V(a_m);
+    const auto clear = mand<S>(da > V(S(0)), da * da * uh2 > V(b2) * un2);
+    extra = mand<S>(regular_mask<S>(uh2, un2), clear);
     gi = vmin<S>(vmax<S>(gi, V(S(0))), V(static_cast<S>(p.groups - 1)));
-    std::array<V, 9> m = broadcast<S, V>(p.gc[0]);
+    std::array<V, 9> m = gv[0];
     for (int g = 1; g < p.groups; ++g) {
       const auto sel = gi == V(static_cast<S>(g));
-      for (std::size_t k = 0; k < 9; ++k) m[k] = vsel<S>(sel, V(p.gc[static_cast<std::size_t>(g)][k]), m[k]);
+      const std::array<V, 9>& mg = gv[static_cast<std::size_t>(g)];
+      for (std::size_t k = 0; k < 9; ++k) m[k] = vsel<S>(sel, mg[k], m[k]);
     }
     mat_vec<S>(m, mx, my, mz, gx, gy, gz);
   }
@@ -729,10 +745,15 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
                              AttitudeStatus* st, std::size_t n) noexcept {
   constexpr std::size_t W = width<S>;
   const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
+  // Sector rule: the group matrices, broadcast once.
+  std::array<std::array<Vec<S>, 9>, mode == Mode::sector ? max_design_groups : 1> gv;
+  if constexpr (mode == Mode::sector) {
+    for (int g = 0; g < p.groups; ++g) gv[static_cast<std::size_t>(g)] = broadcast<S, Vec<S>>(p.gc[static_cast<std::size_t>(g)]);
+  }
   BatchCounts counts;
   std::size_t i = 0;
   for (; i + W <= n; i += W) {
-    solve_vector<S, mode>(p, cv, x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
+    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
                           st ? st + i : nullptr, W, true, counts);
   }
   if (i < n) {
@@ -746,7 +767,7 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     std::copy_n(x + i, k, bx.data());
     std::copy_n(y + i, k, by.data());
     std::copy_n(z + i, k, bz.data());
-    solve_vector<S, mode>(p, cv, bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
+    solve_vector<S, mode>(p, cv, gv.data(), bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
                           tf ? tf + i : nullptr, st ? st + i : nullptr, k, false, counts);
   }
   return counts;
