@@ -77,8 +77,7 @@ Calibration calibrate_from(balcal::Design<double> design, const TurntableData& d
   return c;
 }
 
-/// TC from the x-up, y-up and z-up positions of `source`. Several z-up positions are merged into
-/// one reading (weighted by their reading counts).
+/// TC from the x-up, y-up and z-up positions of `source`.
 Calibration calibrate_tc(const Dataset& source) {
   Calibration c;
   const TcPositions& tc = source.tc;
@@ -94,21 +93,10 @@ Calibration calibrate_tc(const Dataset& source) {
   TurntableData merged;
   merged.positions.push_back(source.data.positions[static_cast<std::size_t>(*tc.x_up)]);
   merged.positions.push_back(source.data.positions[static_cast<std::size_t>(*tc.y_up)]);
+  // Several z-up positions (their toolface is meaningless at I = 0) give one merged reading; W
+  // uses the first one's reference attitude.
   TurntablePosition z = source.data.positions[static_cast<std::size_t>(tc.z_up.front())];
-  if (tc.z_up.size() > 1) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    double inclination_sum = 0;
-    int count = 0;
-    for (const int i : tc.z_up) {
-      const TurntablePosition& p = source.data.positions[static_cast<std::size_t>(i)];
-      sum += p.mean_reading * p.reading_count;
-      inclination_sum += p.inclination_deg * p.reading_count;
-      count += p.reading_count;
-    }
-    z.mean_reading = sum / count;
-    z.inclination_deg = inclination_sum / count;
-    z.reading_count = count;
-  }
+  z.mean_reading = *mean_z_up_reading(source);
   merged.positions.push_back(z);
   return calibrate_from(balcal::tc_design<double>(), merged, {0, 1, 2});
 }
