@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   balcal::cli::add_stats_command(app);
   balcal::cli::add_calibrate_command(app);
   balcal::cli::add_simulate_command(app);
+  balcal::cli::add_design_command(app);
 
   try {
     app.parse(argc, argv);

@@ -13,5 +13,7 @@ void add_stats_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 /// `balcal simulate`: synthetic turntable data from an error model (cmd_simulate.cpp).
 void add_simulate_command(CLI::App& app);
+/// `balcal design`: predicted errors of designs, analytic and Monte Carlo (cmd_design.cpp).
+void add_design_command(CLI::App& app);
 
 }  // namespace balcal::cli

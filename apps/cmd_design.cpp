@@ -1,0 +1,158 @@
+// `balcal design`: which calibration design gives the smallest attitude errors for this sensor
+// and this turntable — the analytic prediction and a Monte Carlo side by side (docs/design.md).
+
+#include <charconv>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "design_plot.hpp"
+#include "design_report.hpp"
+#include "input_error.hpp"
+
+namespace balcal::cli {
+
+namespace {
+
+struct DesignOptions {
+  std::string methods = "TC,BC,ABC,EABC,EABC-sector,LS";
+  std::string ic = "per-set";
+  std::string inclinations;  ///< empty: the model's sets_deg
+  std::string model_file;
+  std::string trials = "2000";
+  std::string threads = "0";
+  std::string seed;  ///< empty: the model's seed
+  std::string format = "text";
+  std::string plot;
+  bool timing = false;
+};
+
+std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v > max) {
+    throw app::InputError(option, 0, "",
+                          fmt::format("expected an integer from 0 to {}, got '{}'", max, text));
+  }
+  return v;
+}
+
+void run_design(const DesignOptions& o) {
+  const auto format = app::parse_report_format(o.format);
+  if (!format)
+    throw app::InputError("--format", 0, "",
+                          "unknown format '" + o.format + "' (text, md, csv, json)");
+
+  app::SimulationConfig model;  // defaults: default_error_model(), the paper's plan, sample_seed
+  std::string source = "default model (docs/simulator.md)";
+  if (!o.model_file.empty()) {
+    model = app::read_model_file(o.model_file, model);
+    source = o.model_file;
+  }
+
+  app::StudyConfig config;
+  config.model = model.model;
+  config.plan = model.plan;
+  config.seed = o.seed.empty()
+                    ? model.seed
+                    : parse_count(o.seed, "--seed", std::numeric_limits<std::uint64_t>::max());
+  config.methods = parse_methods(o.methods);
+  config.calibration_inclinations_deg = app::parse_calibration_protocols(o.ic);
+  if (!o.inclinations.empty())
+    config.plan.set_inclinations_deg =
+        app::parse_inclination_list(o.inclinations, "--inclinations");
+  config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials);
+  config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024));
+  config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
+
+  const app::DesignStudy study = app::run_design_study(config, source);
+
+  // Everything is built before anything is printed: bad input leaves stdout empty.
+  std::ostringstream text;
+  app::write_design_report(text, study, *format);
+  if (!o.plot.empty()) app::write_design_plot(study, o.plot);
+  std::cout << text.str() << std::flush;
+  if (o.timing && study.monte_carlo) {
+    const app::MonteCarloResult& r = *study.monte_carlo;
+    std::cerr << fmt::format(
+        "balcal design: {} trials in {:.3f} s on {} threads: {:.0f} trials/s\n", r.trials,
+        r.seconds, r.threads, r.trials_per_second());
+  }
+}
+
+}  // namespace
+
+void add_design_command(CLI::App& app) {
+  auto options = std::make_shared<DesignOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "design",
+      "Predicts the attitude errors each calibration design will give on this sensor and turntable "
+      "(the error model of balcal simulate, docs/simulator.md) before any turntable time is spent: "
+      "per calibration protocol, method and inclination, the toolface σ_T, the expected dT p-p, "
+      "σ_I "
+      "and the mean errors, degrees — the exact first-order prediction "
+      "(include/balcal/error_model.hpp) "
+      "and a seeded Monte Carlo of simulate -> calibrate -> evaluate side by side, with each "
+      "design's "
+      "triplet determinants and condition numbers (docs/design.md). The Monte Carlo result is the "
+      "same "
+      "for any --threads.\n"
+      "Examples:\n"
+      "  balcal design --inclinations 0.5:5:0.5 --trials 5000 --plot sigma_T.svg\n"
+      "  balcal design --model docs/design-study/wobble.txt --methods ABC,EABC,EABC-sector,LS --ic "
+      "per-set,1.206\n"
+      "  balcal design --trials 0 --format json        (the prediction only, instantly)");
+  cmd->add_option("--methods", options->methods,
+                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-sector, LS")
+      ->capture_default_str();
+  cmd->add_option(
+         "--ic", options->ic,
+         "Calibration inclination(s), comma-separated: 'per-set' (Ic = each evaluated inclination, "
+         "the "
+         "calibration positions taken from its sweep: the paper's protocol) or Ic in degrees (one "
+         "calibration at Ic for every set, from a sweep at Ic)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--inclinations", options->inclinations,
+         "Evaluated inclinations, degrees: comma-separated numbers and/or START:STOP:STEP ranges "
+         "(both ends included), e.g. 0.5:5:0.5. Default: the model's sets_deg (the paper's 5.004, "
+         "3.006, 1.998, 1.206, 0.612)")
+      ->type_name("LIST");
+  cmd->add_option(
+         "--model", options->model_file,
+         "Error model file of balcal simulate ('key = value' lines, docs/simulator.md; "
+         "balcal simulate --print-model writes one). Its sweep (toolface_start/stop/step_deg), "
+         "readings_per_position and seed are used too. Default: the default model")
+      ->type_name("FILE");
+  cmd->add_option("--trials", options->trials,
+                  "Monte Carlo trials (turntable sessions); 0: the prediction only")
+      ->type_name("N")
+      ->capture_default_str();
+  cmd->add_option("--threads", options->threads,
+                  "Worker threads; 0: every core. The result does not depend on it")
+      ->type_name("N")
+      ->capture_default_str();
+  cmd->add_option("--seed", options->seed,
+                  "Seed of the Monte Carlo (default: the model's seed, 20240607)")
+      ->type_name("N");
+  cmd->add_option("--format", options->format,
+                  "Output format: text, md, csv or json (docs/design.md)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--plot", options->plot,
+         "Also write an SVG of σ_T against inclination, one line per method (prediction) with the "
+         "Monte Carlo markers")
+      ->type_name("FILE.svg");
+  cmd->add_flag("--timing", options->timing,
+                "Print the Monte Carlo's wall time and trials/s on stderr");
+  cmd->callback([options] { run_design(*options); });
+}
+
+}  // namespace balcal::cli
