@@ -37,9 +37,7 @@ if(balcal_x86 AND xsimd_FOUND)
   list(APPEND balcal_bench_kernel_sources kernels_sse2.cpp kernels_avx2.cpp kernels_avx512.cpp)
   list(APPEND balcal_bench_kernel_defs BALCAL_BENCH_HAVE_SSE2 BALCAL_BENCH_HAVE_AVX2 BALCAL_BENCH_HAVE_AVX512)
   set_source_files_properties(kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2}")
-  # GCC 12 warns about its own AVX-512 intrinsics (_mm512_undefined_* in xsimd) under -Wall.
-  set_source_files_properties(kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
-    "${balcal_flags_avx512};-Wno-uninitialized;-Wno-maybe-uninitialized")
+  set_source_files_properties(kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx512}")
 endif()
 
 add_library(balcal_bench_kernels STATIC ${balcal_bench_kernel_sources})

@@ -2,7 +2,8 @@
 // I = atan2(hypot(gx, gy), gz), T = atan2(gy, gx)", against
 //   plain_loop  — a loop over Eigen::Vector3 with std::atan2 and std::hypot (the baseline),
 //   scalar_api  — a loop over balcal::solve_attitude_deg(C.apply(M)) (the scalar library path),
-//   memcopy     — a kernel that only moves the same bytes (read 3 values, write 2): the limit.
+//   memcopy     — a kernel that only moves the same bytes (read 3 values, write 2): the limit;
+//   memcopy_nt  — the same with streaming stores (balcal streams its outputs above 2¹⁸ samples).
 // N = 10³, 10⁵, 10⁷; 1 and 2 threads; float and double; SoA and AoS. Counters: samples/s and
 // bytes/s (bytes read + written per sample, status included where written).
 // The batch kernels are those of the widest instruction set of the CPU (kernels.hpp); the
@@ -88,7 +89,7 @@ struct Data {
 };
 
 enum class Layout { soa, aos };
-enum class Kind { balcal, balcal_status, balcal_sector, balcal_raw, memcopy, memcopy_status, plain_loop, scalar_api };
+enum class Kind { balcal, balcal_status, balcal_sector, balcal_raw, memcopy, memcopy_status, memcopy_nt, plain_loop, scalar_api };
 
 const char* kind_name(Kind k) {
   switch (k) {
@@ -98,6 +99,7 @@ const char* kind_name(Kind k) {
     case Kind::balcal_raw: return "balcal_nocorr";
     case Kind::memcopy: return "memcopy";
     case Kind::memcopy_status: return "memcopy_status";
+    case Kind::memcopy_nt: return "memcopy_nt";
     case Kind::plain_loop: return "plain_loop";
     case Kind::scalar_api: return "scalar_api";
   }
@@ -155,9 +157,13 @@ void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, st
           return layout == Layout::soa ? k->soa(zero)(corr, soa.subrange(b, e), o)
                                        : k->aos(zero)(corr, aos.subspan(b, e - b), o);
         case Kind::memcopy:
-        case Kind::memcopy_status: {
+        case Kind::memcopy_status:
+        case Kind::memcopy_nt: {
           AttitudeStatus* st = o.status.empty() ? nullptr : o.status.data();
-          if (layout == Layout::soa) {
+          if (kind == Kind::memcopy_nt) {
+            k->copy_nt(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b, o.inclination_deg.data(),
+                             o.toolface_deg.data(), st, e - b);
+          } else if (layout == Layout::soa) {
             k->copy(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b, o.inclination_deg.data(),
                           o.toolface_deg.data(), st, e - b);
           } else {
@@ -208,6 +214,7 @@ void register_all(const Kernels* best) {
           add<S>("solve/", best, kind, l, n, t);
         }
       }
+      add<S>("solve/", best, Kind::memcopy_nt, Layout::soa, n, t);
       add<S>("solve/", best, Kind::balcal_sector, Layout::soa, n, t);
       add<S>("solve/", best, Kind::balcal_raw, Layout::soa, n, t);
       add<S>("solve/", best, Kind::plain_loop, Layout::aos, n, t);

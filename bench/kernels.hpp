@@ -53,6 +53,8 @@ struct Kernels {
   CopyFn<double> copy_d = nullptr;
   CopyAosFn<double> copy_aos_d = nullptr;
   CopyFn<float> copy_f = nullptr;
+  CopyFn<double> copy_nt_d = nullptr;  ///< copy with streaming stores
+  CopyFn<float> copy_nt_f = nullptr;
   CopyAosFn<float> copy_aos_f = nullptr;
 
   [[nodiscard]] SoaFn<double> soa(double) const { return soa_d; }
@@ -61,6 +63,8 @@ struct Kernels {
   [[nodiscard]] AosFn<float> aos(float) const { return aos_f; }
   [[nodiscard]] CopyFn<double> copy(double) const { return copy_d; }
   [[nodiscard]] CopyFn<float> copy(float) const { return copy_f; }
+  [[nodiscard]] CopyFn<double> copy_nt(double) const { return copy_nt_d; }
+  [[nodiscard]] CopyFn<float> copy_nt(float) const { return copy_nt_f; }
   [[nodiscard]] CopyAosFn<double> copy_aos(double) const { return copy_aos_d; }
   [[nodiscard]] CopyAosFn<float> copy_aos(float) const { return copy_aos_f; }
 };

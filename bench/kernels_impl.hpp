@@ -3,6 +3,7 @@
 #include "kernels.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace balcal_bench {
 namespace {
@@ -39,6 +40,37 @@ void copy(const S* __restrict x, const S* __restrict y, const S* __restrict z, S
   }
 }
 
+// As copy(), with streaming stores for the two outputs (the limit for a kernel that streams).
+template <class S>
+void copy_nt(const S* __restrict x, const S* __restrict y, const S* __restrict z, S* __restrict a,
+             S* __restrict b, balcal::AttitudeStatus* __restrict st, std::size_t n) {
+  namespace bd = balcal::batch_detail;
+  constexpr std::size_t W = bd::width<S>;
+  if constexpr (!bd::can_stream || W == 1) {
+    copy(x, y, z, a, b, st, n);
+  } else {
+    const auto aligned = [](const S* q) { return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0; };
+    std::size_t i = 0;
+    for (; i < n && !aligned(a + i); ++i) {
+      a[i] = x[i] + y[i];
+      b[i] = z[i];
+      if (st != nullptr) st[i] = balcal::AttitudeStatus::ok;
+    }
+    const bool b_aligned = aligned(b + i);
+    for (; i + W <= n; i += W) {
+      bd::store_stream(a + i, bd::load(x + i) + bd::load(y + i));
+      if (b_aligned) bd::store_stream(b + i, bd::load(z + i)); else bd::store(b + i, bd::load(z + i));
+      if (st != nullptr) std::fill_n(st + i, W, balcal::AttitudeStatus::ok);
+    }
+    for (; i < n; ++i) {
+      a[i] = x[i] + y[i];
+      b[i] = z[i];
+      if (st != nullptr) st[i] = balcal::AttitudeStatus::ok;
+    }
+    bd::stream_fence();
+  }
+}
+
 template <class S>
 void copy_aos(const S* __restrict xyz, S* __restrict a, S* __restrict b,
               balcal::AttitudeStatus* __restrict st, std::size_t n) {
@@ -70,6 +102,8 @@ const Kernels& BALCAL_BENCH_KERNELS_FN() {
     r.soa_f = &soa<float>;
     r.aos_f = &aos<float>;
     r.copy_d = &copy<double>;
+    r.copy_nt_d = &copy_nt<double>;
+    r.copy_nt_f = &copy_nt<float>;
     r.copy_aos_d = &copy_aos<double>;
     r.copy_f = &copy<float>;
     r.copy_aos_f = &copy_aos<float>;

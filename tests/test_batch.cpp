@@ -25,6 +25,10 @@
 #include "balcal/batch.hpp"
 
 // ---- heap accounting: every operator new of the program is counted --------------------------
+// (GCC pairs the replaced operators with the inlined free() and warns; they do match.)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
@@ -575,4 +579,37 @@ TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") 
   CHECK(id < 1e-12);
   CHECK(tf < 4 * 3.05e-5);  // 4 ulps of 360 in float
   CHECK(i_f < 4 * 1.53e-5);  // 4 ulps of 180
+}
+
+TEST_CASE("batch: streaming stores of large batches change nothing", "[batch]") {
+  // Above BALCAL_BATCH_STREAM_MIN_SAMPLES the outputs are written with streaming stores after an
+  // alignment peel; compare with the same samples solved in small (never streamed) pieces, with
+  // output arrays misaligned by 0..3 elements, I and T misaligned differently.
+  const std::size_t n = std::size_t(BALCAL_BATCH_STREAM_MIN_SAMPLES) + 1237;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Samples<double> in;
+  for (std::size_t i = 0; i < n; ++i) in.push({u(rng), u(rng), i % 5001 == 0 ? 0.0 : u(rng)});
+  const Correction<double> corr = make_correction<double>(balcal::eabc_design<double>(2.0));
+  Outputs<double> ref(n);
+  for (std::size_t b = 0; b < n; b += 1000) {
+    const std::size_t e = std::min(n, b + 1000);
+    (void)balcal::solve_attitudes_deg(corr, in.soa().subrange(b, e), ref.cols().subrange(b, e));
+  }
+  for (std::size_t off_i : {0u, 1u, 3u}) {
+    for (std::size_t off_t : {0u, 2u}) {
+      std::vector<double> bi(n + 8, -1), bt(n + 8, -1);
+      std::vector<AttitudeStatus> st(n);
+      const AttitudeColumns<double> out{{bi.data() + off_i, n}, {bt.data() + off_t, n}, st};
+      const BatchCounts c = balcal::solve_attitudes_deg(corr, in.soa(), out);
+      CHECK(c == counts_of(ref.st));
+      CHECK(std::equal(ref.inc.begin(), ref.inc.end(), bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
+      CHECK(std::equal(ref.tf.begin(), ref.tf.end(), bt.begin() + static_cast<std::ptrdiff_t>(off_t)));
+      CHECK(st == ref.st);
+      // AoS too.
+      std::fill(bi.begin(), bi.end(), -1.0);
+      (void)balcal::solve_attitudes_deg<double>(corr, std::span<const Vector3<double>>(in.aos), out);
+      CHECK(std::equal(ref.inc.begin(), ref.inc.end(), bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
+    }
+  }
 }

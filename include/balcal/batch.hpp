@@ -60,6 +60,18 @@
 
 #if BALCAL_BATCH_SIMD
 #include <xsimd/xsimd.hpp>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#define BALCAL_DETAIL_BATCH_CAN_STREAM true
+#else
+#define BALCAL_DETAIL_BATCH_CAN_STREAM false
+#endif
+#endif
+
+/// Batches of at least this many samples (per thread) write I and T with streaming stores
+/// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
+#ifndef BALCAL_BATCH_STREAM_MIN_SAMPLES
+#define BALCAL_BATCH_STREAM_MIN_SAMPLES (1u << 18)
 #endif
 
 // The inline namespace that holds the batch kernels: one per instruction set (and FMA or not).
@@ -99,6 +111,14 @@
 #endif
 #define BALCAL_DETAIL_BATCH_STR_(x) #x
 #define BALCAL_DETAIL_BATCH_STR(x) BALCAL_DETAIL_BATCH_STR_(x)
+
+// GCC 12 reports its own AVX-512 intrinsics (_mm512_undefined_pd() in _mm512_max_pd, ...) as
+// "used uninitialized" once inlined here; silence that false positive for this header only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace balcal {
 
@@ -414,6 +434,26 @@ template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> or_sign(const Vec<S>& a, const Vec<S>& s) noexcept { return a | xsimd::bitofsign(s); }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, const Mask<S>& m) noexcept { m.store_unaligned(p); }
+/// Non-temporal (streaming) store of a full vector to a vector-aligned address: no read for
+/// ownership, no cache pollution. Followed by stream_fence() before the data is handed over.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store_stream(S* p, const Vec<S>& v) noexcept {
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<S, double>) _mm512_stream_pd(p, v); else _mm512_stream_ps(p, v);
+#elif defined(__AVX__)
+  if constexpr (std::is_same_v<S, double>) _mm256_stream_pd(p, v); else _mm256_stream_ps(p, v);
+#elif defined(__SSE2__)
+  if constexpr (std::is_same_v<S, double>) _mm_stream_pd(p, v); else _mm_stream_ps(p, v);
+#else
+  v.store_aligned(p);
+#endif
+}
+BALCAL_DETAIL_BATCH_INLINE void stream_fence() noexcept {
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
+}
+inline constexpr bool can_stream = BALCAL_DETAIL_BATCH_CAN_STREAM;
 #else
 template <class S>
 using Vec = S;
@@ -448,6 +488,10 @@ template <class S>
 BALCAL_DETAIL_BATCH_INLINE S or_sign(S a, S s) noexcept { return std::copysign(a, s); }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, bool m) noexcept { *p = m; }
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE void store_stream(S* p, S v) noexcept { *p = v; }
+BALCAL_DETAIL_BATCH_INLINE void stream_fence() noexcept {}
+inline constexpr bool can_stream = false;
 #endif
 
 // ---- atan, atan2 ----------------------------------------------------------------------------
@@ -668,7 +712,7 @@ template <class S, Mode mode>
 BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
                                               const std::array<Vec<S>, 9>* gv, const S* x,
                          const S* y, const S* z, S* inc, S* tf, AttitudeStatus* st, std::size_t n,
-                         bool full, BatchCounts& counts) noexcept {
+                         bool full, unsigned stream, BatchCounts& counts) noexcept {
   using V = Vec<S>;
   constexpr std::size_t W = width<S>;
   const V mx = load(x);
@@ -716,8 +760,12 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   V inc_v, tf_v;
   solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
   if (full) {
-    if (inc != nullptr) store(inc, inc_v);
-    if (tf != nullptr) store(tf, tf_v);
+    if (inc != nullptr) {
+      if (stream & 1u) store_stream(inc, inc_v); else store(inc, inc_v);
+    }
+    if (tf != nullptr) {
+      if (stream & 2u) store_stream(tf, tf_v); else store(tf, tf_v);
+    }
     if (st != nullptr) std::fill_n(st, W, AttitudeStatus::ok);
   } else {
     alignas(64) std::array<S, W> bi;
@@ -737,12 +785,17 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   fix_lanes<S, mode>(p, lanes.data(), x, y, z, inc, tf, st, n, counts);
 }
 
+/// Whether a call over n samples writes its outputs with streaming stores.
+BALCAL_DETAIL_BATCH_INLINE bool wants_stream(std::size_t n) noexcept {
+  return BALCAL_BATCH_STREAM_MIN_SAMPLES > 0 && n >= std::size_t(BALCAL_BATCH_STREAM_MIN_SAMPLES);
+}
+
 /// Structure-of-arrays kernel over n samples. The last, partial vector is solved through a
 /// padded copy by the same vector code, so every sample takes the same arithmetic wherever it
 /// sits in a batch (hence identical results for any split over threads).
 template <class S, Mode mode>
 inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S* z, S* inc, S* tf,
-                             AttitudeStatus* st, std::size_t n) noexcept {
+                             AttitudeStatus* st, std::size_t n, bool want_stream) noexcept {
   constexpr std::size_t W = width<S>;
   const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
   // Sector rule: the group matrices, broadcast once.
@@ -751,25 +804,42 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     for (int g = 0; g < p.groups; ++g) gv[static_cast<std::size_t>(g)] = broadcast<S, Vec<S>>(p.gc[static_cast<std::size_t>(g)]);
   }
   BatchCounts counts;
-  std::size_t i = 0;
-  for (; i + W <= n; i += W) {
-    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
-                          st ? st + i : nullptr, W, true, counts);
-  }
-  if (i < n) {
+  // Samples [i, i + k), k < W, through a padded copy: the same vector code as full vectors.
+  const auto partial = [&](std::size_t i, std::size_t k) {
     alignas(64) std::array<S, W> bx;
     alignas(64) std::array<S, W> by;
     alignas(64) std::array<S, W> bz;
     bx.fill(S(0));
     by.fill(S(0));
     bz.fill(S(1));
-    const std::size_t k = n - i;
     std::copy_n(x + i, k, bx.data());
     std::copy_n(y + i, k, by.data());
     std::copy_n(z + i, k, bz.data());
     solve_vector<S, mode>(p, cv, gv.data(), bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
-                          tf ? tf + i : nullptr, st ? st + i : nullptr, k, false, counts);
+                          tf ? tf + i : nullptr, st ? st + i : nullptr, k, false, 0u, counts);
+  };
+  std::size_t i = 0;
+  unsigned stream = 0;
+  if constexpr (can_stream && W > 1) {
+    S* const ref = inc != nullptr ? inc : tf;
+    const auto addr = reinterpret_cast<std::uintptr_t>(ref);
+    if (want_stream && ref != nullptr && addr % sizeof(S) == 0) {
+      // Peel up to W − 1 samples so that the streamed outputs start on a vector boundary.
+      const std::size_t mis = (addr / sizeof(S)) % W;
+      const std::size_t peel = mis == 0 ? 0 : W - mis;
+      if (peel > 0) partial(0, peel);
+      i = peel;
+      const auto aligned = [](const S* q) { return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0; };
+      if (inc != nullptr && aligned(inc + i)) stream |= 1u;
+      if (tf != nullptr && aligned(tf + i)) stream |= 2u;
+    }
   }
+  for (; i + W <= n; i += W) {
+    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
+                          st ? st + i : nullptr, W, true, stream, counts);
+  }
+  if (i < n) partial(i, n - i);
+  if (stream != 0) stream_fence();
   return counts;
 }
 
@@ -783,6 +853,7 @@ inline BatchCounts solve_aos(const Params<S>& p, const S* xyz, S* inc, S* tf, At
   alignas(64) std::array<S, block> by;
   alignas(64) std::array<S, block> bz;
   BatchCounts counts;
+  const bool stream = wants_stream(n);
   for (std::size_t i = 0; i < n; i += block) {
     const std::size_t k = std::min(block, n - i);
     const S* src = xyz + 3 * i;
@@ -792,7 +863,7 @@ inline BatchCounts solve_aos(const Params<S>& p, const S* xyz, S* inc, S* tf, At
       bz[j] = src[3 * j + 2];
     }
     counts += solve_soa<S, mode>(p, bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
-                                 tf ? tf + i : nullptr, st ? st + i : nullptr, k);
+                                 tf ? tf + i : nullptr, st ? st + i : nullptr, k, stream);
   }
   return counts;
 }
@@ -820,9 +891,9 @@ inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g, AttitudeC
   S* inc = data_or_null(out.inclination_deg);
   S* tf = data_or_null(out.toolface_deg);
   AttitudeStatus* st = data_or_null(out.status);
-  if (c == nullptr) return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
-  if (p.groups > 0) return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
-  return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n);
+  if (c == nullptr) return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
+  if (p.groups > 0) return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
+  return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
 }
 
 template <class S>
@@ -924,3 +995,7 @@ Scalar batch_atan2(Scalar y, Scalar x) noexcept {
 
 }  // namespace BALCAL_DETAIL_BATCH_NS
 }  // namespace balcal
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
