@@ -57,8 +57,14 @@ Scalar wrap_deg_360(Scalar deg) noexcept {
 template <class Scalar>
 Scalar wrap_deg_180(Scalar deg) noexcept {
   if (!std::isfinite(deg)) return deg;
-  Scalar r = wrap_deg_360(deg);  // [0, 360)
-  if (r > Scalar(180)) r -= Scalar(360);
+  // Not via wrap_deg_360: r + 360 would round a small negative r to a multiple of ulp(360).
+  Scalar r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  // Both shifts are exact (Sterbenz): r − 360 for r in (180, 360), r + 360 for r in (−360, −180].
+  if (r > Scalar(180)) {
+    r -= Scalar(360);
+  } else if (r <= Scalar(-180)) {
+    r += Scalar(360);
+  }
   return r;
 }
 

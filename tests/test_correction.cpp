@@ -1,0 +1,568 @@
+// The correction engine: ideal and affine sensors for every method, the matrix layout (C = K⁻¹,
+// not its transpose), the sector rule, the EABC figures (relative determinant, condition
+// numbers) and every failure status.
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "balcal/balcal.hpp"
+#include "core_test_support.hpp"
+
+using balcal::AttitudeStatus;
+using balcal::CalibrationLimits;
+using balcal::CalibrationStatus;
+using balcal::CombineRule;
+using balcal::Correction;
+using balcal::Design;
+using balcal::Matrix3;
+using balcal::Vector3;
+using balcal_test::AffineSensor;
+using balcal_test::Tol;
+
+namespace {
+
+template <class S>
+struct Method {
+  const char* name;
+  Design<S> design;
+};
+
+/// The five methods that are exact for an affine sensor at Ic.
+template <class S>
+std::vector<Method<S>> balance_methods(S ic) {
+  return {{"BC", balcal::bc_design(ic)},
+          {"ABC", balcal::abc_design(ic)},
+          {"EABC", balcal::eabc_design(ic)},
+          {"EABC-sector", balcal::eabc_sector_design(ic)},
+          {"LS", balcal::ls_design(ic)}};
+}
+
+template <class S>
+std::vector<Method<S>> all_methods(S ic) {
+  std::vector<Method<S>> m = balance_methods(ic);
+  m.insert(m.begin(), Method<S>{"TC", balcal::tc_design<S>()});
+  return m;
+}
+
+template <class S>
+Correction<S> calibrated(const Design<S>& d, const AffineSensor& sensor) {
+  const auto readings = balcal_test::readings_of(d, sensor);
+  const balcal::CalibrationResult<S> r = balcal::calibrate(d, readings.span());
+  INFO(d.name << ": " << balcal::to_string(r.status) << " group " << r.group << " figure " << r.figure);
+  REQUIRE(r.ok());
+  REQUIRE(r.correction.has_value());
+  CHECK(r.group == -1);
+  CHECK(r.position == -1);
+  return *r.correction;
+}
+
+const double calibration_inclinations[] = {0.612, 1.206, 5.004};
+
+/// A known non-symmetric scale/misalignment matrix: K⁻¹ and K⁻ᵀ differ by about 0.1.
+Eigen::Matrix3d known_k() {
+  Eigen::Matrix3d k;
+  k << 1.02, 0.05, -0.03,  //
+      -0.04, 0.97, 0.06,   //
+      0.02, -0.07, 1.01;
+  return k;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("ideal sensor M = g: every method has zero error at every toolface", "[correction]",
+                   float, double) {
+  using S = TestType;
+  const AffineSensor ideal = balcal_test::ideal_sensor();
+  const S tol = Tol<S>::ideal_deg;
+  for (const double ic_d : calibration_inclinations) {
+    const S ic = static_cast<S>(ic_d);
+    for (const Method<S>& m : all_methods(ic)) {
+      const Correction<S> c = calibrated(m.design, ideal);
+      CHECK(c.rule() == m.design.rule);
+      for (const S inc : {S(0.612), S(1.206), S(3.006), S(5.004), S(30), S(90), S(150)}) {
+        const auto e = balcal_test::sweep_errors(c, ideal, inc);
+        INFO(m.name << " at Ic = " << ic << "°, evaluated at I = " << inc << "°");
+        CHECK(e.points == 73);
+        CHECK(e.not_ok == 0);
+        CHECK(e.max_abs_dt_deg <= tol);
+        CHECK(e.max_abs_di_deg <= tol);
+      }
+      // Vertical: the inclination is still exact.
+      const auto v = balcal::solve_attitude_deg<S>(c.apply(ideal.reading_deg(S(0), S(0))));
+      CHECK(v.inclination_valid());
+      CHECK(v.inclination_deg <= tol);
+    }
+  }
+  // TC from exact x-up, y-up, z-up readings is exactly the identity.
+  const Correction<S> tc = calibrated(balcal::tc_design<S>(), ideal);
+  CHECK(tc.matrix() == Matrix3<S>::Identity());
+  CHECK(tc.group_matrix(0) == Matrix3<S>::Identity());
+}
+
+TEMPLATE_TEST_CASE("affine sensor M = K g + b: balance methods and LS are exact at Ic", "[correction]",
+                   float, double) {
+  using S = TestType;
+  const S tol = Tol<S>::affine_deg;
+  for (const double scale : {1.0, 5.0}) {        // g, and volts at 5 V/g
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+      const AffineSensor sensor = balcal_test::random_affine_sensor(seed, scale);
+      for (const double ic_d : calibration_inclinations) {
+        const S ic = static_cast<S>(ic_d);
+        for (const Method<S>& m : balance_methods(ic)) {
+          const Correction<S> c = calibrated(m.design, sensor);
+          const auto e = balcal_test::sweep_errors(c, sensor, ic);
+          INFO(m.name << ", seed " << seed << ", scale " << scale << ", Ic = " << ic << "°");
+          CHECK(e.not_ok == 0);
+          CHECK(e.max_abs_dt_deg <= tol);
+          CHECK(e.max_abs_di_deg <= tol);
+          // Exactness is a property of Ic only: 30° away the bias is no longer absorbed.
+          const auto away = balcal_test::sweep_errors(c, sensor, ic + S(30));
+          CHECK(away.max_abs_dt_deg + away.max_abs_di_deg > S(10) * tol);
+        }
+      }
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("affine sensor: TC leaves a toolface error of order b/k, far above balance methods",
+                   "[correction][tc]", float, double) {
+  using S = TestType;
+  constexpr double rad = 180.0 / std::numbers::pi;
+  for (const double scale : {1.0, 5.0}) {
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+      const AffineSensor sensor = balcal_test::random_affine_sensor(seed, scale);
+      const Correction<S> tc = calibrated(balcal::tc_design<S>(), sensor);
+      // b/k: the horizontal bias over the scale, radians (b is in g; in volts it is scale·b over
+      // a scale factor of scale·K, the same ratio).
+      const double estimate_deg = sensor.b.head<2>().norm() * rad;
+      // TC's exact error: with A = K + b·1ᵀ (the TC reading matrix over the output scale),
+      // C·M = g + A⁻¹b·(1 − gx − gy − gz). It vanishes at I = 0 and grows like sin I, so the
+      // toolface error tends to a constant of order b/k near vertical.
+      const Eigen::Matrix3d a = sensor.K + sensor.b * Eigen::RowVector3d::Ones();
+      const Eigen::Vector3d a_inv_b = a.inverse() * sensor.b;
+
+      std::array<double, 3> tc_max{};
+      for (int i = 0; i < 3; ++i) {
+        const S ic = static_cast<S>(calibration_inclinations[i]);
+        INFO("seed " << seed << ", scale " << scale << ", I = " << ic << "°, b/k = " << estimate_deg << "°");
+        const auto e = balcal_test::sweep_errors(tc, sensor, ic);
+        tc_max[i] = double(e.max_abs_dt_deg);
+        double balance_max = 0;
+        for (const Method<S>& m : balance_methods(ic)) {
+          balance_max = std::max(balance_max,
+                                 double(balcal_test::sweep_errors(calibrated(m.design, sensor), sensor, ic).max_abs_dt_deg));
+        }
+        INFO("TC max |dT| = " << tc_max[i] << "°, balance methods max |dT| = " << balance_max << "°");
+        CHECK(tc_max[i] >= 100.0 * balance_max);
+        CHECK(tc_max[i] >= 100.0 * double(Tol<S>::affine_deg));
+        CHECK(tc_max[i] >= estimate_deg / 3.0);
+        CHECK(tc_max[i] <= estimate_deg * 3.0);
+
+        // Point by point against the closed form, evaluated in double.
+        const double ic_rad = double(balcal::deg_to_rad(ic));
+        // Rounding of the readings and of C·M, a few ε over sin I (measured 0.4·ε/sin I).
+        const double tol_deg = 4.0 * double(std::numeric_limits<S>::epsilon()) / std::sin(ic_rad) * rad;
+        double worst = 0;
+        for (int k = 0; k <= 72; ++k) {
+          const S t = S(5) * static_cast<S>(k);
+          const Eigen::Vector3d g = balcal::gravity_vector_deg(double(ic), double(t));
+          const Eigen::Vector3d predicted = g + a_inv_b * (1.0 - g.sum());
+          const auto ap = balcal::solve_attitude_deg<double>(predicted);
+          const auto as = balcal::solve_attitude_deg<S>(tc.apply(sensor.reading_deg(ic, t)));
+          REQUIRE(as.status == AttitudeStatus::ok);
+          const double dt_pred = balcal::toolface_error_deg(ap.toolface_deg, double(t));
+          const double dt = double(balcal::toolface_error_deg(as.toolface_deg, t));
+          worst = std::max(worst, std::abs(dt - dt_pred));
+        }
+        INFO("worst |dT − closed form| = " << worst << "°, bound " << tol_deg << "°");
+        CHECK(worst <= tol_deg);
+      }
+      // Not b/(k·sin I): from I = 0.612° to 5.004° sin I grows 8.2 times, TC's error stays put.
+      CHECK(tc_max[0] / tc_max[2] == Approx(1.0).epsilon(0.25));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("matrix layout: a non-symmetric K is recovered as C = K^-1, not its transpose",
+                   "[correction][layout]", float, double) {
+  using S = TestType;
+  const Eigen::Matrix3d k = known_k();
+  for (const double scale : {1.0, 5.0}) {
+    AffineSensor sensor;
+    sensor.K = k;
+    sensor.scale = scale;
+    const Matrix3<S> k_inv = (k.inverse() / scale).cast<S>();
+    const Matrix3<S> k_inv_t = k_inv.transpose();
+    REQUIRE(double(balcal_test::max_abs_diff(k_inv, k_inv_t)) > 0.09 / scale);
+    const S eps = std::numeric_limits<S>::epsilon();
+
+    const Correction<S> tc = calibrated(balcal::tc_design<S>(), sensor);
+    INFO("scale " << scale << "\nTC C =\n" << tc.matrix() << "\nK^-1 =\n" << k_inv);
+    // Forward error of a solve: a few ε times the condition number (measured 0.36·ε·cond).
+    CHECK(balcal_test::max_abs_diff(tc.matrix(), k_inv) <= S(2) * eps * tc.condition());
+    CHECK(double(balcal_test::max_abs_diff(tc.matrix(), k_inv_t)) > 0.09 / scale);
+    // Rows versus columns, directly: C maps each raw axis reading back to its unit axis.
+    for (int axis = 0; axis < 3; ++axis) {
+      const Vector3<S> m = (scale * k.col(axis)).cast<S>();
+      CHECK(balcal_test::max_abs_diff(tc.apply(m), Vector3<S>::Unit(axis)) <= S(8) * eps);
+    }
+
+    for (const S ic : {S(0.612), S(1.206), S(5.004)}) {
+      const Correction<S> eabc = calibrated(balcal::eabc_design(ic), sensor);
+      INFO("Ic = " << ic << ", EABC C =\n" << eabc.matrix());
+      const S tol = S(2) * eps * eabc.condition() / S(scale);
+      CHECK(balcal_test::max_abs_diff(eabc.matrix(), k_inv) <= tol);
+      CHECK(double(balcal_test::max_abs_diff(eabc.matrix(), k_inv_t)) > 0.09 / scale);
+      REQUIRE(eabc.group_count() == 4);
+      for (int g = 0; g < 4; ++g) {
+        INFO("group " << g);
+        CHECK(balcal_test::max_abs_diff(eabc.group_matrix(g), k_inv) <= tol);
+        CHECK(double(balcal_test::max_abs_diff(eabc.group_matrix(g), k_inv_t)) > 0.09 / scale);
+      }
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)", "[correction][sector]",
+                   float, double) {
+  using S = TestType;
+  AffineSensor sensor;
+  sensor.K = known_k();
+  sensor.b = Eigen::Vector3d(4e-4, -7e-4, 2e-4);
+  sensor.scale = 5.0;
+  const S ic = S(1.206);
+  const Correction<S> c = calibrated(balcal::eabc_sector_design(ic), sensor);
+  REQUIRE(c.rule() == CombineRule::sector);
+  REQUIRE(c.group_count() == 4);
+  CHECK(c.sector_origin_deg() == S(0));
+  // Within 0.01° of a boundary only at Ic, where the correction is exact; elsewhere the bias
+  // moves the toolface by up to b/k ≈ 0.05°.
+  for (int q = 0; q < 4; ++q) {
+    for (const S offset : {S(0.01), S(15), S(45), S(75), S(89.99)}) {
+      for (const S inc : {S(0.612), ic, S(5.004), S(60)}) {
+        if (inc != ic && (offset < S(1) || offset > S(89))) continue;
+        const S t = S(90) * static_cast<S>(q) + offset;
+        const Vector3<S> m = sensor.reading_deg(inc, t);
+        INFO("T = " << t << "°, I = " << inc << "°");
+        CHECK(c.sector_of(m) == q);
+        CHECK(&c.matrix_for(m) == &c.group_matrix(q));
+        CHECK(c.apply(m) == Vector3<S>(c.group_matrix(q) * m));
+      }
+    }
+  }
+  // Along the tool axis the toolface is undefined: no sector, the mean matrix.
+  const Vector3<S> along_axis = c.matrix().inverse().col(2);  // matrix()·M = e_z to rounding
+  CHECK(c.sector_of(along_axis) == -1);
+  CHECK(&c.matrix_for(along_axis) == &c.matrix());
+  CHECK(&c.matrix_for(Vector3<S>::Zero()) == &c.matrix());
+
+  // Other rules have no sectors.
+  const Correction<S> mean = calibrated(balcal::eabc_design(ic), sensor);
+  CHECK(mean.sector_of(sensor.reading_deg(ic, S(100))) == -1);
+  CHECK(&mean.matrix_for(sensor.reading_deg(ic, S(100))) == &mean.matrix());
+  const Correction<S> ls = calibrated(balcal::ls_design(ic), sensor);
+  CHECK(ls.group_count() == 0);
+  CHECK(ls.sector_of(sensor.reading_deg(ic, S(100))) == -1);
+
+  // Phase 0: sectors start at −15°, so 350° is in sector 0 and 80° in sector 1.
+  const Correction<S> p0 =
+      calibrated(balcal::equiangular_design(ic, 12, S(0), 3, CombineRule::sector), sensor);
+  CHECK(p0.sector_origin_deg() == S(-15));
+  CHECK(p0.sector_of(sensor.reading_deg(ic, S(350))) == 0);
+  CHECK(p0.sector_of(sensor.reading_deg(ic, S(10))) == 0);
+  CHECK(p0.sector_of(sensor.reading_deg(ic, S(80))) == 1);
+  CHECK(p0.sector_of(sensor.reading_deg(ic, S(340))) == 3);
+}
+
+TEMPLATE_TEST_CASE("sector rule applies each quadrant's own matrix when they differ",
+                   "[correction][sector]", float, double) {
+  using S = TestType;
+  const S ic = S(0.612);
+  const Design<S> d = balcal::eabc_sector_design(ic);
+  // A sensor that is not affine (a toolface-dependent error at the calibration points) makes the
+  // four quadrant matrices differ.
+  auto readings = balcal_test::readings_of(d, balcal_test::ideal_sensor());
+  for (int i = 0; i < d.position_count; ++i) {
+    readings.values[i].x() += S(1e-4) * static_cast<S>(i % 5);
+    readings.values[i].y() -= S(2e-4) * static_cast<S>(i % 3);
+  }
+  const auto r = balcal::calibrate(d, readings.span());
+  REQUIRE(r.ok());
+  const Correction<S>& c = *r.correction;
+  for (int g = 1; g < 4; ++g) CHECK(balcal_test::max_abs_diff(c.group_matrix(g), c.group_matrix(0)) > S(1e-3));
+  const Matrix3<S> mean = (c.group_matrix(0) + c.group_matrix(1) + c.group_matrix(2) + c.group_matrix(3)) / S(4);
+  CHECK(balcal_test::max_abs_diff(c.matrix(), mean) <= S(8) * std::numeric_limits<S>::epsilon() * mean.norm());
+  for (int k = 0; k < 72; ++k) {
+    const S t = S(5) * static_cast<S>(k) + S(2.5);
+    const Vector3<S> m = balcal::gravity_vector_deg(ic, t);
+    const auto mean_attitude = balcal::solve_attitude_deg<S>(c.matrix() * m);
+    REQUIRE(mean_attitude.toolface_valid());
+    const int q = static_cast<int>(std::floor(mean_attitude.toolface_deg / S(90)));
+    INFO("T = " << t << "°, toolface with the mean matrix " << mean_attitude.toolface_deg << "°");
+    CHECK(c.sector_of(m) == q);
+    CHECK(c.apply(m) == Vector3<S>(c.group_matrix(q) * m));
+  }
+}
+
+TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "[correction][eabc]",
+                   float, double) {
+  using S = TestType;
+  const double k5 = 1.0 - std::cos(30.0 * std::numbers::pi / 180.0);
+  for (const double ic_d : {0.612, 1.206, 3.006, 5.004}) {
+    const S ic = static_cast<S>(ic_d);
+    const double si = std::sin(double(balcal::deg_to_rad(ic)));
+    const double ci = std::cos(double(balcal::deg_to_rad(ic)));
+    // Ideal data: unit columns, so the relative determinant is sin²Ic·cosIc·k5.
+    const Correction<S> e = calibrated(balcal::eabc_design(ic), balcal_test::ideal_sensor());
+    const Correction<S> a = calibrated(balcal::abc_design(ic), balcal_test::ideal_sensor());
+    for (int g = 0; g < 4; ++g) {
+      INFO("Ic = " << ic << "°, group " << g);
+      CHECK(double(e.group_relative_det(g)) == Approx(si * si * ci * k5).epsilon(double(Tol<S>::det_relative)));
+      CHECK(double(a.group_relative_det(g)) == Approx(si * si * ci * 2.0).epsilon(double(Tol<S>::det_relative)));
+      CHECK(double(a.group_relative_det(g) / e.group_relative_det(g)) ==
+            Approx(2.0 / k5).epsilon(2 * double(Tol<S>::det_relative)));
+    }
+    // Affine data: |det S|/∏‖s_k‖ = |det K'|·sin²Ic·cosIc·k5/∏‖K'·w_k‖ with K' = K + b·e_zᵀ/cos Ic
+    // (at one inclination the bias is a linear map of g), computed independently in double.
+    const AffineSensor sensor = balcal_test::random_affine_sensor(7, 5.0);
+    const Design<S> d = balcal::eabc_design(ic);
+    const Correction<S> ce = calibrated(d, sensor);
+    const Eigen::Matrix3d kp = sensor.K + sensor.b * Eigen::RowVector3d(0, 0, 1.0 / ci);
+    for (int g = 0; g < 4; ++g) {
+      double norms = 1;
+      for (int k = 0; k < 3; ++k) {
+        const auto& p = d.positions[d.groups[g][k]];
+        norms *= (kp * balcal::gravity_vector_deg(double(p.inclination_deg), double(p.toolface_deg))).norm();
+      }
+      const double expected = std::abs(kp.determinant()) * si * si * ci * k5 / norms;
+      INFO("affine, Ic = " << ic << "°, group " << g);
+      CHECK(double(ce.group_relative_det(g)) == Approx(expected).epsilon(double(Tol<S>::det_relative)));
+    }
+  }
+  // At Ic = 0.612°: quoted in correction.hpp as 1482 (EABC quadrant) and 199 (ABC triplet);
+  // limits' reference relative determinant 1.53e-5.
+  const S ic = S(0.612);
+  const Correction<S> e = calibrated(balcal::eabc_design(ic), balcal_test::ideal_sensor());
+  const Correction<S> a = calibrated(balcal::abc_design(ic), balcal_test::ideal_sensor());
+  const Correction<S> b = calibrated(balcal::bc_design(ic), balcal_test::ideal_sensor());
+  const Correction<S> ls = calibrated(balcal::ls_design(ic), balcal_test::ideal_sensor());
+  for (int g = 0; g < 4; ++g) {
+    INFO("group " << g << ": EABC " << e.group_condition(g) << ", ABC " << a.group_condition(g));
+    CHECK(e.group_condition(g) >= S(1482));
+    CHECK(e.group_condition(g) <= S(1488));
+    CHECK(a.group_condition(g) == Approx(198.59).epsilon(1e-3));
+  }
+  CHECK(e.condition() == Approx(double(e.group_condition(0))).epsilon(1e-6));
+  CHECK(b.condition() == Approx(198.59).epsilon(1e-3));
+  CHECK(ls.condition() == Approx(132.39).epsilon(1e-3));  // 12 points: better than any triplet
+  CHECK(double(e.group_relative_det(0)) == Approx(1.53e-5).epsilon(0.01));
+  CHECK(e.group_condition(0) / a.group_condition(0) == Approx(7.465).epsilon(1e-3));
+}
+
+TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", "[correction][failure]",
+                   float, double) {
+  using S = TestType;
+  const S ic = S(1.206);
+  const AffineSensor ideal = balcal_test::ideal_sensor();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+
+  SECTION("repeated positions: singular group, named") {
+    for (const int repeats : {2, 3}) {
+      Design<S> d = balcal::eabc_design(ic);
+      d.positions[7] = d.positions[6];
+      if (repeats == 3) d.positions[8] = d.positions[6];
+      const auto rd = balcal_test::readings_of(d, ideal);
+      const auto r = balcal::calibrate(d, rd.span());
+      INFO(repeats << " equal positions in group 2, figure " << r.figure);
+      CHECK(r.status == CalibrationStatus::singular_group);
+      CHECK(r.group == 2);
+      CHECK(r.position == -1);
+      CHECK(r.figure < std::numeric_limits<S>::epsilon());
+      CHECK_FALSE(r.correction.has_value());
+    }
+    Design<S> bc = balcal::bc_design(ic);
+    bc.positions[2] = bc.positions[0];
+    const auto r = balcal::calibrate(bc, balcal_test::readings_of(bc, ideal).span());
+    CHECK(r.status == CalibrationStatus::singular_group);
+    CHECK(r.group == 0);
+    CHECK_FALSE(r.correction.has_value());
+  }
+
+  SECTION("all positions at I = 0") {
+    for (const Design<S>& d : {balcal::bc_design(S(0)), balcal::abc_design(S(0)), balcal::eabc_design(S(0)),
+                               balcal::eabc_sector_design(S(0))}) {
+      const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span());
+      INFO(d.name);
+      CHECK(r.status == CalibrationStatus::singular_group);
+      CHECK(r.group == 0);
+      CHECK(r.figure == S(0));
+      CHECK_FALSE(r.correction.has_value());
+    }
+    const Design<S> ls = balcal::ls_design(S(0));
+    const auto r = balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span());
+    CHECK(r.status == CalibrationStatus::ill_conditioned_group);
+    CHECK(r.group == -1);
+    CHECK_FALSE(r.figure <= CalibrationLimits<S>{}.max_condition);
+    CHECK_FALSE(r.correction.has_value());
+  }
+
+  SECTION("a non-finite reading is named by position") {
+    for (const Design<S>& d : {balcal::eabc_design(ic), balcal::ls_design(ic), balcal::tc_design<S>()}) {
+      for (const S bad : {nan, std::numeric_limits<S>::infinity()}) {
+        auto rd = balcal_test::readings_of(d, ideal);
+        const int pos = d.position_count - 1;
+        rd.values[pos].y() = bad;
+        const auto r = balcal::calibrate(d, rd.span());
+        INFO(d.name << ", bad value " << bad);
+        CHECK(r.status == CalibrationStatus::non_finite_reading);
+        CHECK(r.position == pos);
+        CHECK(r.group == -1);
+        CHECK_FALSE(r.correction.has_value());
+      }
+    }
+  }
+
+  SECTION("wrong reading count") {
+    const Design<S> d = balcal::eabc_design(ic);
+    const auto rd = balcal_test::readings_of(d, ideal);
+    for (const int n : {0, 3, 11}) {
+      const auto r = balcal::calibrate<S>(d, std::span<const Vector3<S>>(rd.values.data(), n));
+      CHECK(r.status == CalibrationStatus::reading_count_mismatch);
+      CHECK_FALSE(r.correction.has_value());
+    }
+    const auto r = balcal::calibrate<S>(d, std::span<const Vector3<S>>(rd.values.data(), 13));
+    CHECK(r.status == CalibrationStatus::reading_count_mismatch);
+  }
+
+  SECTION("a group index out of range is an invalid design") {
+    Design<S> d = balcal::abc_design(ic);
+    d.groups[3] = {3, 0, 4};
+    const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span());
+    CHECK(r.status == CalibrationStatus::invalid_design);
+    CHECK(r.group == 3);
+    CHECK_FALSE(r.correction.has_value());
+    Design<S> no_groups = balcal::abc_design(ic);
+    no_groups.group_count = 0;
+    CHECK(balcal::calibrate(no_groups, balcal_test::readings_of(no_groups, ideal).span()).status ==
+          CalibrationStatus::invalid_design);
+  }
+
+  SECTION("ill-conditioned: a tiny max_condition, the figure is the condition number") {
+    CalibrationLimits<S> strict;
+    strict.max_condition = S(10);
+    for (const Design<S>& d : {balcal::eabc_design(ic), balcal::abc_design(ic), balcal::bc_design(ic)}) {
+      const Correction<S> good = calibrated(d, ideal);
+      const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), strict);
+      INFO(d.name << ": figure " << r.figure << ", group 0 condition " << good.group_condition(0));
+      CHECK(r.status == CalibrationStatus::ill_conditioned_group);
+      CHECK(r.group == 0);
+      CHECK(r.figure == good.group_condition(0));
+      CHECK(r.figure > S(10));
+      CHECK_FALSE(r.correction.has_value());
+    }
+    const Design<S> ls = balcal::ls_design(ic);
+    const Correction<S> good = calibrated(ls, ideal);
+    const auto r = balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span(), strict);
+    CHECK(r.status == CalibrationStatus::ill_conditioned_group);
+    CHECK(r.group == -1);
+    CHECK(r.figure == good.condition());
+    CHECK_FALSE(r.correction.has_value());
+    // Just above and below the figure.
+    strict.max_condition = good.condition() * S(1.001);
+    CHECK(balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span(), strict).ok());
+    strict.max_condition = good.condition() * S(0.999);
+    CHECK_FALSE(balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span(), strict).ok());
+  }
+
+  SECTION("a large min_relative_det: singular group, the figure is the relative determinant") {
+    CalibrationLimits<S> strict;
+    strict.min_relative_det = S(0.5);
+    const Design<S> d = balcal::eabc_design(ic);
+    const Correction<S> good = calibrated(d, ideal);
+    const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), strict);
+    CHECK(r.status == CalibrationStatus::singular_group);
+    CHECK(r.group == 0);
+    CHECK(r.figure == good.group_relative_det(0));
+    CHECK_FALSE(r.correction.has_value());
+  }
+
+  CHECK(std::string(balcal::to_string(CalibrationStatus::singular_group)) == "singular group");
+  CHECK(std::string(balcal::to_string(CalibrationStatus::ill_conditioned_group)) == "ill-conditioned group");
+  CHECK(std::string(balcal::to_string(CalibrationStatus::missing_reading)) == "missing reading");
+}
+
+TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions named", "[correction][averager]",
+                   float, double) {
+  using S = TestType;
+  const S ic = S(0.612);
+  const Design<S> d = balcal::eabc_design(ic);
+  const auto ideal = balcal_test::readings_of(d, balcal_test::ideal_sensor());
+
+  SECTION("averages") {
+    balcal::ReadingAverager<S> avg;
+    // Four readings per position whose mean is the ideal reading: ±δ and ±2δ on each axis.
+    const std::array<S, 4> offsets = {S(1e-4), S(-1e-4), S(2e-4), S(-2e-4)};
+    for (int i = 0; i < d.position_count; ++i) {
+      for (int k = 0; k < 4; ++k) {
+        const Vector3<S> noise(offsets[k], offsets[(k + 1) % 4], offsets[(k + 2) % 4]);
+        CHECK(avg.add(i, Vector3<S>(ideal.values[i] + noise)));
+      }
+    }
+    for (int i = 0; i < d.position_count; ++i) {
+      CHECK(avg.count(i) == 4);
+      CHECK(balcal_test::max_abs_diff(avg.mean(i), ideal.values[i]) <= S(4) * std::numeric_limits<S>::epsilon());
+    }
+    const auto r = avg.calibrate(d);
+    REQUIRE(r.ok());
+    // The same as calibrating from the means directly.
+    std::vector<Vector3<S>> means;
+    for (int i = 0; i < d.position_count; ++i) means.push_back(avg.mean(i));
+    const auto direct = balcal::calibrate<S>(d, std::span<const Vector3<S>>(means));
+    REQUIRE(direct.ok());
+    CHECK(r.correction->matrix() == direct.correction->matrix());
+
+    // A hand-computed mean, exact in both scalars.
+    balcal::ReadingAverager<S> small;
+    small.add(5, Vector3<S>(S(1), S(2), S(3)));
+    small.add(5, Vector3<S>(S(2), S(3), S(4)));
+    small.add(5, Vector3<S>(S(4), S(5), S(6)));
+    small.add(5, Vector3<S>(S(5), S(6), S(8.5)));
+    CHECK(small.count(5) == 4);
+    CHECK(small.count(4) == 0);
+    CHECK(small.mean(5) == Vector3<S>(S(3), S(4), S(5.375)));
+    CHECK_FALSE(small.add(-1, Vector3<S>::Ones()));
+    CHECK_FALSE(small.add(balcal::max_design_positions, Vector3<S>::Ones()));
+    CHECK(small.add(balcal::max_design_positions - 1, Vector3<S>::Ones()));
+  }
+
+  SECTION("missing positions") {
+    balcal::ReadingAverager<S> avg;
+    for (int i = 0; i < d.position_count; ++i) {
+      if (i == 3 || i == 7) continue;
+      for (int k = 0; k < 4; ++k) avg.add(i, ideal.values[i]);
+    }
+    const auto r = avg.calibrate(d);
+    CHECK(r.status == CalibrationStatus::missing_reading);
+    CHECK(r.position == 3);
+    CHECK(r.group == -1);
+    CHECK_FALSE(r.correction.has_value());
+    for (int k = 0; k < 4; ++k) avg.add(3, ideal.values[3]);
+    const auto r7 = avg.calibrate(d);
+    CHECK(r7.status == CalibrationStatus::missing_reading);
+    CHECK(r7.position == 7);
+    avg.add(7, ideal.values[7]);
+    CHECK(avg.calibrate(d).ok());
+    // An empty averager and an empty design.
+    CHECK(balcal::ReadingAverager<S>().calibrate(d).position == 0);
+    CHECK(avg.calibrate(balcal::equiangular_design(ic, 10, S(0.5), 3)).status ==
+          CalibrationStatus::invalid_design);
+  }
+}
