@@ -28,15 +28,7 @@ void run_calibrate(const CalibrateOptions& o) {
     throw app::InputError("--method", 0, "",
                           "unknown method '" + o.method + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
   }
-  app::EvaluationOptions eval;
-  eval.methods = {*method};
-  eval.cal_inclination_deg = parse_cal_inclination(o.data.cal_inclination);
-  eval.position_tolerance_deg = o.data.position_tolerance_deg;
-
-  const app::Dataset dataset = load_dataset(o.data);
-  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
-  if (tc_source) eval.tc_source = &*tc_source;
-  const app::Evaluation evaluation = app::evaluate(dataset, eval);
+  const app::Evaluation evaluation = load_and_evaluate(o.data, {*method});
   const app::CalibrationExport calibration = app::make_calibration_export(evaluation, *method);
   if (calibration.entries.empty()) {
     std::string reason = calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;

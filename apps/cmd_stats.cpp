@@ -47,15 +47,7 @@ void run_stats(const StatsOptions& o) {
     report.baseline = app::parse_method(o.baseline);
     if (!report.baseline) throw app::InputError("--baseline", 0, "", "unknown method '" + o.baseline + "'");
   }
-  app::EvaluationOptions eval;
-  eval.methods = parse_methods(o.methods);
-  eval.cal_inclination_deg = parse_cal_inclination(o.data.cal_inclination);
-  eval.position_tolerance_deg = o.data.position_tolerance_deg;
-
-  const app::Dataset dataset = load_dataset(o.data);
-  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
-  if (tc_source) eval.tc_source = &*tc_source;
-  const app::Evaluation evaluation = app::evaluate(dataset, eval);
+  const app::Evaluation evaluation = load_and_evaluate(o.data, parse_methods(o.methods));
   require_each_method_runs(evaluation);
 
   // Build the whole report before printing anything: bad input leaves stdout empty.

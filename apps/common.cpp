@@ -92,6 +92,17 @@ std::optional<double> parse_cal_inclination(const std::string& text) {
   return value;
 }
 
+app::Evaluation load_and_evaluate(const DataOptions& options, const std::vector<app::Method>& methods) {
+  app::EvaluationOptions eval;
+  eval.methods = methods;
+  eval.cal_inclination_deg = parse_cal_inclination(options.cal_inclination);
+  eval.position_tolerance_deg = options.position_tolerance_deg;
+  const app::Dataset dataset = load_dataset(options);
+  const std::optional<app::Dataset> tc_source = load_tc_source(options);
+  if (tc_source) eval.tc_source = &*tc_source;
+  return app::evaluate(dataset, eval);
+}
+
 std::vector<app::Method> parse_methods(const std::string& text) {
   std::vector<app::Method> methods;
   std::stringstream in(text);

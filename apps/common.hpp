@@ -38,6 +38,11 @@ void add_data_options(CLI::App& cmd, DataOptions& options);
 /// The --cal-inclination value: nullopt for "per-set". Throws InputError when it is neither.
 [[nodiscard]] std::optional<double> parse_cal_inclination(const std::string& text);
 
+/// Loads the data of `options` (and --cal's TC source) and runs `methods` on every set with the
+/// calibration protocol of --cal-inclination. Throws InputError.
+[[nodiscard]] app::Evaluation load_and_evaluate(const DataOptions& options,
+                                                const std::vector<app::Method>& methods);
+
 /// Parses a comma-separated method list ("TC,ABC,EABC"). Throws InputError on an unknown name.
 [[nodiscard]] std::vector<app::Method> parse_methods(const std::string& text);
 
