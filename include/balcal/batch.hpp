@@ -68,6 +68,11 @@
 #endif
 #endif
 
+/// Software prefetch distance of the inputs, in samples (0: none).
+#ifndef BALCAL_BATCH_PREFETCH
+#define BALCAL_BATCH_PREFETCH 0
+#endif
+
 /// Batches of at least this many samples (per thread) write I and T with streaming stores
 /// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
 #ifndef BALCAL_BATCH_STREAM_MIN_SAMPLES
@@ -835,6 +840,13 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     }
   }
   for (; i + W <= n; i += W) {
+#if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
+    // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
+    // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
+    __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
+    __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
+    __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
+#endif
     solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
                           st ? st + i : nullptr, W, true, stream, counts);
   }
