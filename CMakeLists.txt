@@ -7,6 +7,7 @@ option(BALCAL_BUILD_APPS "Build the balcal command-line app" ${PROJECT_IS_TOP_LE
 option(BALCAL_BUILD_BENCHMARKS "Build the balcal benchmarks" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
 
 # --- The header-only core --------------------------------------------------------------------
 add_library(balcal INTERFACE)
@@ -22,7 +23,6 @@ add_library(balcal_warnings INTERFACE)
 target_compile_options(balcal_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
 
 # --- Install and package ---------------------------------------------------------------------
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/balcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS balcal EXPORT balcalTargets)
