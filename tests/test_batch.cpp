@@ -25,15 +25,28 @@
 #include "balcal/batch.hpp"
 
 // ---- heap accounting: every operator new of the program is counted --------------------------
-// (GCC pairs the replaced operators with the inlined free() and warns; they do match.)
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// Not under AddressSanitizer, which has its own operators (there the EIGEN_RUNTIME_NO_MALLOC
+// check below still runs). GCC pairs the replaced operators with the inlined free() and warns;
+// they do match.
+#if defined(__SANITIZE_ADDRESS__)
+#define BALCAL_TEST_COUNT_NEW 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BALCAL_TEST_COUNT_NEW 0
+#endif
+#endif
+#ifndef BALCAL_TEST_COUNT_NEW
+#define BALCAL_TEST_COUNT_NEW 1
 #endif
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
 }  // namespace
 
+#if BALCAL_TEST_COUNT_NEW
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -48,6 +61,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 using balcal::AttitudeColumns;
 using balcal::AttitudeDeg;
