@@ -5,6 +5,7 @@ project(balcal VERSION 0.1.0 LANGUAGES CXX
 option(BALCAL_BUILD_TESTS "Build the balcal tests" ${PROJECT_IS_TOP_LEVEL})
 option(BALCAL_BUILD_APPS "Build the balcal command-line app" ${PROJECT_IS_TOP_LEVEL})
 option(BALCAL_BUILD_BENCHMARKS "Build the balcal benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(BALCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
@@ -48,4 +49,7 @@ if(BALCAL_BUILD_TESTS)
 endif()
 if(BALCAL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(BALCAL_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -27,18 +27,67 @@ void check_tolerance(double value, const char* option) {
     throw InputError(option, 0, "", fmt::format("must be a finite number >= 0, got {}", value));
 }
 
+/// Warnings for positions whose rows disagree: in some axis max − min > fraction·|mean reading|
+/// (docs/csv.md, "Conflicting readings"). One per position, naming its worst axis.
+std::vector<std::string> conflicting_readings(const TurntableData& data, double fraction) {
+  static constexpr const char* kAxis[] = {"ax", "ay", "az"};
+  std::vector<std::string> warnings;
+  for (const TurntablePosition& p : data.positions) {
+    if (p.reading_count < 2) continue;
+    const double magnitude = p.mean_reading.norm();
+    const double limit = fraction * magnitude;
+    int worst = -1;
+    double worst_spread = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double spread = p.max_reading[k] - p.min_reading[k];
+      if (spread > limit && spread > worst_spread) {
+        worst = k;
+        worst_spread = spread;
+      }
+    }
+    if (worst < 0) continue;
+    // The line reported is that of the extreme farther from the mean: the likely odd row out.
+    const auto k = static_cast<std::size_t>(worst);
+    const double mean = p.mean_reading[worst];
+    const long odd_line =
+        p.max_reading[worst] - mean >= mean - p.min_reading[worst] ? p.max_line[k] : p.min_line[k];
+    warnings.push_back(fmt::format(
+        "{}:{}: column '{}': {}", data.source, odd_line, kAxis[k],  // as InputError's what()
+        fmt::format("the {} rows at I = {}°, T = {}° disagree: {} ranges from {} (line {}) to {} "
+                    "(line {}), a spread of {:.6g}, more than {}% of their mean |reading| {:.6g}; "
+                    "their mean is used, but rows this far apart usually mean a mislabelled "
+                    "position: check inclination_deg and toolface_deg on line {}",
+                    p.reading_count, p.inclination_deg, p.toolface_deg, kAxis[k],
+                    p.min_reading[worst], p.min_line[k], p.max_reading[worst], p.max_line[k],
+                    worst_spread, fraction * 100, magnitude, odd_line)));
+  }
+  return warnings;
+}
+
 }  // namespace
 
 Dataset build_dataset(TurntableData data, const DatasetOptions& options) {
   check_tolerance(options.set_tolerance_deg, "--set-tolerance");
   check_tolerance(options.position_tolerance_deg, "--position-tolerance");
+  check_tolerance(options.max_reading_spread, "max_reading_spread");
   const double set_tol = options.set_tolerance_deg;
 
   Dataset ds;
   ds.data = std::move(data);
+  ds.warnings = conflicting_readings(ds.data, options.max_reading_spread);
+  if (options.print_warnings && !ds.warnings.empty()) {
+    constexpr std::size_t kShown = 10;
+    for (std::size_t i = 0; i < ds.warnings.size() && i < kShown; ++i)
+      fmt::print(stderr, "balcal: warning: {}\n", ds.warnings[i]);
+    if (ds.warnings.size() > kShown)
+      fmt::print(stderr, "balcal: warning: {} more positions with conflicting readings\n",
+                 ds.warnings.size() - kShown);
+  }
   const auto& pos = ds.data.positions;
   const int n = static_cast<int>(pos.size());
-  const auto at = [&](int i) -> const TurntablePosition& { return pos[static_cast<std::size_t>(i)]; };
+  const auto at = [&](int i) -> const TurntablePosition& {
+    return pos[static_cast<std::size_t>(i)];
+  };
   std::vector<bool> taken(pos.size(), false);
 
   // z-up: every position at I = 0° (within the set tolerance); its toolface is meaningless.
@@ -99,19 +148,20 @@ Dataset build_dataset(TurntableData data, const DatasetOptions& options) {
       return std::make_tuple(balcal::wrap_deg_360(at(i).toolface_deg), at(i).toolface_deg,
                              at(i).inclination_deg, i);
     };
-    std::sort(set.positions.begin(), set.positions.end(), [&](int a, int b) { return key(a) < key(b); });
+    std::sort(set.positions.begin(), set.positions.end(),
+              [&](int a, int b) { return key(a) < key(b); });
   }
   std::reverse(ds.sets.begin(), ds.sets.end());  // decreasing inclination
   return ds;
 }
 
-std::optional<int> find_in_set(const Dataset& dataset, const InclinationSet& set, double toolface_deg,
-                               double tolerance_deg) {
+std::optional<int> find_in_set(const Dataset& dataset, const InclinationSet& set,
+                               double toolface_deg, double tolerance_deg) {
   std::optional<int> best;
   double best_d = 0;
   for (const int i : set.positions) {
-    const double d =
-        toolface_distance_deg(dataset.data.positions[static_cast<std::size_t>(i)].toolface_deg, toolface_deg);
+    const double d = toolface_distance_deg(
+        dataset.data.positions[static_cast<std::size_t>(i)].toolface_deg, toolface_deg);
     if (d <= tolerance_deg && (!best || d < best_d)) {
       best = i;
       best_d = d;

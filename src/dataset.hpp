@@ -6,6 +6,7 @@
 /// are TC's calibration positions, not test sets.
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "turntable_csv.hpp"
@@ -15,6 +16,14 @@ namespace balcal::app {
 struct DatasetOptions {
   double set_tolerance_deg = 0.05;       ///< --set-tolerance
   double position_tolerance_deg = 0.01;  ///< --position-tolerance
+  /// Rows at one position whose readings differ, in any axis, by more than this fraction of the
+  /// position's mean |reading| (max − min > fraction·|mean|) draw a warning: probably a
+  /// mislabelled position (docs/csv.md, "Conflicting readings"). Default 1%: 10 mg for a
+  /// reading in g, about 400 times the sample sensor's noise. Finite and ≥ 0.
+  double max_reading_spread = 0.01;
+  /// Write each warning to stderr as "balcal: warning: ..." (at most 10, then a count); they are
+  /// kept in Dataset::warnings either way.
+  bool print_warnings = true;
 };
 
 /// One inclination set: indices into TurntableData::positions, sorted by toolface.
@@ -35,11 +44,16 @@ struct Dataset {
   TurntableData data;
   std::vector<InclinationSet> sets;  ///< sorted by decreasing inclination, as the paper lists them
   TcPositions tc;
+  /// "FILE:LINE: column 'NAME': MESSAGE" for every position whose rows disagree (see
+  /// DatasetOptions::max_reading_spread), in file order. The data is used as it is.
+  std::vector<std::string> warnings;
 };
 
 /// Groups positions into sets and finds TC's positions. Positions within the set tolerance of
 /// 0° are z-up; those at 90° with T = 0° or 90° are x-up and y-up; every other position belongs
-/// to a set (a set may also lie at 90°).
+/// to a set (a set may also lie at 90°). Positions whose rows disagree far beyond noise are
+/// listed in Dataset::warnings (and printed, see DatasetOptions). Throws InputError on a bad
+/// option.
 [[nodiscard]] Dataset build_dataset(TurntableData data, const DatasetOptions& options);
 
 /// The position of `set` whose toolface is within `tolerance_deg` of `toolface_deg` (compared

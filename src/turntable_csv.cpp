@@ -20,7 +20,7 @@ namespace balcal::app {
 namespace {
 
 constexpr std::array<std::string_view, 5> kRequired{"inclination_deg", "toolface_deg", "ax", "ay",
-                                                     "az"};
+                                                    "az"};
 enum Req { kIncl = 0, kTool = 1, kAx = 2, kAy = 3, kAz = 4 };
 
 constexpr std::string_view kBom = "\xEF\xBB\xBF";
@@ -85,7 +85,8 @@ enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
   std::string_view body = s;
   if (body.front() == '+') {
     body.remove_prefix(1);
-    if (body.empty() || body.front() == '-' || body.front() == '+') return NumberStatus::not_a_number;
+    if (body.empty() || body.front() == '-' || body.front() == '+')
+      return NumberStatus::not_a_number;
   }
   const char* first = body.data();
   const char* last = body.data() + body.size();
@@ -164,10 +165,13 @@ struct PositionKeyHash {
       if (parse_number(f, v) != NumberStatus::ok) numeric = false;
     }
     if (numeric)
-      throw InputError(source, line, "",
-                       "no header row: the first line that is not a comment or blank holds numbers; "
-                       "it must name the columns " + required_list());
-    std::string message = "missing required column (required: " + required_list() + "; the header has ";
+      throw InputError(
+          source, line, "",
+          "no header row: the first line that is not a comment or blank holds numbers; "
+          "it must name the columns " +
+              required_list());
+    std::string message =
+        "missing required column (required: " + required_list() + "; the header has ";
     for (std::size_t i = 0; i < names.size(); ++i) message += (i ? ", " : "") + quote(names[i]);
     message += ")";
     for (const auto f : names) {
@@ -189,16 +193,17 @@ struct PositionKeyHash {
                                               std::size_t expected) {
   const std::size_t found = fields.size();
   std::string message = std::string(found < expected ? "too few" : "too many") +
-                        " fields: expected " + std::to_string(expected) + " (as in the header), found " +
-                        std::to_string(found);
+                        " fields: expected " + std::to_string(expected) +
+                        " (as in the header), found " + std::to_string(found);
   if (found > expected && found - expected <= expected) {
     for (std::size_t i = 1; i < found; ++i) {
       if (integer_like(fields[i - 1]) && all_digits(fields[i])) {
         const std::string a(fields[i - 1]);
         const std::string b(fields[i]);
-        message += "; is '" + a + "," + b +
-                   "' one number written with a decimal comma? Write numbers with a decimal point ("
-                   + a + "." + b + ")";
+        message +=
+            "; is '" + a + "," + b +
+            "' one number written with a decimal comma? Write numbers with a decimal point (" + a +
+            "." + b + ")";
         break;
       }
     }
@@ -255,7 +260,8 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
     }
 
     if (fields.size() != header_names.size()) {
-      const std::string column = fields.size() < header_names.size() ? header_names[fields.size()] : "";
+      const std::string column =
+          fields.size() < header_names.size() ? header_names[fields.size()] : "";
       throw InputError(source, line_no, column, field_count_message(fields, header_names.size()));
     }
 
@@ -275,7 +281,9 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
         case NumberStatus::non_finite:
           fail("non-finite value " + quote(f) + " (NaN and infinity are not accepted)");
           break;
-        case NumberStatus::out_of_range: fail("number " + quote(f) + " is out of the range of a double"); break;
+        case NumberStatus::out_of_range:
+          fail("number " + quote(f) + " is out of the range of a double");
+          break;
       }
       if (v[r] == 0) v[r] = 0;  // −0 → +0: equal keys must hash equally
       if (r == kIncl && (v[r] < 0 || v[r] > 180))
@@ -284,19 +292,35 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
 
     ++data.row_count;
     const Eigen::Vector3d reading(v[kAx], v[kAy], v[kAz]);
-    const auto [it, inserted] =
-        index_of.try_emplace(PositionKey{v[kIncl], v[kTool]}, static_cast<int>(data.positions.size()));
+    const auto [it, inserted] = index_of.try_emplace(PositionKey{v[kIncl], v[kTool]},
+                                                     static_cast<int>(data.positions.size()));
     if (inserted) {
       TurntablePosition p;
       p.inclination_deg = v[kIncl];
       p.toolface_deg = v[kTool];
       p.reading_count = 1;
       p.first_line = line_no;
+      p.min_reading = reading;
+      p.max_reading = reading;
+      p.min_line.fill(line_no);
+      p.max_line.fill(line_no);
       data.positions.push_back(p);
       sums.push_back(reading);
     } else {
-      ++data.positions[static_cast<std::size_t>(it->second)].reading_count;
+      TurntablePosition& p = data.positions[static_cast<std::size_t>(it->second)];
+      ++p.reading_count;
       sums[static_cast<std::size_t>(it->second)] += reading;
+      for (int k = 0; k < 3; ++k) {
+        const auto ku = static_cast<std::size_t>(k);
+        if (reading[k] < p.min_reading[k]) {
+          p.min_reading[k] = reading[k];
+          p.min_line[ku] = line_no;
+        }
+        if (reading[k] > p.max_reading[k]) {
+          p.max_reading[k] = reading[k];
+          p.max_line[ku] = line_no;
+        }
+      }
     }
   }
   if (in.bad()) throw InputError(source, 0, "", "read error after line " + std::to_string(line_no));
@@ -305,8 +329,9 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
     throw InputError(source, 0, "",
                      "no header row (the file is empty or holds only comments and blank lines)");
   if (data.row_count == 0)
-    throw InputError(source, header_line, "", "no data rows (the header is the last line that is "
-                                              "not a comment or blank)");
+    throw InputError(source, header_line, "",
+                     "no data rows (the header is the last line that is "
+                     "not a comment or blank)");
 
   for (std::size_t i = 0; i < data.positions.size(); ++i)
     data.positions[i].mean_reading = sums[i] / static_cast<double>(data.positions[i].reading_count);

@@ -6,6 +6,7 @@
 /// compared as exact numbers, are averaged into one position. Streaming: memory grows with the
 /// number of positions, not rows.
 
+#include <array>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -19,16 +20,24 @@ struct TurntablePosition {
   double inclination_deg = 0;  ///< reference inclination from the file, degrees
   double toolface_deg = 0;     ///< reference toolface from the file, degrees
   Eigen::Vector3d mean_reading = Eigen::Vector3d::Zero();  ///< mean of (ax, ay, az), file's unit
-  int reading_count = 0;       ///< rows averaged
-  long first_line = 0;         ///< 1-based line of the first row at this position
+  int reading_count = 0;                                   ///< rows averaged
+  long first_line = 0;  ///< 1-based line of the first row at this position
+  /// Per axis (ax, ay, az): the smallest and largest reading of the rows averaged, and the line
+  /// of the first row holding each. build_dataset compares their spread with the mean reading
+  /// (rows that disagree far beyond noise: a mislabelled position, docs/csv.md). A position made
+  /// by hand may leave them at zero (no spread).
+  Eigen::Vector3d min_reading = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_reading = Eigen::Vector3d::Zero();
+  std::array<long, 3> min_line{};
+  std::array<long, 3> max_line{};
 };
 
 /// A whole file.
 struct TurntableData {
-  std::string source;                       ///< file name as given (for messages)
+  std::string source;                        ///< file name as given (for messages)
   std::vector<TurntablePosition> positions;  ///< in order of first appearance
-  std::vector<std::string> comments;        ///< text of the '#' lines, without the leading '#'
-  long row_count = 0;                       ///< data rows read
+  std::vector<std::string> comments;         ///< text of the '#' lines, without the leading '#'
+  long row_count = 0;                        ///< data rows read
 };
 
 /// Reads a turntable CSV from a stream. `source` names it in messages.

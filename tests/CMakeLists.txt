@@ -29,7 +29,7 @@ foreach(src IN LISTS balcal_test_sources)
 endforeach()
 
 # CLI tests run the balcal executable.
-foreach(t IN ITEMS test_cli test_bad_input)
+foreach(t IN ITEMS test_cli test_bad_input test_large_input)
   if(TARGET ${t} AND TARGET balcal_cli)
     target_compile_definitions(${t} PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
     add_dependencies(${t} balcal_cli)
@@ -53,3 +53,48 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
 target_link_libraries(readme_example PRIVATE balcal::balcal balcal_warnings)
 add_test(NAME readme_example COMMAND readme_example)
+
+# The format check: every tracked C++ source formatted as .clang-format says (clang-format 14;
+# skipped with a message where it is missing). scripts/format fixes drift.
+add_test(NAME format_check
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.cmake)
+set_tests_properties(format_check PROPERTIES SKIP_REGULAR_EXPRESSION "format check skipped")
+
+# The core without exceptions: the core tests again, each its own executable, compiled with
+# -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS and linking only the core.
+# noexcept/test_core_noexcept.cpp also switches Eigen's heap off around every core call, in float
+# and double. A core test joins when its file exists; test_no_malloc.cpp joins once it builds
+# without exceptions (it throws std::bad_alloc from its operator new unless guarded by
+# __cpp_exceptions). Off in the asan preset (the same tests run there with exceptions), to keep
+# CI's time.
+option(BALCAL_BUILD_NOEXCEPT_TESTS "Build the core tests again with -fno-exceptions" ON)
+if(BALCAL_BUILD_NOEXCEPT_TESTS)
+  add_library(balcal_catch_main_noexcept STATIC catch_main.cpp)
+  target_link_libraries(balcal_catch_main_noexcept PUBLIC Catch2::Catch2)
+  target_compile_definitions(balcal_catch_main_noexcept PUBLIC CATCH_CONFIG_DISABLE_EXCEPTIONS)
+  target_compile_options(balcal_catch_main_noexcept PUBLIC -fno-exceptions)
+  set(balcal_noexcept_sources ${CMAKE_CURRENT_SOURCE_DIR}/noexcept/test_core_noexcept.cpp)
+  foreach(name IN ITEMS test_attitude test_correction test_design test_stats test_no_malloc)
+    set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+    if(NOT EXISTS ${src})
+      continue()
+    endif()
+    if(name STREQUAL "test_no_malloc")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+      file(READ ${src} balcal_no_malloc_text)
+      if(NOT balcal_no_malloc_text MATCHES "__cpp_exceptions")
+        continue()
+      endif()
+    endif()
+    list(APPEND balcal_noexcept_sources ${src})
+  endforeach()
+  foreach(src IN LISTS balcal_noexcept_sources)
+    get_filename_component(name ${src} NAME_WE)
+    string(REGEX REPLACE "_noexcept$" "" name ${name})
+    add_executable(${name}_noexcept ${src})
+    target_include_directories(${name}_noexcept PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name}_noexcept PRIVATE balcal::balcal balcal_catch_main_noexcept balcal_warnings)
+    target_compile_definitions(${name}_noexcept PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_test(NAME ${name}_noexcept COMMAND ${name}_noexcept)
+  endforeach()
+endif()

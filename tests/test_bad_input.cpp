@@ -1,6 +1,9 @@
 // The bad-input corpus (tests/data/bad/cases.tsv): every file through `balcal stats`, with its
-// exit code and message; on failure nothing may reach stdout.
+// exit code and message; on failure nothing may reach stdout. Also the rule for rows at one
+// position whose readings conflict (src/dataset.cpp, docs/csv.md "Conflicting readings").
 
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -9,6 +12,9 @@
 #include <catch2/catch.hpp>
 
 #include "cli_support.hpp"
+#include "dataset.hpp"
+#include "input_error.hpp"
+#include "turntable_csv.hpp"
 
 namespace {
 
@@ -43,7 +49,7 @@ std::vector<Case> read_cases(const std::string& dir) {
 TEST_CASE("every file of the bad-input corpus gives its exit code and message") {
   const std::string dir = std::string(BALCAL_SOURCE_DIR) + "/tests/data/bad";
   const std::vector<Case> cases = read_cases(dir);
-  REQUIRE(cases.size() >= 15);
+  REQUIRE(cases.size() >= 20);
   for (const Case& c : cases) {
     INFO("case " << c.file);
     const auto r = balcal::test::run_balcal("stats '" + dir + "/" + c.file + "'");
@@ -52,9 +58,108 @@ TEST_CASE("every file of the bad-input corpus gives its exit code and message") 
       CHECK(r.out.empty());
       CHECK(r.err.find(c.message) != std::string::npos);
       CHECK(r.err.rfind("balcal: error: ", 0) == 0);
+    } else if (c.stream == "warning") {
+      CHECK(r.out.find("Table: ") != std::string::npos);
+      CHECK(r.err.find(c.message) != std::string::npos);
+      CHECK(r.err.rfind("balcal: warning: ", 0) == 0);
     } else {
+      REQUIRE(c.stream == "stdout");
       CHECK(r.err.empty());
       CHECK(r.out.find(c.message) != std::string::npos);
     }
   }
+}
+
+namespace {
+
+const std::string kHeader = "inclination_deg,toolface_deg,ax,ay,az\n";
+
+balcal::app::Dataset dataset_of(const std::string& text, double max_spread = 0.01) {
+  std::istringstream in(text);
+  balcal::app::DatasetOptions options;
+  options.max_reading_spread = max_spread;
+  options.print_warnings = false;
+  return balcal::app::build_dataset(balcal::app::read_turntable_csv(in, "t.csv"), options);
+}
+
+}  // namespace
+
+TEST_CASE("conflicting readings: the reader keeps each axis' extremes and their lines") {
+  std::istringstream in(kHeader + "1,0,0.5,-1,4\n1,0,0.25,-2,6\n2,0,1,1,1\n1,0,0.75,-2,3\n");
+  const auto d = balcal::app::read_turntable_csv(in, "t.csv");
+  REQUIRE(d.positions.size() == 2);
+  const auto& p = d.positions[0];
+  CHECK(p.min_reading == Eigen::Vector3d(0.25, -2, 3));
+  CHECK(p.max_reading == Eigen::Vector3d(0.75, -1, 6));
+  // The first row holding an extreme: -2 is on lines 3 and 5, line 3 is kept.
+  CHECK(p.min_line == std::array<long, 3>{3, 3, 5});
+  CHECK(p.max_line == std::array<long, 3>{5, 2, 3});
+  CHECK(d.positions[1].min_reading == d.positions[1].max_reading);
+  CHECK(d.positions[1].min_line == std::array<long, 3>{4, 4, 4});
+}
+
+TEST_CASE("conflicting readings: a spread beyond 1% of the mean |reading| is a warning") {
+  // Mean reading (0, 0, 5): the limit is 0.05 in every axis.
+  SECTION("within the limit, and exactly at it: no warning") {
+    CHECK(dataset_of(kHeader + "1,0,0,0,4.99\n1,0,0,0,5.01\n").warnings.empty());
+    CHECK(dataset_of(kHeader + "1,0,0.025,0,5\n1,0,-0.025,0,5\n").warnings.empty());
+    CHECK(dataset_of(kHeader + "1,0,0,0,5\n").warnings.empty());  // one row: nothing to compare
+  }
+  SECTION("beyond it: one warning naming the worst axis and the odd row's line") {
+    const auto ds = dataset_of(kHeader +
+                               "1,45,0.001,0,5\n"
+                               "1,45,0.002,0.03,5\n"
+                               "1,45,0.08,0.001,5\n"  // the odd row out, in ax (0.079 > 0.05)
+                               "1,45,0.001,-0.03,5\n");
+    REQUIRE(ds.warnings.size() == 1);
+    CHECK(ds.warnings[0] ==
+          "t.csv:4: column 'ax': the 4 rows at I = 1°, T = 45° disagree: ax ranges from 0.001 "
+          "(line 2) to 0.08 (line 4), a spread of 0.079, more than 1% of their mean |reading| "
+          "5.00004; their mean is used, but rows this far apart usually mean a mislabelled "
+          "position: check inclination_deg and toolface_deg on line 4");
+    // The data is used as it is: the mean of all four rows.
+    CHECK(ds.data.positions[0].mean_reading.x() == Approx(0.021));
+  }
+  SECTION("the odd row below the others is found too; every position is checked") {
+    const auto ds = dataset_of(kHeader +
+                               "90,0,5,0,0\n90,0,5,0,0\n90,0,5,0,0\n90,0,4.2,0,0\n"
+                               "0,0,0,0,5\n0,0,0,0.3,5\n");
+    REQUIRE(ds.warnings.size() == 2);
+    CHECK_THAT(ds.warnings[0], Catch::Matchers::StartsWith("t.csv:5: column 'ax': the 4 rows at "
+                                                           "I = 90°, T = 0° disagree"));
+    CHECK_THAT(ds.warnings[1], Catch::Matchers::StartsWith("t.csv:7: column 'ay': the 2 rows at "
+                                                           "I = 0°, T = 0° disagree"));
+  }
+  SECTION("the fraction is an option") {
+    const std::string text = kHeader + "1,0,0,0,4.9\n1,0,0,0,5.1\n";  // spread 4% of 5
+    CHECK(dataset_of(text).warnings.size() == 1);
+    CHECK(dataset_of(text, 0.05).warnings.empty());
+    CHECK(dataset_of(text, 0.0).warnings.size() == 1);
+    CHECK_THROWS_AS(dataset_of(text, -0.01), balcal::app::InputError);
+  }
+  SECTION("positions made by hand (no extremes recorded) never warn") {
+    balcal::app::TurntableData data;
+    data.source = "mem";
+    balcal::app::TurntablePosition p;
+    p.inclination_deg = 1;
+    p.mean_reading = Eigen::Vector3d(0, 0, 1);
+    p.reading_count = 4;
+    data.positions.push_back(p);
+    balcal::app::DatasetOptions o;
+    o.print_warnings = false;
+    CHECK(balcal::app::build_dataset(data, o).warnings.empty());
+  }
+}
+
+TEST_CASE("conflicting readings: balcal stats prints the warning, then the report") {
+  const std::string dir = std::string(BALCAL_SOURCE_DIR) + "/tests/data/bad";
+  const auto r = balcal::test::run_balcal("stats '" + dir + "/duplicate_conflicting.csv'");
+  CHECK(r.exit_code == 0);
+  // One line on stderr: one position conflicts.
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.out.find("Table: TC") != std::string::npos);
+  // The sample without the mislabelled row gives no warning (utf8_bom.csv is that file).
+  const auto clean = balcal::test::run_balcal("stats '" + dir + "/utf8_bom.csv'");
+  CHECK(clean.exit_code == 0);
+  CHECK(clean.err.empty());
 }

@@ -1,0 +1,24 @@
+# libFuzzer targets (issue 6; docs/reliability.md). Configured by the `fuzz` preset: clang with
+# -fsanitize=fuzzer-no-link,address,undefined on every object, and -fsanitize=fuzzer on the two
+# executables, which brings libFuzzer's main. Asserts stay on (no NDEBUG), Eigen's included.
+#   fuzz_csv   the CSV reader, dataset, evaluation, reports and calibration export
+#   fuzz_core  calibrate / apply / solve / statistics of the header-only core
+# Seed corpora: tests/fuzz/corpus/<target>/. scripts/fuzz builds and runs them.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "BALCAL_BUILD_FUZZERS needs clang (libFuzzer): use the fuzz preset")
+endif()
+
+add_executable(fuzz_core fuzz_core.cpp)
+target_link_libraries(fuzz_core PRIVATE balcal::balcal balcal_warnings)
+target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
+
+# Only the app sources the stats pipeline needs (not the whole balcal_app: the fuzz build stays
+# small). A link error here means the pipeline gained a source file: add it.
+find_package(fmt REQUIRED)
+set(balcal_fuzz_app_sources turntable_csv.cpp dataset.cpp evaluate.cpp report.cpp
+    calibration_export.cpp)
+list(TRANSFORM balcal_fuzz_app_sources PREPEND ${PROJECT_SOURCE_DIR}/src/)
+add_executable(fuzz_csv fuzz_csv.cpp ${balcal_fuzz_app_sources})
+target_include_directories(fuzz_csv PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_csv PRIVATE balcal::balcal fmt::fmt balcal_warnings)
+target_link_options(fuzz_csv PRIVATE -fsanitize=fuzzer)
