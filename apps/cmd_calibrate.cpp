@@ -25,13 +25,15 @@ void run_calibrate(const CalibrateOptions& o) {
   }
   const auto method = app::parse_method(o.method);
   if (!method) {
-    throw app::InputError("--method", 0, "",
-                          "unknown method '" + o.method + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+    throw app::InputError(
+        "--method", 0, "",
+        "unknown method '" + o.method + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
   }
   const app::Evaluation evaluation = load_and_evaluate(o.data, {*method});
   const app::CalibrationExport calibration = app::make_calibration_export(evaluation, *method);
   if (calibration.entries.empty()) {
-    std::string reason = calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;
+    std::string reason =
+        calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;
     throw app::InputError(evaluation.source, 0, "",
                           std::string(app::method_name(*method)) + " cannot calibrate: " + reason);
   }
@@ -49,7 +51,8 @@ void add_calibrate_command(CLI::App& app) {
       "Correction matrices of one method with their condition numbers: per inclination set "
       "(--cal-inclination per-set) or one for all sets (--cal-inclination X). --format cpp writes "
       "a C++ header with constexpr arrays for a firmware build.\n"
-      "Example: balcal calibrate data/sample_turntable.csv --method EABC --cal-inclination 1.2 --format cpp");
+      "Example: balcal calibrate data/sample_turntable.csv --method EABC --cal-inclination 1.2 "
+      "--format cpp");
   cmd->add_option("files", options->data.files,
                   "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
                   "bundled data/sample_turntable.csv");

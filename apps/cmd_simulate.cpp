@@ -85,7 +85,8 @@ void run_simulate(const SimulateOptions& o) {
   std::ostringstream text;
   if (o.print_model) {
     text << "# balcal simulate model file (docs/simulator.md): 'key = value' lines, '#' comments.\n"
-         << "# Use: balcal simulate --model THIS_FILE [-o FILE]; keys left out keep their defaults.\n";
+         << "# Use: balcal simulate --model THIS_FILE [-o FILE]; keys left out keep their "
+            "defaults.\n";
     std::string group;
     for (const app::ParameterInfo& p : app::model_parameters()) {
       if (p.group != group) {
@@ -123,7 +124,8 @@ void add_simulate_command(CLI::App& app) {
       "  balcal simulate --seed 7 --noise-uv-rms 0 --sets-deg 1,0.5 -o quiet.csv\n"
       "  balcal simulate --print-model > my_model.txt; balcal simulate --model my_model.txt\n"
       "  balcal simulate --from data/sample_turntable.csv       (regenerates the sample)");
-  cmd->add_option("-o,--output", options->output, "Output file (written whole or not at all); default: stdout")
+  cmd->add_option("-o,--output", options->output,
+                  "Output file (written whole or not at all); default: stdout")
       ->type_name("FILE");
   cmd->add_option("--model", options->model_file,
                   "Model file: 'key = value' lines with the keys below (option names without '--', "
@@ -145,7 +147,8 @@ void add_simulate_command(CLI::App& app) {
     if (p.key == "seed") help += " (the bundled sample's)";
     const std::string name = option_name(p.key);
     cmd->add_option_function<std::string>(
-           name, [options, key = p.key](const std::string& text) { options->values[key] = text; }, help)
+           name, [options, key = p.key](const std::string& text) { options->values[key] = text; },
+           help)
         ->type_name(p.unit.empty() ? "VALUE" : p.unit)
         ->group(p.group + " options");
   }

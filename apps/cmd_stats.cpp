@@ -29,9 +29,10 @@ void require_each_method_runs(const app::Evaluation& evaluation) {
     bool any = false;
     for (std::size_t s = 0; s < sets; ++s) any = any || evaluation.at(m, s).available;
     if (!any) {
-      throw app::InputError(evaluation.source, 0, "",
-                            std::string(app::method_name(evaluation.methods[m])) +
-                                " cannot run on any set: " + evaluation.at(m, 0).unavailable_reason);
+      throw app::InputError(
+          evaluation.source, 0, "",
+          std::string(app::method_name(evaluation.methods[m])) +
+              " cannot run on any set: " + evaluation.at(m, 0).unavailable_reason);
     }
   }
 }
@@ -39,13 +40,15 @@ void require_each_method_runs(const app::Evaluation& evaluation) {
 void run_stats(const StatsOptions& o) {
   const auto format = app::parse_report_format(o.format);
   if (!format) {
-    throw app::InputError("--format", 0, "", "unknown format '" + o.format + "' (text, md, csv, json)");
+    throw app::InputError("--format", 0, "",
+                          "unknown format '" + o.format + "' (text, md, csv, json)");
   }
   app::ReportOptions report;
   report.format = *format;
   if (!o.baseline.empty()) {
     report.baseline = app::parse_method(o.baseline);
-    if (!report.baseline) throw app::InputError("--baseline", 0, "", "unknown method '" + o.baseline + "'");
+    if (!report.baseline)
+      throw app::InputError("--baseline", 0, "", "unknown method '" + o.baseline + "'");
   }
   const app::Evaluation evaluation = load_and_evaluate(o.data, parse_methods(o.methods));
   require_each_method_runs(evaluation);
@@ -66,21 +69,24 @@ void add_stats_command(CLI::App& app) {
       "Error tables per method and inclination set (the paper's Tables 1-3): mean, peak-to-peak "
       "and standard deviation of the inclination and toolface errors, degrees, then a comparison "
       "of the methods in percent.\n"
-      "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-sector --format md");
+      "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-sector --format "
+      "md");
   cmd->add_option("files", options->data.files,
                   "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
                   "bundled data/sample_turntable.csv");
   cmd->add_option("--methods", options->methods,
                   "Comma-separated methods: TC, BC, ABC, EABC, EABC-sector, LS")
       ->capture_default_str();
-  cmd->add_option("--format", options->format, "Output format: text, md, csv or json (docs/output.md)")
+  cmd->add_option("--format", options->format,
+                  "Output format: text, md, csv or json (docs/output.md)")
       ->capture_default_str();
   cmd->add_option("--baseline", options->baseline,
                   "Compare every method with this one; default: each method with the one listed "
                   "before it (ABC vs TC, EABC vs ABC, as the paper does)");
-  cmd->add_option("--plot", options->plot_dir,
-                  "Also write SVG figures into this directory: dI and dT against toolface per method "
-                  "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5)");
+  cmd->add_option(
+      "--plot", options->plot_dir,
+      "Also write SVG figures into this directory: dI and dT against toolface per method "
+      "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5)");
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_stats(*options); });
 }

@@ -47,7 +47,8 @@ app::TurntableData merge(std::vector<app::TurntableData> parts) {
     out.row_count += part.row_count;
     for (std::string& c : part.comments) out.comments.push_back(std::move(c));
     for (const app::TurntablePosition& p : part.positions) {
-      const auto [it, inserted] = index.try_emplace({p.inclination_deg, p.toolface_deg}, out.positions.size());
+      const auto [it, inserted] =
+          index.try_emplace({p.inclination_deg, p.toolface_deg}, out.positions.size());
       if (inserted) {
         out.positions.push_back(p);
         continue;
@@ -71,8 +72,9 @@ app::Dataset read_all(const std::vector<std::string>& files, const DataOptions& 
 }  // namespace
 
 app::Dataset load_dataset(const DataOptions& options) {
-  return read_all(options.files.empty() ? std::vector<std::string>{sample_data_path()} : options.files,
-                  options);
+  return read_all(
+      options.files.empty() ? std::vector<std::string>{sample_data_path()} : options.files,
+      options);
 }
 
 std::optional<app::Dataset> load_tc_source(const DataOptions& options) {
@@ -86,13 +88,15 @@ std::optional<double> parse_cal_inclination(const std::string& text) {
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
   if (ec != std::errc() || ptr != end || !std::isfinite(value) || value < 0 || value > 180) {
-    throw app::InputError("--cal-inclination", 0, "",
-                          "expected 'per-set' or an inclination in degrees (0 to 180), got '" + text + "'");
+    throw app::InputError(
+        "--cal-inclination", 0, "",
+        "expected 'per-set' or an inclination in degrees (0 to 180), got '" + text + "'");
   }
   return value;
 }
 
-app::Evaluation load_and_evaluate(const DataOptions& options, const std::vector<app::Method>& methods) {
+app::Evaluation load_and_evaluate(const DataOptions& options,
+                                  const std::vector<app::Method>& methods) {
   app::EvaluationOptions eval;
   eval.methods = methods;
   eval.cal_inclination_deg = parse_cal_inclination(options.cal_inclination);
@@ -110,8 +114,9 @@ std::vector<app::Method> parse_methods(const std::string& text) {
   while (std::getline(in, name, ',')) {
     const auto m = app::parse_method(name);
     if (!m) {
-      throw app::InputError("--methods", 0, "",
-                            "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+      throw app::InputError(
+          "--methods", 0, "",
+          "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
     }
     if (std::find(methods.begin(), methods.end(), *m) == methods.end()) methods.push_back(*m);
   }

@@ -23,7 +23,8 @@ std::vector<Vector3<S>> readings_of(const Design<S>& d) {
   std::vector<Vector3<S>> r;
   for (int i = 0; i < d.position_count; ++i) {
     const auto& p = d.positions[static_cast<std::size_t>(i)];
-    r.push_back((k * balcal::gravity_vector_deg<double>(p.inclination_deg, p.toolface_deg) + b).template cast<S>());
+    r.push_back((k * balcal::gravity_vector_deg<double>(p.inclination_deg, p.toolface_deg) + b)
+                    .template cast<S>());
   }
   return r;
 }
@@ -36,15 +37,16 @@ void calibrate(benchmark::State& state, Design<S> design) {
     auto result = balcal::calibrate<S>(design, readings);
     benchmark::DoNotOptimize(result);
   }
-  state.counters["corrections/s"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["corrections/s"] =
+      benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 template <class S>
 void register_all(const char* scalar) {
   const S ic = S(1.206);
-  const Design<S> designs[] = {balcal::tc_design<S>(),   balcal::bc_design<S>(ic),
-                               balcal::abc_design<S>(ic), balcal::eabc_design<S>(ic),
-                               balcal::eabc_sector_design<S>(ic), balcal::ls_design<S>(ic)};
+  const Design<S> designs[] = {
+      balcal::tc_design<S>(),     balcal::bc_design<S>(ic),          balcal::abc_design<S>(ic),
+      balcal::eabc_design<S>(ic), balcal::eabc_sector_design<S>(ic), balcal::ls_design<S>(ic)};
   for (const Design<S>& d : designs) {
     const std::string name = std::string("calibrate/") + d.name + "/" + scalar;
     benchmark::RegisterBenchmark(name.c_str(), [d](benchmark::State& st) { calibrate<S>(st, d); });

@@ -57,7 +57,9 @@ struct Data {
     return *balcal::calibrate<S>(d, std::span<const Vector3<S>>(r)).correction;
   }
 
-  Data() : mean(calibrated(balcal::eabc_design<S>(S(3)))), sector(calibrated(balcal::eabc_sector_design<S>(S(3)))) {}
+  Data()
+      : mean(calibrated(balcal::eabc_design<S>(S(3)))),
+        sector(calibrated(balcal::eabc_sector_design<S>(S(3)))) {}
 
   /// The instance, with at least n samples.
   static Data& get(std::size_t n) {
@@ -89,7 +91,17 @@ struct Data {
 };
 
 enum class Layout { soa, aos };
-enum class Kind { balcal, balcal_status, balcal_sector, balcal_raw, memcopy, memcopy_status, memcopy_nt, plain_loop, scalar_api };
+enum class Kind {
+  balcal,
+  balcal_status,
+  balcal_sector,
+  balcal_raw,
+  memcopy,
+  memcopy_status,
+  memcopy_nt,
+  plain_loop,
+  scalar_api
+};
 
 const char* kind_name(Kind k) {
   switch (k) {
@@ -110,7 +122,8 @@ bool writes_status(Kind k) { return k == Kind::balcal_status || k == Kind::memco
 
 /// The baseline: Eigen::Vector3 and std::atan2, one sample at a time.
 template <class S>
-balcal::BatchCounts plain_loop(const Matrix3<S>& c, const Vector3<S>* m, S* inc, S* tf, std::size_t n) {
+balcal::BatchCounts plain_loop(const Matrix3<S>& c, const Vector3<S>* m, S* inc, S* tf,
+                               std::size_t n) {
   constexpr S r2d = S(180) / std::numbers::pi_v<S>;
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3<S> g = c * m[i];
@@ -124,7 +137,8 @@ balcal::BatchCounts plain_loop(const Matrix3<S>& c, const Vector3<S>* m, S* inc,
 
 /// The scalar library path, one sample at a time.
 template <class S>
-balcal::BatchCounts scalar_api(const Correction<S>& c, const Vector3<S>* m, S* inc, S* tf, std::size_t n) {
+balcal::BatchCounts scalar_api(const Correction<S>& c, const Vector3<S>* m, S* inc, S* tf,
+                               std::size_t n) {
   balcal::BatchCounts counts;
   for (std::size_t i = 0; i < n; ++i) {
     const balcal::AttitudeDeg<S> a = balcal::solve_attitude_deg<S>(c.apply(m[i]));
@@ -136,57 +150,66 @@ balcal::BatchCounts scalar_api(const Correction<S>& c, const Vector3<S>* m, S* i
 }
 
 template <class S>
-void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, std::size_t n, unsigned threads) {
+void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, std::size_t n,
+         unsigned threads) {
   Data<S>& d = Data<S>::get(n);
   const balcal::ParallelOptions opt{threads, balcal::ParallelOptions{}.min_samples_per_thread};
   const balcal::VectorColumns<S> soa{{d.x.data(), n}, {d.y.data(), n}, {d.z.data(), n}};
   const std::span<const Vector3<S>> aos(d.aos.data(), n);
-  const balcal::AttitudeColumns<S> out{{d.a.data(), n}, {d.b.data(), n},
-                                       writes_status(kind) ? std::span<AttitudeStatus>(d.st.data(), n)
-                                                           : std::span<AttitudeStatus>()};
-  const Correction<S>* corr = kind == Kind::balcal_sector ? &d.sector : kind == Kind::balcal_raw ? nullptr : &d.mean;
+  const balcal::AttitudeColumns<S> out{{d.a.data(), n},
+                                       {d.b.data(), n},
+                                       writes_status(kind)
+                                           ? std::span<AttitudeStatus>(d.st.data(), n)
+                                           : std::span<AttitudeStatus>()};
+  const Correction<S>* corr = kind == Kind::balcal_sector ? &d.sector
+                              : kind == Kind::balcal_raw  ? nullptr
+                                                          : &d.mean;
   const S zero = S(0);
   for (auto _ : state) {
-    const balcal::BatchCounts c = balcal::parallel_chunks(n, opt, [&](std::size_t b, std::size_t e) -> balcal::BatchCounts {
-      const auto o = out.subrange(b, e);
-      switch (kind) {
-        case Kind::balcal:
-        case Kind::balcal_status:
-        case Kind::balcal_sector:
-        case Kind::balcal_raw:
-          return layout == Layout::soa ? k->soa(zero)(corr, soa.subrange(b, e), o)
-                                       : k->aos(zero)(corr, aos.subspan(b, e - b), o);
-        case Kind::memcopy:
-        case Kind::memcopy_status:
-        case Kind::memcopy_nt: {
-          AttitudeStatus* st = o.status.empty() ? nullptr : o.status.data();
-          if (kind == Kind::memcopy_nt) {
-            k->copy_nt(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b, o.inclination_deg.data(),
-                             o.toolface_deg.data(), st, e - b);
-          } else if (layout == Layout::soa) {
-            k->copy(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b, o.inclination_deg.data(),
-                          o.toolface_deg.data(), st, e - b);
-          } else {
-            k->copy_aos(zero)(d.aos[b].data(), o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
+    const balcal::BatchCounts c =
+        balcal::parallel_chunks(n, opt, [&](std::size_t b, std::size_t e) -> balcal::BatchCounts {
+          const auto o = out.subrange(b, e);
+          switch (kind) {
+            case Kind::balcal:
+            case Kind::balcal_status:
+            case Kind::balcal_sector:
+            case Kind::balcal_raw:
+              return layout == Layout::soa ? k->soa(zero)(corr, soa.subrange(b, e), o)
+                                           : k->aos(zero)(corr, aos.subspan(b, e - b), o);
+            case Kind::memcopy:
+            case Kind::memcopy_status:
+            case Kind::memcopy_nt: {
+              AttitudeStatus* st = o.status.empty() ? nullptr : o.status.data();
+              if (kind == Kind::memcopy_nt) {
+                k->copy_nt(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
+                                 o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
+              } else if (layout == Layout::soa) {
+                k->copy(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
+                              o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
+              } else {
+                k->copy_aos(zero)(d.aos[b].data(), o.inclination_deg.data(), o.toolface_deg.data(),
+                                  st, e - b);
+              }
+              return {e - b, 0, 0, 0};
+            }
+            case Kind::plain_loop:
+              return plain_loop<S>(d.mean.matrix(), d.aos.data() + b, o.inclination_deg.data(),
+                                   o.toolface_deg.data(), e - b);
+            case Kind::scalar_api:
+              return scalar_api<S>(d.mean, d.aos.data() + b, o.inclination_deg.data(),
+                                   o.toolface_deg.data(), e - b);
           }
-          return {e - b, 0, 0, 0};
-        }
-        case Kind::plain_loop:
-          return plain_loop<S>(d.mean.matrix(), d.aos.data() + b, o.inclination_deg.data(),
-                               o.toolface_deg.data(), e - b);
-        case Kind::scalar_api:
-          return scalar_api<S>(d.mean, d.aos.data() + b, o.inclination_deg.data(), o.toolface_deg.data(), e - b);
-      }
-      return {};
-    });
+          return {};
+        });
     benchmark::DoNotOptimize(c);
     benchmark::ClobberMemory();
   }
   const double bytes = static_cast<double>(n) *
                        (5.0 * sizeof(S) + (writes_status(kind) ? sizeof(AttitudeStatus) : 0));
-  state.counters["samples/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["bytes/s"] = benchmark::Counter(bytes, benchmark::Counter::kIsIterationInvariantRate,
-                                                 benchmark::Counter::OneK::kIs1024);
+  state.counters["samples/s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes/s"] = benchmark::Counter(
+      bytes, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::OneK::kIs1024);
   state.SetLabel(k->name);
 }
 
@@ -196,11 +219,13 @@ const char* scalar_name() {
 }
 
 template <class S>
-void add(const std::string& prefix, const Kernels* k, Kind kind, Layout layout, std::size_t n, unsigned threads) {
+void add(const std::string& prefix, const Kernels* k, Kind kind, Layout layout, std::size_t n,
+         unsigned threads) {
   const std::string name = prefix + kind_name(kind) + "/" + scalar_name<S>() + "/" +
                            (layout == Layout::soa ? "soa" : "aos") + "/N:" + std::to_string(n) +
                            "/threads:" + std::to_string(threads);
-  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) { run<S>(st, k, kind, layout, n, threads); })
+  benchmark::RegisterBenchmark(
+      name.c_str(), [=](benchmark::State& st) { run<S>(st, k, kind, layout, n, threads); })
       ->UseRealTime()
       ->Unit(benchmark::kMicrosecond);
 }
@@ -227,7 +252,8 @@ template <class S>
 void register_isa() {
   for (const Kernels* k : balcal_bench::available_kernels()) {
     for (std::size_t n : {std::size_t(100000), std::size_t(10000000)}) {
-      for (unsigned t : {1u, 2u}) add<S>(std::string("isa/") + k->name + "/", k, Kind::balcal, Layout::soa, n, t);
+      for (unsigned t : {1u, 2u})
+        add<S>(std::string("isa/") + k->name + "/", k, Kind::balcal, Layout::soa, n, t);
     }
   }
 }
@@ -238,7 +264,8 @@ int main(int argc, char** argv) {
   const Kernels* best = &balcal_bench::best_kernels();
   benchmark::AddCustomContext("balcal_isa", best->isa);
   std::string avail;
-  for (const Kernels* k : balcal_bench::available_kernels()) avail += std::string(avail.empty() ? "" : ",") + k->name;
+  for (const Kernels* k : balcal_bench::available_kernels())
+    avail += std::string(avail.empty() ? "" : ",") + k->name;
   benchmark::AddCustomContext("balcal_isas_available", avail);
   register_all<double>(best);
   register_all<float>(best);

@@ -23,8 +23,10 @@ struct Points {
       const S tf = S(5 * (i % 73));
       inc_ref.push_back(inc);
       tf_ref.push_back(tf);
-      const auto st = i % 1000 == 999 ? balcal::AttitudeStatus::toolface_undefined : balcal::AttitudeStatus::ok;
-      solved.push_back({static_cast<S>(inc + noise(rng) * 0.1), balcal::wrap_deg_360(static_cast<S>(tf + noise(rng))), st});
+      const auto st =
+          i % 1000 == 999 ? balcal::AttitudeStatus::toolface_undefined : balcal::AttitudeStatus::ok;
+      solved.push_back({static_cast<S>(inc + noise(rng) * 0.1),
+                        balcal::wrap_deg_360(static_cast<S>(tf + noise(rng))), st});
     }
   }
 };
@@ -39,7 +41,8 @@ void accumulate(benchmark::State& state) {
     auto r = acc.result();
     benchmark::DoNotOptimize(r);
   }
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 template <class S>
@@ -51,7 +54,8 @@ void result_only(benchmark::State& state) {
     auto r = acc.result();
     benchmark::DoNotOptimize(r);
   }
-  state.counters["results/s"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["results/s"] =
+      benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 }  // namespace

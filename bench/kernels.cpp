@@ -9,8 +9,10 @@
 
 // Baseline copies of the inline functions the per-ISA kernels call on their scalar path (see
 // kernels.hpp): this object is linked before the per-ISA ones, so the linker keeps these.
-template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(const balcal::Vector3<double>&) noexcept;
-template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(const balcal::Vector3<float>&) noexcept;
+template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(
+    const balcal::Vector3<double>&) noexcept;
+template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(
+    const balcal::Vector3<float>&) noexcept;
 template balcal::AttitudeRad<double> balcal::detail::solve_attitude_unwrapped<double>(
     const balcal::Vector3<double>&) noexcept;
 template balcal::AttitudeRad<float> balcal::detail::solve_attitude_unwrapped<float>(
@@ -34,9 +36,9 @@ bool cpu_has_avx2() {
 bool cpu_has_avx512() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_cpu_init();
-  return cpu_has_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
-         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512vl");
+  return cpu_has_avx2() && __builtin_cpu_supports("avx512f") &&
+         __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
 #else
   return false;
 #endif

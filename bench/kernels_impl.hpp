@@ -11,7 +11,8 @@ namespace {
 template <class S>
 balcal::BatchCounts soa(const balcal::Correction<S>* c, balcal::VectorColumns<S> in,
                         balcal::AttitudeColumns<S> out) {
-  return c != nullptr ? balcal::solve_attitudes_deg(*c, in, out) : balcal::solve_attitudes_deg(in, out);
+  return c != nullptr ? balcal::solve_attitudes_deg(*c, in, out)
+                      : balcal::solve_attitudes_deg(in, out);
 }
 
 template <class S>
@@ -49,7 +50,9 @@ void copy_nt(const S* __restrict x, const S* __restrict y, const S* __restrict z
   if constexpr (!bd::can_stream || W == 1) {
     copy(x, y, z, a, b, st, n);
   } else {
-    const auto aligned = [](const S* q) { return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0; };
+    const auto aligned = [](const S* q) {
+      return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0;
+    };
     std::size_t i = 0;
     for (; i < n && !aligned(a + i); ++i) {
       a[i] = x[i] + y[i];
@@ -59,7 +62,10 @@ void copy_nt(const S* __restrict x, const S* __restrict y, const S* __restrict z
     const bool b_aligned = aligned(b + i);
     for (; i + W <= n; i += W) {
       bd::store_stream(a + i, bd::load(x + i) + bd::load(y + i));
-      if (b_aligned) bd::store_stream(b + i, bd::load(z + i)); else bd::store(b + i, bd::load(z + i));
+      if (b_aligned)
+        bd::store_stream(b + i, bd::load(z + i));
+      else
+        bd::store(b + i, bd::load(z + i));
       if (st != nullptr) std::fill_n(st + i, W, balcal::AttitudeStatus::ok);
     }
     for (; i < n; ++i) {

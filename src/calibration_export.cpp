@@ -30,7 +30,8 @@ bool is_sector(const balcal::Correction<double>& c) noexcept {
 std::string sector_range(const balcal::Correction<double>& c, int g, std::string_view degree) {
   const double width = 360.0 / c.group_count();
   const double from = c.sector_origin_deg() + width * g;
-  return fmt::format("[{}{}, {}{})", format_shortest(from), degree, format_shortest(from + width), degree);
+  return fmt::format("[{}{}, {}{})", format_shortest(from), degree, format_shortest(from + width),
+                     degree);
 }
 
 // --- text ---------------------------------------------------------------------------------------
@@ -56,8 +57,9 @@ constexpr std::string_view cpp_matrix_type = "std::array<std::array<double, 3>, 
 /// A C++ double literal that reads back to `v`: {:.17g}, with ".0" when it would read as an int.
 std::string cpp_double(double v) {
   if (std::isnan(v)) return "std::numeric_limits<double>::quiet_NaN()";
-  if (std::isinf(v)) return v > 0 ? "std::numeric_limits<double>::infinity()"
-                                  : "-std::numeric_limits<double>::infinity()";
+  if (std::isinf(v))
+    return v > 0 ? "std::numeric_limits<double>::infinity()"
+                 : "-std::numeric_limits<double>::infinity()";
   std::string s = fmt::format("{:.17g}", v);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
@@ -66,11 +68,12 @@ std::string cpp_double(double v) {
 bool needs_limits(const CalibrationExport& c) {
   for (const CalibrationExport::Entry& e : c.entries) {
     const balcal::Correction<double>& k = e.correction;
-    bool finite = std::isfinite(e.set_inclination_deg) && std::isfinite(e.calibration_inclination_deg) &&
-                  std::isfinite(k.condition()) && k.matrix().allFinite();
+    bool finite = std::isfinite(e.set_inclination_deg) &&
+                  std::isfinite(e.calibration_inclination_deg) && std::isfinite(k.condition()) &&
+                  k.matrix().allFinite();
     for (int g = 0; g < k.group_count(); ++g) {
-      finite = finite && std::isfinite(k.group_condition(g)) && std::isfinite(k.group_relative_det(g)) &&
-               k.group_matrix(g).allFinite();
+      finite = finite && std::isfinite(k.group_condition(g)) &&
+               std::isfinite(k.group_relative_det(g)) && k.group_matrix(g).allFinite();
     }
     if (!finite) return true;
   }
@@ -101,7 +104,8 @@ std::string ascii_comment(std::string_view s) {
   return r;
 }
 
-void write_matrix_cpp(std::ostream& out, const balcal::Matrix3<double>& m, std::string_view indent) {
+void write_matrix_cpp(std::ostream& out, const balcal::Matrix3<double>& m,
+                      std::string_view indent) {
   out << "{{\n";
   for (int r = 0; r < 3; ++r) {
     out << indent << "    {{" << cpp_double(m(r, 0)) << ", " << cpp_double(m(r, 1)) << ", "
@@ -111,7 +115,8 @@ void write_matrix_cpp(std::ostream& out, const balcal::Matrix3<double>& m, std::
 }
 
 template <class F>
-void write_array_cpp(std::ostream& out, std::string_view type, std::string_view name, int n, F value) {
+void write_array_cpp(std::ostream& out, std::string_view type, std::string_view name, int n,
+                     F value) {
   out << "inline constexpr std::array<" << type << ", " << n << "> " << name << " = {{";
   for (int i = 0; i < n; ++i) out << (i == 0 ? "" : ", ") << value(i);
   out << "}};\n";
@@ -151,10 +156,13 @@ std::string_view calibration_format_name(CalibrationFormat f) noexcept {
 }
 
 std::optional<CalibrationFormat> parse_calibration_format(std::string_view name) noexcept {
-  for (CalibrationFormat f : {CalibrationFormat::text, CalibrationFormat::json, CalibrationFormat::cpp}) {
+  for (CalibrationFormat f :
+       {CalibrationFormat::text, CalibrationFormat::json, CalibrationFormat::cpp}) {
     if (equals_ignore_case(name, calibration_format_name(f))) return f;
   }
-  if (equals_ignore_case(name, "c++") || equals_ignore_case(name, "hpp") || equals_ignore_case(name, "header")) return CalibrationFormat::cpp;
+  if (equals_ignore_case(name, "c++") || equals_ignore_case(name, "hpp") ||
+      equals_ignore_case(name, "header"))
+    return CalibrationFormat::cpp;
   return std::nullopt;
 }
 
@@ -164,7 +172,8 @@ void write_calibration_text(std::ostream& out, const CalibrationExport& c) {
   out << "Apply as G = C·M, M the raw reading in the source file's unit.\n";
   for (const CalibrationExport::Entry& e : c.entries) {
     const balcal::Correction<double>& k = e.correction;
-    out << fmt::format("\nSet I = {}°, calibrated at Ic = {}°\n", format_fixed(e.set_inclination_deg, 3),
+    out << fmt::format("\nSet I = {}°, calibrated at Ic = {}°\n",
+                       format_fixed(e.set_inclination_deg, 3),
                        format_fixed(e.calibration_inclination_deg, 3));
     out << fmt::format("  C ({}, condition {:.6g}):\n",
                        k.rule() == balcal::CombineRule::least_squares ? "least squares"
@@ -173,13 +182,15 @@ void write_calibration_text(std::ostream& out, const CalibrationExport& c) {
                        k.condition());
     write_matrix_text(out, k.matrix());
     if (is_sector(k)) {
-      out << fmt::format("  Sector mode: C chooses the sector by toolface, origin {}°, width {}°.\n",
-                         format_shortest(k.sector_origin_deg()), format_shortest(360.0 / k.group_count()));
+      out << fmt::format(
+          "  Sector mode: C chooses the sector by toolface, origin {}°, width {}°.\n",
+          format_shortest(k.sector_origin_deg()), format_shortest(360.0 / k.group_count()));
     }
     if (k.group_count() > 1 || is_sector(k)) {
       for (int g = 0; g < k.group_count(); ++g) {
-        out << fmt::format("  group {} of {}{}: condition {:.6g}, relative determinant {:.6g}\n", g + 1,
-                           k.group_count(), is_sector(k) ? ", toolface " + sector_range(k, g, "°") : "",
+        out << fmt::format("  group {} of {}{}: condition {:.6g}, relative determinant {:.6g}\n",
+                           g + 1, k.group_count(),
+                           is_sector(k) ? ", toolface " + sector_range(k, g, "°") : "",
                            k.group_condition(g), k.group_relative_det(g));
         write_matrix_text(out, k.group_matrix(g));
       }
@@ -188,7 +199,8 @@ void write_calibration_text(std::ostream& out, const CalibrationExport& c) {
     }
   }
   for (const CalibrationExport::Skipped& s : c.skipped) {
-    out << fmt::format("\nSet I = {}°: not calibrated: {}\n", format_fixed(s.set_inclination_deg, 3), s.reason);
+    out << fmt::format("\nSet I = {}°: not calibrated: {}\n",
+                       format_fixed(s.set_inclination_deg, 3), s.reason);
   }
 }
 
@@ -245,14 +257,18 @@ void write_calibration_cpp(std::ostream& out, const CalibrationExport& c, std::s
     const CalibrationExport::Entry& e = c.entries[static_cast<std::size_t>(i)];
     const balcal::Correction<double>& k = e.correction;
     out << "\n// Set " << i << ": I = " << format_fixed(e.set_inclination_deg, 3)
-        << " deg, calibrated at Ic = " << format_fixed(e.calibration_inclination_deg, 3) << " deg.\n";
+        << " deg, calibrated at Ic = " << format_fixed(e.calibration_inclination_deg, 3)
+        << " deg.\n";
     out << "namespace set" << i << " {\n";
-    out << "inline constexpr double set_inclination_deg = " << cpp_double(e.set_inclination_deg) << ";\n";
+    out << "inline constexpr double set_inclination_deg = " << cpp_double(e.set_inclination_deg)
+        << ";\n";
     out << "inline constexpr double calibration_inclination_deg = "
         << cpp_double(e.calibration_inclination_deg) << ";\n";
-    out << "/// Worst condition number of the calibration readings (least squares: of the 3xN matrix).\n";
+    out << "/// Worst condition number of the calibration readings (least squares: of the 3xN "
+           "matrix).\n";
     out << "inline constexpr double condition = " << cpp_double(k.condition()) << ";\n";
-    out << "/// The combined correction matrix C" << (is_sector(k) ? " (chooses the sector)" : "") << ".\n";
+    out << "/// The combined correction matrix C" << (is_sector(k) ? " (chooses the sector)" : "")
+        << ".\n";
     out << "inline constexpr " << cpp_matrix_type << " matrix = ";
     write_matrix_cpp(out, k.matrix(), "");
     out << ";\n";
@@ -266,10 +282,13 @@ void write_calibration_cpp(std::ostream& out, const CalibrationExport& c, std::s
     }
     if (is_sector(k)) {
       out << "/// Sector g corrects toolfaces (solved with `matrix`) in\n"
-             "/// [sector_origin_deg + g * sector_width_deg, sector_origin_deg + (g + 1) * sector_width_deg).\n";
-      out << "inline constexpr double sector_origin_deg = " << cpp_double(k.sector_origin_deg()) << ";\n";
+             "/// [sector_origin_deg + g * sector_width_deg, sector_origin_deg + (g + 1) * "
+             "sector_width_deg).\n";
+      out << "inline constexpr double sector_origin_deg = " << cpp_double(k.sector_origin_deg())
+          << ";\n";
       out << "inline constexpr double sector_width_deg = " << cpp_double(360.0 / groups) << ";\n";
-      out << "inline constexpr std::array<" << cpp_matrix_type << ", " << groups << "> group_matrices = {{\n";
+      out << "inline constexpr std::array<" << cpp_matrix_type << ", " << groups
+          << "> group_matrices = {{\n";
       for (int g = 0; g < groups; ++g) {
         out << "    // group " << g << ": toolface " << sector_range(k, g, " deg") << "\n    ";
         write_matrix_cpp(out, k.group_matrix(g), "    ");
@@ -289,7 +308,8 @@ void write_calibration_cpp(std::ostream& out, const CalibrationExport& c, std::s
   out << "\n}  // namespace " << ns << '\n';
 }
 
-void write_calibration(std::ostream& out, const CalibrationExport& calibration, CalibrationFormat format) {
+void write_calibration(std::ostream& out, const CalibrationExport& calibration,
+                       CalibrationFormat format) {
   switch (format) {
     case CalibrationFormat::text: write_calibration_text(out, calibration); return;
     case CalibrationFormat::json: write_calibration_json(out, calibration); return;

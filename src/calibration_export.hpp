@@ -35,7 +35,8 @@ struct CalibrationExport {
 
 /// The export of `method` from an evaluation: one entry per set where it is available, the
 /// others in `skipped`. Throws InputError when `method` is not among evaluation.methods.
-[[nodiscard]] CalibrationExport make_calibration_export(const Evaluation& evaluation, Method method);
+[[nodiscard]] CalibrationExport make_calibration_export(const Evaluation& evaluation,
+                                                        Method method);
 
 /// Output format of `balcal calibrate --format`.
 enum class CalibrationFormat { text, json, cpp };
@@ -43,7 +44,8 @@ enum class CalibrationFormat { text, json, cpp };
 /// "text", "json", "cpp".
 [[nodiscard]] std::string_view calibration_format_name(CalibrationFormat f) noexcept;
 /// Parses a format name (case-insensitive; "c++", "hpp" and "header" are accepted for cpp).
-[[nodiscard]] std::optional<CalibrationFormat> parse_calibration_format(std::string_view name) noexcept;
+[[nodiscard]] std::optional<CalibrationFormat> parse_calibration_format(
+    std::string_view name) noexcept;
 
 /// Human-readable: per set the combined matrix and each group matrix, with condition numbers
 /// and relative determinants, 12 significant digits (use json or cpp for full precision).
@@ -67,6 +69,7 @@ void write_calibration_cpp(std::ostream& out, const CalibrationExport& calibrati
                            std::string_view ns = "balcal_generated");
 
 /// Dispatches on `format` (cpp with the default namespace).
-void write_calibration(std::ostream& out, const CalibrationExport& calibration, CalibrationFormat format);
+void write_calibration(std::ostream& out, const CalibrationExport& calibration,
+                       CalibrationFormat format);
 
 }  // namespace balcal::app

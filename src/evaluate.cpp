@@ -61,13 +61,14 @@ Calibration calibrate_from(balcal::Design<double> design, const TurntableData& d
                            const std::vector<int>& matched) {
   std::array<balcal::Vector3<double>, balcal::max_design_positions> readings;
   for (int i = 0; i < design.position_count; ++i) {
-    const TurntablePosition& p = data.positions[static_cast<std::size_t>(matched[static_cast<std::size_t>(i)])];
+    const TurntablePosition& p =
+        data.positions[static_cast<std::size_t>(matched[static_cast<std::size_t>(i)])];
     design.positions[static_cast<std::size_t>(i)] = {p.inclination_deg, p.toolface_deg};
     readings[static_cast<std::size_t>(i)] = p.mean_reading;
   }
   const auto result = balcal::calibrate<double>(
-      design, std::span<const balcal::Vector3<double>>(readings.data(),
-                                                       static_cast<std::size_t>(design.position_count)));
+      design, std::span<const balcal::Vector3<double>>(
+                  readings.data(), static_cast<std::size_t>(design.position_count)));
   Calibration c;
   if (result.ok()) {
     c.correction = result.correction;
@@ -110,8 +111,9 @@ Calibration calibrate_in_set(Method method, const Dataset& dataset, const Inclin
     const std::optional<int> found = find_in_set(dataset, set, p.toolface_deg, tolerance_deg);
     if (!found) {
       Calibration c;
-      c.failure = fmt::format("no calibration position at T = {:g}° (within {:g}°) in the set at I = {:.3f}°",
-                              p.toolface_deg, tolerance_deg, set.inclination_deg);
+      c.failure = fmt::format(
+          "no calibration position at T = {:g}° (within {:g}°) in the set at I = {:.3f}°",
+          p.toolface_deg, tolerance_deg, set.inclination_deg);
       return c;
     }
     matched.push_back(*found);
@@ -190,17 +192,18 @@ Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options) {
   Evaluation ev;
   ev.source = dataset.data.source;
   ev.methods = options.methods;
-  for (const InclinationSet& set : dataset.sets) ev.set_inclinations_deg.push_back(set.inclination_deg);
+  for (const InclinationSet& set : dataset.sets)
+    ev.set_inclinations_deg.push_back(set.inclination_deg);
 
   // With a fixed calibration inclination, the set nearest to it calibrates every set.
   std::optional<std::size_t> fixed_cal_set;
   if (options.cal_inclination_deg) {
     const double x = *options.cal_inclination_deg;
-    const auto nearest = std::min_element(dataset.sets.begin(), dataset.sets.end(),
-                                          [x](const InclinationSet& a, const InclinationSet& b) {
-                                            return std::abs(a.inclination_deg - x) <
-                                                   std::abs(b.inclination_deg - x);
-                                          });
+    const auto nearest =
+        std::min_element(dataset.sets.begin(), dataset.sets.end(),
+                         [x](const InclinationSet& a, const InclinationSet& b) {
+                           return std::abs(a.inclination_deg - x) < std::abs(b.inclination_deg - x);
+                         });
     fixed_cal_set = static_cast<std::size_t>(nearest - dataset.sets.begin());
   }
 

@@ -43,9 +43,9 @@ struct PointError {
   double inclination_ref_deg = 0;
   double toolface_ref_deg = 0;
   double inclination_error_deg = 0;  ///< dI = I_solved − I_ref
-  double toolface_error_deg = 0;     ///< dT wrapped into (−180°, 180°]; 0 when !toolface_defined
+  double toolface_error_deg = 0;  ///< dT wrapped into (−180°, 180°]; 0 when !toolface_defined
   bool toolface_defined = false;
-  int sector = -1;                   ///< sector mode: the group that corrected this position
+  int sector = -1;  ///< sector mode: the group that corrected this position
 };
 
 /// One method on one set.
@@ -63,10 +63,10 @@ struct MethodSetResult {
 
 /// Every method on every set.
 struct Evaluation {
-  std::string source;                      ///< input file name(s), for reports
+  std::string source;  ///< input file name(s), for reports
   std::vector<double> set_inclinations_deg;
   std::vector<Method> methods;
-  std::vector<MethodSetResult> results;    ///< method-major: results[m * sets + s]
+  std::vector<MethodSetResult> results;  ///< method-major: results[m * sets + s]
 
   [[nodiscard]] const MethodSetResult& at(std::size_t method_index, std::size_t set_index) const {
     return results[method_index * set_inclinations_deg.size() + set_index];

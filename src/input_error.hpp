@@ -12,8 +12,12 @@ namespace balcal::app {
 class InputError : public std::runtime_error {
  public:
   /// `line` 0 = not tied to a line; `column` empty = not tied to a column.
-  InputError(const std::string& file, long line, const std::string& column, const std::string& message)
-      : std::runtime_error(format(file, line, column, message)), file_(file), line_(line), column_(column) {}
+  InputError(const std::string& file, long line, const std::string& column,
+             const std::string& message)
+      : std::runtime_error(format(file, line, column, message)),
+        file_(file),
+        line_(line),
+        column_(column) {}
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] long line() const noexcept { return line_; }

@@ -22,15 +22,16 @@ namespace {
 
 // --- Layout (pixels) ----------------------------------------------------------------------------
 constexpr double width = 960;
-constexpr double plot_left = 90;     // room for y tick labels and the rotated y label
-constexpr double plot_right = 780;   // the legend sits right of this
+constexpr double plot_left = 90;    // room for y tick labels and the rotated y label
+constexpr double plot_right = 780;  // the legend sits right of this
 constexpr double legend_left = 800;
 constexpr double note_line = 18;
 constexpr int set_decimals = 3;
 
 /// Matplotlib's tab10: distinct on screen and in grey print.
-constexpr std::array<const char*, 10> palette{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
-                                              "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+constexpr std::array<const char*, 10> palette{"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                              "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                                              "#bcbd22", "#17becf"};
 /// Past ten series the colours repeat with another dash pattern.
 constexpr std::array<const char*, 3> dashes{"", "7 3", "2 2"};
 
@@ -50,7 +51,8 @@ std::string xml_escape(std::string_view s) {
       case '\'': r += "&apos;"; break;
       default:
         // XML 1.0 forbids most control characters even escaped.
-        r += (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ? ' ' : c;
+        r +=
+            (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') ? ' ' : c;
     }
   }
   return r;
@@ -69,7 +71,8 @@ std::string svg_label(std::string_view label) {
         // Renderers collapse a space at the start of a tspan: shift by dx instead.
         const bool space = plain.front() == ' ';
         if (space) plain.remove_prefix(1);
-        r += fmt::format(R"(<tspan dy="-0.3em"{}>{}</tspan>)", space ? R"( dx="0.3em")" : "", xml_escape(plain));
+        r += fmt::format(R"(<tspan dy="-0.3em"{}>{}</tspan>)", space ? R"( dx="0.3em")" : "",
+                         xml_escape(plain));
       } else {
         r += xml_escape(plain);
       }
@@ -176,8 +179,8 @@ class Svg {
         px(x), px(y), anchor, extra.empty() ? "" : " ", extra, markup);
   }
 
-  void line(double x1, double y1, double x2, double y2, std::string_view stroke, double stroke_width = 1,
-            std::string_view extra = "") {
+  void line(double x1, double y1, double x2, double y2, std::string_view stroke,
+            double stroke_width = 1, std::string_view extra = "") {
     add(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="{}"{}{}/>)"
         "\n",
         px(x1), px(y1), px(x2), px(y2), stroke, stroke_width, extra.empty() ? "" : " ", extra);
@@ -206,16 +209,19 @@ void draw_y_axis(Svg& svg, const Panel& p, std::string_view y_label) {
     const double y = p.px_y(t);
     svg.line(p.left, y, p.right, y, t == 0 ? "#888888" : "#e3e3e3", t == 0 ? 1.2 : 1);
     svg.line(p.left - 5, y, p.left, y, "#333333");
-    svg.text(p.left - 8, y + 4.5, xml_escape(format_fixed(t, p.y.decimals)), "end", R"(font-size="11")");
+    svg.text(p.left - 8, y + 4.5, xml_escape(format_fixed(t, p.y.decimals)), "end",
+             R"(font-size="11")");
   }
   const double mid = (p.top + p.bottom) / 2;
-  svg.text(22, mid, svg_label(y_label), "middle", fmt::format(R"~(transform="rotate(-90 22 {})")~", px(mid)));
+  svg.text(22, mid, svg_label(y_label), "middle",
+           fmt::format(R"~(transform="rotate(-90 22 {})")~", px(mid)));
 }
 
 void draw_frame(Svg& svg, const Panel& p) {
-  svg.add(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333" stroke-width="1"/>)"
-          "\n",
-          px(p.left), px(p.top), px(p.right - p.left), px(p.bottom - p.top));
+  svg.add(
+      R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333" stroke-width="1"/>)"
+      "\n",
+      px(p.left), px(p.top), px(p.right - p.left), px(p.bottom - p.top));
 }
 
 void draw_notes(Svg& svg, double top, const std::vector<std::string>& notes) {
@@ -240,7 +246,8 @@ void draw_error_series(Svg& svg, const Panel& p, const Evaluation& e, std::size_
   const char* d = dash(s);
   svg.add(R"(<g class="series" data-method="{}" data-set="{}" data-set-index="{}" data-panel="{}">)"
           "\n",
-          xml_escape(method_name(e.methods[m])), format_fixed(e.set_inclinations_deg[s], set_decimals), s,
+          xml_escape(method_name(e.methods[m])),
+          format_fixed(e.set_inclinations_deg[s], set_decimals), s,
           which == ErrorPanel::dI ? "dI" : "dT");
   // Evaluation lists the points in wrapped toolface order (360° next to 0°): plot them along x.
   std::vector<PointError> points = r.points;
@@ -263,11 +270,13 @@ void draw_error_series(Svg& svg, const Panel& p, const Evaluation& e, std::size_
     if (run.empty()) continue;
     std::string points;
     for (const auto& [x, y] : run) {
-      fmt::format_to(std::back_inserter(points), "{}{:.2f},{:.2f}", points.empty() ? "" : " ", x, y);
+      fmt::format_to(std::back_inserter(points), "{}{:.2f},{:.2f}", points.empty() ? "" : " ", x,
+                     y);
     }
-    svg.add(R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="1.6" stroke-linejoin="round"{}/>)"
-            "\n",
-            points, c, *d ? fmt::format(R"( stroke-dasharray="{}")", d) : std::string());
+    svg.add(
+        R"(<polyline points="{}" fill="none" stroke="{}" stroke-width="1.6" stroke-linejoin="round"{}/>)"
+        "\n",
+        points, c, *d ? fmt::format(R"( stroke-dasharray="{}")", d) : std::string());
   }
   svg.add(R"(<g fill="{}">)", c);
   for (const auto& run : runs) {
@@ -303,8 +312,8 @@ void draw_error_panel(Svg& svg, const Evaluation& e, std::size_t m, ErrorPanel w
   const Panel p = error_panel(e, m, which, top, bottom);
   const bool dI = which == ErrorPanel::dI;
   svg.text(p.left, top - 10,
-           dI ? "Inclination error " + svg_label("dI") : "Toolface error " + svg_label("dT"), "start",
-           R"(font-weight="bold")");
+           dI ? "Inclination error " + svg_label("dI") : "Toolface error " + svg_label("dT"),
+           "start", R"(font-weight="bold")");
   for (double t : p.x.ticks) {
     const double x = p.px_x(t);
     svg.line(x, p.top, x, p.bottom, "#e3e3e3");
@@ -340,7 +349,9 @@ std::string render_error_plot(const Evaluation& e, std::size_t m) {
   std::vector<std::string> notes;
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
     const MethodSetResult& r = e.at(m, s);
-    if (!r.available) notes.push_back(fmt::format("{} not shown: unavailable: {}", set_label(r.set_inclination_deg), reason_of(r)));
+    if (!r.available)
+      notes.push_back(fmt::format("{} not shown: unavailable: {}", set_label(r.set_inclination_deg),
+                                  reason_of(r)));
   }
   constexpr double panel_height = 250;
   constexpr double top1 = 90;
@@ -350,10 +361,12 @@ std::string render_error_plot(const Evaluation& e, std::size_t m) {
   const std::string name(method_name(e.methods[m]));
 
   Svg svg(height, name + " — attitude errors against toolface position");
-  svg.text(plot_left, 32, xml_escape(name + " — attitude errors against toolface position"), "start",
-           R"(font-size="18" font-weight="bold")");
-  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "errors in degrees, one curve per inclination set"
-                                                      : "errors in degrees, one curve per inclination set — " + e.source),
+  svg.text(plot_left, 32, xml_escape(name + " — attitude errors against toolface position"),
+           "start", R"(font-size="18" font-weight="bold")");
+  svg.text(plot_left, 54,
+           xml_escape(e.source.empty()
+                          ? "errors in degrees, one curve per inclination set"
+                          : "errors in degrees, one curve per inclination set — " + e.source),
            "start", R"(font-size="12" fill="#555")");
   draw_error_panel(svg, e, m, ErrorPanel::dI, top1, top1 + panel_height);
   draw_error_panel(svg, e, m, ErrorPanel::dT, top2, top2 + panel_height);
@@ -363,7 +376,8 @@ std::string render_error_plot(const Evaluation& e, std::size_t m) {
   double y = top1 + 26;
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
     if (!e.at(m, s).available) continue;
-    const std::string d = *dash(s) ? fmt::format(R"(stroke-dasharray="{}")", dash(s)) : std::string();
+    const std::string d =
+        *dash(s) ? fmt::format(R"(stroke-dasharray="{}")", dash(s)) : std::string();
     svg.line(legend_left, y - 4, legend_left + 26, y - 4, colour(s), 2, d);
     svg.add(R"(<circle cx="{}" cy="{}" r="2.5" fill="{}"/>)"
             "\n",
@@ -387,8 +401,9 @@ std::string render_comparison_plot(const Evaluation& e, Figure f) {
         notes.push_back(fmt::format("{} at {}: unavailable: {}", method_name(e.methods[m]),
                                     set_label(r.set_inclination_deg), reason_of(r)));
       } else if (!std::isfinite(figure_value(r.stats, f))) {
-        notes.push_back(fmt::format("{} at {}: {} undefined (too few points)", method_name(e.methods[m]),
-                                    set_label(r.set_inclination_deg), figure_label(f)));
+        notes.push_back(fmt::format("{} at {}: {} undefined (too few points)",
+                                    method_name(e.methods[m]), set_label(r.set_inclination_deg),
+                                    figure_label(f)));
       } else {
         yr.add(figure_value(r.stats, f));
       }
@@ -399,25 +414,29 @@ std::string render_comparison_plot(const Evaluation& e, Figure f) {
   const double notes_top = bottom + 80;
   const double height = notes_top + note_line * static_cast<double>(notes.size());
   const std::string label(figure_label(f));
-  const std::string title = fmt::format("{}: {}, by method and inclination set", label, figure_description(f));
+  const std::string title =
+      fmt::format("{}: {}, by method and inclination set", label, figure_description(f));
 
   Svg svg(height, title);
-  svg.text(plot_left, 32, svg_label(label) + xml_escape(fmt::format(": {}, by method and inclination set",
-                                                                    figure_description(f))),
+  svg.text(plot_left, 32,
+           svg_label(label) + xml_escape(fmt::format(": {}, by method and inclination set",
+                                                     figure_description(f))),
            "start", R"(font-size="18" font-weight="bold")");
-  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source), "start",
-           R"(font-size="12" fill="#555")");
+  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source),
+           "start", R"(font-size="12" fill="#555")");
 
   // Values are written vertically beyond the end of each bar, when the bars are wide enough:
   // the axis gets room for the longest.
-  const double group = (plot_right - plot_left) / static_cast<double>(std::max<std::size_t>(sets, 1));
+  const double group =
+      (plot_right - plot_left) / static_cast<double>(std::max<std::size_t>(sets, 1));
   const double bar = methods == 0 ? 0 : group * 0.78 / static_cast<double>(methods);
   const bool value_labels = bar >= 11;
   double label_px = 0;
   if (value_labels) {
     for (const MethodSetResult& r : e.results) {
       const double v = r.available ? figure_value(r.stats, f) : 0.0;
-      if (std::isfinite(v)) label_px = std::max(label_px, 5.4 * static_cast<double>(bar_value_text(v).size()) + 8);
+      if (std::isfinite(v))
+        label_px = std::max(label_px, 5.4 * static_cast<double>(bar_value_text(v).size()) + 8);
     }
   }
   const double headroom = std::max(0.04, label_px / std::max(bottom - top - label_px, 1.0));
@@ -427,29 +446,34 @@ std::string render_comparison_plot(const Evaluation& e, Figure f) {
   for (std::size_t s = 0; s < sets; ++s) {
     const double group_left = p.left + group * static_cast<double>(s);
     if (s > 0) svg.line(group_left, p.bottom, group_left, p.bottom + 5, "#333333");
-    svg.text(group_left + group / 2, p.bottom + 20, xml_escape(set_label(e.set_inclinations_deg[s])), "middle",
-             R"(font-size="12")");
+    svg.text(group_left + group / 2, p.bottom + 20,
+             xml_escape(set_label(e.set_inclinations_deg[s])), "middle", R"(font-size="12")");
     for (std::size_t m = 0; m < methods; ++m) {
       const MethodSetResult& r = e.at(m, s);
       const double x = group_left + group * 0.11 + bar * static_cast<double>(m);
-      const double v = r.available ? figure_value(r.stats, f) : std::numeric_limits<double>::quiet_NaN();
+      const double v =
+          r.available ? figure_value(r.stats, f) : std::numeric_limits<double>::quiet_NaN();
       if (!std::isfinite(v)) {
         svg.text(x + bar / 2, zero - 4, "n/a", "middle", R"(font-size="9" fill="#888")");
         continue;
       }
       const double y = p.px_y(v);
-      svg.add(R"(<rect class="series" data-method="{}" data-set="{}" data-set-index="{}" data-figure="{}" )"
-              R"(data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}, {}: {} = {}°</title></rect>)"
-              "\n",
-              xml_escape(method_name(e.methods[m])), format_fixed(e.set_inclinations_deg[s], set_decimals), s,
-              figure_key(f), format_shortest(v), px(x + 0.5), px(std::min(y, zero)), px(std::max(bar - 1, 0.5)),
-              px(std::abs(zero - y)), method_colour(e.methods[m]), xml_escape(method_name(e.methods[m])),
-              xml_escape(set_label(e.set_inclinations_deg[s])), xml_escape(label), format_shortest(v));
+      svg.add(
+          R"(<rect class="series" data-method="{}" data-set="{}" data-set-index="{}" data-figure="{}" )"
+          R"(data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}, {}: {} = {}°</title></rect>)"
+          "\n",
+          xml_escape(method_name(e.methods[m])),
+          format_fixed(e.set_inclinations_deg[s], set_decimals), s, figure_key(f),
+          format_shortest(v), px(x + 0.5), px(std::min(y, zero)), px(std::max(bar - 1, 0.5)),
+          px(std::abs(zero - y)), method_colour(e.methods[m]),
+          xml_escape(method_name(e.methods[m])), xml_escape(set_label(e.set_inclinations_deg[s])),
+          xml_escape(label), format_shortest(v));
       if (value_labels) {
         const double lx = x + bar / 2 + 3.5;
         const double ly = v >= 0 ? y - 4 : y + 4;
         svg.text(lx, ly, xml_escape(bar_value_text(v)), v >= 0 ? "start" : "end",
-                 fmt::format(R"~(font-size="9" fill="#333" transform="rotate(-90 {} {})")~", px(lx), px(ly)));
+                 fmt::format(R"~(font-size="9" fill="#333" transform="rotate(-90 {} {})")~", px(lx),
+                             px(ly)));
       }
     }
   }

@@ -126,7 +126,9 @@ void render(std::ostream& out, const Table& t, ReportFormat format) {
 
 std::string inclination_text(double deg) { return format_fixed(deg, inclination_decimals); }
 
-bool same(double a, double b) noexcept { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); }
+bool same(double a, double b) noexcept {
+  return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
+}
 
 /// "n = 73", "n = 71–73", or "" when no result is available.
 std::string point_count_text(const Evaluation& e, std::size_t m) {
@@ -180,14 +182,15 @@ Table method_table(const Evaluation& e, std::size_t m) {
     Table::Row row;
     row.cells.push_back(inclination_text(e.set_inclinations_deg[s]));
     if (!r.available) {
-      row.span = "unavailable: " + one_line(r.unavailable_reason.empty() ? "no reason given"
-                                                                          : r.unavailable_reason);
+      row.span = "unavailable: " +
+                 one_line(r.unavailable_reason.empty() ? "no reason given" : r.unavailable_reason);
     } else {
-      for (Figure f : all_figures) row.cells.push_back(format_fixed(figure_value(r.stats, f), figure_decimals));
+      for (Figure f : all_figures)
+        row.cells.push_back(format_fixed(figure_value(r.stats, f), figure_decimals));
       const std::string set = fmt::format("I = {}°", row.cells.front());
       if (r.stats.toolface_undefined_count > 0) {
-        t.notes.push_back(fmt::format("{}: {} point(s) with undefined toolface left out of dT.", set,
-                                      r.stats.toolface_undefined_count));
+        t.notes.push_back(fmt::format("{}: {} point(s) with undefined toolface left out of dT.",
+                                      set, r.stats.toolface_undefined_count));
       }
       if (r.stats.rejected_count > 0) {
         t.notes.push_back(fmt::format("{}: {} point(s) rejected (non-finite or zero vector).", set,
@@ -196,14 +199,16 @@ Table method_table(const Evaluation& e, std::size_t m) {
     }
     t.rows.push_back(std::move(row));
   }
-  if (std::string note = calibration_note(e, m); !note.empty()) t.notes.insert(t.notes.begin(), note);
+  if (std::string note = calibration_note(e, m); !note.empty())
+    t.notes.insert(t.notes.begin(), note);
   return t;
 }
 
 Table comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
   Table t;
-  t.title = fmt::format("Comparison: {} as % of {} (|figure| / |{} figure| × 100)",
-                        method_name(e.methods[m]), method_name(e.methods[b]), method_name(e.methods[b]));
+  t.title =
+      fmt::format("Comparison: {} as % of {} (|figure| / |{} figure| × 100)",
+                  method_name(e.methods[m]), method_name(e.methods[b]), method_name(e.methods[b]));
   t.header.push_back("I (°)");
   for (Figure f : all_figures) t.header.push_back(fmt::format("{} (%)", figure_label(f)));
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
@@ -213,7 +218,8 @@ Table comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
     row.cells.push_back(inclination_text(e.set_inclinations_deg[s]));
     for (Figure f : all_figures) {
       std::optional<double> p;
-      if (r.available && base.available) p = percentage_of(figure_value(r.stats, f), figure_value(base.stats, f));
+      if (r.available && base.available)
+        p = percentage_of(figure_value(r.stats, f), figure_value(base.stats, f));
       row.cells.push_back(p ? format_fixed(*p, percent_decimals) : "n/a");
     }
     t.rows.push_back(std::move(row));
@@ -224,7 +230,8 @@ Table comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
 void write_tables(std::ostream& out, const Evaluation& e, const ReportOptions& options) {
   const auto pairs = comparison_pairs(e, options.baseline);  // throws before anything is written
   if (!e.source.empty()) out << "Source: " << one_line(e.source) << "\n\n";
-  for (std::size_t m = 0; m < e.methods.size(); ++m) render(out, method_table(e, m), options.format);
+  for (std::size_t m = 0; m < e.methods.size(); ++m)
+    render(out, method_table(e, m), options.format);
   for (const auto& [m, b] : pairs) render(out, comparison_table(e, m, b), options.format);
 }
 
@@ -320,14 +327,16 @@ std::string_view report_format_name(ReportFormat f) noexcept {
 }
 
 std::optional<ReportFormat> parse_report_format(std::string_view name) noexcept {
-  for (ReportFormat f : {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
+  for (ReportFormat f :
+       {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
     if (equals_ignore_case(name, report_format_name(f))) return f;
   }
   if (equals_ignore_case(name, "markdown")) return ReportFormat::md;
   return std::nullopt;
 }
 
-void write_stats_report(std::ostream& out, const Evaluation& evaluation, const ReportOptions& options) {
+void write_stats_report(std::ostream& out, const Evaluation& evaluation,
+                        const ReportOptions& options) {
   switch (options.format) {
     case ReportFormat::text:
     case ReportFormat::md: write_tables(out, evaluation, options); return;
@@ -420,7 +429,8 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const Evaluati
 
 bool equals_ignore_case(std::string_view a, std::string_view b) noexcept {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
          });
 }
 

@@ -40,17 +40,20 @@ struct ReportOptions {
 
 /// Writes the report of `evaluation` in `options.format` (docs/output.md).
 /// Throws InputError when options.baseline is set but not among evaluation.methods.
-void write_stats_report(std::ostream& out, const Evaluation& evaluation, const ReportOptions& options);
+void write_stats_report(std::ostream& out, const Evaluation& evaluation,
+                        const ReportOptions& options);
 
 // --- The figures of the paper's tables ----------------------------------------------------------
 
 /// The six figures of the paper's Tables 1–3, in their column order.
 enum class Figure { dI_aver, dI_pp, dT_aver, dT_pp, sigma_I, sigma_T };
 
-inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_pp, Figure::dT_aver,
-                                                   Figure::dT_pp,   Figure::sigma_I, Figure::sigma_T};
+inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_pp,
+                                                   Figure::dT_aver, Figure::dT_pp,
+                                                   Figure::sigma_I, Figure::sigma_T};
 
-/// Machine name, as in the CSV header: "dI_aver", "dI_pp", "dT_aver", "dT_pp", "sigma_I", "sigma_T".
+/// Machine name, as in the CSV header: "dI_aver", "dI_pp", "dT_aver", "dT_pp", "sigma_I",
+/// "sigma_T".
 [[nodiscard]] std::string_view figure_key(Figure f) noexcept;
 /// Human label, as in the paper: "dI_aver", "dI_p-p", "dT_aver", "dT_p-p", "σ_I", "σ_T".
 [[nodiscard]] std::string_view figure_label(Figure f) noexcept;

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <variant>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
@@ -112,8 +112,10 @@ namespace {
 /// Number of toolfaces in the plan's sweep: start + k·step ≤ stop (with a tolerance of 1e-9
 /// steps so that 360 is reached from 0 in 5° steps).
 long toolface_count(const SimulationPlan& plan) noexcept {
-  if (!(plan.toolface_step_deg > 0) || !(plan.toolface_stop_deg >= plan.toolface_start_deg)) return 0;
-  const double n = std::floor((plan.toolface_stop_deg - plan.toolface_start_deg) / plan.toolface_step_deg + 1e-9);
+  if (!(plan.toolface_step_deg > 0) || !(plan.toolface_stop_deg >= plan.toolface_start_deg))
+    return 0;
+  const double n = std::floor(
+      (plan.toolface_stop_deg - plan.toolface_start_deg) / plan.toolface_step_deg + 1e-9);
   if (!(n < 1e7)) return 10'000'000;
   return static_cast<long>(n) + 1;
 }
@@ -130,7 +132,8 @@ std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
   const long n = toolface_count(plan);
   for (const double inclination : plan.set_inclinations_deg) {
     for (long k = 0; k < n; ++k) {
-      out.push_back({inclination, plan.toolface_start_deg + static_cast<double>(k) * plan.toolface_step_deg});
+      out.push_back(
+          {inclination, plan.toolface_start_deg + static_cast<double>(k) * plan.toolface_step_deg});
     }
   }
   return out;
@@ -171,10 +174,11 @@ TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) n
 }
 
 TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
-                           double nominal_toolface_deg, const TurntableDeviation& deviation) noexcept {
+                           double nominal_toolface_deg,
+                           const TurntableDeviation& deviation) noexcept {
   TrueAttitude a;
-  a.axis_inclination_deg =
-      quantise(nominal_inclination_deg, model.encoder_resolution_deg) + deviation.inclination_error_deg;
+  a.axis_inclination_deg = quantise(nominal_inclination_deg, model.encoder_resolution_deg) +
+                           deviation.inclination_error_deg;
   a.axis_toolface_deg =
       quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg;
 
@@ -184,8 +188,8 @@ TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_d
                       std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
           .normalized();
   // Tilt of the toolface axis in the frame of the inclination axis: wobble plus bearing play.
-  const SinCos<double> w =
-      sincos_deg(static_cast<double>(model.wobble_harmonic) * a.axis_toolface_deg + model.wobble_phase_deg);
+  const SinCos<double> w = sincos_deg(
+      static_cast<double>(model.wobble_harmonic) * a.axis_toolface_deg + model.wobble_phase_deg);
   const Eigen::Vector3d tilt_rad(deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg),
                                  deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg), 0.0);
   const double tilt_angle = tilt_rad.norm();
@@ -193,7 +197,8 @@ TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_d
       tilt_angle > 0 ? Eigen::AngleAxisd(tilt_angle, tilt_rad / tilt_angle).toRotationMatrix()
                      : Eigen::Matrix3d::Identity();
 
-  a.gravity_g = rotation_z_deg(a.axis_toolface_deg) * tilt * rotation_y_deg(a.axis_inclination_deg) * up_base;
+  a.gravity_g =
+      rotation_z_deg(a.axis_toolface_deg) * tilt * rotation_y_deg(a.axis_inclination_deg) * up_base;
   const AttitudeDeg<double> solved = solve_attitude_deg<double>(a.gravity_g);
   a.inclination_deg = solved.inclination_deg;
   a.toolface_deg = solved.toolface_valid() ? solved.toolface_deg : 0.0;
@@ -206,7 +211,8 @@ TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_d
                        draw_turntable_deviation(model, rng));
 }
 
-Eigen::Vector3d sensor_output_v(const ErrorModel& model, const Eigen::Vector3d& gravity_g) noexcept {
+Eigen::Vector3d sensor_output_v(const ErrorModel& model,
+                                const Eigen::Vector3d& gravity_g) noexcept {
   // Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
   Eigen::Matrix3d axes;
   for (int i = 0; i < 3; ++i) {
@@ -243,7 +249,8 @@ Eigen::Vector3d simulate_reading_v(const ErrorModel& model, const Eigen::Vector3
                                    Rng& rng) noexcept {
   Eigen::Vector3d v = sensor_output_v(model, gravity_g);
   for (int i = 0; i < 3; ++i) {
-    v(i) = round_to_decimals(v(i) + 1e-6 * model.noise_uv_rms * rng.normal(), model.output_decimals);
+    v(i) =
+        round_to_decimals(v(i) + 1e-6 * model.noise_uv_rms * rng.normal(), model.output_decimals);
   }
   return v;
 }
@@ -271,19 +278,21 @@ void write_simulation_csv(std::ostream& out, const ErrorModel& model, const Simu
 
   fmt::memory_buffer buf;
   auto it = std::back_inserter(buf);
-  fmt::format_to(it,
-                 "# Synthetic turntable data made by `balcal simulate`, not a measurement.\n"
-                 "# Error model and plan: docs/simulator.md. Readings ax, ay, az in volts at the nominal\n"
-                 "# sensitivity; inclination_deg and toolface_deg are the commanded (nominal) turntable\n"
-                 "# position, which the true attitude misses by the turntable errors below.\n"
-                 "# Regenerate byte for byte: balcal simulate --from THIS_FILE -o NEW_FILE\n");
+  fmt::format_to(
+      it,
+      "# Synthetic turntable data made by `balcal simulate`, not a measurement.\n"
+      "# Error model and plan: docs/simulator.md. Readings ax, ay, az in volts at the nominal\n"
+      "# sensitivity; inclination_deg and toolface_deg are the commanded (nominal) turntable\n"
+      "# position, which the true attitude misses by the turntable errors below.\n"
+      "# Regenerate byte for byte: balcal simulate --from THIS_FILE -o NEW_FILE\n");
   fmt::format_to(it, "{}", format_model(config, "# "));
   fmt::format_to(it, "inclination_deg,toolface_deg,ax,ay,az\n");
   const int d = model.output_decimals;
   for (const SimulatedReading& r : rows) {
     if (d >= 0) {
       fmt::format_to(it, "{},{},{:.{}f},{:.{}f},{:.{}f}\n", r.nominal.inclination_deg,
-                     r.nominal.toolface_deg, r.reading_v(0), d, r.reading_v(1), d, r.reading_v(2), d);
+                     r.nominal.toolface_deg, r.reading_v(0), d, r.reading_v(1), d, r.reading_v(2),
+                     d);
     } else {
       fmt::format_to(it, "{},{},{},{},{}\n", r.nominal.inclination_deg, r.nominal.toolface_deg,
                      r.reading_v(0), r.reading_v(1), r.reading_v(2));
@@ -311,24 +320,32 @@ std::vector<Parameter> build_parameters() {
   std::vector<Parameter> p;
   std::string group;
   const auto add = [&p, &group](std::string key, std::string unit, std::string help,
-                                std::function<ValueRef(SimulationConfig&)> ref, double min, double max) {
-    p.push_back({{std::move(key), std::move(unit), std::move(help), group}, std::move(ref), min, max});
+                                std::function<ValueRef(SimulationConfig&)> ref, double min,
+                                double max) {
+    p.push_back(
+        {{std::move(key), std::move(unit), std::move(help), group}, std::move(ref), min, max});
   };
   group = "Run";
-  add("seed", "", "seed of the random generator (splitmix64-seeded xoshiro256**), 0 to 2^64-1",
+  add(
+      "seed", "", "seed of the random generator (splitmix64-seeded xoshiro256**), 0 to 2^64-1",
       [](SimulationConfig& c) -> ValueRef { return &c.seed; }, 0, 0);
 
   group = "Accelerometer";
-  add("sensitivity_v_per_g", "V/g", "nominal sensitivity of the analogue output",
+  add(
+      "sensitivity_v_per_g", "V/g", "nominal sensitivity of the analogue output",
       [](SimulationConfig& c) -> ValueRef { return &c.model.sensitivity_v_per_g; }, 1e-9, 1e9);
   for (int i = 0; i < 3; ++i) {
     const char a = axis_names[i];
-    add(fmt::format("scale_error_{}_ppm", a), "ppm", fmt::format("scale-factor error of the {} axis", a),
+    add(
+        fmt::format("scale_error_{}_ppm", a), "ppm",
+        fmt::format("scale-factor error of the {} axis", a),
         [i](SimulationConfig& c) -> ValueRef { return &c.model.scale_error_ppm[i]; }, -1e5, 1e5);
   }
   for (int i = 0; i < 3; ++i) {
     const char a = axis_names[i];
-    add(fmt::format("bias_{}_mg", a), "mg", fmt::format("bias of the {} axis, 5 mV per mg at 5 V/g", a),
+    add(
+        fmt::format("bias_{}_mg", a), "mg",
+        fmt::format("bias of the {} axis, 5 mV per mg at 5 V/g", a),
         [i](SimulationConfig& c) -> ValueRef { return &c.model.bias_mg[i]; }, -1000, 1000);
   }
   for (int i = 0; i < 3; ++i) {
@@ -336,67 +353,100 @@ std::vector<Parameter> build_parameters() {
       if (i == j) continue;
       const char a = axis_names[i];
       const char b = axis_names[j];
-      add(fmt::format("misalignment_{}{}_mrad", a, b), "mrad",
+      add(
+          fmt::format("misalignment_{}{}_mrad", a, b), "mrad",
           fmt::format("tilt of the {} sensitive axis towards case axis {}", a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.misalignment_mrad[i][j]; }, -100, 100);
+          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.misalignment_mrad[i][j]; },
+          -100, 100);
     }
   }
   for (int i = 0; i < 3; ++i) {
     const char a = axis_names[i];
-    add(fmt::format("quadratic_{}_ug_per_g2", a), "ug/g^2",
+    add(
+        fmt::format("quadratic_{}_ug_per_g2", a), "ug/g^2",
         fmt::format("quadratic nonlinearity K2 of the {} axis: adds K2*a{}^2", a, a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.quadratic_ug_per_g2[i]; }, -1e5, 1e5);
+        [i](SimulationConfig& c) -> ValueRef { return &c.model.quadratic_ug_per_g2[i]; }, -1e5,
+        1e5);
   }
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
       if (i == j) continue;
       const char a = axis_names[i];
       const char b = axis_names[j];
-      add(fmt::format("cross_axis_{}{}_ug_per_g2", a, b), "ug/g^2",
+      add(
+          fmt::format("cross_axis_{}{}_ug_per_g2", a, b), "ug/g^2",
           fmt::format("cross-axis nonlinearity of the {} axis: adds K*a{}*a{}", a, a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.cross_axis_ug_per_g2[i][j]; }, -1e5, 1e5);
+          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.cross_axis_ug_per_g2[i][j]; },
+          -1e5, 1e5);
     }
   }
-  add("noise_uv_rms", "uV", "white noise of every reading of every axis, rms at the analogue output",
+  add(
+      "noise_uv_rms", "uV",
+      "white noise of every reading of every axis, rms at the analogue output",
       [](SimulationConfig& c) -> ValueRef { return &c.model.noise_uv_rms; }, 0, 1e6);
-  add("output_decimals", "", "decimal places of the recorded volts (paper: 5); -1: no rounding",
+  add(
+      "output_decimals", "", "decimal places of the recorded volts (paper: 5); -1: no rounding",
       [](SimulationConfig& c) -> ValueRef { return &c.model.output_decimals; }, -1, 12);
 
   group = "Turntable";
-  add("encoder_resolution_deg", "deg",
-      "turntable encoder resolution, both axes: the table reaches the nearest multiple; 0: continuous",
+  add(
+      "encoder_resolution_deg", "deg",
+      "turntable encoder resolution, both axes: the table reaches the nearest multiple; 0: "
+      "continuous",
       [](SimulationConfig& c) -> ValueRef { return &c.model.encoder_resolution_deg; }, 0, 10);
-  add("inclination_positioning_noise_deg", "deg", "random positioning error (sigma) of the inclination axis",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.inclination_positioning_noise_deg; }, 0, 10);
-  add("toolface_positioning_noise_deg", "deg", "random positioning error (sigma) of the toolface axis",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.toolface_positioning_noise_deg; }, 0, 10);
-  add("axis_play_deg", "deg",
+  add(
+      "inclination_positioning_noise_deg", "deg",
+      "random positioning error (sigma) of the inclination axis",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.inclination_positioning_noise_deg; }, 0,
+      10);
+  add(
+      "toolface_positioning_noise_deg", "deg",
+      "random positioning error (sigma) of the toolface axis",
+      [](SimulationConfig& c) -> ValueRef { return &c.model.toolface_positioning_noise_deg; }, 0,
+      10);
+  add(
+      "axis_play_deg", "deg",
       "random tilt (sigma per component) of the toolface axis in its bearings at each position",
       [](SimulationConfig& c) -> ValueRef { return &c.model.axis_play_deg; }, 0, 10);
-  add("base_tilt_inclination_deg", "deg", "tilt of the turntable base from level that adds to the inclination",
+  add(
+      "base_tilt_inclination_deg", "deg",
+      "tilt of the turntable base from level that adds to the inclination",
       [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_inclination_deg; }, -10, 10);
-  add("base_tilt_cross_deg", "deg",
-      "tilt of the turntable base across the inclination plane (turns T by ~atan(tilt/sin I) near vertical)",
+  add(
+      "base_tilt_cross_deg", "deg",
+      "tilt of the turntable base across the inclination plane (turns T by ~atan(tilt/sin I) near "
+      "vertical)",
       [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_cross_deg; }, -10, 10);
-  add("wobble_deg", "deg", "amplitude of the wobble (tilt) of the toolface axis",
+  add(
+      "wobble_deg", "deg", "amplitude of the wobble (tilt) of the toolface axis",
       [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_deg; }, -10, 10);
-  add("wobble_harmonic", "", "times the wobble turns per revolution of the toolface axis (-100 to 100)",
+  add(
+      "wobble_harmonic", "",
+      "times the wobble turns per revolution of the toolface axis (-100 to 100)",
       [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_harmonic; }, -100, 100);
-  add("wobble_phase_deg", "deg", "phase of the wobble at toolface 0",
+  add(
+      "wobble_phase_deg", "deg", "phase of the wobble at toolface 0",
       [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_phase_deg; }, -1e6, 1e6);
 
   group = "Plan";
-  add("sets_deg", "deg", "inclinations of the test sets, comma-separated, each 0 to 180",
+  add(
+      "sets_deg", "deg", "inclinations of the test sets, comma-separated, each 0 to 180",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.set_inclinations_deg; }, 0, 180);
-  add("toolface_start_deg", "deg", "first toolface of every set's sweep",
+  add(
+      "toolface_start_deg", "deg", "first toolface of every set's sweep",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_start_deg; }, -3600, 3600);
-  add("toolface_stop_deg", "deg", "last toolface of the sweep (inclusive)",
+  add(
+      "toolface_stop_deg", "deg", "last toolface of the sweep (inclusive)",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_stop_deg; }, -3600, 3600);
-  add("toolface_step_deg", "deg", "toolface step of the sweep",
+  add(
+      "toolface_step_deg", "deg", "toolface step of the sweep",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_step_deg; }, 1e-6, 3600);
-  add("tc_positions", "", "also record TC's x-up (90,0), y-up (90,90), z-up (0,0) positions first: true/false",
+  add(
+      "tc_positions", "",
+      "also record TC's x-up (90,0), y-up (90,90), z-up (0,0) positions first: true/false",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.tc_positions; }, 0, 0);
-  add("readings_per_position", "", "consecutive readings recorded at each position (paper: 4)",
+  add(
+      "readings_per_position", "", "consecutive readings recorded at each position (paper: 4)",
       [](SimulationConfig& c) -> ValueRef { return &c.plan.readings_per_position; }, 1, 10000);
   return p;
 }
@@ -430,7 +480,8 @@ std::string parse_double(std::string_view text, double& out) {
   if (digits.front() == '+') digits.remove_prefix(1);
   double v = 0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-  if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v) || digits.empty()) {
+  if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v) ||
+      digits.empty()) {
     return fmt::format("'{}' is not a finite number", t);
   }
   out = v;
@@ -541,7 +592,8 @@ std::string parameter_value(const SimulationConfig& config, std::string_view key
       p->ref(copy));
 }
 
-std::string try_set_parameter(SimulationConfig& config, std::string_view key, std::string_view text) {
+std::string try_set_parameter(SimulationConfig& config, std::string_view key,
+                              std::string_view text) {
   const Parameter* p = find_parameter(key);
   if (p == nullptr) return "unknown key (docs/simulator.md lists the keys)";
   return assign(*p, config, text);
@@ -557,15 +609,19 @@ void set_parameter(SimulationConfig& config, std::string_view key, std::string_v
 void validate(const SimulationConfig& config, const std::string& source) {
   const SimulationPlan& plan = config.plan;
   if (!(plan.toolface_stop_deg >= plan.toolface_start_deg)) {
-    throw InputError(source, 0, "toolface_stop_deg",
-                     fmt::format("stop {} is before start {}", format_double(plan.toolface_stop_deg),
-                                 format_double(plan.toolface_start_deg)));
+    throw InputError(
+        source, 0, "toolface_stop_deg",
+        fmt::format("stop {} is before start {}", format_double(plan.toolface_stop_deg),
+                    format_double(plan.toolface_start_deg)));
   }
   const long toolfaces = toolface_count(plan);
-  const double rows = (static_cast<double>(toolfaces) * static_cast<double>(plan.set_inclinations_deg.size()) +
-                       (plan.tc_positions ? 3.0 : 0.0)) *
-                      plan.readings_per_position;
-  if (rows < 1) throw InputError(source, 0, "sets_deg", "the plan has no positions (no sets and no TC positions)");
+  const double rows =
+      (static_cast<double>(toolfaces) * static_cast<double>(plan.set_inclinations_deg.size()) +
+       (plan.tc_positions ? 3.0 : 0.0)) *
+      plan.readings_per_position;
+  if (rows < 1)
+    throw InputError(source, 0, "sets_deg",
+                     "the plan has no positions (no sets and no TC positions)");
   if (rows > 1e7) {
     throw InputError(source, 0, "toolface_step_deg",
                      fmt::format("the plan would write {} rows (at most 10000000)", rows));
@@ -619,7 +675,8 @@ void parse_model_line(SimulationConfig& config, std::string_view text, const std
 
 }  // namespace
 
-SimulationConfig read_model_text(std::istream& in, const std::string& source, const SimulationConfig& base) {
+SimulationConfig read_model_text(std::istream& in, const std::string& source,
+                                 const SimulationConfig& base) {
   SimulationConfig config = base;
   std::set<std::string, std::less<>> seen;
   std::string raw;

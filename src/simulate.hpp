@@ -171,7 +171,8 @@ struct TurntableDeviation {
 };
 
 /// Draws the positioning errors and bearing play of one position: always 4 normal deviates.
-[[nodiscard]] TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept;
+[[nodiscard]] TurntableDeviation draw_turntable_deviation(const ErrorModel& model,
+                                                          Rng& rng) noexcept;
 
 /// The true attitude of the tool at a nominal position.
 struct TrueAttitude {
@@ -202,7 +203,8 @@ struct TrueAttitude {
 /// One raw reading, volts: sensor_output_v() plus white noise (always 3 normal deviates from
 /// `rng`), rounded to model.output_decimals.
 [[nodiscard]] Eigen::Vector3d simulate_reading_v(const ErrorModel& model,
-                                                 const Eigen::Vector3d& gravity_g, Rng& rng) noexcept;
+                                                 const Eigen::Vector3d& gravity_g,
+                                                 Rng& rng) noexcept;
 
 /// One simulated row: the nominal position and one reading.
 struct SimulatedReading {
@@ -213,7 +215,8 @@ struct SimulatedReading {
 /// Runs the plan: for each position of plan_positions() draw the turntable deviation, then
 /// readings_per_position readings. Throws InputError when the configuration is invalid.
 [[nodiscard]] std::vector<SimulatedReading> simulate(const ErrorModel& model,
-                                                     const SimulationPlan& plan, std::uint64_t seed);
+                                                     const SimulationPlan& plan,
+                                                     std::uint64_t seed);
 
 /// Writes a complete turntable CSV: the comment header (what made the file, every parameter and
 /// the seed, as "# key = value" lines that read_model_text() parses back), the header row
@@ -255,7 +258,8 @@ void validate(const SimulationConfig& config, const std::string& source);
 
 /// The model file text of `config`: one "key = value" line per parameter, each line prefixed
 /// with `prefix` ("# " in a CSV header).
-[[nodiscard]] std::string format_model(const SimulationConfig& config, std::string_view prefix = "");
+[[nodiscard]] std::string format_model(const SimulationConfig& config,
+                                       std::string_view prefix = "");
 
 /// Parses a model file: "key = value" lines; '#' starts a comment line; blank lines skipped;
 /// CRLF accepted. Keys not in the file keep their values from `base`. A key given twice is an
@@ -270,6 +274,7 @@ void validate(const SimulationConfig& config, const std::string& source);
 /// The configuration recorded in a simulated CSV's comment header: the "# key = value" lines
 /// before the header row, parsed as a model file (other comment lines are ignored). Throws
 /// InputError (with the CSV's line numbers) when a header line is bad or a key is missing.
-[[nodiscard]] SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string& source);
+[[nodiscard]] SimulationConfig read_model_from_csv_header(std::istream& csv,
+                                                          const std::string& source);
 
 }  // namespace balcal::app

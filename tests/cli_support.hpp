@@ -56,6 +56,8 @@ inline CommandResult run_balcal(const std::string& args) {
   return r;
 }
 
-inline std::string sample_path() { return std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv"; }
+inline std::string sample_path() {
+  return std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv";
+}
 
 }  // namespace balcal::test

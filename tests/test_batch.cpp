@@ -104,13 +104,13 @@ struct Outputs {
 template <class S>
 Samples<S> attitude_grid() {
   Samples<S> s;
-  const double incs[] = {0,     1e-12, 1e-9, 1e-7, 1e-5,  1e-3,  0.01, 0.1,   0.612, 1,     1.206,
-                         1.998, 3.006, 5.004, 10,  30,    45,    60,   89.99, 90,    90.01, 120,
-                         150,   179,   179.99, 179.9999, 180};
+  const double incs[] = {0,     1e-12, 1e-9,  1e-7,  1e-5,  1e-3, 0.01,   0.1,      0.612,
+                         1,     1.206, 1.998, 3.006, 5.004, 10,   30,     45,       60,
+                         89.99, 90,    90.01, 120,   150,   179,  179.99, 179.9999, 180};
   std::vector<double> tfs;
   for (int k = 0; k <= 720; ++k) tfs.push_back(0.5 * k + 0.013 * (k % 7));
-  for (double t : {1e-12, 1e-9, 1e-6, 359.999999, 360 - 1e-9, 360 - 1e-12, -1e-12, 89.9999999,
-                   90.0, 180.0, 180 + 1e-12, 270.0, 45.0, 135.0, 225.0, 315.0}) {
+  for (double t : {1e-12, 1e-9, 1e-6, 359.999999, 360 - 1e-9, 360 - 1e-12, -1e-12, 89.9999999, 90.0,
+                   180.0, 180 + 1e-12, 270.0, 45.0, 135.0, 225.0, 315.0}) {
     tfs.push_back(t);
   }
   const double mags[] = {1.0, 5.0, 32768.0, 1e-3};
@@ -135,9 +135,27 @@ Samples<S> special_inputs() {
   constexpr S big = std::numeric_limits<S>::max();
   constexpr S tiny = std::numeric_limits<S>::min();
   const S thr = balcal::toolface_threshold<S>();
-  const S vals[] = {S(0), S(-0.0), S(1), S(-1), S(0.5), nan, inf, -inf, den, -den, big, -big,
-                    tiny, thr, thr * S(0.999), thr * S(1.001), thr * S(1.5), thr * S(2),
-                    thr * S(2.01), S(1e-20), S(1e20)};
+  const S vals[] = {S(0),
+                    S(-0.0),
+                    S(1),
+                    S(-1),
+                    S(0.5),
+                    nan,
+                    inf,
+                    -inf,
+                    den,
+                    -den,
+                    big,
+                    -big,
+                    tiny,
+                    thr,
+                    thr * S(0.999),
+                    thr * S(1.001),
+                    thr * S(1.5),
+                    thr * S(2),
+                    thr * S(2.01),
+                    S(1e-20),
+                    S(1e20)};
   for (S a : vals) {
     for (S b : vals) {
       for (S c : {S(0), S(1), S(-1), nan, inf, big, den, S(1e-30), S(-0.0)}) s.push({a, b, c});
@@ -171,16 +189,16 @@ void require_matches_scalar(const Samples<S>& in, Outputs<S>& out, Ref&& ref, To
     } else {
       const S di = std::abs(out.inc[i] - a.inclination_deg);
       const S dt = a.status == AttitudeStatus::ok ? tf_diff(out.tf[i], a.toolface_deg)
-                                                   : std::abs(out.tf[i] - a.toolface_deg);
+                                                  : std::abs(out.tf[i] - a.toolface_deg);
       max_diff = std::max({max_diff, di, dt});
-      good = good && di <= tol_deg(i) && dt <= tol_deg(i) && out.tf[i] >= S(0) &&
-             out.tf[i] < S(360);
+      good =
+          good && di <= tol_deg(i) && dt <= tol_deg(i) && out.tf[i] >= S(0) && out.tf[i] < S(360);
     }
     if (!good && bad++ < 10) {
       UNSCOPED_INFO("sample " << i << " (" << in.x[i] << ", " << in.y[i] << ", " << in.z[i]
-                              << "): batch I=" << out.inc[i] << " T=" << out.tf[i]
-                              << " status " << balcal::to_string(out.st[i]) << "; scalar I="
-                              << a.inclination_deg << " T=" << a.toolface_deg << " status "
+                              << "): batch I=" << out.inc[i] << " T=" << out.tf[i] << " status "
+                              << balcal::to_string(out.st[i]) << "; scalar I=" << a.inclination_deg
+                              << " T=" << a.toolface_deg << " status "
                               << balcal::to_string(a.status));
     }
   }
@@ -297,7 +315,8 @@ TEST_CASE("batch: float toolface error within the documented inclination bound",
     REQUIRE(out.st[j] == AttitudeStatus::ok);
     const Vector3<double> m = in.aos[j].cast<double>();
     const Vector3<double> g = c_exact * m;
-    const double terms = (c_exact.row(0).cwiseAbs() * m.cwiseAbs() + c_exact.row(1).cwiseAbs() * m.cwiseAbs())(0);
+    const double terms =
+        (c_exact.row(0).cwiseAbs() * m.cwiseAbs() + c_exact.row(1).cwiseAbs() * m.cwiseAbs())(0);
     const double rounding_deg = 4 * u * terms / std::hypot(g.x(), g.y()) * 180 / std::numbers::pi;
     const double dt = std::abs(balcal::wrap_deg_180(double(out.tf[j]) - truth[j].toolface_deg));
     const double di = std::abs(double(out.inc[j]) - truth[j].inclination_deg);
@@ -325,7 +344,8 @@ TEST_CASE("batch: SoA equals AoS, bit for bit", "[batch]") {
     Outputs<S> a(in.size());
     Outputs<S> b(in.size());
     const BatchCounts ca = balcal::solve_attitudes_deg(in.soa(), a.cols());
-    const BatchCounts cb = balcal::solve_attitudes_deg<S>(std::span<const Vector3<S>>(in.aos), b.cols());
+    const BatchCounts cb =
+        balcal::solve_attitudes_deg<S>(std::span<const Vector3<S>>(in.aos), b.cols());
     CHECK(ca == cb);
     std::size_t diff = 0;
     for (std::size_t i = 0; i < in.size(); ++i) {
@@ -362,8 +382,10 @@ TEST_CASE("batch: 1, 2 and 3 threads give bit-identical results", "[batch]") {
         opt.threads = t;
         opt.min_samples_per_thread = 1000;  // force the split
         outs.emplace_back(n);
-        counts.push_back(with_corr ? balcal::solve_attitudes_deg_parallel(opt, corr, in.soa(), outs.back().cols())
-                                   : balcal::solve_attitudes_deg_parallel(opt, in.soa(), outs.back().cols()));
+        counts.push_back(
+            with_corr
+                ? balcal::solve_attitudes_deg_parallel(opt, corr, in.soa(), outs.back().cols())
+                : balcal::solve_attitudes_deg_parallel(opt, in.soa(), outs.back().cols()));
       }
       // AoS, 3 threads, too.
       ParallelOptions opt;
@@ -371,8 +393,9 @@ TEST_CASE("batch: 1, 2 and 3 threads give bit-identical results", "[batch]") {
       opt.min_samples_per_thread = 1000;
       outs.emplace_back(n);
       const std::span<const Vector3<S>> aos(in.aos);
-      counts.push_back(with_corr ? balcal::solve_attitudes_deg_parallel<S>(opt, corr, aos, outs.back().cols())
-                                 : balcal::solve_attitudes_deg_parallel<S>(opt, aos, outs.back().cols()));
+      counts.push_back(
+          with_corr ? balcal::solve_attitudes_deg_parallel<S>(opt, corr, aos, outs.back().cols())
+                    : balcal::solve_attitudes_deg_parallel<S>(opt, aos, outs.back().cols()));
       for (std::size_t k = 1; k < outs.size(); ++k) {
         CHECK(counts[k] == counts[0]);
         CHECK(outs[k].inc == outs[0].inc);
@@ -394,10 +417,12 @@ TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]
   const double incs[] = {1e-9, 1e-4, 0.01, 0.612, 1, 3, 5.004, 45, 90, 135, 179.99};
   Samples<double> in;
   for (double i : incs) {
-    for (int k = 0; k < 1440; ++k) in.push(raw_reading<double>(balcal::gravity_vector_deg(i, 0.25 * k)));
+    for (int k = 0; k < 1440; ++k)
+      in.push(raw_reading<double>(balcal::gravity_vector_deg(i, 0.25 * k)));
   }
   // Readings whose mean-matrix toolface sits on sector edges (within rounding): solve M = C⁻¹·g.
-  const Correction<double> sector = make_correction<double>(balcal::eabc_sector_design<double>(1.0));
+  const Correction<double> sector =
+      make_correction<double>(balcal::eabc_sector_design<double>(1.0));
   const Matrix3<double> inv = sector.matrix().inverse();
   for (double i : {0.5, 1.0, 3.0}) {
     for (double t : {0.0, 90.0, 180.0, 270.0, 360.0 - 1e-13, 1e-13, 90 + 1e-11, 270 - 1e-11}) {
@@ -418,8 +443,8 @@ TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]
       {"EABC", make_correction<double>(balcal::eabc_design<double>(1.0))},
       {"LS", make_correction<double>(balcal::ls_design<double>(1.0))},
       {"EABC-sector", sector},
-      {"24-sector",
-       make_correction<double>(balcal::equiangular_design<double>(2.0, 72, 0.5, 3, balcal::CombineRule::sector))},
+      {"24-sector", make_correction<double>(balcal::equiangular_design<double>(
+                        2.0, 72, 0.5, 3, balcal::CombineRule::sector))},
   };
   for (const Case& cs : cases) {
     INFO(cs.name);
@@ -481,18 +506,21 @@ TEST_CASE("batch: optional outputs", "[batch]") {
   Outputs<double> full(in.size());
   const BatchCounts cf = balcal::solve_attitudes_deg(in.soa(), full.cols());
   std::vector<double> tf_only(in.size());
-  const BatchCounts ct = balcal::solve_attitudes_deg(in.soa(), AttitudeColumns<double>{{}, tf_only, {}});
+  const BatchCounts ct =
+      balcal::solve_attitudes_deg(in.soa(), AttitudeColumns<double>{{}, tf_only, {}});
   CHECK(ct == cf);
   CHECK(tf_only == full.tf);
   const BatchCounts none = balcal::solve_attitudes_deg(in.soa(), AttitudeColumns<double>{});
   CHECK(none == cf);
   // Empty input.
-  CHECK(balcal::solve_attitudes_deg(VectorColumns<double>{}, AttitudeColumns<double>{}).total() == 0);
+  CHECK(balcal::solve_attitudes_deg(VectorColumns<double>{}, AttitudeColumns<double>{}).total() ==
+        0);
 }
 
 TEST_CASE("batch: Eigen N×3 columns", "[batch]") {
   Eigen::Matrix<double, Eigen::Dynamic, 3> m(37, 3);
-  for (int i = 0; i < m.rows(); ++i) m.row(i) = balcal::gravity_vector_deg(3.0 * i, 10.0 * i).transpose();
+  for (int i = 0; i < m.rows(); ++i)
+    m.row(i) = balcal::gravity_vector_deg(3.0 * i, 10.0 * i).transpose();
   Outputs<double> out(37);
   const BatchCounts c = balcal::solve_attitudes_deg(balcal::columns_of(m), out.cols());
   CHECK(c.total() == 37);
@@ -556,7 +584,8 @@ TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") 
     const std::size_t n = 2000000;
     std::vector<S> x(n), y(n), z(n, S(0.3)), inc(n), tf(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const double a = 2 * std::numbers::pi * (static_cast<double>(k) + 0.37) / static_cast<double>(n);
+      const double a =
+          2 * std::numbers::pi * (static_cast<double>(k) + 0.37) / static_cast<double>(n);
       x[k] = static_cast<S>(std::cos(a));
       y[k] = static_cast<S>(std::sin(a));
     }
@@ -564,7 +593,8 @@ TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") 
     const long double r2d = 180.0L / 3.141592653589793238462643383279502884L;
     max_t = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      long double ref = std::atan2(static_cast<long double>(y[k]), static_cast<long double>(x[k])) * r2d;
+      long double ref =
+          std::atan2(static_cast<long double>(y[k]), static_cast<long double>(x[k])) * r2d;
       if (ref < 0) ref += 360;
       long double d = std::fabs(static_cast<long double>(tf[k]) - ref);
       d = std::min(d, 360 - d);
@@ -579,19 +609,21 @@ TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") 
     (void)balcal::solve_attitudes_deg(VectorColumns<S>{x, y, z}, AttitudeColumns<S>{inc, tf, {}});
     max_i = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const long double h = std::hypot(static_cast<long double>(x[k]), static_cast<long double>(y[k]));
+      const long double h =
+          std::hypot(static_cast<long double>(x[k]), static_cast<long double>(y[k]));
       const long double ref = std::atan2(h, static_cast<long double>(z[k])) * r2d;
-      max_i = std::max(max_i, static_cast<double>(std::fabs(static_cast<long double>(inc[k]) - ref)));
+      max_i =
+          std::max(max_i, static_cast<double>(std::fabs(static_cast<long double>(inc[k]) - ref)));
     }
   };
   double td, id, tf, i_f;
   sweep(double{}, td, id);
   sweep(float{}, tf, i_f);
-  std::printf("kernel, degrees: double max |dT| %.3g, |dI| %.3g; float max |dT| %.3g, |dI| %.3g\n", td,
-              id, tf, i_f);
+  std::printf("kernel, degrees: double max |dT| %.3g, |dI| %.3g; float max |dT| %.3g, |dI| %.3g\n",
+              td, id, tf, i_f);
   CHECK(td < 1e-12);
   CHECK(id < 1e-12);
-  CHECK(tf < 4 * 3.05e-5);  // 4 ulps of 360 in float
+  CHECK(tf < 4 * 3.05e-5);   // 4 ulps of 360 in float
   CHECK(i_f < 4 * 1.53e-5);  // 4 ulps of 180
 }
 
@@ -617,13 +649,17 @@ TEST_CASE("batch: streaming stores of large batches change nothing", "[batch]") 
       const AttitudeColumns<double> out{{bi.data() + off_i, n}, {bt.data() + off_t, n}, st};
       const BatchCounts c = balcal::solve_attitudes_deg(corr, in.soa(), out);
       CHECK(c == counts_of(ref.st));
-      CHECK(std::equal(ref.inc.begin(), ref.inc.end(), bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
-      CHECK(std::equal(ref.tf.begin(), ref.tf.end(), bt.begin() + static_cast<std::ptrdiff_t>(off_t)));
+      CHECK(std::equal(ref.inc.begin(), ref.inc.end(),
+                       bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
+      CHECK(std::equal(ref.tf.begin(), ref.tf.end(),
+                       bt.begin() + static_cast<std::ptrdiff_t>(off_t)));
       CHECK(st == ref.st);
       // AoS too.
       std::fill(bi.begin(), bi.end(), -1.0);
-      (void)balcal::solve_attitudes_deg<double>(corr, std::span<const Vector3<double>>(in.aos), out);
-      CHECK(std::equal(ref.inc.begin(), ref.inc.end(), bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
+      (void)balcal::solve_attitudes_deg<double>(corr, std::span<const Vector3<double>>(in.aos),
+                                                out);
+      CHECK(std::equal(ref.inc.begin(), ref.inc.end(),
+                       bi.begin() + static_cast<std::ptrdiff_t>(off_i)));
     }
   }
 }

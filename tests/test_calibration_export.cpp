@@ -71,7 +71,8 @@ std::string cpp_of(const CalibrationExport& c, std::string_view ns = "balcal_gen
 }
 
 /// The doubles of the brace initialiser after `name = ` (the first one found from `from`).
-std::vector<double> literals_after(const std::string& text, const std::string& name, std::size_t from = 0) {
+std::vector<double> literals_after(const std::string& text, const std::string& name,
+                                   std::size_t from = 0) {
   const std::size_t at = text.find(" " + name + " = ", from);
   REQUIRE(at != std::string::npos);
   const std::size_t end = text.find(";\n", at);
@@ -79,7 +80,8 @@ std::vector<double> literals_after(const std::string& text, const std::string& n
   init = std::regex_replace(init, std::regex("//[^\n]*"), "");  // comments hold numbers too
   static const std::regex number(R"([-+]?(\d+\.\d*|\d*\.\d+|\d+)([eE][-+]?\d+)?)");
   std::vector<double> values;
-  for (auto it = std::sregex_iterator(init.begin(), init.end(), number); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(init.begin(), init.end(), number);
+       it != std::sregex_iterator(); ++it) {
     values.push_back(std::strtod(it->str().c_str(), nullptr));
   }
   return values;
@@ -141,10 +143,12 @@ TEST_CASE("cpp export: a self-contained, deterministic header whose literals rea
   CHECK(cpp.find("#pragma once\n") != std::string::npos);
   CHECK(cpp.find("#include <array>\n") != std::string::npos);
   CHECK(cpp.find("namespace balcal_generated {") != std::string::npos);
-  CHECK(cpp.find("inline constexpr std::array<std::array<double, 3>, 3> matrix = {{") != std::string::npos);
+  CHECK(cpp.find("inline constexpr std::array<std::array<double, 3>, 3> matrix = {{") !=
+        std::string::npos);
   CHECK(cpp.find("inline constexpr int set_count = 2;") != std::string::npos);
   CHECK(std::count(cpp.begin(), cpp.end(), '{') == std::count(cpp.begin(), cpp.end(), '}'));
-  CHECK(std::all_of(cpp.begin(), cpp.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x80; }));
+  CHECK(std::all_of(cpp.begin(), cpp.end(),
+                    [](char ch) { return static_cast<unsigned char>(ch) < 0x80; }));
 
   // set1 is the second entry: its matrix, row-major, bit for bit.
   const std::size_t set1 = cpp.find("namespace set1 {");
@@ -155,11 +159,13 @@ TEST_CASE("cpp export: a self-contained, deterministic header whose literals rea
   CHECK(literals_after(cpp, "condition", set1) == std::vector<double>{k.condition()});
   CHECK(literals_after(cpp, "set_inclination_deg", set1) == std::vector<double>{0.612});
   CHECK(literals_after(cpp, "group_conditions", set1) ==
-        std::vector<double>{k.group_condition(0), k.group_condition(1), k.group_condition(2), k.group_condition(3)});
+        std::vector<double>{k.group_condition(0), k.group_condition(1), k.group_condition(2),
+                            k.group_condition(3)});
   CHECK(literals_after(cpp, "group_relative_dets", set1).size() == 4);
   // Mean rule: no group matrices needed by the firmware.
   CHECK(cpp.find("group_matrices") == std::string::npos);
-  CHECK(cpp.find("set_inclinations_deg = {{set0::set_inclination_deg, set1::set_inclination_deg}};") !=
+  CHECK(cpp.find(
+            "set_inclinations_deg = {{set0::set_inclination_deg, set1::set_inclination_deg}};") !=
         std::string::npos);
 
   // Every literal has a decimal point or exponent: none reads as an int.
@@ -170,7 +176,8 @@ TEST_CASE("cpp export: a self-contained, deterministic header whose literals rea
     CHECK(compiles(cpp,
                    "static_assert(balcal_generated::set_count == 2, \"\");\n"
                    "static_assert(balcal_generated::set1::matrix[2][2] > 0.0, \"\");\n"
-                   "static_assert(balcal_generated::matrices[1][0][1] == balcal_generated::set1::matrix[0][1], \"\");\n"
+                   "static_assert(balcal_generated::matrices[1][0][1] == "
+                   "balcal_generated::set1::matrix[0][1], \"\");\n"
                    "int main() { return balcal_generated::set0::group_count == 4 ? 0 : 1; }",
                    "cpp_mean"));
   } else {
@@ -208,7 +215,8 @@ TEST_CASE("cpp export: least squares and TC, skipped sets, bad namespaces") {
   const std::string cpp = cpp_of(ls);
   CHECK(cpp.find("inline constexpr int group_count = 0;") != std::string::npos);
   CHECK(cpp.find("group_conditions") == std::string::npos);
-  CHECK(cpp.find("// Not calibrated: set I = 0.612 deg: singular group 2?see log\n") != std::string::npos);
+  CHECK(cpp.find("// Not calibrated: set I = 0.612 deg: singular group 2?see log\n") !=
+        std::string::npos);
 
   const std::string tc = cpp_of(export_of(Method::TC, {5.004}));
   CHECK(literals_after(tc, "calibration_inclination_deg") == std::vector<double>{0.0});
@@ -221,7 +229,8 @@ TEST_CASE("cpp export: least squares and TC, skipped sets, bad namespaces") {
     CHECK(compiles(cpp, "int main() { return balcal_generated::set0::group_count; }", "cpp_ls"));
     CalibrationExport empty;
     empty.method = Method::ABC;
-    CHECK(compiles(cpp_of(empty), "int main() { return balcal_generated::set_count; }", "cpp_empty"));
+    CHECK(
+        compiles(cpp_of(empty), "int main() { return balcal_generated::set_count; }", "cpp_empty"));
   }
 }
 
@@ -230,22 +239,29 @@ TEST_CASE("json export: full precision, row-major, valid") {
   std::ostringstream out;
   balcal::app::write_calibration_json(out, c);
   const std::string json = out.str();
-  CHECK(json.rfind("{\n  \"method\": \"ABC\",\n  \"rule\": \"mean\",\n  \"source\": \"data/turntable.csv\",", 0) == 0);
+  CHECK(
+      json.rfind(
+          "{\n  \"method\": \"ABC\",\n  \"rule\": \"mean\",\n  \"source\": \"data/turntable.csv\",",
+          0) == 0);
   const auto& m = c.entries[0].correction.matrix();
-  const std::string row0 = "[" + balcal::app::format_shortest(m(0, 0)) + ", " + balcal::app::format_shortest(m(0, 1)) +
-                           ", " + balcal::app::format_shortest(m(0, 2)) + "]";
+  const std::string row0 = "[" + balcal::app::format_shortest(m(0, 0)) + ", " +
+                           balcal::app::format_shortest(m(0, 1)) + ", " +
+                           balcal::app::format_shortest(m(0, 2)) + "]";
   CHECK(json.find("\"matrix\": [\n          " + row0 + ",") != std::string::npos);
   CHECK(std::strtod(balcal::app::format_shortest(m(0, 1)).c_str(), nullptr) == m(0, 1));
   CHECK(json.find("\"relative_det\": ") != std::string::npos);
   CHECK(json.find("\"skipped\": []") != std::string::npos);
   if (have_python()) {
-    const fs::path path = fs::temp_directory_path() / ("balcal_test_calibration_" + temp_suffix() + ".json");
+    const fs::path path =
+        fs::temp_directory_path() / ("balcal_test_calibration_" + temp_suffix() + ".json");
     std::ofstream(path) << json;
     // Loads, and the numbers read back to the same matrix.
-    const std::string cmd = "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); "
-                            "m=d[\"entries\"][0][\"correction\"][\"matrix\"]; "
-                            "sys.exit(0 if m[0][1] == " + fmt::format("{:.17g}", m(0, 1)) + " and m[1][0] == " +
-                            fmt::format("{:.17g}", m(1, 0)) + " else 1)' '" + path.string() + "'";
+    const std::string cmd =
+        "python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); "
+        "m=d[\"entries\"][0][\"correction\"][\"matrix\"]; "
+        "sys.exit(0 if m[0][1] == " +
+        fmt::format("{:.17g}", m(0, 1)) + " and m[1][0] == " + fmt::format("{:.17g}", m(1, 0)) +
+        " else 1)' '" + path.string() + "'";
     CHECK(std::system(cmd.c_str()) == 0);
     fs::remove(path);
   }
@@ -261,7 +277,8 @@ TEST_CASE("text export: readable matrices with condition numbers") {
   CHECK(text.find("Source: data/turntable.csv") != std::string::npos);
   CHECK(text.find("Set I = 1.998°, calibrated at Ic = 1.998°") != std::string::npos);
   CHECK(text.find("  C (mean of the groups, condition ") != std::string::npos);
-  CHECK(text.find("Sector mode: C chooses the sector by toolface, origin 0°, width 90°.") != std::string::npos);
+  CHECK(text.find("Sector mode: C chooses the sector by toolface, origin 0°, width 90°.") !=
+        std::string::npos);
   CHECK(text.find("group 4 of 4, toolface [270°, 360°): condition ") != std::string::npos);
   CHECK(text.find("Set I = 0.612°: not calibrated: missing position") != std::string::npos);
   // The combined matrix's first row, 12 significant digits.
@@ -284,7 +301,8 @@ TEST_CASE("make_calibration_export takes the method's available sets and lists t
       r.available = !(m == Method::EABC && s == 1);
       if (r.available) {
         r.calibration_inclination_deg = m == Method::TC ? 0.0 : 3.0;
-        r.correction = correction_of(m == Method::TC ? balcal::tc_design<double>() : balcal::eabc_design<double>(3.0));
+        r.correction = correction_of(m == Method::TC ? balcal::tc_design<double>()
+                                                     : balcal::eabc_design<double>(3.0));
       } else {
         r.unavailable_reason = "missing position T = 15°";
       }

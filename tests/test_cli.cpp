@@ -57,7 +57,8 @@ Mat multiply(const Mat& a, const Mat& b) {
 }
 
 Vec correct(const Mat& c, const Vec& m) {
-  return {c[0][0] * m[0] + c[0][1] * m[1] + c[0][2] * m[2], c[1][0] * m[0] + c[1][1] * m[1] + c[1][2] * m[2],
+  return {c[0][0] * m[0] + c[0][1] * m[1] + c[0][2] * m[2],
+          c[1][0] * m[0] + c[1][1] * m[1] + c[1][2] * m[2],
           c[2][0] * m[0] + c[2][1] * m[1] + c[2][2] * m[2]};
 }
 
@@ -239,17 +240,17 @@ std::string model_with_only(const std::vector<std::string>& keep) {
   const auto printed = run_balcal("simulate --print-model");
   REQUIRE(printed.exit_code == 0);
   const std::vector<std::string> error_terms{
-      "scale_error_", "bias_",          "misalignment_",       "quadratic_",  "cross_axis_",
-      "noise_",       "encoder_",       "inclination_positioning", "toolface_positioning",
-      "axis_play",    "base_tilt_",     "wobble_deg",          "wobble_phase"};
+      "scale_error_",         "bias_",     "misalignment_", "quadratic_",
+      "cross_axis_",          "noise_",    "encoder_",      "inclination_positioning",
+      "toolface_positioning", "axis_play", "base_tilt_",    "wobble_deg",
+      "wobble_phase"};
   std::istringstream in(printed.out);
   std::ostringstream out;
   std::string line;
   while (std::getline(in, line)) {
     const auto starts = [&](const std::string& p) { return line.rfind(p, 0) == 0; };
-    const bool is_error_term =
-        std::any_of(error_terms.begin(), error_terms.end(), starts) &&
-        std::none_of(keep.begin(), keep.end(), starts);
+    const bool is_error_term = std::any_of(error_terms.begin(), error_terms.end(), starts) &&
+                               std::none_of(keep.begin(), keep.end(), starts);
     if (is_error_term) {
       out << line.substr(0, line.find('=')) << "= 0\n";
     } else if (starts("output_decimals")) {

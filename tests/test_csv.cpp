@@ -98,7 +98,7 @@ TEST_CASE("csv: rows at the same exact position are averaged") {
                       "5.004,45,0.5,2,5\n"
                       "5.004,45,0.75,3,6\n"
                       "5.0040,45.0,1.0,-2,7\n"  // the same numbers written differently
-                      "5.00401,45,7,7,7\n");     // a different position
+                      "5.00401,45,7,7,7\n");    // a different position
   REQUIRE(d.positions.size() == 3);
   CHECK(d.row_count == 6);
   const auto& p = d.positions[0];
@@ -115,7 +115,8 @@ TEST_CASE("csv: rows at the same exact position are averaged") {
 }
 
 TEST_CASE("csv: toolface is stored as given; 0, 360 and 720 are distinct positions") {
-  const auto d = read(kHeader + "90,0,1,0,0\n90,360,2,0,0\n90,720,3,0,0\n90,-90,4,0,0\n0,-0,0,0,1\n0,0,0,0,3\n");
+  const auto d = read(
+      kHeader + "90,0,1,0,0\n90,360,2,0,0\n90,720,3,0,0\n90,-90,4,0,0\n0,-0,0,0,1\n0,0,0,0,3\n");
   REQUIRE(d.positions.size() == 5);
   CHECK(d.positions[1].toolface_deg == 360.0);
   CHECK(d.positions[2].toolface_deg == 720.0);
@@ -131,7 +132,8 @@ TEST_CASE("csv: number syntax is from_chars' general format plus one leading '+'
   REQUIRE(d.positions.size() == 2);
   CHECK(d.positions[0].mean_reading == Eigen::Vector3d(0.5, 5.0, 1000.0));
   CHECK(d.positions[1].mean_reading == Eigen::Vector3d(0.5, -50.0, 0.001));
-  CHECK(std::string(error_of(kHeader + "1,2,1e,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '1e'");
+  CHECK(std::string(error_of(kHeader + "1,2,1e,4,5\n").what()) ==
+        "t.csv:2: column 'ax': not a number: '1e'");
   CHECK(std::string(error_of(kHeader + "1,2,3,1e-400,5\n").what()) ==
         "t.csv:2: column 'ay': number '1e-400' is out of the range of a double");
 }
@@ -154,7 +156,8 @@ TEST_CASE("csv: no header row") {
 TEST_CASE("csv: a first line of numbers is reported as a missing header") {
   const auto e = error_of("# c\n5.004,0,0.1,0.2,4.9\n5.004,5,0.1,0.2,4.9\n");
   CHECK(std::string(e.what()) ==
-        "t.csv:2: no header row: the first line that is not a comment or blank holds numbers; it must "
+        "t.csv:2: no header row: the first line that is not a comment or blank holds numbers; it "
+        "must "
         "name the columns inclination_deg, toolface_deg, ax, ay, az");
 }
 
@@ -167,9 +170,10 @@ TEST_CASE("csv: no data rows") {
 
 TEST_CASE("csv: missing required column") {
   const auto e = error_of("\n#c\ninclination_deg,toolface_deg,ax,az\n1,2,3,4\n");
-  CHECK(std::string(e.what()) ==
-        "t.csv:3: column 'ay': missing required column (required: inclination_deg, toolface_deg, ax, "
-        "ay, az; the header has 'inclination_deg', 'toolface_deg', 'ax', 'az')");
+  CHECK(
+      std::string(e.what()) ==
+      "t.csv:3: column 'ay': missing required column (required: inclination_deg, toolface_deg, ax, "
+      "ay, az; the header has 'inclination_deg', 'toolface_deg', 'ax', 'az')");
   CHECK(e.line() == 3);
   CHECK(e.column() == "ay");
 }
@@ -177,11 +181,12 @@ TEST_CASE("csv: missing required column") {
 TEST_CASE("csv: missing column hints: case, separator") {
   const auto e1 = error_of("inclination_deg,toolface_deg,AX,ay,az\n1,2,3,4,5\n");
   CHECK(e1.column() == "ax");
-  CHECK_THAT(e1.what(), Catch::Matchers::EndsWith("; found 'AX', but column names are case-sensitive"));
+  CHECK_THAT(e1.what(),
+             Catch::Matchers::EndsWith("; found 'AX', but column names are case-sensitive"));
   const auto e2 = error_of("inclination_deg;toolface_deg;ax;ay;az\n1;2;3;4;5\n");
   CHECK(e2.column() == "inclination_deg");
-  CHECK_THAT(e2.what(),
-             Catch::Matchers::EndsWith("; the field separator must be a comma, not a semicolon or tab"));
+  CHECK_THAT(e2.what(), Catch::Matchers::EndsWith(
+                            "; the field separator must be a comma, not a semicolon or tab"));
 }
 
 TEST_CASE("csv: duplicated required column") {
@@ -196,14 +201,16 @@ TEST_CASE("csv: duplicated required column") {
 
 TEST_CASE("csv: too few fields") {
   const auto e = error_of(kHeader + "1,2,3,4,5\n1,2,3,4\n");
-  CHECK(std::string(e.what()) == "t.csv:3: column 'az': too few fields: expected 5 (as in the header), found 4");
+  CHECK(std::string(e.what()) ==
+        "t.csv:3: column 'az': too few fields: expected 5 (as in the header), found 4");
   CHECK(e.line() == 3);
   CHECK(e.column() == "az");
 }
 
 TEST_CASE("csv: too many fields") {
   const auto e = error_of(kHeader + "1.5,2.5,3.5,4.5,5.5,6.5\n");
-  CHECK(std::string(e.what()) == "t.csv:2: too many fields: expected 5 (as in the header), found 6");
+  CHECK(std::string(e.what()) ==
+        "t.csv:2: too many fields: expected 5 (as in the header), found 6");
   CHECK(e.line() == 2);
   CHECK(e.column().empty());
 }
@@ -214,8 +221,9 @@ TEST_CASE("csv: a decimal comma shows up as too many fields, with a hint") {
         "t.csv:2: too many fields: expected 5 (as in the header), found 6; is '1,206' one number "
         "written with a decimal comma? Write numbers with a decimal point (1.206)");
   const auto e2 = error_of(kHeader + "0.612,5,-0,00123,0.5,4.99\n");
-  CHECK_THAT(e2.what(), Catch::Matchers::EndsWith("is '-0,00123' one number written with a decimal comma? "
-                                                  "Write numbers with a decimal point (-0.00123)"));
+  CHECK_THAT(e2.what(),
+             Catch::Matchers::EndsWith("is '-0,00123' one number written with a decimal comma? "
+                                       "Write numbers with a decimal point (-0.00123)"));
 }
 
 TEST_CASE("csv: non-numeric fields are quoted") {
@@ -224,11 +232,16 @@ TEST_CASE("csv: non-numeric fields are quoted") {
   CHECK(e.line() == 3);
   CHECK(e.column() == "ay");
   // The whole trimmed field must be a number; a leading '+' is the only extra accepted.
-  CHECK(std::string(error_of(kHeader + "1,2,3 4,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '3 4'");
-  CHECK(std::string(error_of(kHeader + "1,2,0x10,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '0x10'");
-  CHECK(std::string(error_of(kHeader + "1,2,++3,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '++3'");
-  CHECK(std::string(error_of(kHeader + "1,2,+-3,4,5\n").what()) == "t.csv:2: column 'ax': not a number: '+-3'");
-  CHECK(std::string(error_of(kHeader + "1,2,3,4,\"5\"\n").what()) == "t.csv:2: column 'az': not a number: '\"5\"'");
+  CHECK(std::string(error_of(kHeader + "1,2,3 4,4,5\n").what()) ==
+        "t.csv:2: column 'ax': not a number: '3 4'");
+  CHECK(std::string(error_of(kHeader + "1,2,0x10,4,5\n").what()) ==
+        "t.csv:2: column 'ax': not a number: '0x10'");
+  CHECK(std::string(error_of(kHeader + "1,2,++3,4,5\n").what()) ==
+        "t.csv:2: column 'ax': not a number: '++3'");
+  CHECK(std::string(error_of(kHeader + "1,2,+-3,4,5\n").what()) ==
+        "t.csv:2: column 'ax': not a number: '+-3'");
+  CHECK(std::string(error_of(kHeader + "1,2,3,4,\"5\"\n").what()) ==
+        "t.csv:2: column 'az': not a number: '\"5\"'");
   // The first bad field in file order is the one reported.
   CHECK(std::string(error_of("az,ax,ay,toolface_deg,inclination_deg\nz,x,0,0,0\n").what()) ==
         "t.csv:2: column 'az': not a number: 'z'");
@@ -251,27 +264,31 @@ TEST_CASE("csv: extra columns are not validated") {
 }
 
 TEST_CASE("csv: NaN and infinity are non-finite") {
-  for (const std::string bad : {"nan", "NaN", "-nan", "inf", "-inf", "+inf", "Infinity", "nan(0x1)"}) {
+  for (const std::string bad :
+       {"nan", "NaN", "-nan", "inf", "-inf", "+inf", "Infinity", "nan(0x1)"}) {
     const auto e = error_of(kHeader + "1,2,3," + bad + ",5\n");
-    CHECK(std::string(e.what()) ==
-          "t.csv:2: column 'ay': non-finite value '" + bad + "' (NaN and infinity are not accepted)");
+    CHECK(std::string(e.what()) == "t.csv:2: column 'ay': non-finite value '" + bad +
+                                       "' (NaN and infinity are not accepted)");
     CHECK(e.column() == "ay");
   }
 }
 
 TEST_CASE("csv: numbers beyond the range of a double") {
   const auto e = error_of(kHeader + "1,1e400,3,4,5\n");
-  CHECK(std::string(e.what()) == "t.csv:2: column 'toolface_deg': number '1e400' is out of the range of a double");
+  CHECK(std::string(e.what()) ==
+        "t.csv:2: column 'toolface_deg': number '1e400' is out of the range of a double");
 }
 
 TEST_CASE("csv: inclination out of range") {
   const auto e = error_of(kHeader + "5,0,1,2,3\n-0.001,0,1,2,3\n");
-  CHECK(std::string(e.what()) ==
-        "t.csv:3: column 'inclination_deg': inclination '-0.001' is out of range (0 to 180 degrees)");
+  CHECK(
+      std::string(e.what()) ==
+      "t.csv:3: column 'inclination_deg': inclination '-0.001' is out of range (0 to 180 degrees)");
   CHECK(e.line() == 3);
   const auto e2 = error_of(kHeader + "180.0001,0,1,2,3\n");
   CHECK(std::string(e2.what()) ==
-        "t.csv:2: column 'inclination_deg': inclination '180.0001' is out of range (0 to 180 degrees)");
+        "t.csv:2: column 'inclination_deg': inclination '180.0001' is out of range (0 to 180 "
+        "degrees)");
 }
 
 TEST_CASE("csv: UTF-16 files are recognised") {

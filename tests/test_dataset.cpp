@@ -46,15 +46,15 @@ TEST_CASE("dataset: the paper's five inclination sets and TC's positions") {
   const double kSets[] = {0.612, 1.206, 1.998, 3.006, 5.004};  // ascending on purpose
   const double kJitter[] = {-0.002, 0.0, 0.002};
   std::vector<TurntablePosition> p;
-  p.push_back(pos(0.0, 0.0, 5.0, 4));      // z-up
+  p.push_back(pos(0.0, 0.0, 5.0, 4));  // z-up
   for (const double i : kSets)
     for (int k = 0; k <= 72; ++k) p.push_back(pos(i + kJitter[k % 3], 5.0 * k));
-  p.push_back(pos(90.0, 0.004));           // x-up (within the position tolerance of 0°)
-  p.push_back(pos(90.002, 90.0));          // y-up
-  p.push_back(pos(0.01, 123.0, 3.0, 2));   // a second z-up, toolface meaningless
-  p.push_back(pos(90.0, 180.0));           // x-down: an ordinary set at 90°
-  p.push_back(pos(90.001, 270.0));         // y-down: the same set
-  p.push_back(pos(180.0, 0.0));            // z-down: a set at 180°
+  p.push_back(pos(90.0, 0.004));          // x-up (within the position tolerance of 0°)
+  p.push_back(pos(90.002, 90.0));         // y-up
+  p.push_back(pos(0.01, 123.0, 3.0, 2));  // a second z-up, toolface meaningless
+  p.push_back(pos(90.0, 180.0));          // x-down: an ordinary set at 90°
+  p.push_back(pos(90.001, 270.0));        // y-down: the same set
+  p.push_back(pos(180.0, 0.0));           // z-down: a set at 180°
   const int n_before = 1 + 5 * 73;
 
   const auto ds = build_dataset(data_of(p), DatasetOptions{});
@@ -78,17 +78,21 @@ TEST_CASE("dataset: the paper's five inclination sets and TC's positions") {
     const auto& set = ds.sets[static_cast<std::size_t>(s + 2)];
     INFO("set " << s);
     // 73 positions: the jitter is −0.002, 0, +0.002 cyclically, 25 + 24 + 24 of them.
-    CHECK(set.inclination_deg == Approx(kExpected[s] + (-25 * 0.002 + 24 * 0.002) / 73).epsilon(1e-13));
+    CHECK(set.inclination_deg ==
+          Approx(kExpected[s] + (-25 * 0.002 + 24 * 0.002) / 73).epsilon(1e-13));
     REQUIRE(set.positions.size() == 73);
     // Toolface order, wrapped to [0°, 360°): 0°, 360°, 5°, 10°, ..., 355°.
     CHECK(toolface_of(ds, set.positions[0]) == 0.0);
     CHECK(toolface_of(ds, set.positions[1]) == 360.0);
-    for (int k = 2; k < 73; ++k) CHECK(toolface_of(ds, set.positions[static_cast<std::size_t>(k)]) == 5.0 * (k - 1));
+    for (int k = 2; k < 73; ++k)
+      CHECK(toolface_of(ds, set.positions[static_cast<std::size_t>(k)]) == 5.0 * (k - 1));
     for (const int i : set.positions)
-      CHECK(std::abs(ds.data.positions[static_cast<std::size_t>(i)].inclination_deg - kExpected[s]) < 0.0021);
+      CHECK(std::abs(ds.data.positions[static_cast<std::size_t>(i)].inclination_deg -
+                     kExpected[s]) < 0.0021);
   }
 
-  // find_in_set at 0° and 360° both give the 0° position (nearest, first in toolface order on a tie).
+  // find_in_set at 0° and 360° both give the 0° position (nearest, first in toolface order on a
+  // tie).
   const auto& set = ds.sets[2];
   const int at0 = set.positions[0];
   CHECK(find_in_set(ds, set, 0.0, 0.01) == at0);
@@ -102,14 +106,14 @@ TEST_CASE("dataset: the paper's five inclination sets and TC's positions") {
 }
 
 TEST_CASE("dataset: find_in_set returns the nearest across 0/360") {
-  const auto ds = build_dataset(data_of({pos(2, 0.004), pos(2, 359.998), pos(2, 720.0), pos(2, 90)}),
-                                DatasetOptions{});
+  const auto ds = build_dataset(
+      data_of({pos(2, 0.004), pos(2, 359.998), pos(2, 720.0), pos(2, 90)}), DatasetOptions{});
   REQUIRE(ds.sets.size() == 1);
   const auto& set = ds.sets[0];
   // Toolface order: 720° (≡ 0°), 0.004°, 90°, 359.998°.
   CHECK(set.positions == std::vector<int>{2, 0, 3, 1});
-  CHECK(find_in_set(ds, set, 0.0, 0.01) == 2);          // 720° is exactly 0°
-  CHECK(find_in_set(ds, set, 359.997, 0.01) == 1);      // 359.998° is 0.001° away
+  CHECK(find_in_set(ds, set, 0.0, 0.01) == 2);      // 720° is exactly 0°
+  CHECK(find_in_set(ds, set, 359.997, 0.01) == 1);  // 359.998° is 0.001° away
   CHECK(find_in_set(ds, set, 0.003, 0.01) == 0);
   // Clear of the tolerance's edge: 90.01 − 90 is 0.010000000000005 in floating point.
   CHECK(find_in_set(ds, set, 90.009, 0.01) == 3);
@@ -118,7 +122,8 @@ TEST_CASE("dataset: find_in_set returns the nearest across 0/360") {
 }
 
 TEST_CASE("dataset: close toolfaces with different exact values are kept apart") {
-  const auto ds = build_dataset(data_of({pos(3, 45.0), pos(3, 45.005), pos(3, 0), pos(3, 360)}), DatasetOptions{});
+  const auto ds = build_dataset(data_of({pos(3, 45.0), pos(3, 45.005), pos(3, 0), pos(3, 360)}),
+                                DatasetOptions{});
   REQUIRE(ds.sets.size() == 1);
   CHECK(ds.sets[0].positions == std::vector<int>{2, 3, 0, 1});
 }
@@ -135,7 +140,8 @@ TEST_CASE("dataset: sets cluster by the gap between sorted inclinations") {
 
   DatasetOptions tight;
   tight.set_tolerance_deg = 0.03;
-  CHECK(build_dataset(data_of({pos(1.00, 0), pos(1.08, 0), pos(1.04, 0), pos(1.14, 0)}), tight).sets.size() == 4);
+  CHECK(build_dataset(data_of({pos(1.00, 0), pos(1.08, 0), pos(1.04, 0), pos(1.14, 0)}), tight)
+            .sets.size() == 4);
 }
 
 TEST_CASE("dataset: TC positions respect both tolerances") {
@@ -157,8 +163,8 @@ TEST_CASE("dataset: TC positions respect both tolerances") {
 }
 
 TEST_CASE("dataset: of several x-up candidates the nearest is x-up, the others form a set") {
-  const auto ds = build_dataset(data_of({pos(90, 360.0), pos(90, 0.0), pos(90, 0.008), pos(90, 90)}),
-                                DatasetOptions{});
+  const auto ds = build_dataset(
+      data_of({pos(90, 360.0), pos(90, 0.0), pos(90, 0.008), pos(90, 90)}), DatasetOptions{});
   CHECK(ds.tc.x_up == 0);  // 360° and 0° tie at distance 0: first in the file
   CHECK(ds.tc.y_up == 3);
   REQUIRE(ds.sets.size() == 1);
@@ -186,7 +192,8 @@ TEST_CASE("dataset: a file without TC positions, read from CSV") {
 TEST_CASE("dataset: bad tolerances are input errors") {
   DatasetOptions o;
   o.set_tolerance_deg = -1;
-  CHECK_THROWS_WITH(build_dataset(data_of({pos(1, 0)}), o), "--set-tolerance: must be a finite number >= 0, got -1");
+  CHECK_THROWS_WITH(build_dataset(data_of({pos(1, 0)}), o),
+                    "--set-tolerance: must be a finite number >= 0, got -1");
   o.set_tolerance_deg = 0.05;
   o.position_tolerance_deg = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_AS(build_dataset(data_of({pos(1, 0)}), o), InputError);

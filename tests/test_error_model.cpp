@@ -97,7 +97,8 @@ Eigen::Vector2d attitude_rad(const Vec3& G, double t_ref) {
   return {a.inclination_rad, t};
 }
 
-balcal::PositionVectors<double> readings_of(const Design<double>& d, const AffineSensorModel<double>& s) {
+balcal::PositionVectors<double> readings_of(const Design<double>& d,
+                                            const AffineSensorModel<double>& s) {
   return balcal::design_readings(d, s);
 }
 
@@ -117,9 +118,15 @@ std::vector<Design<double>> all_designs() {
   v.push_back(balcal::eabc_sector_design<double>(0.612));
   v.push_back(balcal::ls_design<double>(1.998));
   // LS over mixed inclinations.
-  const std::array<balcal::Position<double>, 7> mixed{{{1.0, 10.0}, {1.5, 70.0}, {2.0, 130.0}, {1.0, 200.0},
-                                                      {3.0, 250.0}, {2.5, 320.0}, {90.0, 45.0}}};
-  Design<double> ls_mixed = balcal::ls_design<double>(std::span<const balcal::Position<double>>(mixed));
+  const std::array<balcal::Position<double>, 7> mixed{{{1.0, 10.0},
+                                                       {1.5, 70.0},
+                                                       {2.0, 130.0},
+                                                       {1.0, 200.0},
+                                                       {3.0, 250.0},
+                                                       {2.5, 320.0},
+                                                       {90.0, 45.0}}};
+  Design<double> ls_mixed =
+      balcal::ls_design<double>(std::span<const balcal::Position<double>>(mixed));
   v.push_back(ls_mixed);
   v.push_back(balcal::equiangular_design<double>(2.0, 18, 0.5, 3, balcal::CombineRule::mean));
   return v;
@@ -155,7 +162,8 @@ TEST_CASE("attitude_gradient matches finite differences at every toolface", "[er
         const double h = 1e-4 * scale * std::max(std::sin(balcal::deg_to_rad(i)), 1e-3);
         Eigen::Matrix<double, 2, 3> fd;
         for (int k = 0; k < 3; ++k) {
-          fd.col(k) = derivative([&](double e) { return attitude_rad(G + e * Vec3::Unit(k), t_ref); }, h);
+          fd.col(k) =
+              derivative([&](double e) { return attitude_rad(G + e * Vec3::Unit(k), t_ref); }, h);
         }
         inc.add(a.inclination, fd.row(0));
         tf.add(a.toolface, fd.row(1));
@@ -174,14 +182,18 @@ TEST_CASE("attitude_gradient matches finite differences at every toolface", "[er
   CHECK(vertical.status == balcal::AttitudeStatus::toolface_undefined);
   CHECK(std::isnan(vertical.toolface(0)));
   CHECK(std::isnan(vertical.inclination(0)));
-  CHECK(balcal::attitude_gradient<double>(Vec3::Zero()).status == balcal::AttitudeStatus::zero_vector);
-  CHECK(balcal::attitude_gradient<double>(Vec3(NAN, 0, 1)).status == balcal::AttitudeStatus::non_finite_input);
+  CHECK(balcal::attitude_gradient<double>(Vec3::Zero()).status ==
+        balcal::AttitudeStatus::zero_vector);
+  CHECK(balcal::attitude_gradient<double>(Vec3(NAN, 0, 1)).status ==
+        balcal::AttitudeStatus::non_finite_input);
 }
 
-TEST_CASE("group and combined matrix derivatives match finite differences of calibrate()", "[error_model]") {
+TEST_CASE("group and combined matrix derivatives match finite differences of calibrate()",
+          "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(11);
   for (const Design<double>& d : all_designs()) {
-    INFO("design " << d.name << " rule " << balcal::to_string(d.rule) << " positions " << d.position_count);
+    INFO("design " << d.name << " rule " << balcal::to_string(d.rule) << " positions "
+                   << d.position_count);
     const balcal::PositionVectors<double> r0 = readings_of(d, sensor);
     const balcal::SensitivityResult<double> lin = balcal::linearize_design(d, r0.span());
     REQUIRE(lin.ok());
@@ -214,7 +226,8 @@ TEST_CASE("group and combined matrix derivatives match finite differences of cal
   }
 }
 
-TEST_CASE("attitude sensitivities match finite differences of calibrate → apply → solve", "[error_model]") {
+TEST_CASE("attitude sensitivities match finite differences of calibrate → apply → solve",
+          "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(12);
   for (const Design<double>& d : all_designs()) {
     const balcal::PositionVectors<double> r0 = readings_of(d, sensor);
@@ -240,7 +253,8 @@ TEST_CASE("attitude sensitivities match finite differences of calibrate → appl
               const auto c = balcal::calibrate(d, r.span());
               return Vec3(c.correction->apply(M));
             };
-            fd.col(axis) = derivative([&](double e) { return attitude_rad(corrected(e), t_ref); }, h);
+            fd.col(axis) =
+                derivative([&](double e) { return attitude_rad(corrected(e), t_ref); }, h);
             fdg.col(axis) = derivative(corrected, h);
           }
           cal.add(a.calibration[j], fd);
@@ -248,13 +262,14 @@ TEST_CASE("attitude sensitivities match finite differences of calibrate → appl
         }
         Eigen::Matrix<double, 2, 3> fdm;
         for (int axis = 0; axis < 3; ++axis) {
-          fdm.col(axis) = derivative([&](double e) { return attitude_rad(c0.apply(M + e * Vec3::Unit(axis)), t_ref); }, h);
+          fdm.col(axis) = derivative(
+              [&](double e) { return attitude_rad(c0.apply(M + e * Vec3::Unit(axis)), t_ref); }, h);
         }
         ev.add(a.evaluation, fdm);
       }
     }
-    INFO("design " << d.name << ": d(I,T)/ds relative error " << cal.value() << ", dG/ds " << jac.value()
-                   << ", d(I,T)/dM " << ev.value());
+    INFO("design " << d.name << ": d(I,T)/ds relative error " << cal.value() << ", dG/ds "
+                   << jac.value() << ", d(I,T)/dM " << ev.value());
     CHECK(cal.value() < 1e-6);
     CHECK(jac.value() < 1e-6);
     CHECK(ev.value() < 1e-6);
@@ -293,9 +308,10 @@ TEST_CASE("float instantiation agrees with double within its precision", "[error
     Design<double> d;
     Design<float> f;
   };
-  const std::array<Case, 3> cases{{{balcal::abc_design<double>(0.612), balcal::abc_design<float>(0.612f)},
-                                   {balcal::eabc_design<double>(0.612), balcal::eabc_design<float>(0.612f)},
-                                   {balcal::ls_design<double>(0.612), balcal::ls_design<float>(0.612f)}}};
+  const std::array<Case, 3> cases{
+      {{balcal::abc_design<double>(0.612), balcal::abc_design<float>(0.612f)},
+       {balcal::eabc_design<double>(0.612), balcal::eabc_design<float>(0.612f)},
+       {balcal::ls_design<double>(0.612), balcal::ls_design<float>(0.612f)}}};
   for (const Case& c : cases) {
     const auto ld = balcal::linearize_design(c.d, sd);
     const auto lf = balcal::linearize_design(c.f, sf);
@@ -304,8 +320,10 @@ TEST_CASE("float instantiation agrees with double within its precision", "[error
     RelErr err;
     for (const double t : eval_toolfaces) {
       const auto ad = ld.sensitivity->attitude_sensitivity(sd.reading_deg(1.206, t));
-      const auto af = lf.sensitivity->attitude_sensitivity(sf.reading_deg(1.206f, static_cast<float>(t)));
-      for (int j = 0; j < c.d.position_count; ++j) err.add(af.calibration[j].cast<double>(), ad.calibration[j]);
+      const auto af =
+          lf.sensitivity->attitude_sensitivity(sf.reading_deg(1.206f, static_cast<float>(t)));
+      for (int j = 0; j < c.d.position_count; ++j)
+        err.add(af.calibration[j].cast<double>(), ad.calibration[j]);
       err.add(af.evaluation.cast<double>(), ad.evaluation);
     }
     INFO("design " << c.d.name << " float vs double " << err.value());
@@ -326,8 +344,8 @@ Vec3 tilted_gravity(double i_deg, double t_deg, double tx, double ty);
 
 /// A reading at nominal (I, T) with random turntable errors drawn from `rng` (4 deviates, in the
 /// simulator's order) and reading noise L·z (3 deviates).
-Vec3 noisy_reading(const AffineSensorModel<double>& sensor, double i, double t, const StandNoise& stand,
-                   const Mat3& chol, NormalRng& rng) {
+Vec3 noisy_reading(const AffineSensorModel<double>& sensor, double i, double t,
+                   const StandNoise& stand, const Mat3& chol, NormalRng& rng) {
   const double di = stand.inclination * rng.normal();
   const double dt = stand.toolface * rng.normal();
   const double px = balcal::deg_to_rad(stand.play) * rng.normal();
@@ -338,12 +356,13 @@ Vec3 noisy_reading(const AffineSensorModel<double>& sensor, double i, double t, 
   return sensor.reading(g) + chol * rng.normal3();
 }
 
-void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>& sensor, const Mat3& cal_chol,
-                       const Mat3& eval_chol, std::span<const std::array<double, 2>> points, int trials,
+void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>& sensor,
+                       const Mat3& cal_chol, const Mat3& eval_chol,
+                       std::span<const std::array<double, 2>> points, int trials,
                        std::uint64_t seed, const StandNoise& stand = {}) {
   const bool check_mean = stand.inclination == 0 && stand.toolface == 0 && stand.play == 0;
-  INFO("design " << d.name << " at Ic " << d.positions[0].inclination_deg << ", stand noise " << stand.inclination
-                 << "/" << stand.toolface << "/" << stand.play << " deg");
+  INFO("design " << d.name << " at Ic " << d.positions[0].inclination_deg << ", stand noise "
+                 << stand.inclination << "/" << stand.toolface << "/" << stand.play << " deg");
   balcal::ReadingNoise<double> noise;
   noise.calibration = cal_chol * cal_chol.transpose();
   noise.evaluation = eval_chol * eval_chol.transpose();
@@ -361,7 +380,8 @@ void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>&
   for (int n = 0; n < trials; ++n) {
     balcal::PositionVectors<double> r = r0;
     for (int j = 0; j < r.count; ++j) {
-      r.values[j] = noisy_reading(sensor, d.positions[j].inclination_deg, d.positions[j].toolface_deg, stand, cal_chol, rng);
+      r.values[j] = noisy_reading(sensor, d.positions[j].inclination_deg,
+                                  d.positions[j].toolface_deg, stand, cal_chol, rng);
     }
     const auto c = balcal::calibrate(d, r.span());
     if (!c.ok()) {
@@ -381,9 +401,10 @@ void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>&
     const balcal::PointPrediction<double> pred = predictor.point(points[p][0], points[p][1]);
     const auto si = di[p].result();
     const auto st = dt[p].result();
-    INFO("I " << points[p][0] << " T " << points[p][1] << ": sigma_I predicted " << pred.sigma.inclination_deg
-              << " MC " << si.std_dev << "; sigma_T predicted " << pred.sigma.toolface_deg << " MC " << st.std_dev
-              << "; mean dT predicted " << pred.toolface_error_deg << " MC " << st.mean);
+    INFO("I " << points[p][0] << " T " << points[p][1] << ": sigma_I predicted "
+              << pred.sigma.inclination_deg << " MC " << si.std_dev << "; sigma_T predicted "
+              << pred.sigma.toolface_deg << " MC " << st.std_dev << "; mean dT predicted "
+              << pred.toolface_error_deg << " MC " << st.mean);
     CHECK(std::abs(si.std_dev / pred.sigma.inclination_deg - 1) < se_sigma);
     CHECK(std::abs(st.std_dev / pred.sigma.toolface_deg - 1) < se_sigma);
     // The mean is the exact nominal error (3 standard errors of a mean: 3σ/√N) — to first order.
@@ -391,15 +412,18 @@ void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>&
     // claim: measured 2.2e-4° at I = 3.006° (σ_I 0.011°) for EABC(0.612), 6.4e-5° with half the
     // stand noise (quadratic); so those runs check σ only.
     if (check_mean) {
-      CHECK(std::abs(si.mean - pred.inclination_error_deg) < 3 * pred.sigma.inclination_deg / std::sqrt(trials));
-      CHECK(std::abs(st.mean - pred.toolface_error_deg) < 3 * pred.sigma.toolface_deg / std::sqrt(trials));
+      CHECK(std::abs(si.mean - pred.inclination_error_deg) <
+            3 * pred.sigma.inclination_deg / std::sqrt(trials));
+      CHECK(std::abs(st.mean - pred.toolface_error_deg) <
+            3 * pred.sigma.toolface_deg / std::sqrt(trials));
     }
   }
 }
 
 }  // namespace
 
-TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations", "[error_model][monte_carlo]") {
+TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations",
+          "[error_model][monte_carlo]") {
   // Noise of a few µg (volts at 5 V/g): small enough against σ_min(S_g) (≈ 3e-3 V for an EABC
   // quadrant at 0.612°) that the second-order term is far below the 0.67% the test resolves.
   // Correlated axes, different for calibration and evaluation readings.
@@ -411,18 +435,23 @@ TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations", "[
   const std::array<std::array<double, 2>, 2> near{{{0.612, 100.0}, {3.006, 200.0}}};
   const std::array<std::array<double, 2>, 2> mid{{{1.206, 37.0}, {5.004, 291.0}}};
   constexpr int trials = 100000;
-  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials, 1);
-  check_monte_carlo(balcal::eabc_sector_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 2);
+  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials,
+                    1);
+  check_monte_carlo(balcal::eabc_sector_design<double>(1.206), sensor, cal_chol, eval_chol, mid,
+                    trials, 2);
   check_monte_carlo(balcal::ls_design<double>(1.998), sensor, cal_chol, eval_chol, near, trials, 4);
   check_monte_carlo(balcal::tc_design<double>(), sensor, cal_chol, eval_chol, mid, trials, 5);
   // Random turntable errors at every position (the simulator's positioning noise and bearing
   // play, of its default size), on top of the reading noise.
   const StandNoise stand{0.0008, 0.002, 0.0002};
-  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials, 6, stand);
-  check_monte_carlo(balcal::abc_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 7, stand);
+  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials,
+                    6, stand);
+  check_monte_carlo(balcal::abc_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 7,
+                    stand);
 }
 
-TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_model][monte_carlo]") {
+TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps",
+          "[error_model][monte_carlo]") {
   // One run = one calibration and one 73-point sweep 0°..360°; the prediction is E[s²] of the
   // sample variance over the sweep and the σ of the sweep mean. Both protocols: new evaluation
   // readings, and the paper's (calibration positions taken from the evaluated sweep).
@@ -433,9 +462,13 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_m
   for (int k = 0; k < 73; ++k) toolfaces[k] = 5.0 * k;
   constexpr int trials = 10000;
 
-  for (const balcal::ReadingSharing sharing : {balcal::ReadingSharing::independent, balcal::ReadingSharing::same_sweep}) {
-    for (const Design<double>& d : {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(1.206)}) {
-      INFO("design " << d.name << (sharing == balcal::ReadingSharing::same_sweep ? " same sweep" : " independent"));
+  for (const balcal::ReadingSharing sharing :
+       {balcal::ReadingSharing::independent, balcal::ReadingSharing::same_sweep}) {
+    for (const Design<double>& d :
+         {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(1.206)}) {
+      INFO("design " << d.name
+                     << (sharing == balcal::ReadingSharing::same_sweep ? " same sweep"
+                                                                       : " independent"));
       const double ic = 1.206;
       const auto lin = balcal::linearize_design(d, sensor);
       REQUIRE(lin.ok());
@@ -445,7 +478,8 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_m
 
       // The sweep index of each design position (every design toolface is on the 5° grid).
       std::array<int, balcal::max_design_positions> index{};
-      for (int j = 0; j < d.position_count; ++j) index[j] = static_cast<int>(std::lround(d.positions[j].toolface_deg / 5.0));
+      for (int j = 0; j < d.position_count; ++j)
+        index[j] = static_cast<int>(std::lround(d.positions[j].toolface_deg / 5.0));
 
       NormalRng rng(99);
       int failed = 0;
@@ -453,11 +487,13 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_m
       std::array<Vec3, 73> sweep{};
       balcal::PositionVectors<double> r = readings_of(d, sensor);
       for (int n = 0; n < trials; ++n) {
-        for (int k = 0; k < 73; ++k) sweep[k] = sensor.reading_deg(ic, toolfaces[k]) + sigma * rng.normal3();
+        for (int k = 0; k < 73; ++k)
+          sweep[k] = sensor.reading_deg(ic, toolfaces[k]) + sigma * rng.normal3();
         for (int j = 0; j < d.position_count; ++j) {
           r.values[j] = sharing == balcal::ReadingSharing::same_sweep
                             ? sweep[index[j]]
-                            : Vec3(sensor.reading_deg(ic, d.positions[j].toolface_deg) + sigma * rng.normal3());
+                            : Vec3(sensor.reading_deg(ic, d.positions[j].toolface_deg) +
+                                   sigma * rng.normal3());
         }
         const auto c = balcal::calibrate(d, r.span());
         if (!c.ok()) {
@@ -465,7 +501,9 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_m
           continue;
         }
         balcal::ErrorAccumulator<double> acc;
-        for (int k = 0; k < 73; ++k) acc.add(ic, toolfaces[k], balcal::solve_attitude_deg<double>(c.correction->apply(sweep[k])));
+        for (int k = 0; k < 73; ++k)
+          acc.add(ic, toolfaces[k],
+                  balcal::solve_attitude_deg<double>(c.correction->apply(sweep[k])));
         const auto st = acc.result().toolface_error_deg;
         var_t.add(st.std_dev * st.std_dev);
         mean_t.add(st.mean);
@@ -474,11 +512,13 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps", "[error_m
       const auto v = var_t.result();
       const auto m = mean_t.result();
       const double predicted_var = pred.toolface.std_dev_deg * pred.toolface.std_dev_deg;
-      INFO("E[s_T^2] predicted " << predicted_var << " MC " << v.mean << " (se " << v.std_dev / std::sqrt(trials)
-                                 << "); sigma of aver predicted " << pred.toolface.mean_sigma_deg << " MC " << m.std_dev);
+      INFO("E[s_T^2] predicted " << predicted_var << " MC " << v.mean << " (se "
+                                 << v.std_dev / std::sqrt(trials) << "); sigma of aver predicted "
+                                 << pred.toolface.mean_sigma_deg << " MC " << m.std_dev);
       CHECK(std::abs(v.mean - predicted_var) < 3 * v.std_dev / std::sqrt(trials));
       CHECK(std::abs(m.std_dev / pred.toolface.mean_sigma_deg - 1) < 3 / std::sqrt(2.0 * trials));
-      CHECK(std::abs(m.mean - pred.toolface.systematic_mean_deg) < 3 * pred.toolface.mean_sigma_deg / std::sqrt(trials));
+      CHECK(std::abs(m.mean - pred.toolface.systematic_mean_deg) <
+            3 * pred.toolface.mean_sigma_deg / std::sqrt(trials));
     }
   }
 }
@@ -488,8 +528,9 @@ namespace {
 /// The simulator's geometry (src/simulate.hpp) exactly: g = R_z(T)·tilt(θ)·R_y(I)·e_z.
 Vec3 tilted_gravity(double i_deg, double t_deg, double tx, double ty) {
   const Vec3 theta(tx, ty, 0);
-  const Mat3 tilt =
-      theta.norm() > 0 ? Eigen::AngleAxisd(theta.norm(), theta / theta.norm()).toRotationMatrix() : Mat3::Identity();
+  const Mat3 tilt = theta.norm() > 0
+                        ? Eigen::AngleAxisd(theta.norm(), theta / theta.norm()).toRotationMatrix()
+                        : Mat3::Identity();
   const Mat3 rz = Eigen::AngleAxisd(balcal::deg_to_rad(t_deg), Vec3::UnitZ()).toRotationMatrix();
   const Mat3 ry = Eigen::AngleAxisd(balcal::deg_to_rad(i_deg), Vec3::UnitY()).toRotationMatrix();
   return rz * tilt * ry * Vec3::UnitZ();
@@ -497,7 +538,8 @@ Vec3 tilted_gravity(double i_deg, double t_deg, double tx, double ty) {
 
 }  // namespace
 
-TEST_CASE("systematic error patterns match the exact perturbed chain to first order", "[error_model]") {
+TEST_CASE("systematic error patterns match the exact perturbed chain to first order",
+          "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(31);
   struct Pattern {
     std::string name;
@@ -532,8 +574,9 @@ TEST_CASE("systematic error patterns match the exact perturbed chain to first or
     patterns.push_back({"wobble harmonic " + std::to_string(harmonic), e});
   }
 
-  for (const Design<double>& d : {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(0.612),
-                                  balcal::ls_design<double>(1.998), balcal::tc_design<double>()}) {
+  for (const Design<double>& d :
+       {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(0.612),
+        balcal::ls_design<double>(1.998), balcal::tc_design<double>()}) {
     const auto lin = balcal::linearize_design(d, sensor);
     REQUIRE(lin.ok());
     for (const Pattern& pat : patterns) {
@@ -556,11 +599,13 @@ TEST_CASE("systematic error patterns match the exact perturbed chain to first or
         for (int j = 0; j < d.position_count; ++j) {
           const auto& p = d.positions[j];
           const Vec3 g = truth(p.inclination_deg + e * u.calibration_inclination_offset_deg,
-                               p.toolface_deg + e * u.calibration_toolface_offset_deg, u.wobble_at_calibration);
+                               p.toolface_deg + e * u.calibration_toolface_offset_deg,
+                               u.wobble_at_calibration);
           r.values[j] = sensor.reading(g) + e * u.calibration_bias_change;
         }
         const auto c = balcal::calibrate(d, r.span());
-        const Vec3 M = sensor.reading(truth(i, t, u.wobble_at_evaluation)) + e * u.evaluation_bias_change;
+        const Vec3 M =
+            sensor.reading(truth(i, t, u.wobble_at_evaluation)) + e * u.evaluation_bias_change;
         return attitude_rad(c.correction->apply(M), balcal::deg_to_rad(t));
       };
       RelErr err;
@@ -581,7 +626,8 @@ TEST_CASE("systematic error patterns match the exact perturbed chain to first or
   }
 }
 
-TEST_CASE("nominal error: exact for an affine sensor at Ic, TC keeps its bias error", "[error_model]") {
+TEST_CASE("nominal error: exact for an affine sensor at Ic, TC keeps its bias error",
+          "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(41);
   const auto eabc = balcal::linearize_design(balcal::eabc_design<double>(1.206), sensor);
   const auto tc = balcal::linearize_design(balcal::tc_design<double>(), sensor);
@@ -596,7 +642,8 @@ TEST_CASE("nominal error: exact for an affine sensor at Ic, TC keeps its bias er
     const Vec3 G = tc.sensitivity->correction().apply(sensor.reading_deg(1.206, t));
     const auto a = balcal::solve_attitude_deg<double>(G);
     const auto p = pt.point(1.206, t);
-    CHECK(p.toolface_error_deg == Approx(balcal::toolface_error_deg(a.toolface_deg, t)).margin(1e-12));
+    CHECK(p.toolface_error_deg ==
+          Approx(balcal::toolface_error_deg(a.toolface_deg, t)).margin(1e-12));
     CHECK(std::abs(p.toolface_error_deg) > 0.05);  // a 5 mg-class bias near vertical
   }
   // Undefined toolface: NaN sigma with the status.

@@ -41,7 +41,8 @@ balcal::AffineSensorModel<double> ideal() { return {}; }
 
 /// Exact first-order (dI, dT), radians, at (I, T) for the same perturbation ds of every
 /// calibration reading of `design` (ideal sensor).
-Eigen::Vector2d exact_common_offset(const balcal::Design<double>& design, const Vec3& ds, double i, double t) {
+Eigen::Vector2d exact_common_offset(const balcal::Design<double>& design, const Vec3& ds, double i,
+                                    double t) {
   const auto lin = balcal::linearize_design(design, ideal());
   REQUIRE(lin.ok());
   balcal::PositionVectors<double> p;
@@ -64,9 +65,12 @@ TEST_CASE("k1..k7 are the cosines of section 2.2, printed to five places", "[pap
   CHECK(paper::k6 == Approx(cosd(2 * a0)).epsilon(1e-15));
   CHECK(paper::k7 == Approx(cosd(a0)).epsilon(1e-15));
   // The print truncates k3 (0.707107 → 0.70710); the others are rounded.
-  const std::array<std::array<double, 2>, 7> printed{{{paper::k1, paper::k1_printed}, {paper::k2, paper::k2_printed},
-                                                      {paper::k3, paper::k3_printed}, {paper::k4, paper::k4_printed},
-                                                      {paper::k5, paper::k5_printed}, {paper::k6, paper::k6_printed},
+  const std::array<std::array<double, 2>, 7> printed{{{paper::k1, paper::k1_printed},
+                                                      {paper::k2, paper::k2_printed},
+                                                      {paper::k3, paper::k3_printed},
+                                                      {paper::k4, paper::k4_printed},
+                                                      {paper::k5, paper::k5_printed},
+                                                      {paper::k6, paper::k6_printed},
                                                       {paper::k7, paper::k7_printed}}};
   for (const auto& k : printed) CHECK(std::abs(k[0] - k[1]) < 1e-5);
   // "14.9 times" is 2/k5 = 14.928 rounded.
@@ -74,16 +78,21 @@ TEST_CASE("k1..k7 are the cosines of section 2.2, printed to five places", "[pap
   CHECK(std::abs(paper::coefficient_ratio - paper::claimed_improvement) < 0.05);
 }
 
-TEST_CASE("the paper's coefficients 2·sin²Ic and 0.13397·sin²Ic are the determinants over cos Ic", "[paper]") {
+TEST_CASE("the paper's coefficients 2·sin²Ic and 0.13397·sin²Ic are the determinants over cos Ic",
+          "[paper]") {
   for (const double ic : paper_inclinations) {
     INFO("Ic " << ic);
     for (int q = 0; q < 4; ++q) {
       // Every ABC triplet and every EABC quadrant has the same |S| (ideal sensor, S = W).
-      CHECK(std::abs(w_abc(ic, q).determinant()) == Approx(paper::abc_toolface_coefficient(ic) * cosd(ic)).epsilon(1e-12));
-      const Mat3 wq = paper::eq20_theoretical_matrix(ic, 15.0 + 90 * q, 45.0 + 90 * q, 75.0 + 90 * q);
-      CHECK(wq.determinant() == Approx(paper::eabc_toolface_coefficient(ic) * cosd(ic)).epsilon(1e-9));
+      CHECK(std::abs(w_abc(ic, q).determinant()) ==
+            Approx(paper::abc_toolface_coefficient(ic) * cosd(ic)).epsilon(1e-12));
+      const Mat3 wq =
+          paper::eq20_theoretical_matrix(ic, 15.0 + 90 * q, 45.0 + 90 * q, 75.0 + 90 * q);
+      CHECK(wq.determinant() ==
+            Approx(paper::eabc_toolface_coefficient(ic) * cosd(ic)).epsilon(1e-9));
     }
-    CHECK(w_abc(ic, 0).determinant() / w_quadrant_a(ic).determinant() == Approx(paper::coefficient_ratio).epsilon(1e-9));
+    CHECK(w_abc(ic, 0).determinant() / w_quadrant_a(ic).determinant() ==
+          Approx(paper::coefficient_ratio).epsilon(1e-9));
   }
   // For scale, at Ic = 0.612°: |S_ABC| = 2.2816e-4, |S_EABC| = 1.5284e-5.
   CHECK(w_abc(0.612, 0).determinant() == Approx(2.2816e-4).epsilon(1e-4));
@@ -104,7 +113,8 @@ TEST_CASE("eqs. 21-24 (dS*) are the exact differential of the adjugate", "[paper
         {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0.3, -1.2, 0.7, 2.0}}};
     for (const auto& p : patterns) {
       const Mat3 d = paper::eq19_eabc_reading_errors(p[0], p[1], p[2], p[3]);
-      CHECK(rel(paper::eq21_24_eabc_adjugate_error(ic, p[0], p[1], p[2], p[3]), paper::adjugate_differential<double>(w, d)) < 1e-12);
+      CHECK(rel(paper::eq21_24_eabc_adjugate_error(ic, p[0], p[1], p[2], p[3]),
+                paper::adjugate_differential<double>(w, d)) < 1e-12);
     }
   }
 }
@@ -116,21 +126,26 @@ TEST_CASE("eqs. 14, 26, 27 are W·d(adj S): eq. 4 without its 1/|S|", "[paper]")
     // Eq. 14, every ABC triplet (the paper: "whichever combination, the same expression").
     for (int q = 0; q < 4; ++q) {
       const Mat3 w = w_abc(ic, q);
-      for (const auto& zm : {std::array<double, 2>{1, 0}, std::array<double, 2>{0, 1}, std::array<double, 2>{0.4, -0.9}}) {
+      for (const auto& zm : {std::array<double, 2>{1, 0}, std::array<double, 2>{0, 1},
+                             std::array<double, 2>{0.4, -0.9}}) {
         const Mat3 d = paper::eq13_abc_reading_errors(zm[0], zm[1]);
         const Mat3 wdadj = w * paper::adjugate_differential<double>(w, d);
         CHECK(rel(paper::eq14_abc_matrix_error(ic, zm[0], zm[1]), wdadj) < 1e-10);
         // The exact dC = W·d(S⁻¹) is 1/|S| times that, plus the determinant term.
         const Mat3 exact = balcal::triplet_matrix_differential<double>(w, w, d);
-        CHECK(rel(exact, wdadj / w.determinant() + balcal::triplet_determinant_term<double>(w, w, d)) < 1e-9);
-        CHECK(rel(exact, paper::eq4_matrix_error<double>(w, w, d) + balcal::triplet_determinant_term<double>(w, w, d)) < 1e-9);
+        CHECK(rel(exact, wdadj / w.determinant() +
+                             balcal::triplet_determinant_term<double>(w, w, d)) < 1e-9);
+        CHECK(rel(exact, paper::eq4_matrix_error<double>(w, w, d) +
+                             balcal::triplet_determinant_term<double>(w, w, d)) < 1e-9);
       }
     }
     // Eq. 26 for dS_a, dS_b, dS_m; eq. 27 for all equal.
     const Mat3 wa = w_quadrant_a(ic);
-    for (const auto& p : {std::array<double, 3>{1, 0, 0}, std::array<double, 3>{0, 1, 0}, std::array<double, 3>{0, 0, 1}}) {
+    for (const auto& p : {std::array<double, 3>{1, 0, 0}, std::array<double, 3>{0, 1, 0},
+                          std::array<double, 3>{0, 0, 1}}) {
       const Mat3 d = paper::eq19_eabc_reading_errors(p[0], p[1], p[2], 0.0);
-      CHECK(rel(paper::eq26_eabc_matrix_error(ic, p[0], p[1], p[2], 0.0), wa * paper::adjugate_differential<double>(wa, d)) < 1e-9);
+      CHECK(rel(paper::eq26_eabc_matrix_error(ic, p[0], p[1], p[2], 0.0),
+                wa * paper::adjugate_differential<double>(wa, d)) < 1e-9);
     }
     const Mat3 all_equal = paper::eq19_eabc_reading_errors(1.0, 1.0, 1.0, 1.0);
     const Mat3 wdadj_equal = wa * paper::adjugate_differential<double>(wa, all_equal);
@@ -140,24 +155,29 @@ TEST_CASE("eqs. 14, 26, 27 are W·d(adj S): eq. 4 without its 1/|S|", "[paper]")
     const Mat3 dz = paper::eq19_eabc_reading_errors(0.0, 0.0, 0.0, 1.0);
     const Mat3 wdadj_z = wa * paper::adjugate_differential<double>(wa, dz);
     CHECK(wdadj_z(0, 0) == Approx(paper::k5 * s2).epsilon(1e-9));
-    CHECK(paper::eq26_eabc_matrix_error(ic, 0.0, 0.0, 0.0, 1.0)(0, 0) / wdadj_z(0, 0) == Approx(paper::k3 / paper::k5).epsilon(1e-9));
+    CHECK(paper::eq26_eabc_matrix_error(ic, 0.0, 0.0, 0.0, 1.0)(0, 0) / wdadj_z(0, 0) ==
+          Approx(paper::k3 / paper::k5).epsilon(1e-9));
     CHECK(paper::k3 / paper::k5 == Approx(5.2779).epsilon(1e-4));
   }
   // The size of the missing 1/|S|: at Ic = 1.206°, an x/y error dS_m of every ABC reading moves
   // C₁₃ by −2·sin²Ic = −8.86e-4 per unit in eq. 14, by −1/cos Ic = −1.000222 exactly.
   const Mat3 w = w_abc(1.206, 0);
-  const Mat3 exact = balcal::triplet_matrix_differential<double>(w, w, paper::eq13_abc_reading_errors(0.0, 1.0));
+  const Mat3 exact =
+      balcal::triplet_matrix_differential<double>(w, w, paper::eq13_abc_reading_errors(0.0, 1.0));
   CHECK(exact(0, 2) == Approx(-1.0 / cosd(1.206)).epsilon(1e-10));
   CHECK(exact(0, 2) == Approx(-1.000222).epsilon(1e-6));
   CHECK(paper::eq14_abc_matrix_error(1.206, 0.0, 1.0)(0, 2) == Approx(-8.8596e-4).epsilon(1e-4));
 }
 
-TEST_CASE("the determinant-variation term only rescales G: harmless through atan2, not through eq. 6", "[paper]") {
+TEST_CASE(
+    "the determinant-variation term only rescales G: harmless through atan2, not through eq. 6",
+    "[paper]") {
   const double ic = 1.206;
   for (const Mat3& w : {w_abc(ic, 0), w_quadrant_a(ic)}) {
-    for (const Mat3& d : {paper::eq13_abc_reading_errors(1.0, 0.0), paper::eq19_eabc_reading_errors(0.3, -1.2, 0.7, 2.0)}) {
+    for (const Mat3& d : {paper::eq13_abc_reading_errors(1.0, 0.0),
+                          paper::eq19_eabc_reading_errors(0.3, -1.2, 0.7, 2.0)}) {
       const Mat3 det_term = balcal::triplet_determinant_term<double>(w, w, d);
-      const double tau = (w.inverse() * d).trace();  // d|S|/|S|
+      const double tau = (w.inverse() * d).trace();          // d|S|/|S|
       CHECK(rel(det_term, -tau * Mat3::Identity()) < 1e-9);  // C = I for the ideal sensor
       for (const double t : {0.0, 37.0, 100.0, 200.0}) {
         const Vec3 g = balcal::gravity_vector_deg(ic, t);
@@ -178,7 +198,8 @@ TEST_CASE("the determinant-variation term only rescales G: harmless through atan
   CHECK(eq6 == Approx(-398.1).epsilon(1e-3));
 }
 
-TEST_CASE("eq. 6 is right for dG ⟂ G only, and singular where the exact gradient is not", "[paper]") {
+TEST_CASE("eq. 6 is right for dG ⟂ G only, and singular where the exact gradient is not",
+          "[paper]") {
   for (const double i : paper_inclinations) {
     for (const double t : {10.0, 37.0, 100.0, 200.0, 300.0}) {
       const Vec3 g = balcal::gravity_vector_deg(i, t);
@@ -190,8 +211,10 @@ TEST_CASE("eq. 6 is right for dG ⟂ G only, and singular where the exact gradie
       // A change of |G| alone: exact 0, eq. 6's two forms disagree with it and with each other.
       const auto grad = balcal::attitude_gradient<double>(g);
       CHECK(std::abs(grad.toolface.dot(g)) < 1e-12 * grad.toolface.norm());
-      CHECK(paper::eq6_toolface_error(i, t, g) == Approx(-cosd(t) / (sind(i) * sind(i) * sind(t))).epsilon(1e-9));
-      CHECK(paper::eq6_toolface_error_alt(i, t, g) == Approx(sind(t) / (sind(i) * sind(i) * cosd(t))).epsilon(1e-9));
+      CHECK(paper::eq6_toolface_error(i, t, g) ==
+            Approx(-cosd(t) / (sind(i) * sind(i) * sind(t))).epsilon(1e-9));
+      CHECK(paper::eq6_toolface_error_alt(i, t, g) ==
+            Approx(sind(t) / (sind(i) * sind(i) * cosd(t))).epsilon(1e-9));
     }
   }
   // At T = 0° eq. 6 (first form) divides by sin T = 0; the exact gradient is finite there.
@@ -200,39 +223,61 @@ TEST_CASE("eq. 6 is right for dG ⟂ G only, and singular where the exact gradie
   CHECK(balcal::attitude_gradient<double>(g0).toolface.allFinite());
 }
 
-TEST_CASE("eqs. 10, 16 and 29 follow from eqs. 8, 15 and 28 through eq. 6 (the transcription is consistent)", "[paper]") {
+TEST_CASE(
+    "eqs. 10, 16 and 29 follow from eqs. 8, 15 and 28 through eq. 6 (the transcription is "
+    "consistent)",
+    "[paper]") {
   for (const double i : paper_inclinations) {
     for (const double t : {10.0, 37.0, 100.0, 200.0, 300.0}) {
       const double dsr = 0.7, ds0 = -0.4;
-      CHECK(paper::eq10_tc_toolface_error(i, t, dsr, ds0) == Approx(paper::eq6_toolface_error(i, t, paper::eq8_tc_vector_error(i, t, dsr, ds0))).epsilon(1e-9));
-      CHECK(paper::eq11_tc_toolface_error(i, t, dsr, ds0) == Approx(paper::eq6_toolface_error_alt(i, t, paper::eq8_tc_vector_error(i, t, dsr, ds0))).epsilon(1e-9));
+      CHECK(paper::eq10_tc_toolface_error(i, t, dsr, ds0) ==
+            Approx(paper::eq6_toolface_error(i, t, paper::eq8_tc_vector_error(i, t, dsr, ds0)))
+                .epsilon(1e-9));
+      CHECK(paper::eq11_tc_toolface_error(i, t, dsr, ds0) ==
+            Approx(paper::eq6_toolface_error_alt(i, t, paper::eq8_tc_vector_error(i, t, dsr, ds0)))
+                .epsilon(1e-9));
       const double ic = 1.206;
-      CHECK(paper::eq16_abc_toolface_error(ic, i, t, 0.3, 0.8) == Approx(paper::eq6_toolface_error(i, t, paper::eq15_abc_vector_error(ic, i, t, 0.3, 0.8))).epsilon(1e-9));
-      CHECK(paper::eq29_eabc_toolface_error(ic, i, t, 0.8) == Approx(paper::eq6_toolface_error(i, t, paper::eq28_eabc_vector_error(ic, i, t, 0.8))).epsilon(1e-9));
-      CHECK(paper::eq29_eabc_toolface_error_alt(ic, i, t, 0.8) == Approx(paper::eq6_toolface_error_alt(i, t, paper::eq28_eabc_vector_error(ic, i, t, 0.8))).epsilon(1e-9));
+      CHECK(
+          paper::eq16_abc_toolface_error(ic, i, t, 0.3, 0.8) ==
+          Approx(paper::eq6_toolface_error(i, t, paper::eq15_abc_vector_error(ic, i, t, 0.3, 0.8)))
+              .epsilon(1e-9));
+      CHECK(paper::eq29_eabc_toolface_error(ic, i, t, 0.8) ==
+            Approx(paper::eq6_toolface_error(i, t, paper::eq28_eabc_vector_error(ic, i, t, 0.8)))
+                .epsilon(1e-9));
+      CHECK(
+          paper::eq29_eabc_toolface_error_alt(ic, i, t, 0.8) ==
+          Approx(paper::eq6_toolface_error_alt(i, t, paper::eq28_eabc_vector_error(ic, i, t, 0.8)))
+              .epsilon(1e-9));
       // And the paper's 14.9×: eq. 16 over eq. 29 with dS_z = dS_m is exactly 2/k5.
-      CHECK(paper::eq16_abc_toolface_error(ic, i, t, 0.8, 0.8) / paper::eq29_eabc_toolface_error(ic, i, t, 0.8) == Approx(paper::coefficient_ratio).epsilon(1e-12));
+      CHECK(paper::eq16_abc_toolface_error(ic, i, t, 0.8, 0.8) /
+                paper::eq29_eabc_toolface_error(ic, i, t, 0.8) ==
+            Approx(paper::coefficient_ratio).epsilon(1e-12));
     }
   }
 }
 
-TEST_CASE("equal-precision errors (§2.3): exact toolface errors of ABC and EABC are equal, not 14.9x apart", "[paper]") {
+TEST_CASE(
+    "equal-precision errors (§2.3): exact toolface errors of ABC and EABC are equal, not 14.9x "
+    "apart",
+    "[paper]") {
   // The paper's pattern, dS_z = dS_a = dS_b = dS_m = dS: every calibration reading off by the same
   // dS on every axis. Exactly, every design calibrated at Ic then maps M to G − C·δ·cos I/cos Ic
-  // (δ = dS·(1, 1, 1)): dT = dS·(sin T − cos T)·cos I/(sin I·cos Ic), dI = −dS·cos I·[cos I·(cos T +
-  // sin T) − sin I]/cos Ic — the same for BC, ABC, EABC (mean or sector) and LS.
+  // (δ = dS·(1, 1, 1)): dT = dS·(sin T − cos T)·cos I/(sin I·cos Ic), dI = −dS·cos I·[cos I·(cos T
+  // + sin T) − sin I]/cos Ic — the same for BC, ABC, EABC (mean or sector) and LS.
   const double ds = 1e-5;
   for (const double ic : paper_inclinations) {
     for (const double i : {ic, 3.0}) {
       for (const double t : {0.0, 15.0, 45.0, 100.0, 200.0, 300.0}) {
         INFO("Ic " << ic << " I " << i << " T " << t);
-        const Eigen::Vector2d abc = exact_common_offset(balcal::abc_design<double>(ic), Vec3::Constant(ds), i, t);
+        const Eigen::Vector2d abc =
+            exact_common_offset(balcal::abc_design<double>(ic), Vec3::Constant(ds), i, t);
         const double dt = ds * (sind(t) - cosd(t)) * cosd(i) / (sind(i) * cosd(ic));
         const double di = -ds * cosd(i) * (cosd(i) * (cosd(t) + sind(t)) - sind(i)) / cosd(ic);
         CHECK(abc(1) == Approx(dt).margin(1e-12 * std::abs(ds / sind(i))));
         CHECK(abc(0) == Approx(di).margin(1e-13));
-        for (const auto& d : {balcal::bc_design<double>(ic), balcal::eabc_design<double>(ic),
-                              balcal::eabc_sector_design<double>(ic), balcal::ls_design<double>(ic)}) {
+        for (const auto& d :
+             {balcal::bc_design<double>(ic), balcal::eabc_design<double>(ic),
+              balcal::eabc_sector_design<double>(ic), balcal::ls_design<double>(ic)}) {
           const Eigen::Vector2d e = exact_common_offset(d, Vec3::Constant(ds), i, t);
           CHECK(e(1) == Approx(abc(1)).margin(1e-9 * std::abs(ds / sind(i))));
           CHECK(e(0) == Approx(abc(0)).margin(1e-13));
@@ -243,8 +288,12 @@ TEST_CASE("equal-precision errors (§2.3): exact toolface errors of ABC and EABC
   // The numbers at I = Ic = 1.206°, T = 100°, per unit dS: exact dT = 55.04 rad for ABC and EABC;
   // eq. 16 gives 0.04289 (ABC), eq. 29 0.002873 (EABC).
   const double ic = 1.206;
-  CHECK(exact_common_offset(balcal::abc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) / 1e-5 == Approx(55.04).epsilon(1e-3));
-  CHECK(exact_common_offset(balcal::eabc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) / 1e-5 == Approx(55.04).epsilon(1e-3));
+  CHECK(exact_common_offset(balcal::abc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) /
+            1e-5 ==
+        Approx(55.04).epsilon(1e-3));
+  CHECK(exact_common_offset(balcal::eabc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) /
+            1e-5 ==
+        Approx(55.04).epsilon(1e-3));
   CHECK(paper::eq16_abc_toolface_error(ic, ic, 100.0, 1.0, 1.0) == Approx(0.04289).epsilon(1e-3));
   CHECK(paper::eq29_eabc_toolface_error(ic, ic, 100.0, 1.0) == Approx(0.002873).epsilon(1e-3));
   // §2.4: the dS_z term (coefficients 2·sin²Ic and 0.13397·sin²Ic in the paper) moves no
@@ -257,7 +306,9 @@ TEST_CASE("equal-precision errors (§2.3): exact toolface errors of ABC and EABC
   CHECK(paper::eq16_abc_toolface_error(ic, ic, 100.0, 1.0, 0.0) != 0.0);
 }
 
-TEST_CASE("random calibration noise: EABC's toolface sigma is 6.12x ABC's, where the paper claims 1/14.9", "[paper]") {
+TEST_CASE(
+    "random calibration noise: EABC's toolface sigma is 6.12x ABC's, where the paper claims 1/14.9",
+    "[paper]") {
   // Independent noise σ on every axis of every calibration reading, ideal sensor, evaluated at
   // I = Ic. Exactly: σ_T = σ·√c/sin I rad with c = 0.75 for ABC (= LS on its 4 points), 0.25 for
   // LS on EABC's 12, 28.1064 for EABC (mean) — independent of T and of Ic. So EABC is
@@ -284,8 +335,12 @@ TEST_CASE("random calibration noise: EABC's toolface sigma is 6.12x ABC's, where
     }
   }
   // Away from Ic the ratio changes but stays above 4.6 (Ic = 0.612°: 5.385 at I = 1°, 4.730 at 3°).
-  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 1.0, 37.0) / sigma_t(balcal::abc_design<double>(0.612), 1.0, 37.0) == Approx(5.3853).epsilon(1e-4));
-  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 3.0, 37.0) / sigma_t(balcal::abc_design<double>(0.612), 3.0, 37.0) == Approx(4.7301).epsilon(1e-4));
+  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 1.0, 37.0) /
+            sigma_t(balcal::abc_design<double>(0.612), 1.0, 37.0) ==
+        Approx(5.3853).epsilon(1e-4));
+  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 3.0, 37.0) /
+            sigma_t(balcal::abc_design<double>(0.612), 3.0, 37.0) ==
+        Approx(4.7301).epsilon(1e-4));
 }
 
 TEST_CASE("TC, eq. 12 against the exact model over the 72-point revolution", "[paper]") {
@@ -313,7 +368,8 @@ TEST_CASE("TC, eq. 12 against the exact model over the 72-point revolution", "[p
     const auto r = stats(i, 1.0, 0.0);
     CHECK(r[0].max_abs < 1e-13);
     CHECK(r[1].max_abs < 1e-13);
-    CHECK(paper::eq12_tc_statistics(i, 1.0, 0.0).inclination_mean == Approx(-2 * cosd(i) / sind(i)).epsilon(1e-12));
+    CHECK(paper::eq12_tc_statistics(i, 1.0, 0.0).inclination_mean ==
+          Approx(-2 * cosd(i) / sind(i)).epsilon(1e-12));
     // dS_0 alone: exact means 0 (eq. 12: dT_aver = dS_0); exact dI p-p 2√2·cos 2I·dS_0 (eq. 12:
     // 2√2·dS_0, which agrees to cos 2I ≥ 0.9848 here).
     const auto o = stats(i, 0.0, 1.0);

@@ -56,13 +56,20 @@ Evaluation sample_evaluation() {
         balcal::app::PointError p;
         p.inclination_ref_deg = r.set_inclination_deg;
         p.toolface_ref_deg = 5.0 * k;
-        p.inclination_error_deg = 0.01 * std::sin(balcal::deg_to_rad(2 * p.toolface_ref_deg)) / static_cast<double>(m + 1);
+        p.inclination_error_deg = 0.01 * std::sin(balcal::deg_to_rad(2 * p.toolface_ref_deg)) /
+                                  static_cast<double>(m + 1);
         p.toolface_defined = !(m == 2 && s == 0 && k == 30);
-        p.toolface_error_deg = p.toolface_defined ? amplitude * std::sin(balcal::deg_to_rad(p.toolface_ref_deg + 20.0 * static_cast<double>(s))) : 0.0;
+        p.toolface_error_deg =
+            p.toolface_defined
+                ? amplitude * std::sin(balcal::deg_to_rad(p.toolface_ref_deg +
+                                                          20.0 * static_cast<double>(s)))
+                : 0.0;
         r.points.push_back(p);
-        const balcal::AttitudeDeg<double> solved{
-            p.inclination_ref_deg + p.inclination_error_deg, p.toolface_ref_deg + p.toolface_error_deg,
-            p.toolface_defined ? balcal::AttitudeStatus::ok : balcal::AttitudeStatus::toolface_undefined};
+        const balcal::AttitudeDeg<double> solved{p.inclination_ref_deg + p.inclination_error_deg,
+                                                 p.toolface_ref_deg + p.toolface_error_deg,
+                                                 p.toolface_defined
+                                                     ? balcal::AttitudeStatus::ok
+                                                     : balcal::AttitudeStatus::toolface_undefined};
         acc.add(p.inclination_ref_deg, p.toolface_ref_deg, solved);
       }
       r.stats = acc.result();
@@ -75,12 +82,15 @@ Evaluation sample_evaluation() {
 /// Occurrences of `needle` in `text`.
 std::size_t count(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
-  for (std::size_t i = text.find(needle); i != std::string::npos; i = text.find(needle, i + needle.size())) ++n;
+  for (std::size_t i = text.find(needle); i != std::string::npos;
+       i = text.find(needle, i + needle.size()))
+    ++n;
   return n;
 }
 
 std::string series_attr(std::string_view method, std::string_view set) {
-  return "class=\"series\" data-method=\"" + std::string(method) + "\" data-set=\"" + std::string(set) + "\"";
+  return "class=\"series\" data-method=\"" + std::string(method) + "\" data-set=\"" +
+         std::string(set) + "\"";
 }
 
 bool have_python() {
@@ -115,20 +125,23 @@ TEST_CASE("error plot: one dI and one dT series per available set, unavailable s
   const std::string abc = balcal::app::render_error_plot(e, 1);
   CHECK(count(abc, "class=\"series\"") == 4);
   CHECK(count(abc, series_attr("ABC", "0.612")) == 0);
-  CHECK(abc.find("I = 0.612° not shown: unavailable: missing position T = 45° &lt;in file&gt;") != std::string::npos);
+  CHECK(abc.find("I = 0.612° not shown: unavailable: missing position T = 45° &lt;in file&gt;") !=
+        std::string::npos);
   CHECK(count(abc, ">I = 0.612°</text>") == 0);  // not in the legend either
 }
 
 TEST_CASE("error plot: a point without toolface breaks the dT curve, not the dI curve") {
   const std::string eabc = balcal::app::render_error_plot(sample_evaluation(), 2);
-  const std::string open = series_attr("EABC", "5.004") + " data-set-index=\"0\" data-panel=\"dT\">";
+  const std::string open =
+      series_attr("EABC", "5.004") + " data-set-index=\"0\" data-panel=\"dT\">";
   const std::size_t begin = eabc.find(open);
   REQUIRE(begin != std::string::npos);
   const std::string group = eabc.substr(begin, eabc.find("</g>\n</g>", begin) - begin);
   CHECK(count(group, "<polyline") == 2);
   CHECK(count(group, "<circle") == 72);
 
-  const std::string open_dI = series_attr("EABC", "5.004") + " data-set-index=\"0\" data-panel=\"dI\">";
+  const std::string open_dI =
+      series_attr("EABC", "5.004") + " data-set-index=\"0\" data-panel=\"dI\">";
   const std::size_t begin_dI = eabc.find(open_dI);
   REQUIRE(begin_dI != std::string::npos);
   const std::string group_dI = eabc.substr(begin_dI, eabc.find("</g>\n</g>", begin_dI) - begin_dI);
@@ -149,12 +162,14 @@ TEST_CASE("comparison plot: one bar per method and available set, with its value
   CHECK(count(svg, "data-figure=\"dT_pp\"") == 8);
   // The bar's value is the figure, full precision.
   const double tc_pp = e.at(0, 1).stats.toolface_error_deg.peak_to_peak;
-  CHECK(svg.find(series_attr("TC", "1.998") + " data-set-index=\"1\" data-figure=\"dT_pp\" data-value=\"" +
+  CHECK(svg.find(series_attr("TC", "1.998") +
+                 " data-set-index=\"1\" data-figure=\"dT_pp\" data-value=\"" +
                  balcal::app::format_shortest(tc_pp) + "\"") != std::string::npos);
-  CHECK(svg.find("ABC at I = 0.612°: unavailable: missing position T = 45° &lt;in file&gt;") != std::string::npos);
+  CHECK(svg.find("ABC at I = 0.612°: unavailable: missing position T = 45° &lt;in file&gt;") !=
+        std::string::npos);
   CHECK(svg.find(">Method</text>") != std::string::npos);
-  CHECK(svg.find("dT<tspan dy=\"0.3em\" font-size=\"75%\">p-p</tspan><tspan dy=\"-0.3em\" dx=\"0.3em\">(°)</tspan>") !=
-        std::string::npos);  // y label with subscript
+  CHECK(svg.find("dT<tspan dy=\"0.3em\" font-size=\"75%\">p-p</tspan><tspan dy=\"-0.3em\" "
+                 "dx=\"0.3em\">(°)</tspan>") != std::string::npos);  // y label with subscript
 }
 
 TEST_CASE("comparison plot: a NaN figure is left out with a note") {
@@ -178,9 +193,10 @@ TEST_CASE("write_plots writes one file per method and figure; the files parse as
   const Evaluation e = sample_evaluation();
   const fs::path dir = fresh_dir("balcal_test_plots") / "nested";
   const auto written = balcal::app::write_plots(e, dir.string());
-  const std::vector<std::string> names{"errors_TC.svg",     "errors_ABC.svg",     "errors_EABC.svg",
-                                       "compare_dI_aver.svg", "compare_dI_pp.svg", "compare_dT_aver.svg",
-                                       "compare_dT_pp.svg", "compare_sigma_I.svg", "compare_sigma_T.svg"};
+  const std::vector<std::string> names{
+      "errors_TC.svg",       "errors_ABC.svg",      "errors_EABC.svg",
+      "compare_dI_aver.svg", "compare_dI_pp.svg",   "compare_dT_aver.svg",
+      "compare_dT_pp.svg",   "compare_sigma_I.svg", "compare_sigma_T.svg"};
   REQUIRE(written.size() == names.size());
   for (std::size_t i = 0; i < names.size(); ++i) {
     CHECK(fs::path(written[i]).filename() == names[i]);

@@ -101,9 +101,9 @@ Evaluation paper_evaluation() {
       } else {
         r.stats = stats_of(it->second, 73, m == 0 && s == 0 ? 72 : 73);
         r.calibration_inclination_deg = m == 0 ? 0.0 : r.set_inclination_deg;
-        r.correction = m == 0 ? correction_of(balcal::tc_design<double>())
-                     : m == 1 ? correction_of(balcal::abc_design<double>(r.set_inclination_deg))
-                              : correction_of(balcal::eabc_design<double>(r.set_inclination_deg));
+        r.correction = m == 0   ? correction_of(balcal::tc_design<double>())
+                       : m == 1 ? correction_of(balcal::abc_design<double>(r.set_inclination_deg))
+                                : correction_of(balcal::eabc_design<double>(r.set_inclination_deg));
       }
       e.results.push_back(r);
     }
@@ -111,7 +111,8 @@ Evaluation paper_evaluation() {
   return e;
 }
 
-std::string report(const Evaluation& e, ReportFormat f, std::optional<Method> baseline = std::nullopt) {
+std::string report(const Evaluation& e, ReportFormat f,
+                   std::optional<Method> baseline = std::nullopt) {
   std::ostringstream out;
   balcal::app::write_stats_report(out, e, ReportOptions{f, baseline});
   return out.str();
@@ -133,7 +134,8 @@ std::vector<std::string> words_of(const std::string& line) {
 
 /// The whitespace-separated cells of the row starting with `first` in the table whose title
 /// line starts with `title`; empty when not found.
-std::vector<std::string> text_row(const std::string& text, const std::string& title, const std::string& first) {
+std::vector<std::string> text_row(const std::string& text, const std::string& title,
+                                  const std::string& first) {
   const std::vector<std::string> lines = lines_of(text);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (lines[i].rfind(title, 0) != 0) continue;
@@ -184,7 +186,8 @@ class JsonParser {
     throw std::runtime_error("JSON: " + what + " at offset " + std::to_string(i_));
   }
   void ws() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r')) ++i_;
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r'))
+      ++i_;
   }
   bool eat(char c) {
     ws();
@@ -313,10 +316,12 @@ bool have_python() {
 
 /// Runs python3's json module on `text`; true when it loads.
 bool python_json_loads(const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("balcal_test_report_" + temp_suffix() + ".json");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("balcal_test_report_" + temp_suffix() + ".json");
   std::ofstream(path) << text;
-  const std::string cmd = "python3 -c 'import json,sys; json.load(open(sys.argv[1], encoding=\"utf-8\"))' '" +
-                          path.string() + "'";
+  const std::string cmd =
+      "python3 -c 'import json,sys; json.load(open(sys.argv[1], encoding=\"utf-8\"))' '" +
+      path.string() + "'";
   const bool ok = std::system(cmd.c_str()) == 0;
   std::filesystem::remove(path);
   return ok;
@@ -333,7 +338,8 @@ TEST_CASE("report format names parse, case-insensitive") {
   CHECK(parse_report_format("json") == ReportFormat::json);
   CHECK_FALSE(parse_report_format("xml"));
   CHECK_FALSE(parse_report_format(""));
-  for (ReportFormat f : {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
+  for (ReportFormat f :
+       {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
     CHECK(parse_report_format(balcal::app::report_format_name(f)) == f);
   }
 }
@@ -392,19 +398,24 @@ TEST_CASE("text report: one table per method, five decimals, units, unavailable 
   CHECK(text.find("Table: TC — attitude errors, degrees (n = 72–73)") != std::string::npos);
   CHECK(text.find("Table: ABC — attitude errors, degrees (n = 73)") != std::string::npos);
   CHECK(text.find("Table: EABC — attitude errors, degrees (n = 73)") != std::string::npos);
-  for (const char* h : {"I (°)", "dI_aver (°)", "dI_p-p (°)", "dT_aver (°)", "dT_p-p (°)", "σ_I (°)", "σ_T (°)"}) {
+  for (const char* h :
+       {"I (°)", "dI_aver (°)", "dI_p-p (°)", "dT_aver (°)", "dT_p-p (°)", "σ_I (°)", "σ_T (°)"}) {
     CHECK(text.find(h) != std::string::npos);
   }
   CHECK(text_row(text, "Table: TC", "5.004") ==
-        std::vector<std::string>{"5.004", "0.00961", "0.04065", "0.10160", "0.62373", "0.01368", "0.20000"});
+        std::vector<std::string>{"5.004", "0.00961", "0.04065", "0.10160", "0.62373", "0.01368",
+                                 "0.20000"});
   CHECK(text_row(text, "Table: ABC", "5.004") ==
-        std::vector<std::string>{"5.004", "-0.00001", "0.02337", "0.00769", "0.15963", "0.00518", "0.03094"});
+        std::vector<std::string>{"5.004", "-0.00001", "0.02337", "0.00769", "0.15963", "0.00518",
+                                 "0.03094"});
   // Unavailable: a row with the reason, and the other set still prints.
   CHECK(text.find("0.612  unavailable: missing position T = 45°") != std::string::npos);
   // NaN σ prints n/a.
   CHECK(text_row(text, "Table: EABC", "0.612") ==
-        std::vector<std::string>{"0.612", "-0.01236", "0.01384", "-0.00831", "0.72548", "n/a", "n/a"});
-  CHECK(text.find("I = 5.004°: 1 point(s) with undefined toolface left out of dT.") != std::string::npos);
+        std::vector<std::string>{"0.612", "-0.01236", "0.01384", "-0.00831", "0.72548", "n/a",
+                                 "n/a"});
+  CHECK(text.find("I = 5.004°: 1 point(s) with undefined toolface left out of dT.") !=
+        std::string::npos);
   CHECK(text.find("Calibrated per set: Ic = the set's inclination.") != std::string::npos);
   CHECK_FALSE(contains_ci(text, "nan"));
   CHECK_FALSE(contains_ci(text, "inf"));
@@ -415,7 +426,8 @@ TEST_CASE("text report: columns are aligned") {
   const auto lines = lines_of(text);
   // Header and full rows of one table end at the same display column.
   const auto width = [](const std::string& s) {
-    return std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; });
+    return std::count_if(s.begin(), s.end(),
+                         [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; });
   };
   std::size_t title = 0;
   while (lines[title].rfind("Table: TC", 0) != 0) ++title;
@@ -467,7 +479,8 @@ TEST_CASE("comparison: a baseline figure of 0 prints n/a") {
 
 TEST_CASE("a baseline that was not evaluated is an input error, before anything is written") {
   std::ostringstream out;
-  CHECK_THROWS_AS(balcal::app::write_stats_report(out, paper_evaluation(), ReportOptions{ReportFormat::text, Method::LS}),
+  CHECK_THROWS_AS(balcal::app::write_stats_report(out, paper_evaluation(),
+                                                  ReportOptions{ReportFormat::text, Method::LS}),
                   balcal::app::InputError);
   CHECK(out.str().empty());
   CHECK_THROWS_WITH(balcal::app::comparison_pairs(paper_evaluation(), Method::BC),
@@ -493,18 +506,23 @@ TEST_CASE("one method: no comparison table") {
 TEST_CASE("markdown report: GitHub tables with the same figures") {
   const std::string md = report(paper_evaluation(), ReportFormat::md);
   CHECK(md.find("### Table: TC — attitude errors, degrees (n = 72–73)") != std::string::npos);
-  CHECK(md.find("| I (°) | dI_aver (°) | dI_p-p (°) | dT_aver (°) | dT_p-p (°) | σ_I (°) | σ_T (°) |") !=
-        std::string::npos);
+  CHECK(
+      md.find(
+          "| I (°) | dI_aver (°) | dI_p-p (°) | dT_aver (°) | dT_p-p (°) | σ_I (°) | σ_T (°) |") !=
+      std::string::npos);
   CHECK(md.find("|---:|---:|---:|---:|---:|---:|---:|") != std::string::npos);
-  CHECK(md.find("| 5.004 | 0.00961 | 0.04065 | 0.10160 | 0.62373 | 0.01368 | 0.20000 |") != std::string::npos);
-  CHECK(md.find("| 0.612 | unavailable: missing position T = 45° |  |  |  |  |  |") != std::string::npos);
+  CHECK(md.find("| 5.004 | 0.00961 | 0.04065 | 0.10160 | 0.62373 | 0.01368 | 0.20000 |") !=
+        std::string::npos);
+  CHECK(md.find("| 0.612 | unavailable: missing position T = 45° |  |  |  |  |  |") !=
+        std::string::npos);
   CHECK(md.find("| 5.004 | 94300.0 | 49.5 | 41.7 | 62.8 | 37.6 | 49.9 |") != std::string::npos);
   CHECK(md.find("### Comparison: EABC as % of ABC") != std::string::npos);
   // Every table line has 8 unescaped pipes (7 columns).
   for (const auto& line : lines_of(md)) {
     if (line.empty() || line[0] != '|') continue;
     int pipes = 0;
-    for (std::size_t i = 0; i < line.size(); ++i) pipes += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
+    for (std::size_t i = 0; i < line.size(); ++i)
+      pipes += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
     CHECK(pipes == 8);
   }
   CHECK_FALSE(contains_ci(md, "nan"));
@@ -533,8 +551,9 @@ TEST_CASE("json report: valid, stable keys, figures, reasons and corrections") {
   std::vector<std::string> keys;
   for (const auto& [k, v] : results[0].object) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{"method", "set_index", "inclination_deg", "available",
-                                         "unavailable_reason", "calibration_inclination_deg", "point_count",
-                                         "toolface_undefined_count", "rejected_count", "dI", "dT", "correction"});
+                                         "unavailable_reason", "calibration_inclination_deg",
+                                         "point_count", "toolface_undefined_count",
+                                         "rejected_count", "dI", "dT", "correction"});
 
   const Json& tc = results[0];
   CHECK(tc["method"].string == "TC");
@@ -556,7 +575,9 @@ TEST_CASE("json report: valid, stable keys, figures, reasons and corrections") {
   CHECK(jc["calibration_inclination_deg"].number == 5.004);
   CHECK(jc["condition"].number == c.condition());
   for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) CHECK(jc["matrix"][static_cast<std::size_t>(r)][static_cast<std::size_t>(k)].number == c.matrix()(r, k));
+    for (int k = 0; k < 3; ++k)
+      CHECK(jc["matrix"][static_cast<std::size_t>(r)][static_cast<std::size_t>(k)].number ==
+            c.matrix()(r, k));
   }
   CHECK(c.matrix()(0, 1) != c.matrix()(1, 0));  // the layout check means something
   REQUIRE(jc["groups"].array.size() == 4);
@@ -587,7 +608,8 @@ TEST_CASE("json: strings are escaped, sector corrections carry origin and width"
   e.methods[2] = Method::EABC_sector;
   for (std::size_t s = 0; s < 2; ++s) {
     e.results[4 + s].method = Method::EABC_sector;
-    e.results[4 + s].correction = correction_of(balcal::eabc_sector_design<double>(e.set_inclinations_deg[s]));
+    e.results[4 + s].correction =
+        correction_of(balcal::eabc_sector_design<double>(e.set_inclinations_deg[s]));
   }
   const std::string text = report(e, ReportFormat::json);
   CHECK(text.find(R"("source": "a\"b\\c\n\td\u0001")") != std::string::npos);
@@ -636,7 +658,8 @@ TEST_CASE("figures: keys, labels and values in the tables' column order") {
     keys.emplace_back(balcal::app::figure_key(f));
   }
   CHECK(values == std::vector<double>{1, 2, 3, 4, 5, 6});
-  CHECK(keys == std::vector<std::string>{"dI_aver", "dI_pp", "dT_aver", "dT_pp", "sigma_I", "sigma_T"});
+  CHECK(keys ==
+        std::vector<std::string>{"dI_aver", "dI_pp", "dT_aver", "dT_pp", "sigma_I", "sigma_T"});
   CHECK(balcal::app::figure_label(Figure::sigma_T) == "σ_T");
   CHECK(balcal::app::figure_label(Figure::dT_pp) == "dT_p-p");
 }

@@ -90,7 +90,7 @@ struct Averaged {
 };
 
 enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
-constexpr std::array<Method, 6> all_methods{Method::TC, Method::BC, Method::ABC,
+constexpr std::array<Method, 6> all_methods{Method::TC,   Method::BC,          Method::ABC,
                                             Method::EABC, Method::EABC_sector, Method::LS};
 
 const char* name_of(Method m) {
@@ -119,7 +119,8 @@ balcal::ErrorStats<double> evaluate_set(const Averaged& data, Method m, double s
     case Method::LS: d = balcal::ls_design(set_deg); break;
   }
   std::vector<balcal::Vector3<double>> readings;
-  for (const auto& p : d.position_span()) readings.push_back(data.mean(p.inclination_deg, p.toolface_deg));
+  for (const auto& p : d.position_span())
+    readings.push_back(data.mean(p.inclination_deg, p.toolface_deg));
   const balcal::CalibrationResult<double> cal = balcal::calibrate<double>(d, readings);
   REQUIRE(cal.ok());
   balcal::ErrorAccumulator<double> acc;
@@ -173,8 +174,8 @@ TEST_CASE("Rng: same seed, same sequence; normal deviates are standard normal") 
     sum2 += z * z;
     sum4 += z * z * z * z;
   }
-  CHECK(std::abs(sum / n) < 0.01);                  // mean 0 (σ of the mean 0.0022)
-  CHECK(std::abs(sum2 / n - 1) < 0.015);            // variance 1 (σ 0.0032)
+  CHECK(std::abs(sum / n) < 0.01);        // mean 0 (σ of the mean 0.0022)
+  CHECK(std::abs(sum2 / n - 1) < 0.015);  // variance 1 (σ 0.0032)
   CHECK(std::abs(sum4 / n / ((sum2 / n) * (sum2 / n)) - 3) < 0.1);  // kurtosis 3: normal
   for (int i = 0; i < 1000; ++i) {
     const double u = r.uniform();
@@ -248,7 +249,8 @@ TEST_CASE("data/sample_turntable.csv is the default model at the sample seed, by
 
 // --- Ideal sensor and turntable ---------------------------------------------------------------
 
-TEST_CASE("ideal model: readings are 5·g(I,T) to 5 decimals and every method is exact up to rounding") {
+TEST_CASE(
+    "ideal model: readings are 5·g(I,T) to 5 decimals and every method is exact up to rounding") {
   const SimulationConfig c = ideal_config(5);
   const auto positions = balcal::app::plan_positions(c.plan);
   const auto rows = data_rows(csv_text(c));
@@ -326,7 +328,8 @@ TEST_CASE("affine sensor (bias, scale, misalignment): balance methods still exac
   c.model.misalignment_mrad = {{{0, 0.5, -0.4}, {0.3, 0, 0.6}, {-0.2, 0.7, 0}}};
   const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
   for (const double set : c.plan.set_inclinations_deg) {
-    for (const Method m : {Method::BC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS}) {
+    for (const Method m :
+         {Method::BC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS}) {
       INFO(name_of(m) << " at " << set);
       const auto s = evaluate_set(data, m, set);
       CHECK(max_abs_error(s, true) < 1e-9);
@@ -352,10 +355,12 @@ TEST_CASE("sensor_output_v: each term as documented") {
   CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 100e-6 * 0.36)).epsilon(1e-14));
   m = balcal::app::ideal_error_model();
   m.cross_axis_ug_per_g2[0][2] = 50;  // x output gets 50 µg/g²·ax·az
-  CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 50e-6 * 0.6 * 0.8)).epsilon(1e-14));
+  CHECK(balcal::app::sensor_output_v(m, g)(0) ==
+        Approx(5 * (0.6 + 50e-6 * 0.6 * 0.8)).epsilon(1e-14));
   m = balcal::app::ideal_error_model();
   m.misalignment_mrad[1][0] = 1;  // y axis tilted 1 mrad towards x: y sees 1e-3·gx
-  CHECK(balcal::app::sensor_output_v(m, g)(1) == Approx(5 * 0.6e-3 / std::sqrt(1 + 1e-6)).epsilon(1e-12));
+  CHECK(balcal::app::sensor_output_v(m, g)(1) ==
+        Approx(5 * 0.6e-3 / std::sqrt(1 + 1e-6)).epsilon(1e-12));
 
   m = balcal::app::ideal_error_model();
   m.noise_uv_rms = 100;
@@ -426,7 +431,8 @@ TEST_CASE("a term switched off does not change the other terms' random numbers")
   // draw in both runs.
   for (std::size_t i = 1; i < a.size(); ++i) {
     if (i % 4 == 0) continue;
-    CHECK((a[i].reading_v - a[i - 1].reading_v - (b[i].reading_v - b[i - 1].reading_v)).norm() < 2.1e-5);
+    CHECK((a[i].reading_v - a[i - 1].reading_v - (b[i].reading_v - b[i - 1].reading_v)).norm() <
+          2.1e-5);
   }
 }
 
@@ -436,8 +442,11 @@ TEST_CASE("default model: the paper's evaluation gives figures of the paper's or
   const SimulationConfig c;
   const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
   // docs/simulator.md tabulates these; here the claims it makes about them.
-  const std::map<double, std::pair<double, double>> tc_pp_range{
-      {5.004, {0.3, 1.0}}, {3.006, {0.4, 1.2}}, {1.998, {0.5, 1.6}}, {1.206, {1.0, 2.5}}, {0.612, {2.0, 4.5}}};
+  const std::map<double, std::pair<double, double>> tc_pp_range{{5.004, {0.3, 1.0}},
+                                                                {3.006, {0.4, 1.2}},
+                                                                {1.998, {0.5, 1.6}},
+                                                                {1.206, {1.0, 2.5}},
+                                                                {0.612, {2.0, 4.5}}};
   for (const double set : c.plan.set_inclinations_deg) {
     INFO("set " << set);
     const auto tc = evaluate_set(data, Method::TC, set);
@@ -446,7 +455,8 @@ TEST_CASE("default model: the paper's evaluation gives figures of the paper's or
     const auto sector = evaluate_set(data, Method::EABC_sector, set);
     CHECK(tc.toolface_error_deg.peak_to_peak > tc_pp_range.at(set).first);
     CHECK(tc.toolface_error_deg.peak_to_peak < tc_pp_range.at(set).second);
-    CHECK(std::abs(tc.toolface_error_deg.mean) > 0.05);  // the base tilt: a toolface offset ∝ 1/sin I
+    CHECK(std::abs(tc.toolface_error_deg.mean) >
+          0.05);  // the base tilt: a toolface offset ∝ 1/sin I
     CHECK(abc.toolface_error_deg.std_dev < tc.toolface_error_deg.std_dev / 3);
     CHECK(sector.toolface_error_deg.std_dev < abc.toolface_error_deg.std_dev);
     CHECK(eabc.toolface_error_deg.std_dev < tc.toolface_error_deg.std_dev);
@@ -610,7 +620,8 @@ CliResult run_cli(std::vector<std::string> args) {
 }  // namespace
 
 TEST_CASE("balcal simulate: stdout, -o, --seed, options over --model, --from, --print-model") {
-  const auto dir = std::filesystem::temp_directory_path() / ("balcal_test_simulate_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("balcal_test_simulate_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
 
@@ -630,7 +641,8 @@ TEST_CASE("balcal simulate: stdout, -o, --seed, options over --model, --from, --
     std::ofstream m(model);
     m << "# test model\nnoise_uv_rms = 0\nbias_x_mg = 4\nsets_deg = 1.206\n";
   }
-  const CliResult r = run_cli({"simulate", "--model", model, "--bias-x-mg", "-0.5", "--sets-deg", "2,1"});
+  const CliResult r =
+      run_cli({"simulate", "--model", model, "--bias-x-mg", "-0.5", "--sets-deg", "2,1"});
   REQUIRE(!r.error);
   SimulationConfig expected;
   expected.model.noise_uv_rms = 0;
@@ -654,12 +666,14 @@ TEST_CASE("balcal simulate: stdout, -o, --seed, options over --model, --from, --
   // The bundled sample model file is the default model.
   std::ifstream sample_model(std::string(BALCAL_SOURCE_DIR) + "/data/sample_model.txt");
   REQUIRE(sample_model.good());
-  CHECK(balcal::app::read_model_text(sample_model, "data/sample_model.txt", eleven) == SimulationConfig{});
+  CHECK(balcal::app::read_model_text(sample_model, "data/sample_model.txt", eleven) ==
+        SimulationConfig{});
   std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("balcal simulate: bad options give a clear error and no output file") {
-  const auto dir = std::filesystem::temp_directory_path() / ("balcal_test_simulate_bad_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("balcal_test_simulate_bad_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string out = (dir / "never.csv").string();

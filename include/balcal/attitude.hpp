@@ -74,11 +74,13 @@ template <class Scalar>
 /// Paper eq. (1): the theoretical gravity vector g(I, T), in g, for I and T in degrees.
 /// Exact (0 and ±1) at multiples of 90°.
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> gravity_vector_deg(Scalar inclination_deg, Scalar toolface_deg) noexcept;
+[[nodiscard]] Vector3<Scalar> gravity_vector_deg(Scalar inclination_deg,
+                                                 Scalar toolface_deg) noexcept;
 
 /// Paper eq. (1) with I and T in radians.
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> gravity_vector_rad(Scalar inclination_rad, Scalar toolface_rad) noexcept;
+[[nodiscard]] Vector3<Scalar> gravity_vector_rad(Scalar inclination_rad,
+                                                 Scalar toolface_rad) noexcept;
 
 /// Solves I and T, in degrees, from a (corrected) vector G in any unit; only its direction
 /// matters. See AttitudeStatus for the cases where an angle is undefined.

@@ -336,15 +336,15 @@ struct AtanPoly;
 template <>
 struct AtanPoly<double> {
   static constexpr std::array<long double, 19> c = {
-      -0.3333333333333282039002889L,   0.1999999999987587547657776L,
-      -0.1428571427668246343167276L,   0.1111111079908231499005617L,
-      -0.09090902853607466518541379L,  0.07692227158764003864521483L,
-      -0.0666594679629108508810031L,   0.05877683317592678164700544L,
-      -0.05240424002370343690538101L,  0.04676728891853679790027573L,
-      -0.04097384184898166491224036L,  0.03412553861838052790107952L,
-      -0.02587304121674803728535547L,  0.01699579710481588073277155L,
-      -0.009177329795619292114015454L, 0.003841386493277909424991878L,
-      -0.001154882930517393779820308L, 0.0002201219370407130616748439L,
+      -0.3333333333333282039002889L,    0.1999999999987587547657776L,
+      -0.1428571427668246343167276L,    0.1111111079908231499005617L,
+      -0.09090902853607466518541379L,   0.07692227158764003864521483L,
+      -0.0666594679629108508810031L,    0.05877683317592678164700544L,
+      -0.05240424002370343690538101L,   0.04676728891853679790027573L,
+      -0.04097384184898166491224036L,   0.03412553861838052790107952L,
+      -0.02587304121674803728535547L,   0.01699579710481588073277155L,
+      -0.009177329795619292114015454L,  0.003841386493277909424991878L,
+      -0.001154882930517393779820308L,  0.0002201219370407130616748439L,
       -0.00001987401304406508747391952L};
   /// s is computed from max(t, t_min): below t_min, t·P(t_min²) differs from atan(t) by at
   /// most t_min²/3 relative (3e-19), and s never reaches the subnormals.
@@ -354,9 +354,8 @@ struct AtanPoly<double> {
 template <>
 struct AtanPoly<float> {
   static constexpr std::array<long double, 8> c = {
-      -0.3333321385907401399761261L, 0.199947573825426310577372L,
-      -0.1421586738180600824685001L, 0.1067399362450655489974316L,
-      -0.07549197658002098916460155L, 0.04297348582563424261622056L,
+      -0.3333321385907401399761261L,  0.199947573825426310577372L,    -0.1421586738180600824685001L,
+      0.1067399362450655489974316L,   -0.07549197658002098916460155L, 0.04297348582563424261622056L,
       -0.01611413986449447576733317L, 0.002834096355576202577520814L};
   /// t_min²/3 = 2e-8 relative, a third of half an ulp.
   static constexpr float t_min = 0x1p-12f;
@@ -385,16 +384,20 @@ template <class Scalar>
 struct Limits {
   /// Fast path only when hypot(gx, gy) > 2·toolface_threshold·|G| (squared: 4·thr²): nearer the
   /// threshold the scalar path decides, so statuses equal solve_attitude_deg()'s exactly.
-  static constexpr Scalar k_regular = Scalar(4) * toolface_threshold<Scalar>() * toolface_threshold<Scalar>();
+  static constexpr Scalar k_regular =
+      Scalar(4) * toolface_threshold<Scalar>() * toolface_threshold<Scalar>();
   /// |G|² range of the fast path: no overflow, underflow or subnormal in its products.
-  static constexpr Scalar n2_min = std::is_same_v<Scalar, double> ? Scalar(0x1p-600) : Scalar(0x1p-80f);
-  static constexpr Scalar n2_max = std::is_same_v<Scalar, double> ? Scalar(0x1p+1000) : Scalar(0x1p+120f);
+  static constexpr Scalar n2_min =
+      std::is_same_v<Scalar, double> ? Scalar(0x1p-600) : Scalar(0x1p-80f);
+  static constexpr Scalar n2_max =
+      std::is_same_v<Scalar, double> ? Scalar(0x1p+1000) : Scalar(0x1p+120f);
   /// Sector rule: a sample whose toolface (degrees) lies within
   /// sector_margin_abs + sector_margin_rel·|G|/hypot(gx, gy) of a sector edge is solved by the
   /// scalar path (covers the polynomial's error and a differently rounded C·M).
-  static constexpr Scalar sector_margin_abs = std::is_same_v<Scalar, double> ? Scalar(1e-9) : Scalar(1e-3);
-  static constexpr Scalar sector_margin_rel =
-      Scalar(64) * std::numeric_limits<Scalar>::epsilon() * (Scalar(180) / std::numbers::pi_v<Scalar>);
+  static constexpr Scalar sector_margin_abs =
+      std::is_same_v<Scalar, double> ? Scalar(1e-9) : Scalar(1e-3);
+  static constexpr Scalar sector_margin_rel = Scalar(64) * std::numeric_limits<Scalar>::epsilon() *
+                                              (Scalar(180) / std::numbers::pi_v<Scalar>);
 };
 
 // ---- vector operations: xsimd batches, or plain scalars for the fallback --------------------
@@ -408,47 +411,80 @@ template <class S>
 inline constexpr std::size_t width = Vec<S>::size;
 
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> load(const S* p) noexcept { return Vec<S>::load_unaligned(p); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> load(const S* p) noexcept {
+  return Vec<S>::load_unaligned(p);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE void store(S* p, const Vec<S>& v) noexcept { v.store_unaligned(p); }
+BALCAL_DETAIL_BATCH_INLINE void store(S* p, const Vec<S>& v) noexcept {
+  v.store_unaligned(p);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> fmadd(const Vec<S>& a, const Vec<S>& b, const Vec<S>& c) noexcept {
+BALCAL_DETAIL_BATCH_INLINE Vec<S> fmadd(const Vec<S>& a, const Vec<S>& b,
+                                        const Vec<S>& c) noexcept {
   return xsimd::fma(a, b, c);
 }
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a, const Vec<S>& b) noexcept {
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a,
+                                       const Vec<S>& b) noexcept {
   return xsimd::select(m, a, b);
 }
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noexcept { return a && b; }
+BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noexcept {
+  return a && b;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE bool all_of(const Mask<S>& m) noexcept { return xsimd::all(m); }
+BALCAL_DETAIL_BATCH_INLINE bool all_of(const Mask<S>& m) noexcept {
+  return xsimd::all(m);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vabs(const Vec<S>& v) noexcept { return xsimd::abs(v); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vabs(const Vec<S>& v) noexcept {
+  return xsimd::abs(v);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vsqrt(const Vec<S>& v) noexcept { return xsimd::sqrt(v); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vsqrt(const Vec<S>& v) noexcept {
+  return xsimd::sqrt(v);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vmin(const Vec<S>& a, const Vec<S>& b) noexcept { return xsimd::min(a, b); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vmin(const Vec<S>& a, const Vec<S>& b) noexcept {
+  return xsimd::min(a, b);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vmax(const Vec<S>& a, const Vec<S>& b) noexcept { return xsimd::max(a, b); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vmax(const Vec<S>& a, const Vec<S>& b) noexcept {
+  return xsimd::max(a, b);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> vfloor(const Vec<S>& v) noexcept { return xsimd::floor(v); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> vfloor(const Vec<S>& v) noexcept {
+  return xsimd::floor(v);
+}
 /// a with the sign bit of s (a ≥ 0): bitwise OR of the sign, no mask XOR (broken for AVX-512
 /// masks in Debian's xsimd 8.1.0).
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> or_sign(const Vec<S>& a, const Vec<S>& s) noexcept { return a | xsimd::bitofsign(s); }
+BALCAL_DETAIL_BATCH_INLINE Vec<S> or_sign(const Vec<S>& a, const Vec<S>& s) noexcept {
+  return a | xsimd::bitofsign(s);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, const Mask<S>& m) noexcept { m.store_unaligned(p); }
+BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, const Mask<S>& m) noexcept {
+  m.store_unaligned(p);
+}
 /// Non-temporal (streaming) store of a full vector to a vector-aligned address: no read for
 /// ownership, no cache pollution. Followed by stream_fence() before the data is handed over.
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE void store_stream(S* p, const Vec<S>& v) noexcept {
 #if defined(__AVX512F__)
-  if constexpr (std::is_same_v<S, double>) _mm512_stream_pd(p, v); else _mm512_stream_ps(p, v);
+  if constexpr (std::is_same_v<S, double>)
+    _mm512_stream_pd(p, v);
+  else
+    _mm512_stream_ps(p, v);
 #elif defined(__AVX__)
-  if constexpr (std::is_same_v<S, double>) _mm256_stream_pd(p, v); else _mm256_stream_ps(p, v);
+  if constexpr (std::is_same_v<S, double>)
+    _mm256_stream_pd(p, v);
+  else
+    _mm256_stream_ps(p, v);
 #elif defined(__SSE2__)
-  if constexpr (std::is_same_v<S, double>) _mm_stream_pd(p, v); else _mm_stream_ps(p, v);
+  if constexpr (std::is_same_v<S, double>)
+    _mm_stream_pd(p, v);
+  else
+    _mm_stream_ps(p, v);
 #else
   v.store_aligned(p);
 #endif
@@ -468,33 +504,61 @@ template <class S>
 inline constexpr std::size_t width = 1;
 
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S load(const S* p) noexcept { return *p; }
+BALCAL_DETAIL_BATCH_INLINE S load(const S* p) noexcept {
+  return *p;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE void store(S* p, S v) noexcept { *p = v; }
+BALCAL_DETAIL_BATCH_INLINE void store(S* p, S v) noexcept {
+  *p = v;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S fmadd(S a, S b, S c) noexcept { return a * b + c; }
+BALCAL_DETAIL_BATCH_INLINE S fmadd(S a, S b, S c) noexcept {
+  return a * b + c;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept { return m ? a : b; }
+BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept {
+  return m ? a : b;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept { return a && b; }
+BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept {
+  return a && b;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE bool all_of(bool m) noexcept { return m; }
+BALCAL_DETAIL_BATCH_INLINE bool all_of(bool m) noexcept {
+  return m;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vabs(S v) noexcept { return std::abs(v); }
+BALCAL_DETAIL_BATCH_INLINE S vabs(S v) noexcept {
+  return std::abs(v);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vsqrt(S v) noexcept { return std::sqrt(v); }
+BALCAL_DETAIL_BATCH_INLINE S vsqrt(S v) noexcept {
+  return std::sqrt(v);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vmin(S a, S b) noexcept { return a < b ? a : b; }
+BALCAL_DETAIL_BATCH_INLINE S vmin(S a, S b) noexcept {
+  return a < b ? a : b;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vmax(S a, S b) noexcept { return a > b ? a : b; }
+BALCAL_DETAIL_BATCH_INLINE S vmax(S a, S b) noexcept {
+  return a > b ? a : b;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S vfloor(S v) noexcept { return std::floor(v); }
+BALCAL_DETAIL_BATCH_INLINE S vfloor(S v) noexcept {
+  return std::floor(v);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S or_sign(S a, S s) noexcept { return std::copysign(a, s); }
+BALCAL_DETAIL_BATCH_INLINE S or_sign(S a, S s) noexcept {
+  return std::copysign(a, s);
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, bool m) noexcept { *p = m; }
+BALCAL_DETAIL_BATCH_INLINE void store_mask(bool* p, bool m) noexcept {
+  *p = m;
+}
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE void store_stream(S* p, S v) noexcept { *p = v; }
+BALCAL_DETAIL_BATCH_INLINE void store_stream(S* p, S v) noexcept {
+  *p = v;
+}
 BALCAL_DETAIL_BATCH_INLINE void stream_fence() noexcept {}
 inline constexpr bool can_stream = false;
 #endif
@@ -506,11 +570,12 @@ inline constexpr bool can_stream = false;
 /// neighbouring vectors overlap in the pipeline. Fully unrolled at compile time.
 template <class S, class V, std::size_t N, std::size_t Offset = 0, std::size_t Stride = 1>
 struct Estrin {
-  // Evaluates Σ_k c[Offset + k·Stride]·x^k over the k with Offset + k·Stride < N, where x = s^Stride
-  // and pw[j] = s^(2^j).
+  // Evaluates Σ_k c[Offset + k·Stride]·x^k over the k with Offset + k·Stride < N, where x =
+  // s^Stride and pw[j] = s^(2^j).
   static constexpr std::size_t count = Offset < N ? (N - Offset + Stride - 1) / Stride : 0;
   template <std::size_t Level>
-  BALCAL_DETAIL_BATCH_INLINE static V eval(const std::array<S, N>& c, const std::array<V, 6>& pw) noexcept {
+  BALCAL_DETAIL_BATCH_INLINE static V eval(const std::array<S, N>& c,
+                                           const std::array<V, 6>& pw) noexcept {
     if constexpr (count == 1) {
       return V(c[Offset]);
     } else {
@@ -585,8 +650,8 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
 /// I and T (degrees) of G = (gx, gy, gz) with h2 = gx² + gy², valid where the fast-path mask is
 /// set. One division serves both angles: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
 template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2, V& inc_deg,
-                       V& tf_deg) noexcept {
+BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2,
+                                           V& inc_deg, V& tf_deg) noexcept {
   const V h = vsqrt<S>(h2);
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
@@ -660,7 +725,8 @@ inline Params<S> make_params(const Correction<S>* c) noexcept {
   p.c = row_major(c->matrix());
   if (c->rule() == CombineRule::sector && c->group_count() >= 1) {
     p.groups = c->group_count();
-    for (int g = 0; g < p.groups; ++g) p.gc[static_cast<std::size_t>(g)] = row_major(c->group_matrix(g));
+    for (int g = 0; g < p.groups; ++g)
+      p.gc[static_cast<std::size_t>(g)] = row_major(c->group_matrix(g));
     p.origin_deg = c->sector_origin_deg();
     p.width_deg = S(360) / static_cast<S>(p.groups);
     p.inv_width = S(1) / p.width_deg;
@@ -669,8 +735,8 @@ inline Params<S> make_params(const Correction<S>* c) noexcept {
 }
 
 template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE void mat_vec(const std::array<V, 9>& c, const V& mx, const V& my, const V& mz, V& gx, V& gy,
-                    V& gz) noexcept {
+BALCAL_DETAIL_BATCH_INLINE void mat_vec(const std::array<V, 9>& c, const V& mx, const V& my,
+                                        const V& mz, V& gx, V& gy, V& gz) noexcept {
   gx = fmadd<S>(c[0], mx, fmadd<S>(c[1], my, c[2] * mz));
   gy = fmadd<S>(c[3], mx, fmadd<S>(c[4], my, c[5] * mz));
   gz = fmadd<S>(c[6], mx, fmadd<S>(c[7], my, c[8] * mz));
@@ -715,9 +781,10 @@ BALCAL_DETAIL_BATCH_COLD void fix_lanes(const Params<S>& p, const bool* regular,
 /// solve_one().
 template <class S, Mode mode>
 BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
-                                              const std::array<Vec<S>, 9>* gv, const S* x,
-                         const S* y, const S* z, S* inc, S* tf, AttitudeStatus* st, std::size_t n,
-                         bool full, unsigned stream, BatchCounts& counts) noexcept {
+                                             const std::array<Vec<S>, 9>* gv, const S* x,
+                                             const S* y, const S* z, S* inc, S* tf,
+                                             AttitudeStatus* st, std::size_t n, bool full,
+                                             unsigned stream, BatchCounts& counts) noexcept {
   using V = Vec<S>;
   constexpr std::size_t W = width<S>;
   const V mx = load(x);
@@ -766,10 +833,16 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
   if (full) {
     if (inc != nullptr) {
-      if (stream & 1u) store_stream(inc, inc_v); else store(inc, inc_v);
+      if (stream & 1u)
+        store_stream(inc, inc_v);
+      else
+        store(inc, inc_v);
     }
     if (tf != nullptr) {
-      if (stream & 2u) store_stream(tf, tf_v); else store(tf, tf_v);
+      if (stream & 2u)
+        store_stream(tf, tf_v);
+      else
+        store(tf, tf_v);
     }
     if (st != nullptr) std::fill_n(st, W, AttitudeStatus::ok);
   } else {
@@ -784,7 +857,8 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
     }
   }
   counts.ok += n;
-  if (all_of<S>(regular)) [[likely]] return;
+  if (all_of<S>(regular)) [[likely]]
+    return;
   std::array<bool, W> lanes;
   store_mask<S>(lanes.data(), regular);
   fix_lanes<S, mode>(p, lanes.data(), x, y, z, inc, tf, st, n, counts);
@@ -806,7 +880,8 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
   // Sector rule: the group matrices, broadcast once.
   std::array<std::array<Vec<S>, 9>, mode == Mode::sector ? max_design_groups : 1> gv;
   if constexpr (mode == Mode::sector) {
-    for (int g = 0; g < p.groups; ++g) gv[static_cast<std::size_t>(g)] = broadcast<S, Vec<S>>(p.gc[static_cast<std::size_t>(g)]);
+    for (int g = 0; g < p.groups; ++g)
+      gv[static_cast<std::size_t>(g)] = broadcast<S, Vec<S>>(p.gc[static_cast<std::size_t>(g)]);
   }
   BatchCounts counts;
   // Samples [i, i + k), k < W, through a padded copy: the same vector code as full vectors.
@@ -820,8 +895,9 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     std::copy_n(x + i, k, bx.data());
     std::copy_n(y + i, k, by.data());
     std::copy_n(z + i, k, bz.data());
-    solve_vector<S, mode>(p, cv, gv.data(), bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
-                          tf ? tf + i : nullptr, st ? st + i : nullptr, k, false, 0u, counts);
+    solve_vector<S, mode>(p, cv, gv.data(), bx.data(), by.data(), bz.data(),
+                          inc ? inc + i : nullptr, tf ? tf + i : nullptr, st ? st + i : nullptr, k,
+                          false, 0u, counts);
   };
   std::size_t i = 0;
   unsigned stream = 0;
@@ -834,7 +910,9 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
       const std::size_t peel = mis == 0 ? 0 : W - mis;
       if (peel > 0) partial(0, peel);
       i = peel;
-      const auto aligned = [](const S* q) { return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0; };
+      const auto aligned = [](const S* q) {
+        return reinterpret_cast<std::uintptr_t>(q) % (W * sizeof(S)) == 0;
+      };
       if (inc != nullptr && aligned(inc + i)) stream |= 1u;
       if (tf != nullptr && aligned(tf + i)) stream |= 2u;
     }
@@ -847,8 +925,8 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
     __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
 #endif
-    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr, tf ? tf + i : nullptr,
-                          st ? st + i : nullptr, W, true, stream, counts);
+    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
+                          tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream, counts);
   }
   if (i < n) partial(i, n - i);
   if (stream != 0) stream_fence();
@@ -893,19 +971,27 @@ inline std::size_t checked_size(std::size_t n, const AttitudeColumns<S>& out) no
 }
 
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S* data_or_null(std::span<S> s) noexcept { return s.empty() ? nullptr : s.data(); }
+BALCAL_DETAIL_BATCH_INLINE S* data_or_null(std::span<S> s) noexcept {
+  return s.empty() ? nullptr : s.data();
+}
 
 template <class S>
-inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g, AttitudeColumns<S> out) noexcept {
+inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g,
+                           AttitudeColumns<S> out) noexcept {
   assert(g.y.size() == g.x.size() && g.z.size() == g.x.size());
   const std::size_t n = checked_size(std::min({g.x.size(), g.y.size(), g.z.size()}), out);
   const Params<S> p = make_params(c);
   S* inc = data_or_null(out.inclination_deg);
   S* tf = data_or_null(out.toolface_deg);
   AttitudeStatus* st = data_or_null(out.status);
-  if (c == nullptr) return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
-  if (p.groups > 0) return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
-  return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n, wants_stream(n));
+  if (c == nullptr)
+    return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
+                                    wants_stream(n));
+  if (p.groups > 0)
+    return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
+                                      wants_stream(n));
+  return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
+                                    wants_stream(n));
 }
 
 template <class S>

@@ -130,9 +130,9 @@ struct [[nodiscard]] CalibrationResult {
 /// combined by the design's rule; least squares C = W·Sᵀ(S·Sᵀ)⁻¹ solved by Householder QR of Sᵀ
 /// (not the normal equations, which square the condition number). No heap, no exceptions.
 template <class Scalar>
-[[nodiscard]] CalibrationResult<Scalar> calibrate(const Design<Scalar>& design,
-                                                  std::span<const Vector3<Scalar>> readings,
-                                                  const CalibrationLimits<Scalar>& limits = {}) noexcept;
+[[nodiscard]] CalibrationResult<Scalar> calibrate(
+    const Design<Scalar>& design, std::span<const Vector3<Scalar>> readings,
+    const CalibrationLimits<Scalar>& limits = {}) noexcept;
 
 /// Averages repeated readings per design position (the paper averages 4 per position).
 template <class Scalar>
@@ -192,7 +192,8 @@ struct CorrectionBuilder {
     };
 
     const int n = design.position_count;
-    if (n < 3 || n > max_design_positions) return fail(CalibrationStatus::invalid_design, -1, -1, 0);
+    if (n < 3 || n > max_design_positions)
+      return fail(CalibrationStatus::invalid_design, -1, -1, 0);
     if (design.rule != CombineRule::least_squares &&
         (design.group_count < 1 || design.group_count > max_design_groups)) {
       return fail(CalibrationStatus::invalid_design, -1, -1, 0);
@@ -216,10 +217,12 @@ struct CorrectionBuilder {
       for (int i = 0; i < n; ++i) {
         st.row(i) = readings[i].transpose();
         wt.row(i) = gravity_vector_deg(design.positions[i].inclination_deg,
-                                       design.positions[i].toolface_deg).transpose();
+                                       design.positions[i].toolface_deg)
+                        .transpose();
       }
       const Eigen::HouseholderQR<Tall> qr(st);
-      const Matrix3<S> r = qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
+      const Matrix3<S> r =
+          qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
       const S cond = condition_number(r);
       if (!(cond <= limits.max_condition)) {
         return fail(CalibrationStatus::ill_conditioned_group, -1, -1, cond);
@@ -276,7 +279,8 @@ int Correction<Scalar>::sector_of(const Vector3<Scalar>& M) const noexcept {
   const AttitudeDeg<Scalar> a = solve_attitude_deg<Scalar>(matrix_ * M);
   if (!a.toolface_valid()) return -1;
   const Scalar width = Scalar(360) / static_cast<Scalar>(group_count_);
-  const int g = static_cast<int>(std::floor(wrap_deg_360(a.toolface_deg - sector_origin_deg_) / width));
+  const int g =
+      static_cast<int>(std::floor(wrap_deg_360(a.toolface_deg - sector_origin_deg_) / width));
   return std::clamp(g, 0, group_count_ - 1);  // rounding at 360° − tiny
 }
 

@@ -196,8 +196,8 @@ Design<Scalar> ls_design(std::span<const Position<Scalar>> positions) noexcept {
 
 template <class Scalar>
 Design<Scalar> ls_design(Scalar ic_deg) noexcept {
-  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 12,
-                                                CombineRule::least_squares);
+  Design<Scalar> d =
+      equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 12, CombineRule::least_squares);
   d.name = "LS";
   return d;
 }

@@ -6,11 +6,11 @@
 /// (correction.hpp); an evaluation reading M is corrected to G = C·M and solved for I and T
 /// (attitude.hpp). This header differentiates that whole chain exactly, to first order:
 ///
-///   group matrix (paper eq. 3)   C_g = W_g·S_g⁻¹,   d(S⁻¹) = −S⁻¹·dS·S⁻¹   ⇒   dC_g = −C_g·dS_g·S_g⁻¹
-///   mean rule                    C = (1/G)·Σ_g C_g
-///   sector rule                  the sector's own C_g (the sector is piecewise constant)
-///   least squares                C = W·Sᵀ(S·Sᵀ)⁻¹   ⇒   dC = (W − C·S)·dSᵀ·P − C·dS·Sᵀ·P,  P = (S·Sᵀ)⁻¹
-///   attitude                     I = atan2(hypot(gx, gy), gz),  T = atan2(gy, gx)
+///   group matrix (paper eq. 3)   C_g = W_g·S_g⁻¹,   d(S⁻¹) = −S⁻¹·dS·S⁻¹   ⇒   dC_g =
+///   −C_g·dS_g·S_g⁻¹ mean rule                    C = (1/G)·Σ_g C_g sector rule the sector's own
+///   C_g (the sector is piecewise constant) least squares                C = W·Sᵀ(S·Sᵀ)⁻¹   ⇒   dC
+///   = (W − C·S)·dSᵀ·P − C·dS·Sᵀ·P,  P = (S·Sᵀ)⁻¹ attitude                     I = atan2(hypot(gx,
+///   gy), gz),  T = atan2(gy, gx)
 ///
 /// so that a reading perturbation ds_j of calibration position j moves G by
 ///   mean:   dG = −(1/G)·Σ_{g ∋ j} α_{g,k}·C_g·ds_j,   α_g = S_g⁻¹·M,  k = the column of j in S_g
@@ -94,7 +94,8 @@ template <class Scalar>
 /// Equivalently (W·d(adj S) − C·d|S|)/|S| with d|S| = |S|·tr(S⁻¹·dS): the paper's eq. (4)
 /// keeps only the first term (see triplet_determinant_term()). Precondition: S invertible.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> triplet_matrix_differential(const Matrix3<Scalar>& W, const Matrix3<Scalar>& S,
+[[nodiscard]] Matrix3<Scalar> triplet_matrix_differential(const Matrix3<Scalar>& W,
+                                                          const Matrix3<Scalar>& S,
                                                           const Matrix3<Scalar>& dS) noexcept {
   const Eigen::FullPivLU<Matrix3<Scalar>> lu(S);
   const Matrix3<Scalar> s_inv = lu.inverse();
@@ -104,7 +105,8 @@ template <class Scalar>
 /// The determinant-variation part of triplet_matrix_differential(): −C·tr(S⁻¹·dS) = −C·d|S|/|S|.
 /// It changes G = C·M by −tr(S⁻¹·dS)·G, i.e. only |G|: I and T, solved by atan2, do not move.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> triplet_determinant_term(const Matrix3<Scalar>& W, const Matrix3<Scalar>& S,
+[[nodiscard]] Matrix3<Scalar> triplet_determinant_term(const Matrix3<Scalar>& W,
+                                                       const Matrix3<Scalar>& S,
                                                        const Matrix3<Scalar>& dS) noexcept {
   const Eigen::FullPivLU<Matrix3<Scalar>> lu(S);
   const Matrix3<Scalar> s_inv = lu.inverse();
@@ -121,9 +123,12 @@ struct AffineSensorModel {
   Vector3<Scalar> b = Vector3<Scalar>::Zero();
 
   /// The reading of gravity vector g (in g).
-  [[nodiscard]] Vector3<Scalar> reading(const Vector3<Scalar>& g) const noexcept { return K * g + b; }
+  [[nodiscard]] Vector3<Scalar> reading(const Vector3<Scalar>& g) const noexcept {
+    return K * g + b;
+  }
   /// The reading at attitude (I, T), degrees (paper eq. 1).
-  [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg, Scalar toolface_deg) const noexcept {
+  [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg,
+                                            Scalar toolface_deg) const noexcept {
     return reading(gravity_vector_deg(inclination_deg, toolface_deg));
   }
 };
@@ -141,8 +146,8 @@ struct PositionVectors {
 
 /// The readings of `sensor` at every position of `design`.
 template <class Scalar>
-[[nodiscard]] PositionVectors<Scalar> design_readings(const Design<Scalar>& design,
-                                                      const AffineSensorModel<Scalar>& sensor) noexcept;
+[[nodiscard]] PositionVectors<Scalar> design_readings(
+    const Design<Scalar>& design, const AffineSensorModel<Scalar>& sensor) noexcept;
 
 // --- Sensitivity of one corrected reading -------------------------------------------------------
 
@@ -200,7 +205,8 @@ class DesignSensitivity {
 
   /// ∂(I, T)/∂s_j for every j and ∂(I, T)/∂M at evaluation reading M, in one pass
   /// (O(groups + positions) 3×3 products).
-  [[nodiscard]] AttitudeSensitivity<Scalar> attitude_sensitivity(const Vector3<Scalar>& M) const noexcept;
+  [[nodiscard]] AttitudeSensitivity<Scalar> attitude_sensitivity(
+      const Vector3<Scalar>& M) const noexcept;
 
  private:
   template <class S>
@@ -209,8 +215,8 @@ class DesignSensitivity {
   Design<Scalar> design_{};
   Correction<Scalar> correction_{};
   PositionVectors<Scalar> readings_{};
-  std::array<Matrix3<Scalar>, max_design_groups> group_inverse_{};  ///< S_g⁻¹
-  Matrix3<Scalar> ls_r_inverse_ = Matrix3<Scalar>::Identity();     ///< R⁻¹, Sᵀ = Q·R (LS)
+  std::array<Matrix3<Scalar>, max_design_groups> group_inverse_{};   ///< S_g⁻¹
+  Matrix3<Scalar> ls_r_inverse_ = Matrix3<Scalar>::Identity();       ///< R⁻¹, Sᵀ = Q·R (LS)
   std::array<Vector3<Scalar>, max_design_positions> ls_residual_{};  ///< w_j − C·s_j (LS)
 };
 
@@ -218,9 +224,9 @@ class DesignSensitivity {
 template <class Scalar>
 struct [[nodiscard]] SensitivityResult {
   CalibrationStatus status = CalibrationStatus::ok;
-  int group = -1;     ///< as CalibrationResult::group
-  int position = -1;  ///< as CalibrationResult::position
-  Scalar figure = 0;  ///< as CalibrationResult::figure
+  int group = -1;                                        ///< as CalibrationResult::group
+  int position = -1;                                     ///< as CalibrationResult::position
+  Scalar figure = 0;                                     ///< as CalibrationResult::figure
   std::optional<DesignSensitivity<Scalar>> sensitivity;  ///< set exactly when status == ok
 
   [[nodiscard]] bool ok() const noexcept { return status == CalibrationStatus::ok; }
@@ -230,15 +236,15 @@ struct [[nodiscard]] SensitivityResult {
 /// the derivatives at those readings. The readings are the linearisation point: for a
 /// prediction, the noise-free readings of the true sensor.
 template <class Scalar>
-[[nodiscard]] SensitivityResult<Scalar> linearize_design(const Design<Scalar>& design,
-                                                         std::span<const Vector3<Scalar>> readings,
-                                                         const CalibrationLimits<Scalar>& limits = {}) noexcept;
+[[nodiscard]] SensitivityResult<Scalar> linearize_design(
+    const Design<Scalar>& design, std::span<const Vector3<Scalar>> readings,
+    const CalibrationLimits<Scalar>& limits = {}) noexcept;
 
 /// As above at the noise-free readings of `sensor` (design_readings()).
 template <class Scalar>
-[[nodiscard]] SensitivityResult<Scalar> linearize_design(const Design<Scalar>& design,
-                                                         const AffineSensorModel<Scalar>& sensor,
-                                                         const CalibrationLimits<Scalar>& limits = {}) noexcept;
+[[nodiscard]] SensitivityResult<Scalar> linearize_design(
+    const Design<Scalar>& design, const AffineSensorModel<Scalar>& sensor,
+    const CalibrationLimits<Scalar>& limits = {}) noexcept;
 
 // --- Random reading errors -----------------------------------------------------------------------
 
@@ -269,8 +275,10 @@ struct ReadingNoise {
     return n;
   }
   /// The same standard deviation on every axis.
-  [[nodiscard]] static ReadingNoise isotropic(Scalar calibration_sigma, Scalar evaluation_sigma) noexcept {
-    return per_axis(Vector3<Scalar>::Constant(calibration_sigma), Vector3<Scalar>::Constant(evaluation_sigma));
+  [[nodiscard]] static ReadingNoise isotropic(Scalar calibration_sigma,
+                                              Scalar evaluation_sigma) noexcept {
+    return per_axis(Vector3<Scalar>::Constant(calibration_sigma),
+                    Vector3<Scalar>::Constant(evaluation_sigma));
   }
 };
 
@@ -302,7 +310,8 @@ template <class Scalar>
                                                    std::span<const Matrix3<Scalar>> calibration_cov,
                                                    const Matrix3<Scalar>& evaluation_cov) noexcept;
 
-// --- Deterministic reading errors ------------------------------------------------------------------
+// --- Deterministic reading errors
+// ------------------------------------------------------------------
 
 /// First-order change of (I, T), degrees.
 template <class Scalar>
@@ -316,14 +325,15 @@ struct AttitudeError {
 /// calibration readings (one per position, raw units; fewer than position_count are taken as
 /// zero beyond the span) and dM of the evaluation reading.
 template <class Scalar>
-[[nodiscard]] AttitudeError<Scalar> first_order_error(const AttitudeSensitivity<Scalar>& s,
-                                                      std::span<const Vector3<Scalar>> calibration_perturbation,
-                                                      const std::type_identity_t<Vector3<Scalar>>& evaluation_perturbation) noexcept;
+[[nodiscard]] AttitudeError<Scalar> first_order_error(
+    const AttitudeSensitivity<Scalar>& s, std::span<const Vector3<Scalar>> calibration_perturbation,
+    const std::type_identity_t<Vector3<Scalar>>& evaluation_perturbation) noexcept;
 
 /// ∂g/∂I and ∂g/∂T of paper eq. (1) as the two columns, per radian:
 ///   ∂g/∂I = [cos I·cos T, cos I·sin T, −sin I],   ∂g/∂T = [−sin I·sin T, sin I·cos T, 0].
 template <class Scalar>
-[[nodiscard]] Eigen::Matrix<Scalar, 3, 2> gravity_jacobian(Scalar inclination_deg, Scalar toolface_deg) noexcept;
+[[nodiscard]] Eigen::Matrix<Scalar, 3, 2> gravity_jacobian(Scalar inclination_deg,
+                                                           Scalar toolface_deg) noexcept;
 
 /// First-order change of the gravity vector in the tool frame when the toolface axis is tilted
 /// by the small rotation vector θ = (tilt_x, tilt_y, 0) radians in the frame of the inclination
@@ -331,7 +341,8 @@ template <class Scalar>
 ///   dg = R_z(T)·(θ × [sin I, 0, cos I]).
 template <class Scalar>
 [[nodiscard]] Vector3<Scalar> axis_tilt_gravity_change(Scalar inclination_deg, Scalar toolface_deg,
-                                                       Scalar tilt_x_rad, Scalar tilt_y_rad) noexcept;
+                                                       Scalar tilt_x_rad,
+                                                       Scalar tilt_y_rad) noexcept;
 
 /// Deterministic (systematic) errors of the sensor and the stand. Each is applied to first order
 /// through the true sensor's K (a change dg of the true gravity vector changes the reading by
@@ -360,25 +371,27 @@ struct SystematicErrors {
 /// The first-order perturbations ds_j of every calibration reading of `design` under `errors`:
 /// calibration_bias_change + K·(∂g/∂I·dI + ∂g/∂T·dT) + K·dg_wobble(I_j, T_j).
 template <class Scalar>
-[[nodiscard]] PositionVectors<Scalar> calibration_perturbation(const Design<Scalar>& design,
-                                                               const AffineSensorModel<Scalar>& sensor,
-                                                               const SystematicErrors<Scalar>& errors) noexcept;
+[[nodiscard]] PositionVectors<Scalar> calibration_perturbation(
+    const Design<Scalar>& design, const AffineSensorModel<Scalar>& sensor,
+    const SystematicErrors<Scalar>& errors) noexcept;
 
 /// The first-order perturbation dM of the evaluation reading at nominal (I, T), degrees:
 /// evaluation_bias_change + K·dg_wobble(I, T).
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> evaluation_perturbation(const AffineSensorModel<Scalar>& sensor,
-                                                      Scalar inclination_deg, Scalar toolface_deg,
-                                                      const SystematicErrors<Scalar>& errors) noexcept;
+[[nodiscard]] Vector3<Scalar> evaluation_perturbation(
+    const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg, Scalar toolface_deg,
+    const SystematicErrors<Scalar>& errors) noexcept;
 
 /// Reading covariance, raw units², of the random turntable errors of `noise` at nominal (I, T):
 ///   K·[J_g·diag(σ_I², σ_T²)·J_gᵀ + σ_play²·J_tilt·J_tiltᵀ]·Kᵀ,
 /// J_g = gravity_jacobian(I, T), J_tilt = ∂dg/∂(tilt_x, tilt_y) (axis_tilt_gravity_change()).
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg,
-                                                        Scalar toolface_deg, const ReadingNoise<Scalar>& noise) noexcept;
+[[nodiscard]] Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor,
+                                                        Scalar inclination_deg, Scalar toolface_deg,
+                                                        const ReadingNoise<Scalar>& noise) noexcept;
 
-// --- Predictions at an attitude and over a toolface sweep -------------------------------------------
+// --- Predictions at an attitude and over a toolface sweep
+// -------------------------------------------
 
 /// Where the evaluation readings come from.
 enum class ReadingSharing {
@@ -413,13 +426,14 @@ struct PointPrediction {
 /// compute them from one calibration and one sweep (dT over the points with a defined toolface).
 template <class Scalar>
 struct SeriesPrediction {
-  int count = 0;                            ///< points in the series (NaN figures when < 2)
-  Scalar systematic_mean_deg = 0;           ///< mean over the sweep of the deterministic error
-  Scalar systematic_peak_to_peak_deg = 0;   ///< its max − min
-  Scalar systematic_std_dev_deg = 0;        ///< its sample σ (N − 1)
+  int count = 0;                           ///< points in the series (NaN figures when < 2)
+  Scalar systematic_mean_deg = 0;          ///< mean over the sweep of the deterministic error
+  Scalar systematic_peak_to_peak_deg = 0;  ///< its max − min
+  Scalar systematic_std_dev_deg = 0;       ///< its sample σ (N − 1)
   /// sqrt(E[s²]) of the noise part, s² the sample variance over the sweep of one run: the
   /// calibration noise is common to the sweep, the evaluation noise independent per point:
-  ///   E[s²] = Σ_k Σ_j (a_kj − ā_j)·Σ_j·(a_kj − ā_j)ᵀ/(N − 1) + Σ_k e_k/N,   e_k = A_M,k·Σ_M,k·A_M,kᵀ,
+  ///   E[s²] = Σ_k Σ_j (a_kj − ā_j)·Σ_j·(a_kj − ā_j)ᵀ/(N − 1) + Σ_k e_k/N,   e_k =
+  ///   A_M,k·Σ_M,k·A_M,kᵀ,
   /// a_kj the row of point k for calibration position j, Σ_j that position's covariance (reading
   /// noise plus its turntable noise), Σ_M,k the evaluation reading's.
   Scalar noise_std_dev_deg = 0;
@@ -449,12 +463,14 @@ class ErrorPredictor {
  public:
   /// Precondition: `sensitivity` was linearised at design_readings(design, sensor) (or readings
   /// close to them); its copy is kept.
-  ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity, const AffineSensorModel<Scalar>& sensor,
-                 const ReadingNoise<Scalar>& noise, const SystematicErrors<Scalar>& errors = {},
+  ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity,
+                 const AffineSensorModel<Scalar>& sensor, const ReadingNoise<Scalar>& noise,
+                 const SystematicErrors<Scalar>& errors = {},
                  ReadingSharing sharing = ReadingSharing::independent) noexcept;
 
   /// Prediction at the nominal evaluation attitude (I, T), degrees.
-  [[nodiscard]] PointPrediction<Scalar> point(Scalar inclination_deg, Scalar toolface_deg) const noexcept;
+  [[nodiscard]] PointPrediction<Scalar> point(Scalar inclination_deg,
+                                              Scalar toolface_deg) const noexcept;
 
   /// Prediction of the statistics of one sweep at inclination I over the given toolfaces
   /// (e.g. the paper's 73 points 0°, 5°, …, 360°), degrees. Sector rule: each point uses the
@@ -463,8 +479,12 @@ class ErrorPredictor {
   [[nodiscard]] SweepPrediction<Scalar> sweep(Scalar inclination_deg,
                                               std::span<const Scalar> toolfaces_deg) const noexcept;
 
-  [[nodiscard]] const DesignSensitivity<Scalar>& sensitivity() const noexcept { return sensitivity_; }
-  [[nodiscard]] const PositionVectors<Scalar>& calibration_perturbation() const noexcept { return cal_dm_; }
+  [[nodiscard]] const DesignSensitivity<Scalar>& sensitivity() const noexcept {
+    return sensitivity_;
+  }
+  [[nodiscard]] const PositionVectors<Scalar>& calibration_perturbation() const noexcept {
+    return cal_dm_;
+  }
 
  private:
   /// The sensitivity at (I, T) with a shared reading folded into its calibration row.
@@ -502,7 +522,8 @@ AttitudeGradient<Scalar> attitude_gradient(const Vector3<Scalar>& G) noexcept {
   const Scalar h = std::hypot(G.x(), G.y());
   const Scalar norm = std::hypot(h, G.z());
   if (norm == Scalar(0)) return undefined(AttitudeStatus::zero_vector);
-  if (h <= toolface_threshold<Scalar>() * norm) return undefined(AttitudeStatus::toolface_undefined);
+  if (h <= toolface_threshold<Scalar>() * norm)
+    return undefined(AttitudeStatus::toolface_undefined);
   // Unit components (no overflow for large raw units), then scale back by 1/|G|.
   const Scalar ux = G.x() / h;  // cos T
   const Scalar uy = G.y() / h;  // sin T
@@ -519,7 +540,8 @@ PositionVectors<Scalar> design_readings(const Design<Scalar>& design,
   PositionVectors<Scalar> r;
   r.count = std::clamp(design.position_count, 0, max_design_positions);
   for (int i = 0; i < r.count; ++i) {
-    r.values[i] = sensor.reading_deg(design.positions[i].inclination_deg, design.positions[i].toolface_deg);
+    r.values[i] =
+        sensor.reading_deg(design.positions[i].inclination_deg, design.positions[i].toolface_deg);
   }
   return r;
 }
@@ -550,7 +572,8 @@ struct SensitivityBuilder {
       Tall st(n, 3);
       for (int i = 0; i < n; ++i) st.row(i) = readings[i].transpose();
       const Eigen::HouseholderQR<Tall> qr(st);
-      const Matrix3<S> r = qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
+      const Matrix3<S> r =
+          qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
       m.ls_r_inverse_ = r.template triangularView<Eigen::Upper>().solve(Matrix3<S>::Identity());
       const Matrix3<S>& c = m.correction_.matrix();
       for (int i = 0; i < n; ++i) {
@@ -587,7 +610,8 @@ SensitivityResult<Scalar> linearize_design(const Design<Scalar>& design,
 }
 
 template <class Scalar>
-Matrix3<Scalar> DesignSensitivity<Scalar>::group_matrix_derivative(int g, int j, int axis) const noexcept {
+Matrix3<Scalar> DesignSensitivity<Scalar>::group_matrix_derivative(int g, int j,
+                                                                   int axis) const noexcept {
   Matrix3<Scalar> d = Matrix3<Scalar>::Zero();
   const Matrix3<Scalar>& cg = correction_.group_matrix(g);
   for (int k = 0; k < 3; ++k) {
@@ -609,7 +633,8 @@ Matrix3<Scalar> DesignSensitivity<Scalar>::matrix_derivative(int j, int axis) co
 }
 
 template <class Scalar>
-Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scalar>& M, int j) const noexcept {
+Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scalar>& M,
+                                                              int j) const noexcept {
   Matrix3<Scalar> jac = Matrix3<Scalar>::Zero();
   if (design_.rule == CombineRule::least_squares) {
     const Vector3<Scalar> pm = ls_r_inverse_ * (ls_r_inverse_.transpose() * M);  // P·M
@@ -618,7 +643,8 @@ Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scal
   const int sector = correction_.sector_of(M);
   const int first = sector >= 0 ? sector : 0;
   const int last = sector >= 0 ? sector + 1 : correction_.group_count();
-  const Scalar weight = sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
+  const Scalar weight =
+      sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
   for (int g = first; g < last; ++g) {
     const Vector3<Scalar> alpha = group_inverse_[g] * M;  // S_g⁻¹·M
     for (int k = 0; k < 3; ++k) {
@@ -629,7 +655,8 @@ Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scal
 }
 
 template <class Scalar>
-AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(const Vector3<Scalar>& M) const noexcept {
+AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(
+    const Vector3<Scalar>& M) const noexcept {
   AttitudeSensitivity<Scalar> s;
   s.position_count = readings_.count;
   s.sector = correction_.sector_of(M);
@@ -652,7 +679,8 @@ AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(cons
   }
   const int first = s.sector >= 0 ? s.sector : 0;
   const int last = s.sector >= 0 ? s.sector + 1 : correction_.group_count();
-  const Scalar weight = s.sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
+  const Scalar weight =
+      s.sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
   for (int g = first; g < last; ++g) {
     const Vector3<Scalar> alpha = group_inverse_[g] * M;
     const SensitivityRows<Scalar> u = a * correction_.group_matrix(g);
@@ -677,22 +705,27 @@ template <class Scalar>
 }  // namespace detail
 
 template <class Scalar>
-AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, const ReadingNoise<Scalar>& noise) noexcept {
+AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s,
+                                     const ReadingNoise<Scalar>& noise) noexcept {
   std::array<Matrix3<Scalar>, max_design_positions> cov;
   const int n = std::clamp(s.position_count, 0, max_design_positions);
   for (int j = 0; j < n; ++j) cov[j] = noise.calibration;
-  return attitude_sigma(s, std::span<const Matrix3<Scalar>>(cov.data(), static_cast<std::size_t>(n)), noise.evaluation);
+  return attitude_sigma(s,
+                        std::span<const Matrix3<Scalar>>(cov.data(), static_cast<std::size_t>(n)),
+                        noise.evaluation);
 }
 
 template <class Scalar>
-AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, std::span<const Matrix3<Scalar>> calibration_cov,
+AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s,
+                                     std::span<const Matrix3<Scalar>> calibration_cov,
                                      const Matrix3<Scalar>& evaluation_cov) noexcept {
   constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   AttitudeSigma<Scalar> out;
   out.status = s.status;
   if (s.status != AttitudeStatus::ok) {
-    out.inclination_deg = out.toolface_deg = out.inclination_calibration_deg = out.toolface_calibration_deg =
-        out.inclination_evaluation_deg = out.toolface_evaluation_deg = out.correlation = nan;
+    out.inclination_deg = out.toolface_deg = out.inclination_calibration_deg =
+        out.toolface_calibration_deg = out.inclination_evaluation_deg =
+            out.toolface_evaluation_deg = out.correlation = nan;
     return out;
   }
   Eigen::Matrix<Scalar, 2, 2> cal = Eigen::Matrix<Scalar, 2, 2>::Zero();
@@ -712,9 +745,9 @@ AttitudeSigma<Scalar> attitude_sigma(const AttitudeSensitivity<Scalar>& s, std::
 }
 
 template <class Scalar>
-AttitudeError<Scalar> first_order_error(const AttitudeSensitivity<Scalar>& s,
-                                        std::span<const Vector3<Scalar>> calibration_perturbation,
-                                        const std::type_identity_t<Vector3<Scalar>>& evaluation_perturbation) noexcept {
+AttitudeError<Scalar> first_order_error(
+    const AttitudeSensitivity<Scalar>& s, std::span<const Vector3<Scalar>> calibration_perturbation,
+    const std::type_identity_t<Vector3<Scalar>>& evaluation_perturbation) noexcept {
   constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   AttitudeError<Scalar> e;
   e.status = s.status;
@@ -742,8 +775,8 @@ Eigen::Matrix<Scalar, 3, 2> gravity_jacobian(Scalar inclination_deg, Scalar tool
 }
 
 template <class Scalar>
-Vector3<Scalar> axis_tilt_gravity_change(Scalar inclination_deg, Scalar toolface_deg, Scalar tilt_x_rad,
-                                         Scalar tilt_y_rad) noexcept {
+Vector3<Scalar> axis_tilt_gravity_change(Scalar inclination_deg, Scalar toolface_deg,
+                                         Scalar tilt_x_rad, Scalar tilt_y_rad) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   // θ × u with θ = (tx, ty, 0), u = (sin I, 0, cos I).
@@ -754,19 +787,22 @@ Vector3<Scalar> axis_tilt_gravity_change(Scalar inclination_deg, Scalar toolface
 namespace detail {
 
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> wobble_gravity_change(const SystematicErrors<Scalar>& e, Scalar inclination_deg,
+[[nodiscard]] Vector3<Scalar> wobble_gravity_change(const SystematicErrors<Scalar>& e,
+                                                    Scalar inclination_deg,
                                                     Scalar toolface_deg) noexcept {
   if (e.wobble_deg == Scalar(0)) return Vector3<Scalar>::Zero();
   const SinCos<Scalar> w =
       sincos_deg(static_cast<Scalar>(e.wobble_harmonic) * toolface_deg + e.wobble_phase_deg);
   const Scalar amplitude = deg_to_rad(e.wobble_deg);
-  return axis_tilt_gravity_change(inclination_deg, toolface_deg, amplitude * w.cos, amplitude * w.sin);
+  return axis_tilt_gravity_change(inclination_deg, toolface_deg, amplitude * w.cos,
+                                  amplitude * w.sin);
 }
 
 }  // namespace detail
 
 template <class Scalar>
-PositionVectors<Scalar> calibration_perturbation(const Design<Scalar>& design, const AffineSensorModel<Scalar>& sensor,
+PositionVectors<Scalar> calibration_perturbation(const Design<Scalar>& design,
+                                                 const AffineSensorModel<Scalar>& sensor,
                                                  const SystematicErrors<Scalar>& errors) noexcept {
   PositionVectors<Scalar> p;
   p.count = std::clamp(design.position_count, 0, max_design_positions);
@@ -775,15 +811,17 @@ PositionVectors<Scalar> calibration_perturbation(const Design<Scalar>& design, c
   for (int j = 0; j < p.count; ++j) {
     const Position<Scalar>& q = design.positions[j];
     Vector3<Scalar> dg = gravity_jacobian(q.inclination_deg, q.toolface_deg) * offset;
-    if (errors.wobble_at_calibration) dg += detail::wobble_gravity_change(errors, q.inclination_deg, q.toolface_deg);
+    if (errors.wobble_at_calibration)
+      dg += detail::wobble_gravity_change(errors, q.inclination_deg, q.toolface_deg);
     p.values[j] = errors.calibration_bias_change + sensor.K * dg;
   }
   return p;
 }
 
 template <class Scalar>
-Vector3<Scalar> evaluation_perturbation(const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg,
-                                        Scalar toolface_deg, const SystematicErrors<Scalar>& errors) noexcept {
+Vector3<Scalar> evaluation_perturbation(const AffineSensorModel<Scalar>& sensor,
+                                        Scalar inclination_deg, Scalar toolface_deg,
+                                        const SystematicErrors<Scalar>& errors) noexcept {
   Vector3<Scalar> dm = errors.evaluation_bias_change;
   if (errors.wobble_at_evaluation) {
     dm += sensor.K * detail::wobble_gravity_change(errors, inclination_deg, toolface_deg);
@@ -792,8 +830,9 @@ Vector3<Scalar> evaluation_perturbation(const AffineSensorModel<Scalar>& sensor,
 }
 
 template <class Scalar>
-Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor, Scalar inclination_deg,
-                                          Scalar toolface_deg, const ReadingNoise<Scalar>& noise) noexcept {
+Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor,
+                                          Scalar inclination_deg, Scalar toolface_deg,
+                                          const ReadingNoise<Scalar>& noise) noexcept {
   const Scalar si = deg_to_rad(noise.inclination_positioning_deg);
   const Scalar st = deg_to_rad(noise.toolface_positioning_deg);
   const Scalar sp = deg_to_rad(noise.axis_play_deg);
@@ -809,8 +848,10 @@ Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& senso
 
 template <class Scalar>
 ErrorPredictor<Scalar>::ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity,
-                                       const AffineSensorModel<Scalar>& sensor, const ReadingNoise<Scalar>& noise,
-                                       const SystematicErrors<Scalar>& errors, ReadingSharing sharing) noexcept
+                                       const AffineSensorModel<Scalar>& sensor,
+                                       const ReadingNoise<Scalar>& noise,
+                                       const SystematicErrors<Scalar>& errors,
+                                       ReadingSharing sharing) noexcept
     : sensitivity_(sensitivity),
       sensor_(sensor),
       noise_(noise),
@@ -819,14 +860,15 @@ ErrorPredictor<Scalar>::ErrorPredictor(const DesignSensitivity<Scalar>& sensitiv
       cal_dm_(balcal::calibration_perturbation(sensitivity.design(), sensor, errors)) {
   const Design<Scalar>& d = sensitivity_.design();
   for (int j = 0; j < d.position_count; ++j) {
-    cal_cov_[j] = noise_.calibration +
-                  position_noise_covariance(sensor_, d.positions[j].inclination_deg, d.positions[j].toolface_deg, noise_);
+    cal_cov_[j] =
+        noise_.calibration + position_noise_covariance(sensor_, d.positions[j].inclination_deg,
+                                                       d.positions[j].toolface_deg, noise_);
   }
 }
 
 template <class Scalar>
-typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(Scalar inclination_deg,
-                                                                            Scalar toolface_deg) const noexcept {
+typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(
+    Scalar inclination_deg, Scalar toolface_deg) const noexcept {
   Evaluated e;
   if (sharing_ == ReadingSharing::same_sweep) {
     const Design<Scalar>& d = sensitivity_.design();
@@ -845,7 +887,8 @@ typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(Scal
                                           : sensor_.reading_deg(inclination_deg, toolface_deg);
   e.sens = sensitivity_.attitude_sensitivity(m);
   e.eval_dm = evaluation_perturbation(sensor_, inclination_deg, toolface_deg, errors_);
-  e.eval_cov = noise_.evaluation + position_noise_covariance(sensor_, inclination_deg, toolface_deg, noise_);
+  e.eval_cov =
+      noise_.evaluation + position_noise_covariance(sensor_, inclination_deg, toolface_deg, noise_);
   if (e.shared >= 0) {
     e.sens.calibration[e.shared] += e.sens.evaluation;
     e.sens.evaluation.setZero();
@@ -856,7 +899,8 @@ typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(Scal
 }
 
 template <class Scalar>
-PointPrediction<Scalar> ErrorPredictor<Scalar>::point(Scalar inclination_deg, Scalar toolface_deg) const noexcept {
+PointPrediction<Scalar> ErrorPredictor<Scalar>::point(Scalar inclination_deg,
+                                                      Scalar toolface_deg) const noexcept {
   constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const Evaluated e = evaluate(inclination_deg, toolface_deg);
   PointPrediction<Scalar> p;
@@ -870,7 +914,9 @@ PointPrediction<Scalar> ErrorPredictor<Scalar>::point(Scalar inclination_deg, Sc
   p.systematic = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
   p.inclination_error_deg = p.nominal_inclination_error_deg + p.systematic.inclination_deg;
   p.toolface_error_deg = p.nominal_toolface_error_deg + p.systematic.toolface_deg;
-  p.sigma = attitude_sigma(e.sens, std::span<const Matrix3<Scalar>>(cal_cov_.data(), static_cast<std::size_t>(e.sens.position_count)),
+  p.sigma = attitude_sigma(e.sens,
+                           std::span<const Matrix3<Scalar>>(
+                               cal_cov_.data(), static_cast<std::size_t>(e.sens.position_count)),
                            e.eval_cov);
   return p;
 }
@@ -886,11 +932,11 @@ struct SeriesPredictionAccumulator {
   Scalar min = std::numeric_limits<Scalar>::infinity();
   Scalar max = -std::numeric_limits<Scalar>::infinity();
   std::array<GradientRow<Scalar>, max_design_positions> sum_a{};  // Σ_k a_kj
-  Scalar sum_cal_var = 0;   // Σ_k Σ_j a_kj·Σ_cal·a_kjᵀ
-  Scalar sum_eval_var = 0;  // Σ_k e_k
+  Scalar sum_cal_var = 0;                                         // Σ_k Σ_j a_kj·Σ_cal·a_kjᵀ
+  Scalar sum_eval_var = 0;                                        // Σ_k e_k
 
-  void add(Scalar systematic_deg, const AttitudeSensitivity<Scalar>& s, int row, const Matrix3<Scalar>* cal_cov,
-           const Matrix3<Scalar>& eval_cov) noexcept {
+  void add(Scalar systematic_deg, const AttitudeSensitivity<Scalar>& s, int row,
+           const Matrix3<Scalar>* cal_cov, const Matrix3<Scalar>& eval_cov) noexcept {
     if (n == 0) {
       for (int j = 0; j < s.position_count; ++j) sum_a[j].setZero();
     }
@@ -908,7 +954,8 @@ struct SeriesPredictionAccumulator {
     sum_eval_var += e * eval_cov * e.transpose();
   }
 
-  [[nodiscard]] SeriesPrediction<Scalar> result(int position_count, const Matrix3<Scalar>* cal_cov) const noexcept {
+  [[nodiscard]] SeriesPrediction<Scalar> result(int position_count,
+                                                const Matrix3<Scalar>* cal_cov) const noexcept {
     constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
     SeriesPrediction<Scalar> r;
     r.count = n;
@@ -930,7 +977,8 @@ struct SeriesPredictionAccumulator {
       const GradientRow<Scalar> abar = sum_a[j] / nn;
       mean_cal_var += abar * cal_cov[j] * abar.transpose();
     }
-    const Scalar noise_var = std::max(sum_cal_var - nn * mean_cal_var, Scalar(0)) / (nn - Scalar(1)) + sum_eval_var / nn;
+    const Scalar noise_var =
+        std::max(sum_cal_var - nn * mean_cal_var, Scalar(0)) / (nn - Scalar(1)) + sum_eval_var / nn;
     r.noise_std_dev_deg = sqrt_rad_to_deg(noise_var);
     r.std_dev_deg = std::sqrt(sys_var + r.noise_std_dev_deg * r.noise_std_dev_deg);
     r.mean_sigma_deg = sqrt_rad_to_deg(mean_cal_var + sum_eval_var / (nn * nn));
@@ -942,8 +990,8 @@ struct SeriesPredictionAccumulator {
 }  // namespace detail
 
 template <class Scalar>
-SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(Scalar inclination_deg,
-                                                      std::span<const Scalar> toolfaces_deg) const noexcept {
+SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(
+    Scalar inclination_deg, std::span<const Scalar> toolfaces_deg) const noexcept {
   detail::SeriesPredictionAccumulator<Scalar> inc;
   detail::SeriesPredictionAccumulator<Scalar> tf;
   SweepPrediction<Scalar> out;
@@ -955,8 +1003,10 @@ SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(Scalar inclination_deg,
       continue;
     }
     const AttitudeError<Scalar> sys = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
-    inc.add(e.sens.solved.inclination_deg - inclination_deg + sys.inclination_deg, e.sens, 0, cal_cov_.data(), e.eval_cov);
-    tf.add(toolface_error_deg(e.sens.solved.toolface_deg, t) + sys.toolface_deg, e.sens, 1, cal_cov_.data(), e.eval_cov);
+    inc.add(e.sens.solved.inclination_deg - inclination_deg + sys.inclination_deg, e.sens, 0,
+            cal_cov_.data(), e.eval_cov);
+    tf.add(toolface_error_deg(e.sens.solved.toolface_deg, t) + sys.toolface_deg, e.sens, 1,
+           cal_cov_.data(), e.eval_cov);
   }
   const int n = sensitivity_.position_count();
   out.inclination = inc.result(n, cal_cov_.data());

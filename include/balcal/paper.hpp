@@ -80,7 +80,8 @@ template <class Scalar>
   return Scalar(k5) * s * s;
 }
 
-// --- The reading-error patterns the paper assumes -------------------------------------------------
+// --- The reading-error patterns the paper assumes
+// -------------------------------------------------
 
 /// §1.2 before eq. (7), TC: dS_x1 = dS_y2 = dS_z3 = dS_r (the readings at full scale),
 /// every other entry dS_0 (the readings near zero). Column j is the error of position j.
@@ -104,7 +105,8 @@ template <class Scalar>
 /// Eqs. (18)–(19), EABC quadrant A (T = 15°, 45°, 75°): dS_x1 = dS_y3 = dS_a,
 /// dS_x3 = dS_y1 = dS_b, dS_x2 = dS_y2 = dS_m, every z entry dS_z.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> eq19_eabc_reading_errors(Scalar ds_a, Scalar ds_b, Scalar ds_m, Scalar ds_z) noexcept {
+[[nodiscard]] Matrix3<Scalar> eq19_eabc_reading_errors(Scalar ds_a, Scalar ds_b, Scalar ds_m,
+                                                       Scalar ds_z) noexcept {
   Matrix3<Scalar> d;
   d << ds_a, ds_m, ds_b,  //
       ds_b, ds_m, ds_a,   //
@@ -114,7 +116,8 @@ template <class Scalar>
 
 /// The theoretical matrix W of three positions at Ic (eqs. 9 and 20), columns g(Ic, T_k).
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> eq20_theoretical_matrix(Scalar ic_deg, Scalar t1_deg, Scalar t2_deg, Scalar t3_deg) noexcept {
+[[nodiscard]] Matrix3<Scalar> eq20_theoretical_matrix(Scalar ic_deg, Scalar t1_deg, Scalar t2_deg,
+                                                      Scalar t3_deg) noexcept {
   Matrix3<Scalar> w;
   w.col(0) = gravity_vector_deg(ic_deg, t1_deg);
   w.col(1) = gravity_vector_deg(ic_deg, t2_deg);
@@ -122,13 +125,15 @@ template <class Scalar>
   return w;
 }
 
-// --- Eq. (4)–(6): the general model ----------------------------------------------------------------
+// --- Eq. (4)–(6): the general model
+// ----------------------------------------------------------------
 
 /// The differential of the adjugate, dS* in eqs. (4), (7) and (21)–(24): adj S is quadratic in
 /// S, with columns r₁×r₂, r₂×r₀, r₀×r₁ of the rows r_i of S, so d(adj S) has columns
 /// dr₁×r₂ + r₁×dr₂, … — exact and linear in dS (the paper writes each entry out, e.g. eq. 7).
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> adjugate_differential(const Matrix3<Scalar>& S, const Matrix3<Scalar>& dS) noexcept {
+[[nodiscard]] Matrix3<Scalar> adjugate_differential(const Matrix3<Scalar>& S,
+                                                    const Matrix3<Scalar>& dS) noexcept {
   Matrix3<Scalar> d;
   for (int i = 0; i < 3; ++i) {
     const int a = (i + 1) % 3;
@@ -149,14 +154,16 @@ template <class Scalar>
 
 /// Eq. (6), first line: dI₂ = −dg_z2/sin I, radians. Assumes dG ⟂ G (|G| = 1 kept).
 template <class Scalar>
-[[nodiscard]] Scalar eq6_inclination_error(Scalar inclination_deg, const Vector3<Scalar>& dG) noexcept {
+[[nodiscard]] Scalar eq6_inclination_error(Scalar inclination_deg,
+                                           const Vector3<Scalar>& dG) noexcept {
   return -dG.z() / sincos_deg(inclination_deg).sin;
 }
 
 /// Eq. (6), second line: dT₂ = (sin I·dg_x2 + cos I·cos T·dg_z2)/(−sin²I·sin T), radians.
 /// Assumes dG ⟂ G; infinite at sin T = 0.
 template <class Scalar>
-[[nodiscard]] Scalar eq6_toolface_error(Scalar inclination_deg, Scalar toolface_deg, const Vector3<Scalar>& dG) noexcept {
+[[nodiscard]] Scalar eq6_toolface_error(Scalar inclination_deg, Scalar toolface_deg,
+                                        const Vector3<Scalar>& dG) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return (i.sin * dG.x() + i.cos * t.cos * dG.z()) / (-i.sin * i.sin * t.sin);
@@ -165,13 +172,15 @@ template <class Scalar>
 /// Eq. (6), third line ("或"): dT₂ = (sin I·dg_y2 + cos I·sin T·dg_z2)/(sin²I·cos T), radians.
 /// Equal to the second line only for dG ⟂ G; infinite at cos T = 0.
 template <class Scalar>
-[[nodiscard]] Scalar eq6_toolface_error_alt(Scalar inclination_deg, Scalar toolface_deg, const Vector3<Scalar>& dG) noexcept {
+[[nodiscard]] Scalar eq6_toolface_error_alt(Scalar inclination_deg, Scalar toolface_deg,
+                                            const Vector3<Scalar>& dG) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return (i.sin * dG.y() + i.cos * t.sin * dG.z()) / (i.sin * i.sin * t.cos);
 }
 
-// --- Section 1.2: traditional correction (eqs. 7–12) -------------------------------------------------
+// --- Section 1.2: traditional correction (eqs. 7–12)
+// -------------------------------------------------
 
 /// Eq. (8): TC's dC ≈ [[2dS_r, −dS_0, −dS_0], [−dS_0, 2dS_r, −dS_0], [−dS_0, −dS_0, 2dS_r]]
 /// (W = I, |S| ≈ 1: the adjugate differential of eq. 7).
@@ -184,24 +193,27 @@ template <class Scalar>
 
 /// Eq. (8): dG₂ = dC·g(I, T), g.
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> eq8_tc_vector_error(Scalar inclination_deg, Scalar toolface_deg, Scalar ds_r, Scalar ds_0) noexcept {
+[[nodiscard]] Vector3<Scalar> eq8_tc_vector_error(Scalar inclination_deg, Scalar toolface_deg,
+                                                  Scalar ds_r, Scalar ds_0) noexcept {
   return eq8_tc_matrix_error(ds_r, ds_0) * gravity_vector_deg(inclination_deg, toolface_deg);
 }
 
-/// Eq. (10): dT₂ = −2cos T/(sin²I·sin T)·dS_r + dS_0 + cos I·(1 + cos²T + sin T·cos T)/(sin I·sin T)·dS_0,
-/// radians.
+/// Eq. (10): dT₂ = −2cos T/(sin²I·sin T)·dS_r + dS_0 + cos I·(1 + cos²T + sin T·cos T)/(sin I·sin
+/// T)·dS_0, radians.
 template <class Scalar>
-[[nodiscard]] Scalar eq10_tc_toolface_error(Scalar inclination_deg, Scalar toolface_deg, Scalar ds_r, Scalar ds_0) noexcept {
+[[nodiscard]] Scalar eq10_tc_toolface_error(Scalar inclination_deg, Scalar toolface_deg,
+                                            Scalar ds_r, Scalar ds_0) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return Scalar(-2) * t.cos / (i.sin * i.sin * t.sin) * ds_r + ds_0 +
          i.cos * (Scalar(1) + t.cos * t.cos + t.sin * t.cos) / (i.sin * t.sin) * ds_0;
 }
 
-/// Eq. (11): dT₂ = 2sin T/(sin²I·cos T)·dS_r − dS_0 − cos I·(1 + sin²T + sin T·cos T)/(sin I·cos T)·dS_0,
-/// radians.
+/// Eq. (11): dT₂ = 2sin T/(sin²I·cos T)·dS_r − dS_0 − cos I·(1 + sin²T + sin T·cos T)/(sin I·cos
+/// T)·dS_0, radians.
 template <class Scalar>
-[[nodiscard]] Scalar eq11_tc_toolface_error(Scalar inclination_deg, Scalar toolface_deg, Scalar ds_r, Scalar ds_0) noexcept {
+[[nodiscard]] Scalar eq11_tc_toolface_error(Scalar inclination_deg, Scalar toolface_deg,
+                                            Scalar ds_r, Scalar ds_0) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return Scalar(2) * t.sin / (i.sin * i.sin * t.cos) * ds_r - ds_0 -
@@ -220,18 +232,21 @@ struct Eq12Statistics {
 
 /// Eq. (12): TC's mean and peak-to-peak errors over a toolface revolution.
 template <class Scalar>
-[[nodiscard]] Eq12Statistics<Scalar> eq12_tc_statistics(Scalar inclination_deg, Scalar ds_r, Scalar ds_0) noexcept {
+[[nodiscard]] Eq12Statistics<Scalar> eq12_tc_statistics(Scalar inclination_deg, Scalar ds_r,
+                                                        Scalar ds_0) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   return {Scalar(-2) * i.cos / i.sin * ds_r, Scalar(2) * std::sqrt(Scalar(2)) * ds_0, ds_0};
 }
 
-// --- Section 1.3: average balance correction (eqs. 13–16) ---------------------------------------------
+// --- Section 1.3: average balance correction (eqs. 13–16)
+// ---------------------------------------------
 
 /// Eq. (14): ABC's dC = 2·sin²Ic·[[dS_z, 0, −dS_m], [0, dS_z, −dS_m], [0, 0, 0]] (the same for
 /// every triplet of the four points, and for their mean). Equals W·d(adj S) — eq. (4) without
 /// its 1/|S| and without the variation of |S|.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> eq14_abc_matrix_error(Scalar ic_deg, Scalar ds_z, Scalar ds_m) noexcept {
+[[nodiscard]] Matrix3<Scalar> eq14_abc_matrix_error(Scalar ic_deg, Scalar ds_z,
+                                                    Scalar ds_m) noexcept {
   Matrix3<Scalar> d;
   d << ds_z, 0, -ds_m,  //
       0, ds_z, -ds_m,   //
@@ -239,32 +254,39 @@ template <class Scalar>
   return abc_toolface_coefficient(ic_deg) * d;
 }
 
-/// Eq. (15): dG₂ = dC·g(I, T) = 2sin²Ic·[sin I·cos T·dS_z − cos I·dS_m, sin I·sin T·dS_z − cos I·dS_m, 0].
+/// Eq. (15): dG₂ = dC·g(I, T) = 2sin²Ic·[sin I·cos T·dS_z − cos I·dS_m, sin I·sin T·dS_z − cos
+/// I·dS_m, 0].
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> eq15_abc_vector_error(Scalar ic_deg, Scalar inclination_deg, Scalar toolface_deg,
-                                                    Scalar ds_z, Scalar ds_m) noexcept {
-  return eq14_abc_matrix_error(ic_deg, ds_z, ds_m) * gravity_vector_deg(inclination_deg, toolface_deg);
+[[nodiscard]] Vector3<Scalar> eq15_abc_vector_error(Scalar ic_deg, Scalar inclination_deg,
+                                                    Scalar toolface_deg, Scalar ds_z,
+                                                    Scalar ds_m) noexcept {
+  return eq14_abc_matrix_error(ic_deg, ds_z, ds_m) *
+         gravity_vector_deg(inclination_deg, toolface_deg);
 }
 
 /// Eq. (16): dT₂ = −2sin²Ic·(sin I·cos T·dS_z − cos I·dS_m)/(sin I·sin T), radians (and dI₂ = 0).
 template <class Scalar>
-[[nodiscard]] Scalar eq16_abc_toolface_error(Scalar ic_deg, Scalar inclination_deg, Scalar toolface_deg,
-                                             Scalar ds_z, Scalar ds_m) noexcept {
+[[nodiscard]] Scalar eq16_abc_toolface_error(Scalar ic_deg, Scalar inclination_deg,
+                                             Scalar toolface_deg, Scalar ds_z,
+                                             Scalar ds_m) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
-  return -abc_toolface_coefficient(ic_deg) * (i.sin * t.cos * ds_z - i.cos * ds_m) / (i.sin * t.sin);
+  return -abc_toolface_coefficient(ic_deg) * (i.sin * t.cos * ds_z - i.cos * ds_m) /
+         (i.sin * t.sin);
 }
 
-// --- Section 2: equiangular interval balance correction (eqs. 17–29) ------------------------------------
+// --- Section 2: equiangular interval balance correction (eqs. 17–29)
+// ------------------------------------
 
 /// Eqs. (21)–(24): the adjugate differential dS*_A of quadrant A (T = 15°, 45°, 75°) for the
 /// pattern of eq. (19). Entry [r][c] is the printed dS*_{r c}, r ∈ {x, y, z}, c ∈ {1, 2, 3}:
 ///   dS*_x1 = −k₁sinIc·dS_z + cosIc·(dS_m − dS_a)     dS*_x2 = −k₂sinIc·dS_z + cosIc·(dS_b − dS_m)
-///   dS*_x3 = sinIc·k₃·(dS_a − dS_b + dS_m)            dS*_y1 = dS*_y2 = k₃sinIc·dS_z + cosIc·(dS_a − dS_b)
-///   dS*_y3 = 2sinIc·(−k₄dS_a + k₁dS_b)                 dS*_z1 = dS*_x2,  dS*_z2 = dS*_x1,  dS*_z3 = dS*_x3.
+///   dS*_x3 = sinIc·k₃·(dS_a − dS_b + dS_m)            dS*_y1 = dS*_y2 = k₃sinIc·dS_z + cosIc·(dS_a
+///   − dS_b) dS*_y3 = 2sinIc·(−k₄dS_a + k₁dS_b)                 dS*_z1 = dS*_x2,  dS*_z2 = dS*_x1,
+///   dS*_z3 = dS*_x3.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> eq21_24_eabc_adjugate_error(Scalar ic_deg, Scalar ds_a, Scalar ds_b, Scalar ds_m,
-                                                         Scalar ds_z) noexcept {
+[[nodiscard]] Matrix3<Scalar> eq21_24_eabc_adjugate_error(Scalar ic_deg, Scalar ds_a, Scalar ds_b,
+                                                          Scalar ds_m, Scalar ds_z) noexcept {
   const SinCos<Scalar> c = sincos_deg(ic_deg);
   const Scalar x1 = -Scalar(k1) * c.sin * ds_z + c.cos * (ds_m - ds_a);
   const Scalar x2 = -Scalar(k2) * c.sin * ds_z + c.cos * (ds_b - ds_m);
@@ -287,13 +309,16 @@ template <class Scalar>
 /// eq. (27) and §2.4 give k₅·sin²Ic, which is what W_A·d(adj S_A) has there (tests/test_paper.cpp).
 /// The other terms equal W_A·d(adj S_A): eq. (4) without 1/|S_A|.
 template <class Scalar>
-[[nodiscard]] Matrix3<Scalar> eq26_eabc_matrix_error(Scalar ic_deg, Scalar ds_a, Scalar ds_b, Scalar ds_m,
-                                                    Scalar ds_z) noexcept {
+[[nodiscard]] Matrix3<Scalar> eq26_eabc_matrix_error(Scalar ic_deg, Scalar ds_a, Scalar ds_b,
+                                                     Scalar ds_m, Scalar ds_z) noexcept {
   const Scalar s = sincos_deg(ic_deg).sin;
   const Scalar s2 = s * s;
   const Scalar sin_2ic = sincos_deg(Scalar(2) * ic_deg).sin;
-  const Scalar c11 = Scalar(k3) * s2 * ds_z + Scalar(0.5) * sin_2ic * (-Scalar(k1) * ds_a - Scalar(k2) * ds_b + Scalar(k3) * ds_m);
-  const Scalar c12 = Scalar(0.5) * sin_2ic * (Scalar(k2) * ds_a + Scalar(k1) * ds_b - Scalar(k3) * ds_m);
+  const Scalar c11 =
+      Scalar(k3) * s2 * ds_z +
+      Scalar(0.5) * sin_2ic * (-Scalar(k1) * ds_a - Scalar(k2) * ds_b + Scalar(k3) * ds_m);
+  const Scalar c12 =
+      Scalar(0.5) * sin_2ic * (Scalar(k2) * ds_a + Scalar(k1) * ds_b - Scalar(k3) * ds_m);
   const Scalar c13 = s2 * (-Scalar(k6) * ds_a - Scalar(k6) * ds_b + Scalar(k7) * ds_m);
   const Scalar c33 = sin_2ic * (-Scalar(k1) * ds_a - Scalar(k2) * ds_b + Scalar(k3) * ds_m);
   Matrix3<Scalar> d;
@@ -316,15 +341,15 @@ template <class Scalar>
 
 /// Eq. (28): dG₂A = 0.13397·sin²Ic·[(sin I·cos T − cos I)·dS_z, (sin I·sin T − cos I)·dS_z, 0].
 template <class Scalar>
-[[nodiscard]] Vector3<Scalar> eq28_eabc_vector_error(Scalar ic_deg, Scalar inclination_deg, Scalar toolface_deg,
-                                                     Scalar ds_z) noexcept {
+[[nodiscard]] Vector3<Scalar> eq28_eabc_vector_error(Scalar ic_deg, Scalar inclination_deg,
+                                                     Scalar toolface_deg, Scalar ds_z) noexcept {
   return eq27_eabc_matrix_error(ic_deg, ds_z) * gravity_vector_deg(inclination_deg, toolface_deg);
 }
 
 /// Eq. (29): dT₂ = 0.13397·sin²Ic·(sin I·cos T − cos I)·dS_z/(−sin I·sin T), radians (dI₂ = 0).
 template <class Scalar>
-[[nodiscard]] Scalar eq29_eabc_toolface_error(Scalar ic_deg, Scalar inclination_deg, Scalar toolface_deg,
-                                              Scalar ds_z) noexcept {
+[[nodiscard]] Scalar eq29_eabc_toolface_error(Scalar ic_deg, Scalar inclination_deg,
+                                              Scalar toolface_deg, Scalar ds_z) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return eabc_toolface_coefficient(ic_deg) * (i.sin * t.cos - i.cos) * ds_z / (-i.sin * t.sin);
@@ -332,8 +357,8 @@ template <class Scalar>
 
 /// Eq. (29), second form ("或"): 0.13397·sin²Ic·(sin I·sin T − cos I)·dS_z/(sin I·cos T), radians.
 template <class Scalar>
-[[nodiscard]] Scalar eq29_eabc_toolface_error_alt(Scalar ic_deg, Scalar inclination_deg, Scalar toolface_deg,
-                                                  Scalar ds_z) noexcept {
+[[nodiscard]] Scalar eq29_eabc_toolface_error_alt(Scalar ic_deg, Scalar inclination_deg,
+                                                  Scalar toolface_deg, Scalar ds_z) noexcept {
   const SinCos<Scalar> i = sincos_deg(inclination_deg);
   const SinCos<Scalar> t = sincos_deg(toolface_deg);
   return eabc_toolface_coefficient(ic_deg) * (i.sin * t.sin - i.cos) * ds_z / (i.sin * t.cos);

@@ -76,7 +76,8 @@ class ErrorAccumulator {
 
 /// Toolface error T_solved − T_ref wrapped into (−180°, 180°], degrees.
 template <class Scalar>
-[[nodiscard]] Scalar toolface_error_deg(Scalar toolface_solved_deg, Scalar toolface_ref_deg) noexcept {
+[[nodiscard]] Scalar toolface_error_deg(Scalar toolface_solved_deg,
+                                        Scalar toolface_ref_deg) noexcept {
   return wrap_deg_180(toolface_solved_deg - toolface_ref_deg);
 }
 
@@ -117,7 +118,8 @@ void ErrorAccumulator<Scalar>::add(Scalar inclination_ref_deg, Scalar toolface_r
     return;
   }
   inclination_.add(solved.inclination_deg - inclination_ref_deg);
-  if (solved.toolface_valid() && inclination_ref_deg > Scalar(0) && std::isfinite(toolface_ref_deg)) {
+  if (solved.toolface_valid() && inclination_ref_deg > Scalar(0) &&
+      std::isfinite(toolface_ref_deg)) {
     toolface_.add(toolface_error_deg(solved.toolface_deg, toolface_ref_deg));
   } else {
     ++toolface_undefined_;

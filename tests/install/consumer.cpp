@@ -10,7 +10,8 @@ int check() {
   std::array<balcal::Vector3<Scalar>, 12> readings;
   for (int i = 0; i < design.position_count; ++i) {
     const auto& p = design.positions[static_cast<std::size_t>(i)];
-    readings[static_cast<std::size_t>(i)] = Scalar(5) * balcal::gravity_vector_deg(p.inclination_deg, p.toolface_deg);
+    readings[static_cast<std::size_t>(i)] =
+        Scalar(5) * balcal::gravity_vector_deg(p.inclination_deg, p.toolface_deg);
   }
   const auto result = balcal::calibrate<Scalar>(design, readings);
   if (!result.ok()) return 1;
