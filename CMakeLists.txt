@@ -37,6 +37,14 @@ install(FILES ${PROJECT_BINARY_DIR}/balcalConfig.cmake ${PROJECT_BINARY_DIR}/bal
   DESTINATION ${CMAKE_INSTALL_DATADIR}/balcal/cmake)
 
 # --- Project targets -------------------------------------------------------------------------
+# The core's heaviest templates (calibrate, linearize_design; float and double) compiled once
+# for the project's own targets, which see them as extern templates: it cuts the build time of
+# the tests and the app by more than half. Not installed, not exported.
+if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS OR BALCAL_BUILD_BENCHMARKS)
+  add_library(balcal_core_instances STATIC src/instances/core_instances.cpp)
+  target_link_libraries(balcal_core_instances PUBLIC balcal::balcal PRIVATE balcal_warnings)
+  target_compile_definitions(balcal_core_instances INTERFACE BALCAL_EXTERN_TEMPLATES)
+endif()
 if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS)
   add_subdirectory(src)
 endif()

@@ -50,7 +50,8 @@ target_include_directories(balcal_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 # them the linker keeps the first copy, the baseline one (kernels.hpp).
 function(balcal_add_benchmark name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE balcal::balcal benchmark::benchmark Threads::Threads balcal_warnings)
+  target_link_libraries(${name} PRIVATE balcal::balcal balcal_core_instances benchmark::benchmark
+    Threads::Threads balcal_warnings)
 endfunction()
 
 balcal_add_benchmark(bench_solve kernels.cpp)
@@ -78,7 +79,8 @@ if(BALCAL_BUILD_TESTS)
     function(balcal_add_batch_test suffix)
       cmake_parse_arguments(ARG "" "" "OPTIONS;DEFINITIONS" ${ARGN})
       add_executable(test_batch_${suffix} ${PROJECT_SOURCE_DIR}/tests/test_batch.cpp)
-      target_link_libraries(test_batch_${suffix} PRIVATE balcal::balcal balcal_catch_main balcal_warnings)
+      target_link_libraries(test_batch_${suffix} PRIVATE balcal::balcal balcal_core_instances
+        balcal_catch_main balcal_warnings)
       target_include_directories(test_batch_${suffix} SYSTEM PRIVATE ${balcal_xsimd_includes})
       target_compile_options(test_batch_${suffix} PRIVATE ${ARG_OPTIONS})
       target_compile_definitions(test_batch_${suffix} PRIVATE ${ARG_DEFINITIONS})

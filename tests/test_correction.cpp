@@ -482,6 +482,34 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", 
     CHECK_FALSE(balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span(), strict).ok());
   }
 
+  SECTION("checks switched off by the caller: a singular matrix is still rejected") {
+    // Found by fuzz_core: max_condition = inf let an infinite condition number through as ok.
+    CalibrationLimits<S> lax;
+    lax.max_condition = std::numeric_limits<S>::infinity();
+    lax.min_relative_det = -std::numeric_limits<S>::infinity();
+    Design<S> d = balcal::eabc_design(ic);
+    d.positions[7] = d.positions[6];
+    const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), lax);
+    INFO("figure " << r.figure);
+    CHECK(r.status == CalibrationStatus::ill_conditioned_group);
+    CHECK(r.group == 2);
+    CHECK(r.figure == std::numeric_limits<S>::infinity());
+    CHECK_FALSE(r.correction.has_value());
+    const Design<S> ls = balcal::ls_design(S(0));
+    const auto r_ls = balcal::calibrate(ls, balcal_test::readings_of(ls, ideal).span(), lax);
+    CHECK(r_ls.status == CalibrationStatus::ill_conditioned_group);
+    CHECK_FALSE(r_ls.correction.has_value());
+    // A well-posed design still calibrates with the checks off ...
+    const Design<S> good = balcal::eabc_design(ic);
+    CHECK(balcal::calibrate(good, balcal_test::readings_of(good, ideal).span(), lax).ok());
+    // ... and a NaN limit accepts nothing: the first group fails with its own figure.
+    lax.max_condition = nan;
+    const auto r_nan = balcal::calibrate(good, balcal_test::readings_of(good, ideal).span(), lax);
+    CHECK(r_nan.status == CalibrationStatus::ill_conditioned_group);
+    CHECK(r_nan.group == 0);
+    CHECK(std::isfinite(r_nan.figure));
+  }
+
   SECTION("a large min_relative_det: singular group, the figure is the relative determinant") {
     CalibrationLimits<S> strict;
     strict.min_relative_det = S(0.5);

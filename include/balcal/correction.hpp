@@ -54,7 +54,8 @@ struct CalibrationLimits {
   /// Largest accepted 2-norm condition number of a reading matrix S (3×3 for a triplet, 3×N for
   /// least squares). Default 0.01/ε (4.5e13 in double, 8.4e4 in float): a relative rounding
   /// error of the matrix up to about 1%. For reference, an EABC quadrant triplet at
-  /// Ic = 0.612° has condition 1482, an ABC triplet 199.
+  /// Ic = 0.612° has condition 1482, an ABC triplet 199. An infinite condition number (a
+  /// singular matrix) is rejected even when max_condition is ∞ or NaN.
   Scalar max_condition = Scalar(0.01) / std::numeric_limits<Scalar>::epsilon();
   /// Smallest accepted relative determinant |det S|/(‖s₁‖·‖s₂‖·‖s₃‖) of a triplet (1 for
   /// orthogonal columns, 0 for dependent ones). Default ε. For reference: sin²Ic·cosIc times
@@ -178,6 +179,13 @@ template <class Scalar>
   return std::abs(m.determinant()) / norms;
 }
 
+/// A singular matrix (infinite condition) is rejected whatever the limit says: a caller that
+/// switches the check off with max_condition = ∞ or NaN still never gets a garbage matrix.
+template <class S>
+[[nodiscard]] bool accepted_condition(S cond, const CalibrationLimits<S>& limits) noexcept {
+  return std::isfinite(cond) && cond <= limits.max_condition;
+}
+
 template <class S>
 struct CorrectionBuilder {
   static CalibrationResult<S> build(const Design<S>& design, std::span<const Vector3<S>> readings,
@@ -224,7 +232,7 @@ struct CorrectionBuilder {
       const Matrix3<S> r =
           qr.matrixQR().template topRows<3>().template triangularView<Eigen::Upper>();
       const S cond = condition_number(r);
-      if (!(cond <= limits.max_condition)) {
+      if (!accepted_condition(cond, limits)) {
         return fail(CalibrationStatus::ill_conditioned_group, -1, -1, cond);
       }
       c.matrix_ = qr.solve(wt).transpose();
@@ -247,7 +255,7 @@ struct CorrectionBuilder {
           return fail(CalibrationStatus::singular_group, g, -1, rel_det);
         }
         const S cond = condition_number(s);
-        if (!(cond <= limits.max_condition)) {
+        if (!accepted_condition(cond, limits)) {
           return fail(CalibrationStatus::ill_conditioned_group, g, -1, cond);
         }
         // C_g = W·S⁻¹  ⇔  Sᵀ·C_gᵀ = Wᵀ.
@@ -323,3 +331,18 @@ CalibrationResult<Scalar> ReadingAverager<Scalar>::calibrate(
 }
 
 }  // namespace balcal
+
+// balcal's own targets (tests, app, benchmarks) compile calibrate() once, in
+// src/instances/core_instances.cpp, instead of in each of their translation units: that is most of
+// their build time. The CMake target balcal_core_instances sets BALCAL_EXTERN_TEMPLATES for them;
+// it is never exported, so a user of the headers needs nothing.
+#ifdef BALCAL_EXTERN_TEMPLATES
+namespace balcal {
+extern template CalibrationResult<float> calibrate(const Design<float>&,
+                                                   std::span<const Vector3<float>>,
+                                                   const CalibrationLimits<float>&) noexcept;
+extern template CalibrationResult<double> calibrate(const Design<double>&,
+                                                    std::span<const Vector3<double>>,
+                                                    const CalibrationLimits<double>&) noexcept;
+}  // namespace balcal
+#endif

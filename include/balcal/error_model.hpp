@@ -1015,3 +1015,21 @@ SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(
 }
 
 }  // namespace balcal
+
+// Compiled once for balcal's own targets, as calibrate() in correction.hpp.
+#ifdef BALCAL_EXTERN_TEMPLATES
+namespace balcal {
+extern template SensitivityResult<float> linearize_design(const Design<float>&,
+                                                          std::span<const Vector3<float>>,
+                                                          const CalibrationLimits<float>&) noexcept;
+extern template SensitivityResult<double> linearize_design(
+    const Design<double>&, std::span<const Vector3<double>>,
+    const CalibrationLimits<double>&) noexcept;
+extern template SensitivityResult<float> linearize_design(const Design<float>&,
+                                                          const AffineSensorModel<float>&,
+                                                          const CalibrationLimits<float>&) noexcept;
+extern template SensitivityResult<double> linearize_design(
+    const Design<double>&, const AffineSensorModel<double>&,
+    const CalibrationLimits<double>&) noexcept;
+}  // namespace balcal
+#endif
