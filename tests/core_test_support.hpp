@@ -91,7 +91,8 @@ struct AffineSensor {
     return m.cast<Scalar>();
   }
   template <class Scalar>
-  [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg, Scalar toolface_deg) const noexcept {
+  [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg,
+                                            Scalar toolface_deg) const noexcept {
     return reading<Scalar>(balcal::gravity_vector_deg(inclination_deg, toolface_deg));
   }
 };

@@ -16,12 +16,13 @@ using balcal::AttitudeStatus;
 using balcal::Vector3;
 using balcal_test::Tol;
 
-TEMPLATE_TEST_CASE("g(I,T) -> solve round trip over a grid incl. vertical, horizontal, inverted and 0/360",
-                   "[attitude]", float, double) {
+TEMPLATE_TEST_CASE(
+    "g(I,T) -> solve round trip over a grid incl. vertical, horizontal, inverted and 0/360",
+    "[attitude]", float, double) {
   using S = TestType;
   const S tol = Tol<S>::round_trip_deg;
-  const S inclinations[] = {S(0),     S(1e-6),  S(0.001), S(0.612), S(1),
-                            S(5.004), S(45),    S(90),    S(135),   S(179.99)};
+  const S inclinations[] = {S(0),     S(1e-6), S(0.001), S(0.612), S(1),
+                            S(5.004), S(45),   S(90),    S(135),   S(179.99)};
   const S toolfaces[] = {S(359.999), S(0), S(0.001), S(5), S(45), S(90), S(123.4), S(180), S(270)};
   const bool tiny_is_defined = std::is_same_v<S, double>;  // I = 1e-6°: see the threshold test
   for (const S inc : inclinations) {
@@ -69,7 +70,8 @@ TEMPLATE_TEST_CASE("toolface across 0/360 is continuous and stays in [0, 360)", 
   }
 }
 
-TEMPLATE_TEST_CASE("vertical tool: toolface undefined, inclination valid", "[attitude]", float, double) {
+TEMPLATE_TEST_CASE("vertical tool: toolface undefined, inclination valid", "[attitude]", float,
+                   double) {
   using S = TestType;
   // Straight up, straight up at any scale or unit, and straight down.
   for (const S scale : {S(1), S(5), S(1e-30), S(1e30)}) {
@@ -115,12 +117,15 @@ TEMPLATE_TEST_CASE("toolface threshold 64 eps: I = 1e-6 deg is ok in double, und
     CHECK(tiny.status == AttitudeStatus::toolface_undefined);
     CHECK(tiny.toolface_deg == S(0));
   }
-  CHECK(std::abs(tiny.inclination_deg - S(1e-6)) <= S(1e-6) * S(8) * std::numeric_limits<S>::epsilon());
+  CHECK(std::abs(tiny.inclination_deg - S(1e-6)) <=
+        S(1e-6) * S(8) * std::numeric_limits<S>::epsilon());
 
   // Either side of the threshold angle asin(64 ε), in each scalar.
   const S threshold_deg = balcal::rad_to_deg(std::asin(balcal::toolface_threshold<S>()));
-  const auto above = balcal::solve_attitude_deg<S>(balcal::gravity_vector_deg(S(2) * threshold_deg, S(10)));
-  const auto below = balcal::solve_attitude_deg<S>(balcal::gravity_vector_deg(S(0.5) * threshold_deg, S(10)));
+  const auto above =
+      balcal::solve_attitude_deg<S>(balcal::gravity_vector_deg(S(2) * threshold_deg, S(10)));
+  const auto below =
+      balcal::solve_attitude_deg<S>(balcal::gravity_vector_deg(S(0.5) * threshold_deg, S(10)));
   INFO("threshold " << threshold_deg << "°");
   CHECK(above.status == AttitudeStatus::ok);
   CHECK(below.status == AttitudeStatus::toolface_undefined);
@@ -167,9 +172,10 @@ TEMPLATE_TEST_CASE("wrap_deg_360 into [0, 360)", "[angles]", float, double) {
   struct Case {
     S in, out;
   };
-  const Case cases[] = {{S(0), S(0)},       {S(360), S(0)},    {S(720), S(0)},     {S(-360), S(0)},
-                        {S(-90), S(270)},   {S(450), S(90)},   {S(-450), S(270)},  {S(359.5), S(359.5)},
-                        {S(-0.5), S(359.5)}, {S(180), S(180)}, {S(-180), S(180)},  {S(36000.25), S(0.25)},
+  const Case cases[] = {{S(0), S(0)},      {S(360), S(0)},       {S(720), S(0)},
+                        {S(-360), S(0)},   {S(-90), S(270)},     {S(450), S(90)},
+                        {S(-450), S(270)}, {S(359.5), S(359.5)}, {S(-0.5), S(359.5)},
+                        {S(180), S(180)},  {S(-180), S(180)},    {S(36000.25), S(0.25)},
                         {S(1e-3), S(1e-3)}};
   for (const Case& c : cases) {
     INFO(c.in);
@@ -183,7 +189,8 @@ TEMPLATE_TEST_CASE("wrap_deg_360 into [0, 360)", "[angles]", float, double) {
     CHECK(r < S(360));
   }
   CHECK(std::isnan(balcal::wrap_deg_360(std::numeric_limits<S>::quiet_NaN())));
-  CHECK(balcal::wrap_deg_360(std::numeric_limits<S>::infinity()) == std::numeric_limits<S>::infinity());
+  CHECK(balcal::wrap_deg_360(std::numeric_limits<S>::infinity()) ==
+        std::numeric_limits<S>::infinity());
 }
 
 TEMPLATE_TEST_CASE("wrap_deg_180 into (-180, 180], exact", "[angles]", float, double) {
@@ -191,10 +198,11 @@ TEMPLATE_TEST_CASE("wrap_deg_180 into (-180, 180], exact", "[angles]", float, do
   struct Case {
     S in, out;
   };
-  const Case cases[] = {{S(0), S(0)},       {S(180), S(180)},  {S(-180), S(180)}, {S(540), S(180)},
-                        {S(-540), S(180)},  {S(190), S(-170)}, {S(-190), S(170)}, {S(359), S(-1)},
-                        {S(-359), S(1)},    {S(181), S(-179)}, {S(-179.5), S(-179.5)},
-                        {S(179.5), S(179.5)}, {S(720.25), S(0.25)}, {S(-720.25), S(-0.25)}};
+  const Case cases[] = {{S(0), S(0)},         {S(180), S(180)},       {S(-180), S(180)},
+                        {S(540), S(180)},     {S(-540), S(180)},      {S(190), S(-170)},
+                        {S(-190), S(170)},    {S(359), S(-1)},        {S(-359), S(1)},
+                        {S(181), S(-179)},    {S(-179.5), S(-179.5)}, {S(179.5), S(179.5)},
+                        {S(720.25), S(0.25)}, {S(-720.25), S(-0.25)}};
   for (const Case& c : cases) {
     INFO(c.in);
     CHECK(balcal::wrap_deg_180(c.in) == c.out);
@@ -204,7 +212,8 @@ TEMPLATE_TEST_CASE("wrap_deg_180 into (-180, 180], exact", "[angles]", float, do
   for (const S e : {S(1e-5), S(-1e-5), S(-1e-20), S(-0.001), S(-3.25e-3)}) {
     INFO(e);
     CHECK(balcal::wrap_deg_180(e) == e);
-    CHECK(balcal::wrap_deg_180(e + S(360)) == Approx(double(e)).margin(double(balcal_test::ulp_of_360<S>())));
+    CHECK(balcal::wrap_deg_180(e + S(360)) ==
+          Approx(double(e)).margin(double(balcal_test::ulp_of_360<S>())));
   }
   CHECK(std::isnan(balcal::wrap_deg_180(std::numeric_limits<S>::quiet_NaN())));
 }
@@ -235,8 +244,8 @@ TEMPLATE_TEST_CASE("sincos_deg exact at multiples of 90 deg, accurate elsewhere"
   CHECK(z_up == Vector3<S>(S(0), S(0), S(1)));
 
   const S eps = std::numeric_limits<S>::epsilon();
-  for (const double deg : {30.0, -30.0, 1e-6, 0.612, 44.999, 45.0, 135.0, 200.0, 359.999, 1000.5,
-                           -1000.5}) {
+  for (const double deg :
+       {30.0, -30.0, 1e-6, 0.612, 44.999, 45.0, 135.0, 200.0, 359.999, 1000.5, -1000.5}) {
     const balcal::SinCos<S> sc = balcal::sincos_deg(static_cast<S>(deg));
     const double rad = static_cast<double>(static_cast<S>(deg)) * std::numbers::pi / 180.0;
     INFO(deg << "°");
@@ -259,7 +268,8 @@ TEMPLATE_TEST_CASE("degree and radian variants agree", "[attitude][angles]", flo
     for (const S tf : {S(0.001), S(15), S(100), S(181), S(270), S(359.999)}) {
       INFO("I = " << inc << ", T = " << tf);
       const Vector3<S> gd = balcal::gravity_vector_deg(inc, tf);
-      const Vector3<S> gr = balcal::gravity_vector_rad(balcal::deg_to_rad(inc), balcal::deg_to_rad(tf));
+      const Vector3<S> gr =
+          balcal::gravity_vector_rad(balcal::deg_to_rad(inc), balcal::deg_to_rad(tf));
       CHECK(balcal_test::max_abs_diff(gd, gr) <= S(8) * eps);
       const auto ad = balcal::solve_attitude_deg<S>(gd);
       const auto ar = balcal::solve_attitude_rad<S>(gd);
@@ -267,13 +277,15 @@ TEMPLATE_TEST_CASE("degree and radian variants agree", "[attitude][angles]", flo
       REQUIRE(ar.status == AttitudeStatus::ok);
       CHECK(ar.toolface_rad >= S(0));
       CHECK(ar.toolface_rad < S(2) * std::numbers::pi_v<S>);
-      CHECK(std::abs(balcal::rad_to_deg(ar.inclination_rad) - ad.inclination_deg) <= Tol<S>::round_trip_deg);
-      CHECK(std::abs(balcal::toolface_error_deg(balcal::rad_to_deg(ar.toolface_rad), ad.toolface_deg)) <=
+      CHECK(std::abs(balcal::rad_to_deg(ar.inclination_rad) - ad.inclination_deg) <=
             Tol<S>::round_trip_deg);
+      CHECK(std::abs(balcal::toolface_error_deg(balcal::rad_to_deg(ar.toolface_rad),
+                                                ad.toolface_deg)) <= Tol<S>::round_trip_deg);
     }
   }
   // Near 360° in radians: −tiny + 2π must not give 2π.
-  const auto r = balcal::solve_attitude_rad<S>(Vector3<S>(S(1), -std::numeric_limits<S>::denorm_min(), S(0)));
+  const auto r =
+      balcal::solve_attitude_rad<S>(Vector3<S>(S(1), -std::numeric_limits<S>::denorm_min(), S(0)));
   CHECK(r.toolface_rad >= S(0));
   CHECK(r.toolface_rad < S(2) * std::numbers::pi_v<S>);
 }

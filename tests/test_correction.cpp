@@ -56,7 +56,8 @@ template <class S>
 Correction<S> calibrated(const Design<S>& d, const AffineSensor& sensor) {
   const auto readings = balcal_test::readings_of(d, sensor);
   const balcal::CalibrationResult<S> r = balcal::calibrate(d, readings.span());
-  INFO(d.name << ": " << balcal::to_string(r.status) << " group " << r.group << " figure " << r.figure);
+  INFO(d.name << ": " << balcal::to_string(r.status) << " group " << r.group << " figure "
+              << r.figure);
   REQUIRE(r.ok());
   REQUIRE(r.correction.has_value());
   CHECK(r.group == -1);
@@ -77,8 +78,8 @@ Eigen::Matrix3d known_k() {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("ideal sensor M = g: every method has zero error at every toolface", "[correction]",
-                   float, double) {
+TEMPLATE_TEST_CASE("ideal sensor M = g: every method has zero error at every toolface",
+                   "[correction]", float, double) {
   using S = TestType;
   const AffineSensor ideal = balcal_test::ideal_sensor();
   const S tol = Tol<S>::ideal_deg;
@@ -107,11 +108,11 @@ TEMPLATE_TEST_CASE("ideal sensor M = g: every method has zero error at every too
   CHECK(tc.group_matrix(0) == Matrix3<S>::Identity());
 }
 
-TEMPLATE_TEST_CASE("affine sensor M = K g + b: balance methods and LS are exact at Ic", "[correction]",
-                   float, double) {
+TEMPLATE_TEST_CASE("affine sensor M = K g + b: balance methods and LS are exact at Ic",
+                   "[correction]", float, double) {
   using S = TestType;
   const S tol = Tol<S>::affine_deg;
-  for (const double scale : {1.0, 5.0}) {        // g, and volts at 5 V/g
+  for (const double scale : {1.0, 5.0}) {  // g, and volts at 5 V/g
     for (const std::uint64_t seed : {1u, 2u, 3u}) {
       const AffineSensor sensor = balcal_test::random_affine_sensor(seed, scale);
       for (const double ic_d : calibration_inclinations) {
@@ -132,8 +133,9 @@ TEMPLATE_TEST_CASE("affine sensor M = K g + b: balance methods and LS are exact 
   }
 }
 
-TEMPLATE_TEST_CASE("affine sensor: TC leaves a toolface error of order b/k, far above balance methods",
-                   "[correction][tc]", float, double) {
+TEMPLATE_TEST_CASE(
+    "affine sensor: TC leaves a toolface error of order b/k, far above balance methods",
+    "[correction][tc]", float, double) {
   using S = TestType;
   constexpr double rad = 180.0 / std::numbers::pi;
   for (const double scale : {1.0, 5.0}) {
@@ -152,15 +154,19 @@ TEMPLATE_TEST_CASE("affine sensor: TC leaves a toolface error of order b/k, far 
       std::array<double, 3> tc_max{};
       for (int i = 0; i < 3; ++i) {
         const S ic = static_cast<S>(calibration_inclinations[i]);
-        INFO("seed " << seed << ", scale " << scale << ", I = " << ic << "°, b/k = " << estimate_deg << "°");
+        INFO("seed " << seed << ", scale " << scale << ", I = " << ic << "°, b/k = " << estimate_deg
+                     << "°");
         const auto e = balcal_test::sweep_errors(tc, sensor, ic);
         tc_max[i] = double(e.max_abs_dt_deg);
         double balance_max = 0;
         for (const Method<S>& m : balance_methods(ic)) {
-          balance_max = std::max(balance_max,
-                                 double(balcal_test::sweep_errors(calibrated(m.design, sensor), sensor, ic).max_abs_dt_deg));
+          balance_max =
+              std::max(balance_max,
+                       double(balcal_test::sweep_errors(calibrated(m.design, sensor), sensor, ic)
+                                  .max_abs_dt_deg));
         }
-        INFO("TC max |dT| = " << tc_max[i] << "°, balance methods max |dT| = " << balance_max << "°");
+        INFO("TC max |dT| = " << tc_max[i] << "°, balance methods max |dT| = " << balance_max
+                              << "°");
         CHECK(tc_max[i] >= 100.0 * balance_max);
         CHECK(tc_max[i] >= 100.0 * double(Tol<S>::affine_deg));
         CHECK(tc_max[i] >= estimate_deg / 3.0);
@@ -169,7 +175,8 @@ TEMPLATE_TEST_CASE("affine sensor: TC leaves a toolface error of order b/k, far 
         // Point by point against the closed form, evaluated in double.
         const double ic_rad = double(balcal::deg_to_rad(ic));
         // Rounding of the readings and of C·M, a few ε over sin I (measured 0.4·ε/sin I).
-        const double tol_deg = 4.0 * double(std::numeric_limits<S>::epsilon()) / std::sin(ic_rad) * rad;
+        const double tol_deg =
+            4.0 * double(std::numeric_limits<S>::epsilon()) / std::sin(ic_rad) * rad;
         double worst = 0;
         for (int k = 0; k <= 72; ++k) {
           const S t = S(5) * static_cast<S>(k);
@@ -231,8 +238,8 @@ TEMPLATE_TEST_CASE("matrix layout: a non-symmetric K is recovered as C = K^-1, n
   }
 }
 
-TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)", "[correction][sector]",
-                   float, double) {
+TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)",
+                   "[correction][sector]", float, double) {
   using S = TestType;
   AffineSensor sensor;
   sensor.K = known_k();
@@ -297,9 +304,12 @@ TEMPLATE_TEST_CASE("sector rule applies each quadrant's own matrix when they dif
   const auto r = balcal::calibrate(d, readings.span());
   REQUIRE(r.ok());
   const Correction<S>& c = *r.correction;
-  for (int g = 1; g < 4; ++g) CHECK(balcal_test::max_abs_diff(c.group_matrix(g), c.group_matrix(0)) > S(1e-3));
-  const Matrix3<S> mean = (c.group_matrix(0) + c.group_matrix(1) + c.group_matrix(2) + c.group_matrix(3)) / S(4);
-  CHECK(balcal_test::max_abs_diff(c.matrix(), mean) <= S(8) * std::numeric_limits<S>::epsilon() * mean.norm());
+  for (int g = 1; g < 4; ++g)
+    CHECK(balcal_test::max_abs_diff(c.group_matrix(g), c.group_matrix(0)) > S(1e-3));
+  const Matrix3<S> mean =
+      (c.group_matrix(0) + c.group_matrix(1) + c.group_matrix(2) + c.group_matrix(3)) / S(4);
+  CHECK(balcal_test::max_abs_diff(c.matrix(), mean) <=
+        S(8) * std::numeric_limits<S>::epsilon() * mean.norm());
   for (int k = 0; k < 72; ++k) {
     const S t = S(5) * static_cast<S>(k) + S(2.5);
     const Vector3<S> m = balcal::gravity_vector_deg(ic, t);
@@ -325,8 +335,10 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
     const Correction<S> a = calibrated(balcal::abc_design(ic), balcal_test::ideal_sensor());
     for (int g = 0; g < 4; ++g) {
       INFO("Ic = " << ic << "°, group " << g);
-      CHECK(double(e.group_relative_det(g)) == Approx(si * si * ci * k5).epsilon(double(Tol<S>::det_relative)));
-      CHECK(double(a.group_relative_det(g)) == Approx(si * si * ci * 2.0).epsilon(double(Tol<S>::det_relative)));
+      CHECK(double(e.group_relative_det(g)) ==
+            Approx(si * si * ci * k5).epsilon(double(Tol<S>::det_relative)));
+      CHECK(double(a.group_relative_det(g)) ==
+            Approx(si * si * ci * 2.0).epsilon(double(Tol<S>::det_relative)));
       CHECK(double(a.group_relative_det(g) / e.group_relative_det(g)) ==
             Approx(2.0 / k5).epsilon(2 * double(Tol<S>::det_relative)));
     }
@@ -340,11 +352,14 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
       double norms = 1;
       for (int k = 0; k < 3; ++k) {
         const auto& p = d.positions[d.groups[g][k]];
-        norms *= (kp * balcal::gravity_vector_deg(double(p.inclination_deg), double(p.toolface_deg))).norm();
+        norms *=
+            (kp * balcal::gravity_vector_deg(double(p.inclination_deg), double(p.toolface_deg)))
+                .norm();
       }
       const double expected = std::abs(kp.determinant()) * si * si * ci * k5 / norms;
       INFO("affine, Ic = " << ic << "°, group " << g);
-      CHECK(double(ce.group_relative_det(g)) == Approx(expected).epsilon(double(Tol<S>::det_relative)));
+      CHECK(double(ce.group_relative_det(g)) ==
+            Approx(expected).epsilon(double(Tol<S>::det_relative)));
     }
   }
   // At Ic = 0.612°: quoted in correction.hpp as 1482 (EABC quadrant) and 199 (ABC triplet);
@@ -367,8 +382,8 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
   CHECK(e.group_condition(0) / a.group_condition(0) == Approx(7.465).epsilon(1e-3));
 }
 
-TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", "[correction][failure]",
-                   float, double) {
+TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
+                   "[correction][failure]", float, double) {
   using S = TestType;
   const S ic = S(1.206);
   const AffineSensor ideal = balcal_test::ideal_sensor();
@@ -397,8 +412,8 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", 
   }
 
   SECTION("all positions at I = 0") {
-    for (const Design<S>& d : {balcal::bc_design(S(0)), balcal::abc_design(S(0)), balcal::eabc_design(S(0)),
-                               balcal::eabc_sector_design(S(0))}) {
+    for (const Design<S>& d : {balcal::bc_design(S(0)), balcal::abc_design(S(0)),
+                               balcal::eabc_design(S(0)), balcal::eabc_sector_design(S(0))}) {
       const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span());
       INFO(d.name);
       CHECK(r.status == CalibrationStatus::singular_group);
@@ -415,7 +430,8 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", 
   }
 
   SECTION("a non-finite reading is named by position") {
-    for (const Design<S>& d : {balcal::eabc_design(ic), balcal::ls_design(ic), balcal::tc_design<S>()}) {
+    for (const Design<S>& d :
+         {balcal::eabc_design(ic), balcal::ls_design(ic), balcal::tc_design<S>()}) {
       for (const S bad : {nan, std::numeric_limits<S>::infinity()}) {
         auto rd = balcal_test::readings_of(d, ideal);
         const int pos = d.position_count - 1;
@@ -458,7 +474,8 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", 
   SECTION("ill-conditioned: a tiny max_condition, the figure is the condition number") {
     CalibrationLimits<S> strict;
     strict.max_condition = S(10);
-    for (const Design<S>& d : {balcal::eabc_design(ic), balcal::abc_design(ic), balcal::bc_design(ic)}) {
+    for (const Design<S>& d :
+         {balcal::eabc_design(ic), balcal::abc_design(ic), balcal::bc_design(ic)}) {
       const Correction<S> good = calibrated(d, ideal);
       const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), strict);
       INFO(d.name << ": figure " << r.figure << ", group 0 condition " << good.group_condition(0));
@@ -523,12 +540,13 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix", 
   }
 
   CHECK(std::string(balcal::to_string(CalibrationStatus::singular_group)) == "singular group");
-  CHECK(std::string(balcal::to_string(CalibrationStatus::ill_conditioned_group)) == "ill-conditioned group");
+  CHECK(std::string(balcal::to_string(CalibrationStatus::ill_conditioned_group)) ==
+        "ill-conditioned group");
   CHECK(std::string(balcal::to_string(CalibrationStatus::missing_reading)) == "missing reading");
 }
 
-TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions named", "[correction][averager]",
-                   float, double) {
+TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions named",
+                   "[correction][averager]", float, double) {
   using S = TestType;
   const S ic = S(0.612);
   const Design<S> d = balcal::eabc_design(ic);
@@ -546,7 +564,8 @@ TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions name
     }
     for (int i = 0; i < d.position_count; ++i) {
       CHECK(avg.count(i) == 4);
-      CHECK(balcal_test::max_abs_diff(avg.mean(i), ideal.values[i]) <= S(4) * std::numeric_limits<S>::epsilon());
+      CHECK(balcal_test::max_abs_diff(avg.mean(i), ideal.values[i]) <=
+            S(4) * std::numeric_limits<S>::epsilon());
     }
     const auto r = avg.calibrate(d);
     REQUIRE(r.ok());

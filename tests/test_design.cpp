@@ -147,7 +147,8 @@ TEMPLATE_TEST_CASE("ls_design over a span keeps at most max_design_positions", "
   CHECK(few.positions[4].toolface_deg == S(18));
 }
 
-TEMPLATE_TEST_CASE("equiangular_design reproduces EABC and ABC positions", "[design]", float, double) {
+TEMPLATE_TEST_CASE("equiangular_design reproduces EABC and ABC positions", "[design]", float,
+                   double) {
   using S = TestType;
   for (const S ic : {S(0.612), S(1.206), S(5.004)}) {
     INFO("Ic = " << ic);
@@ -220,17 +221,17 @@ TEMPLATE_TEST_CASE("invalid equiangular parameters give an empty design that cal
   }
 }
 
-TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determinant ratio", "[design][eabc]",
-                   float, double) {
+TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determinant ratio",
+                   "[design][eabc]", float, double) {
   using S = TestType;
   const double k5 = 1.0 - std::cos(30.0 * std::numbers::pi / 180.0);
   const Design<S> eabc = balcal::eabc_design(S(1.206));
   // Twice the area of each quadrant's triangle on the unit circle, from the design's positions.
   for (int q = 0; q < 4; ++q) {
     const auto& t = eabc.groups[q];
-    const double area2 = twice_triangle_area(eabc.positions[t[0]].toolface_deg,
-                                             eabc.positions[t[1]].toolface_deg,
-                                             eabc.positions[t[2]].toolface_deg);
+    const double area2 =
+        twice_triangle_area(eabc.positions[t[0]].toolface_deg, eabc.positions[t[1]].toolface_deg,
+                            eabc.positions[t[2]].toolface_deg);
     INFO("quadrant " << q);
     CHECK(area2 == Approx(k5).epsilon(double(Tol<S>::relative)));
     CHECK(std::abs(area2 - 0.13397) <= 0.5e-5);  // the paper's printed value
@@ -268,8 +269,8 @@ TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determina
   }
 }
 
-TEMPLATE_TEST_CASE("the paper's constants k1..k7 from the EABC design's positions", "[design][eabc]",
-                   float, double) {
+TEMPLATE_TEST_CASE("the paper's constants k1..k7 from the EABC design's positions",
+                   "[design][eabc]", float, double) {
   using S = TestType;
   const Design<S> d = balcal::eabc_design(S(0.612));
   // Quadrant A (group 0): T1 = 0.5·a0, T2 = 1.5·a0, T3 = 2.5·a0 with the interval a0 = 30°.
@@ -285,13 +286,13 @@ TEMPLATE_TEST_CASE("the paper's constants k1..k7 from the EABC design's position
   CHECK(t3 == S(2.5) * a0);
 
   const auto cosd = [](S deg) { return double(balcal::sincos_deg(deg).cos); };
-  const double k1 = cosd(t3);              // cos(2.5 a0) = cos 75°
-  const double k2 = cosd(t2) - cosd(t3);   // cos(1.5 a0) − cos(2.5 a0)
-  const double k3 = cosd(t2);              // cos(1.5 a0) = cos 45°
-  const double k4 = cosd(t1);              // cos(0.5 a0) = cos 15°
-  const double k5 = 1.0 - cosd(a0);        // 1 − cos a0
-  const double k6 = cosd(t3 - t1);         // cos(2 a0) = cos 60°
-  const double k7 = cosd(a0);              // cos a0 = cos 30°
+  const double k1 = cosd(t3);             // cos(2.5 a0) = cos 75°
+  const double k2 = cosd(t2) - cosd(t3);  // cos(1.5 a0) − cos(2.5 a0)
+  const double k3 = cosd(t2);             // cos(1.5 a0) = cos 45°
+  const double k4 = cosd(t1);             // cos(0.5 a0) = cos 15°
+  const double k5 = 1.0 - cosd(a0);       // 1 − cos a0
+  const double k6 = cosd(t3 - t1);        // cos(2 a0) = cos 60°
+  const double k7 = cosd(a0);             // cos a0 = cos 30°
 
   // The paper's printed values, 5 decimals (half a unit of the last digit).
   const double half_unit = 0.5e-5;

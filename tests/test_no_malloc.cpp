@@ -205,7 +205,8 @@ void run_core(Outcome<S>& out) noexcept {
   balcal::CalibrationLimits<S> strict;
   strict.max_condition = S(10);
   record(out, balcal::calibrate(eabc, readings.span(), strict));
-  record(out, balcal::calibrate(designs[5], balcal_test::readings_of(designs[5], sensor).span(), strict));
+  record(out, balcal::calibrate(designs[5], balcal_test::readings_of(designs[5], sensor).span(),
+                                strict));
   const balcal::Design<S> vertical = balcal::ls_design(S(0));
   record(out, balcal::calibrate(vertical, balcal_test::readings_of(vertical, sensor).span()));
   (void)balcal::solve_attitude_rad<S>(Vector3<S>(S(0), S(0), S(1)));
@@ -246,7 +247,8 @@ TEST_CASE("the no-malloc probes detect an allocation in this build type", "[no_m
   CHECK(Eigen::internal::is_malloc_allowed());
 }
 
-TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_malloc]", float, double) {
+TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_malloc]", float,
+                   double) {
   using S = TestType;
   Outcome<S> out;
   no_malloc_probe::reset();

@@ -123,13 +123,16 @@ TEMPLATE_TEST_CASE("dT is wrapped across 0/360 into (-180, 180]", "[stats]", flo
   CHECK(double(r.toolface_error_deg.peak_to_peak) == Approx(4.0).epsilon(double(Tol<S>::stats)));
   CHECK(double(r.toolface_error_deg.max_abs) == Approx(2.0).epsilon(double(Tol<S>::stats)));
   // Σ dT² = 4 + 4 + 0.25 + 0.25 = 8.5: σ = √(8.5/3), RMS = √(8.5/4).
-  CHECK(double(r.toolface_error_deg.std_dev) == Approx(std::sqrt(8.5 / 3)).epsilon(double(Tol<S>::stats)));
-  CHECK(double(r.toolface_error_deg.rms) == Approx(std::sqrt(8.5 / 4)).epsilon(double(Tol<S>::stats)));
+  CHECK(double(r.toolface_error_deg.std_dev) ==
+        Approx(std::sqrt(8.5 / 3)).epsilon(double(Tol<S>::stats)));
+  CHECK(double(r.toolface_error_deg.rms) ==
+        Approx(std::sqrt(8.5 / 4)).epsilon(double(Tol<S>::stats)));
   CHECK(r.inclination_error_deg.count == 4);
   CHECK(r.inclination_error_deg.max_abs == S(0));
 }
 
-TEMPLATE_TEST_CASE("ErrorAccumulator: dI and dT series, exclusions counted", "[stats]", float, double) {
+TEMPLATE_TEST_CASE("ErrorAccumulator: dI and dT series, exclusions counted", "[stats]", float,
+                   double) {
   using S = TestType;
   ErrorAccumulator<S> acc;
   // Five good points carrying the hand series as dI (degrees) and as dT (in 1/64 degree, so that
@@ -137,17 +140,20 @@ TEMPLATE_TEST_CASE("ErrorAccumulator: dI and dT series, exclusions counted", "[s
   constexpr double dt_unit = 1.0 / 64.0;
   for (int i = 0; i < 5; ++i) {
     const S t_ref = S(72) * static_cast<S>(i) + S(1);
-    acc.add(S(2), t_ref, solved(S(2) + static_cast<S>(series[i]), t_ref + static_cast<S>(series[i] * dt_unit)));
+    acc.add(S(2), t_ref,
+            solved(S(2) + static_cast<S>(series[i]), t_ref + static_cast<S>(series[i] * dt_unit)));
   }
   // Excluded from dT, kept in dI (error 2, which changes the dI series, checked below):
   acc.add(S(2), S(10), solved(S(4), S(0), AttitudeStatus::toolface_undefined));  // vertical tool
   acc.add(S(0), S(10), solved(S(2), S(33)));  // reference I = 0: toolface meaningless
   acc.add(S(2), std::numeric_limits<S>::quiet_NaN(), solved(S(4), S(12)));  // no reference toolface
   // Excluded from both:
-  acc.add(S(2), S(10), solved(std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::quiet_NaN(),
-                              AttitudeStatus::non_finite_input));
+  acc.add(S(2), S(10),
+          solved(std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::quiet_NaN(),
+                 AttitudeStatus::non_finite_input));
   acc.add(S(2), S(10), solved(S(0), S(0), AttitudeStatus::zero_vector));
-  acc.add(std::numeric_limits<S>::quiet_NaN(), S(10), solved(S(2), S(10)));  // no reference inclination
+  acc.add(std::numeric_limits<S>::quiet_NaN(), S(10),
+          solved(S(2), S(10)));  // no reference inclination
 
   const auto r = acc.result();
   CHECK(r.point_count == 11);
