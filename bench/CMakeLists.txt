@@ -59,8 +59,17 @@ target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
 target_compile_definitions(bench_solve PRIVATE ${balcal_bench_kernel_defs})
 balcal_add_benchmark(bench_calibrate)
 balcal_add_benchmark(bench_stats)
+if(TARGET balcal_app)
+  # The Monte Carlo engine is app code (src/monte_carlo.hpp).
+  find_package(fmt REQUIRED)
+  balcal_add_benchmark(bench_montecarlo)
+  target_link_libraries(bench_montecarlo PRIVATE balcal_app fmt::fmt)
+endif()
 
 add_custom_target(balcal_benchmarks DEPENDS bench_solve bench_calibrate bench_stats)
+if(TARGET bench_montecarlo)
+  add_dependencies(balcal_benchmarks bench_montecarlo)
+endif()
 
 # --- Smoke tests: every benchmark runs once, on tiny inputs (no timing is checked) -------------
 if(BALCAL_BUILD_TESTS)
@@ -68,6 +77,9 @@ if(BALCAL_BUILD_TESTS)
            COMMAND bench_solve "--benchmark_filter=(/N:1000/|^isa/.*/N:100000/)" --benchmark_min_time=0)
   add_test(NAME bench_calibrate_smoke COMMAND bench_calibrate --benchmark_min_time=0)
   add_test(NAME bench_stats_smoke COMMAND bench_stats --benchmark_min_time=0)
+  if(TARGET bench_montecarlo)
+    add_test(NAME bench_montecarlo_smoke COMMAND bench_montecarlo --benchmark_min_time=0 --trials=4)
+  endif()
 
   # tests/test_batch.cpp again with the scalar fallback and with every instruction set the
   # benchmarks dispatch to that this machine can run.

@@ -335,64 +335,81 @@ struct CellAccumulator {
 
 // --- One trial ---------------------------------------------------------------------------------
 
-/// Per-thread working storage, allocated once.
-struct Scratch {
-  std::vector<Eigen::Vector3d> readings;
-  std::vector<balcal::Correction<double>> corrections;
-  std::vector<char> calibrated;
-
-  explicit Scratch(const StudyLayout& layout)
-      : readings(layout.positions.size()),
-        corrections(layout.calibrations.size()),
-        calibrated(layout.calibrations.size(), 0) {}
-};
-
-void simulate_into(const ErrorModel& model, const StudyLayout& layout, int readings_per_position,
+void simulate_into(const PreparedModel& model, const StudyLayout& layout, int readings_per_position,
                    Rng& rng, std::span<Eigen::Vector3d> out) noexcept {
   for (std::size_t i = 0; i < layout.positions.size(); ++i) {
     const NominalPosition& p = layout.positions[i];
-    const TrueAttitude truth = true_attitude(model, p.inclination_deg, p.toolface_deg, rng);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int r = 0; r < readings_per_position; ++r)
-      sum += simulate_reading_v(model, truth.gravity_g, rng);
-    out[i] = sum / static_cast<double>(readings_per_position);
+    out[i] = simulate_position_mean_v(model, p.inclination_deg, p.toolface_deg,
+                                      readings_per_position, rng);
   }
 }
 
-void run_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
-               Scratch& s, std::vector<CellAccumulator>& acc) noexcept {
-  Rng rng(trial_seed(config.seed, trial));
-  simulate_into(config.model, layout, config.plan.readings_per_position, rng, s.readings);
+}  // namespace
 
+TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
+    : readings(layout.positions.size()),
+      corrections(layout.calibrations.size()),
+      calibrated(layout.calibrations.size(), 0),
+      stats(layout.cells.size()) {}
+
+void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
+                    TrialWorkspace& w) noexcept {
+  Rng rng(trial_seed(config.seed, trial));
+  simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng,
+                w.readings);
+}
+
+std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept {
+  std::size_t ok = 0;
   std::array<Eigen::Vector3d, balcal::max_design_positions> gathered;
   for (std::size_t c = 0; c < layout.calibrations.size(); ++c) {
     const StudyCalibration& k = layout.calibrations[c];
     const std::size_t n = k.session_positions.size();
     for (std::size_t j = 0; j < n; ++j)
-      gathered[j] = s.readings[static_cast<std::size_t>(k.session_positions[j])];
+      gathered[j] = w.readings[static_cast<std::size_t>(k.session_positions[j])];
     const auto r =
         balcal::calibrate<double>(k.design, std::span<const Eigen::Vector3d>(gathered.data(), n));
-    s.calibrated[c] = r.ok() ? 1 : 0;
-    if (r.ok()) s.corrections[c] = *r.correction;
+    w.calibrated[c] = r.ok() ? 1 : 0;
+    if (r.ok()) {
+      w.corrections[c] = *r.correction;
+      ++ok;
+    }
   }
+  return ok;
+}
 
+void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
+                    TrialWorkspace& w) noexcept {
   const std::vector<double>& sets = config.plan.set_inclinations_deg;
   const std::size_t sweep = layout.toolfaces_deg.size();
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
     const StudyCell& cell = layout.cells[i];
-    if (s.calibrated[cell.calibration] == 0) {
-      ++acc[i].failed;
-      continue;
-    }
-    const balcal::Correction<double>& corr = s.corrections[cell.calibration];
+    if (w.calibrated[cell.calibration] == 0) continue;
+    const balcal::Correction<double>& corr = w.corrections[cell.calibration];
     const double inclination = sets[cell.set];
     balcal::ErrorAccumulator<double> errors;
     for (std::size_t t = 0; t < sweep; ++t) {
-      const Eigen::Vector3d& m = s.readings[static_cast<std::size_t>(cell.sweep_begin) + t];
+      const Eigen::Vector3d& m = w.readings[static_cast<std::size_t>(cell.sweep_begin) + t];
       errors.add(inclination, layout.toolfaces_deg[t],
                  balcal::solve_attitude_deg<double>(corr.apply(m)));
     }
-    acc[i].add(errors.result());
+    w.stats[i] = errors.result();
+  }
+}
+
+namespace {
+
+void run_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
+               TrialWorkspace& w, std::vector<CellAccumulator>& acc) noexcept {
+  simulate_trial(config, layout, trial, w);
+  calibrate_trial(layout, w);
+  evaluate_trial(config, layout, w);
+  for (std::size_t i = 0; i < layout.cells.size(); ++i) {
+    if (w.calibrated[layout.cells[i].calibration] == 0) {
+      ++acc[i].failed;
+    } else {
+      acc[i].add(w.stats[i]);
+    }
   }
 }
 
@@ -456,7 +473,7 @@ std::vector<Eigen::Vector3d> simulate_session(const StudyConfig& config, const S
                                               std::uint64_t trial) {
   std::vector<Eigen::Vector3d> out(layout.positions.size());
   Rng rng(trial_seed(config.seed, trial));
-  simulate_into(config.model, layout, config.plan.readings_per_position, rng, out);
+  simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng, out);
   return out;
 }
 
@@ -492,7 +509,7 @@ MonteCarloResult run_monte_carlo(const StudyConfig& config, const StudyLayout& l
   const auto start = std::chrono::steady_clock::now();
   const auto worker = [&]() {
     try {
-      Scratch scratch(layout);
+      TrialWorkspace scratch(layout);
       std::vector<CellAccumulator> acc;
       while (!stop.load(std::memory_order_relaxed)) {
         const std::uint64_t chunk = next_chunk.fetch_add(1);

@@ -29,7 +29,9 @@
 #include <string>
 #include <vector>
 
+#include "balcal/correction.hpp"
 #include "balcal/design.hpp"
+#include "balcal/stats.hpp"
 #include "evaluate.hpp"
 #include "simulate.hpp"
 
@@ -162,6 +164,29 @@ struct MonteCarloResult {
 /// As above with a layout already built from `config`.
 [[nodiscard]] MonteCarloResult run_monte_carlo(const StudyConfig& config,
                                                const StudyLayout& layout);
+
+// --- The stages of one trial (what run_monte_carlo() does per trial; for bench_montecarlo) ----
+
+/// One worker's working storage: allocated once by the constructor, reused by every trial.
+struct TrialWorkspace {
+  std::vector<Eigen::Vector3d> readings;                ///< the session, averaged, volts
+  std::vector<balcal::Correction<double>> corrections;  ///< per layout calibration
+  std::vector<char> calibrated;                         ///< 1 when that calibration succeeded
+  std::vector<balcal::ErrorStats<double>> stats;        ///< per layout cell (calibrated ones)
+
+  explicit TrialWorkspace(const StudyLayout& layout);
+};
+
+/// Stage 1: trial `trial`'s session into w.readings (as simulate_session()).
+void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
+                    TrialWorkspace& w) noexcept;
+
+/// Stage 2: every calibration of the layout from w.readings; returns how many succeeded.
+std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept;
+
+/// Stage 3: the error statistics of every cell whose calibration succeeded into w.stats.
+void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
+                    TrialWorkspace& w) noexcept;
 
 /// The averaged readings of trial `trial`'s session (layout.positions order), volts: what the
 /// engine calibrates and evaluates. For tests and for reproducing one trial.

@@ -173,32 +173,86 @@ TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) n
   return d;
 }
 
-TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
-                           double nominal_toolface_deg,
-                           const TurntableDeviation& deviation) noexcept {
-  TrueAttitude a;
-  a.axis_inclination_deg = quantise(nominal_inclination_deg, model.encoder_resolution_deg) +
-                           deviation.inclination_error_deg;
-  a.axis_toolface_deg =
-      quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg;
+namespace {
 
-  // Up direction in the frame of the (tilted) base.
-  const Eigen::Vector3d up_base =
-      Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
-                      std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
-          .normalized();
+/// Up direction in the frame of the (tilted) base.
+Eigen::Vector3d base_up(const ErrorModel& model) noexcept {
+  return Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
+                         std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
+      .normalized();
+}
+
+/// Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
+Eigen::Matrix3d sensitive_axes(const ErrorModel& model) noexcept {
+  Eigen::Matrix3d axes;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) row(j) += 1e-3 * model.misalignment_mrad[i][j];
+    }
+    axes.row(i) = row.normalized().transpose();
+  }
+  return axes;
+}
+
+struct AxisAngles {
+  double inclination_deg;
+  double toolface_deg;
+};
+
+AxisAngles axis_angles(const ErrorModel& model, double nominal_inclination_deg,
+                       double nominal_toolface_deg, const TurntableDeviation& deviation) noexcept {
+  return {
+      quantise(nominal_inclination_deg, model.encoder_resolution_deg) +
+          deviation.inclination_error_deg,
+      quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg};
+}
+
+Eigen::Vector3d gravity_at(const ErrorModel& model, const Eigen::Vector3d& up_base,
+                           const AxisAngles& axis, const TurntableDeviation& deviation) noexcept {
   // Tilt of the toolface axis in the frame of the inclination axis: wobble plus bearing play.
   const SinCos<double> w = sincos_deg(
-      static_cast<double>(model.wobble_harmonic) * a.axis_toolface_deg + model.wobble_phase_deg);
+      static_cast<double>(model.wobble_harmonic) * axis.toolface_deg + model.wobble_phase_deg);
   const Eigen::Vector3d tilt_rad(deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg),
                                  deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg), 0.0);
   const double tilt_angle = tilt_rad.norm();
   const Eigen::Matrix3d tilt =
       tilt_angle > 0 ? Eigen::AngleAxisd(tilt_angle, tilt_rad / tilt_angle).toRotationMatrix()
                      : Eigen::Matrix3d::Identity();
+  return rotation_z_deg(axis.toolface_deg) * tilt * rotation_y_deg(axis.inclination_deg) * up_base;
+}
 
-  a.gravity_g =
-      rotation_z_deg(a.axis_toolface_deg) * tilt * rotation_y_deg(a.axis_inclination_deg) * up_base;
+Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Matrix3d& axes,
+                                        const Eigen::Vector3d& gravity_g) noexcept {
+  const Eigen::Vector3d a = axes * gravity_g;
+  Eigen::Vector3d f;
+  for (int i = 0; i < 3; ++i) {
+    double cross = 0;
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) cross += model.cross_axis_ug_per_g2[i][j] * a(i) * a(j);
+    }
+    f(i) = (1 + 1e-6 * model.scale_error_ppm[i]) * a(i) + 1e-3 * model.bias_mg[i] +
+           1e-6 * (model.quadratic_ug_per_g2[i] * a(i) * a(i) + cross);
+  }
+  return model.sensitivity_v_per_g * f;
+}
+
+/// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
+double round_to_scale(double v, double scale) noexcept {
+  return std::round(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
+}
+
+}  // namespace
+
+TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+                           double nominal_toolface_deg,
+                           const TurntableDeviation& deviation) noexcept {
+  TrueAttitude a;
+  const AxisAngles axis =
+      axis_angles(model, nominal_inclination_deg, nominal_toolface_deg, deviation);
+  a.axis_inclination_deg = axis.inclination_deg;
+  a.axis_toolface_deg = axis.toolface_deg;
+  a.gravity_g = gravity_at(model, base_up(model), axis, deviation);
   const AttitudeDeg<double> solved = solve_attitude_deg<double>(a.gravity_g);
   a.inclination_deg = solved.inclination_deg;
   a.toolface_deg = solved.toolface_valid() ? solved.toolface_deg : 0.0;
@@ -213,60 +267,87 @@ TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_d
 
 Eigen::Vector3d sensor_output_v(const ErrorModel& model,
                                 const Eigen::Vector3d& gravity_g) noexcept {
-  // Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
-  Eigen::Matrix3d axes;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
-    for (int j = 0; j < 3; ++j) {
-      if (j != i) row(j) += 1e-3 * model.misalignment_mrad[i][j];
-    }
-    axes.row(i) = row.normalized().transpose();
-  }
-  const Eigen::Vector3d a = axes * gravity_g;
-  Eigen::Vector3d f;
-  for (int i = 0; i < 3; ++i) {
-    double cross = 0;
-    for (int j = 0; j < 3; ++j) {
-      if (j != i) cross += model.cross_axis_ug_per_g2[i][j] * a(i) * a(j);
-    }
-    f(i) = (1 + 1e-6 * model.scale_error_ppm[i]) * a(i) + 1e-3 * model.bias_mg[i] +
-           1e-6 * (model.quadratic_ug_per_g2[i] * a(i) * a(i) + cross);
-  }
-  return model.sensitivity_v_per_g * f;
+  return sensor_output_with_axes(model, sensitive_axes(model), gravity_g);
 }
 
 namespace {
 
-double round_to_decimals(double v, int decimals) noexcept {
-  if (decimals < 0) return v;
-  const double scale = std::pow(10.0, decimals);
-  return std::round(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
+double round_scale_of(int decimals) noexcept {
+  return decimals >= 0 ? std::pow(10.0, decimals) : 1.0;
+}
+
+/// The noise (noise_v·N(0, 1) per axis) and the rounding of one reading.
+Eigen::Vector3d noisy_rounded(Eigen::Vector3d v, double noise_v, int decimals, double scale,
+                              Rng& rng) noexcept {
+  if (decimals < 0) {
+    for (int i = 0; i < 3; ++i) v(i) = v(i) + noise_v * rng.normal();
+  } else {
+    for (int i = 0; i < 3; ++i) v(i) = round_to_scale(v(i) + noise_v * rng.normal(), scale);
+  }
+  return v;
 }
 
 }  // namespace
 
 Eigen::Vector3d simulate_reading_v(const ErrorModel& model, const Eigen::Vector3d& gravity_g,
                                    Rng& rng) noexcept {
-  Eigen::Vector3d v = sensor_output_v(model, gravity_g);
-  for (int i = 0; i < 3; ++i) {
-    v(i) =
-        round_to_decimals(v(i) + 1e-6 * model.noise_uv_rms * rng.normal(), model.output_decimals);
-  }
-  return v;
+  return noisy_rounded(sensor_output_v(model, gravity_g), 1e-6 * model.noise_uv_rms,
+                       model.output_decimals, round_scale_of(model.output_decimals), rng);
+}
+
+PreparedModel::PreparedModel(const ErrorModel& m) noexcept
+    : model(m),
+      axes(sensitive_axes(m)),
+      up_base(base_up(m)),
+      noise_v(1e-6 * m.noise_uv_rms),
+      round_scale(round_scale_of(m.output_decimals)) {}
+
+Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inclination_deg,
+                               double nominal_toolface_deg,
+                               const TurntableDeviation& deviation) noexcept {
+  return gravity_at(
+      prepared.model, prepared.up_base,
+      axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation),
+      deviation);
+}
+
+Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
+                                const Eigen::Vector3d& gravity_g) noexcept {
+  return sensor_output_with_axes(prepared.model, prepared.axes, gravity_g);
+}
+
+Eigen::Vector3d reading_from_output_v(const PreparedModel& prepared,
+                                      const Eigen::Vector3d& output_v, Rng& rng) noexcept {
+  return noisy_rounded(output_v, prepared.noise_v, prepared.model.output_decimals,
+                       prepared.round_scale, rng);
+}
+
+Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
+                                         double nominal_inclination_deg,
+                                         double nominal_toolface_deg, int readings,
+                                         Rng& rng) noexcept {
+  const TurntableDeviation d = draw_turntable_deviation(prepared.model, rng);
+  const Eigen::Vector3d out = sensor_output_v(
+      prepared, true_gravity_g(prepared, nominal_inclination_deg, nominal_toolface_deg, d));
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int r = 0; r < readings; ++r) sum += reading_from_output_v(prepared, out, rng);
+  return sum / static_cast<double>(readings);
 }
 
 std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
                                        std::uint64_t seed) {
   validate(SimulationConfig{model, plan, seed}, "simulation");
+  const PreparedModel prepared(model);
   Rng rng(seed);
   std::vector<SimulatedReading> out;
   const std::vector<NominalPosition> positions = plan_positions(plan);
   out.reserve(positions.size() * static_cast<std::size_t>(plan.readings_per_position));
   for (const NominalPosition& p : positions) {
-    const TrueAttitude truth = true_attitude(model, p.inclination_deg, p.toolface_deg, rng);
-    for (int r = 0; r < plan.readings_per_position; ++r) {
-      out.push_back({p, simulate_reading_v(model, truth.gravity_g, rng)});
-    }
+    const TurntableDeviation d = draw_turntable_deviation(model, rng);
+    const Eigen::Vector3d output =
+        sensor_output_v(prepared, true_gravity_g(prepared, p.inclination_deg, p.toolface_deg, d));
+    for (int r = 0; r < plan.readings_per_position; ++r)
+      out.push_back({p, reading_from_output_v(prepared, output, rng)});
   }
   return out;
 }

@@ -206,6 +206,46 @@ struct TrueAttitude {
                                                  const Eigen::Vector3d& gravity_g,
                                                  Rng& rng) noexcept;
 
+// --- The same, prepared for many positions (the Monte Carlo's inner loop) ----------------------
+
+/// The model's constant terms, computed once: the normalised sensitive axes, the base's up
+/// direction and the rounding scale. The functions that take it compute the same doubles, by the
+/// same operations in the same order, as true_attitude(), sensor_output_v() and
+/// simulate_reading_v() (simulate() itself runs on them, so the sample file checks it).
+struct PreparedModel {
+  explicit PreparedModel(const ErrorModel& model) noexcept;
+
+  ErrorModel model;
+  Eigen::Matrix3d axes;     ///< sensitive axes as rows, unit
+  Eigen::Vector3d up_base;  ///< up in the frame of the tilted base, unit
+  double noise_v = 0;       ///< 1e-6·noise_uv_rms, volts
+  double round_scale = 1;   ///< 10^output_decimals (unused when output_decimals < 0)
+};
+
+/// true_attitude(...).gravity_g alone: the true g in the tool frame, unit, g (the attitude is
+/// not solved).
+[[nodiscard]] Eigen::Vector3d true_gravity_g(const PreparedModel& prepared,
+                                             double nominal_inclination_deg,
+                                             double nominal_toolface_deg,
+                                             const TurntableDeviation& deviation) noexcept;
+
+/// sensor_output_v(prepared.model, gravity_g), volts.
+[[nodiscard]] Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
+                                              const Eigen::Vector3d& gravity_g) noexcept;
+
+/// simulate_reading_v() from the noise-free output sensor_output_v() already computed (it does
+/// not change between the readings of one position): noise (3 normal deviates) and rounding.
+[[nodiscard]] Eigen::Vector3d reading_from_output_v(const PreparedModel& prepared,
+                                                    const Eigen::Vector3d& output_v,
+                                                    Rng& rng) noexcept;
+
+/// One position as simulate() records it: its turntable deviation (4 normal deviates), then
+/// `readings` readings (3 each); returns their mean, (Σ readings)/readings, volts.
+[[nodiscard]] Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
+                                                       double nominal_inclination_deg,
+                                                       double nominal_toolface_deg, int readings,
+                                                       Rng& rng) noexcept;
+
 /// One simulated row: the nominal position and one reading.
 struct SimulatedReading {
   NominalPosition nominal;
