@@ -18,6 +18,7 @@
 
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
+#include "balcal/batch.hpp"
 #include "balcal/correction.hpp"
 #include "balcal/stats.hpp"
 #include "input_error.hpp"
@@ -350,7 +351,10 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
     : readings(layout.positions.size()),
       corrections(layout.calibrations.size()),
       calibrated(layout.calibrations.size(), 0),
-      stats(layout.cells.size()) {}
+      stats(layout.cells.size()),
+      solved_inclination_deg(layout.toolfaces_deg.size()),
+      solved_toolface_deg(layout.toolfaces_deg.size()),
+      solved_status(layout.toolfaces_deg.size()) {}
 
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept {
@@ -387,11 +391,17 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
     if (w.calibrated[cell.calibration] == 0) continue;
     const balcal::Correction<double>& corr = w.corrections[cell.calibration];
     const double inclination = sets[cell.set];
+    // The batch solver: the scalar path's statuses, angles within 1e-12°
+    // (include/balcal/batch.hpp).
+    balcal::solve_attitudes_deg<double>(
+        corr,
+        std::span<const Eigen::Vector3d>(
+            w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
+        {w.solved_inclination_deg, w.solved_toolface_deg, w.solved_status});
     balcal::ErrorAccumulator<double> errors;
     for (std::size_t t = 0; t < sweep; ++t) {
-      const Eigen::Vector3d& m = w.readings[static_cast<std::size_t>(cell.sweep_begin) + t];
       errors.add(inclination, layout.toolfaces_deg[t],
-                 balcal::solve_attitude_deg<double>(corr.apply(m)));
+                 {w.solved_inclination_deg[t], w.solved_toolface_deg[t], w.solved_status[t]});
     }
     w.stats[i] = errors.result();
   }

@@ -237,9 +237,25 @@ Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Ma
   return model.sensitivity_v_per_g * f;
 }
 
+/// std::round(x) (halves away from zero) without the libm call, which was 8 % of the simulator:
+/// the baseline x86-64 target has no rounding instruction. Exact: for |x| < 2^52 the truncation
+/// and x − trunc(x) are exact; larger and non-finite x go to std::round.
+double round_half_away(double x) noexcept {
+  if (!(std::abs(x) < 0x1p52)) return std::round(x);
+  const double t = static_cast<double>(static_cast<std::int64_t>(x));
+  const double fraction = x - t;
+  double r = t;
+  if (fraction >= 0.5) {
+    r += 1;
+  } else if (fraction <= -0.5) {
+    r -= 1;
+  }
+  return std::copysign(r, x);  // round(−0.3) is −0
+}
+
 /// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
 double round_to_scale(double v, double scale) noexcept {
-  return std::round(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
+  return round_half_away(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
 }
 
 }  // namespace
