@@ -244,13 +244,10 @@ double round_half_away(double x) noexcept {
   if (!(std::abs(x) < 0x1p52)) return std::round(x);
   const double t = static_cast<double>(static_cast<std::int64_t>(x));
   const double fraction = x - t;
-  double r = t;
-  if (fraction >= 0.5) {
-    r += 1;
-  } else if (fraction <= -0.5) {
-    r -= 1;
-  }
-  return std::copysign(r, x);  // round(−0.3) is −0
+  // Selects, not branches: the fraction's side of ±0.5 is a coin toss, a mispredicted branch.
+  const double up = fraction >= 0.5 ? 1.0 : 0.0;
+  const double down = fraction <= -0.5 ? 1.0 : 0.0;
+  return std::copysign((t + up) - down, x);  // integers below 2^53: exact; round(−0.3) is −0
 }
 
 /// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
@@ -345,8 +342,25 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
   const TurntableDeviation d = draw_turntable_deviation(prepared.model, rng);
   const Eigen::Vector3d out = sensor_output_v(
       prepared, true_gravity_g(prepared, nominal_inclination_deg, nominal_toolface_deg, d));
+  // The readings' normal deviates drawn first, a block at a time (the same sequence): the noise
+  // and rounding arithmetic of a block, divisions included, then overlaps instead of waiting on
+  // each deviate's log and square root in turn.
+  constexpr int block = 8;
+  std::array<double, 3 * block> z;
+  const ErrorModel& m = prepared.model;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int r = 0; r < readings; ++r) sum += reading_from_output_v(prepared, out, rng);
+  for (int first = 0; first < readings; first += block) {
+    const int n = std::min(block, readings - first);
+    for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = rng.normal();
+    for (int r = 0; r < n; ++r) {
+      Eigen::Vector3d v = out;
+      for (int i = 0; i < 3; ++i) {
+        const double noisy = v(i) + prepared.noise_v * z[static_cast<std::size_t>(3 * r + i)];
+        v(i) = m.output_decimals < 0 ? noisy : round_to_scale(noisy, prepared.round_scale);
+      }
+      sum += v;
+    }
+  }
   return sum / static_cast<double>(readings);
 }
 
