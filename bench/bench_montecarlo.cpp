@@ -1,6 +1,7 @@
 // bench_montecarlo: trials per second of the Monte Carlo engine (src/monte_carlo.hpp), i.e.
 // simulate → calibrate → evaluate of one turntable session per trial, and the three stages
-// separately so that the profile split shows in the output itself.
+// separately so that the profile split shows in the output itself, with the floor of the first:
+// the normal deviates a session draws.
 //
 // Configurations: "issue" = issue 5's target (6 methods, 10 inclinations 0.5°…5° in 0.5° steps,
 // per-set protocol, default model and plan: 73 toolfaces, 4 readings per position); "paper" =
@@ -112,6 +113,23 @@ void stage_evaluate(benchmark::State& state, const std::string& name) {
   state.counters["solves"] = static_cast<double>(layout.cells.size() * layout.toolfaces_deg.size());
 }
 
+/// The floor of stage 1: the normal deviates one session draws (4 per position for the turntable,
+/// 3 per reading), from the simulator's generator (Marsaglia polar, glibc log and sqrt), alone.
+void stage_normals(benchmark::State& state, const std::string& name) {
+  const StudyConfig c = config_named(name);
+  const StudyLayout layout = build_study_layout(c);
+  const std::size_t per_trial =
+      layout.positions.size() * static_cast<std::size_t>(4 + 3 * c.plan.readings_per_position);
+  Rng rng(c.seed);
+  for (auto _ : state) {
+    double sum = 0;
+    for (std::size_t k = 0; k < per_trial; ++k) sum += rng.normal();
+    benchmark::DoNotOptimize(sum);
+  }
+  set_trials_rate(state, 1.0);
+  state.counters["normals"] = static_cast<double>(per_trial);
+}
+
 void register_all() {
   for (const std::string name : {"issue", "paper"}) {
     benchmark::RegisterBenchmark(("montecarlo/" + name).c_str(),
@@ -123,6 +141,9 @@ void register_all() {
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("montecarlo/" + name + "/simulate").c_str(),
                                  [name](benchmark::State& s) { stage_simulate(s, name); })
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("montecarlo/" + name + "/simulate/normals").c_str(),
+                                 [name](benchmark::State& s) { stage_normals(s, name); })
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("montecarlo/" + name + "/calibrate").c_str(),
                                  [name](benchmark::State& s) { stage_calibrate(s, name); })
