@@ -45,6 +45,17 @@ if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS OR BALCAL_BUILD_BENCHMARKS)
   target_link_libraries(balcal_core_instances PUBLIC balcal::balcal PRIVATE balcal_warnings)
   target_compile_definitions(balcal_core_instances INTERFACE BALCAL_EXTERN_TEMPLATES)
 endif()
+# The Release half of scripts/test (docs/reliability.md, "What runs where"): the whole suite runs
+# under the asan preset; the Release build adds the checks a sanitizer build masks or cannot make
+# (heap counting, -fno-exceptions builds, per-instruction-set kernels, the benchmarks, Release
+# memory bounds). `balcal_release_check(test target)` labels a test `release` and makes
+# `balcal_release_checks` build its target; scripts/test runs `ctest -L release`.
+add_custom_target(balcal_release_checks)
+function(balcal_release_check test target)
+  set_tests_properties(${test} PROPERTIES LABELS release)
+  add_dependencies(balcal_release_checks ${target})
+endfunction()
+
 if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS)
   add_subdirectory(src)
 endif()

@@ -29,6 +29,15 @@ foreach(src IN LISTS balcal_test_sources)
   endif()
 endforeach()
 
+# In the Release half of scripts/test as well: operator new is counted only without ASan, the
+# 10⁶-row file's memory bound is the Release one, and the golden outputs are checked on the
+# Release app users run.
+foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli)
+  if(TARGET ${t})
+    balcal_release_check(${t} ${t})
+  endif()
+endforeach()
+
 # CLI tests run the balcal executable.
 foreach(t IN ITEMS test_cli test_bad_input test_large_input)
   if(TARGET ${t} AND TARGET balcal_cli)
@@ -103,5 +112,6 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
       balcal_catch_main_noexcept balcal_warnings)
     target_compile_definitions(${name}_noexcept PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_test(NAME ${name}_noexcept COMMAND ${name}_noexcept)
+    balcal_release_check(${name}_noexcept ${name}_noexcept)
   endforeach()
 endif()
