@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -417,6 +418,51 @@ TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobb
   a = balcal::app::true_attitude(m, 2.0, 50.0, d);
   CHECK(a.inclination_deg == Approx(2.001).epsilon(1e-12));
   CHECK(a.toolface_deg == Approx(49.997).epsilon(1e-12));
+}
+
+TEST_CASE("PreparedModel: the same doubles as the per-call functions") {
+  // The default model, and one without rounding, with other tilts and a negative harmonic.
+  ErrorModel other = balcal::app::default_error_model();
+  other.output_decimals = -1;
+  other.base_tilt_inclination_deg = -0.3;
+  other.base_tilt_cross_deg = 0.07;
+  other.wobble_harmonic = -1;
+  other.wobble_phase_deg = -400;
+  other.misalignment_mrad[2][0] = 3;
+  const auto bits = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
+  };
+  for (const ErrorModel& m : {balcal::app::default_error_model(), other}) {
+    const balcal::app::PreparedModel prepared(m);
+    balcal::app::Rng draws(11);
+    for (const double inclination : {0.0, 0.612, 5.004, 90.0}) {
+      for (const double toolface : {0.0, 5.0, 185.0, 355.0, 360.0}) {
+        const balcal::app::TurntableDeviation d = balcal::app::draw_turntable_deviation(m, draws);
+        const Eigen::Vector3d g = balcal::app::true_attitude(m, inclination, toolface, d).gravity_g;
+        REQUIRE(bits(balcal::app::true_gravity_g(prepared, inclination, toolface, d), g));
+        const Eigen::Vector3d out = balcal::app::sensor_output_v(m, g);
+        REQUIRE(bits(balcal::app::sensor_output_v(prepared, g), out));
+        balcal::app::Rng a(7);
+        balcal::app::Rng b(7);
+        REQUIRE(bits(balcal::app::reading_from_output_v(prepared, out, a),
+                     balcal::app::simulate_reading_v(m, g, b)));
+
+        // A position: its deviation, then the readings, averaged (10 readings: a block and a
+        // part, see simulate_position_mean_v()).
+        const auto seed = static_cast<std::uint64_t>(1000 * inclination + toolface);
+        balcal::app::Rng p(seed);
+        balcal::app::Rng q(seed);
+        const Eigen::Vector3d mean =
+            balcal::app::simulate_position_mean_v(prepared, inclination, toolface, 10, p);
+        const Eigen::Vector3d g_q =
+            balcal::app::true_attitude(m, inclination, toolface, q).gravity_g;
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int r = 0; r < 10; ++r) sum += balcal::app::simulate_reading_v(m, g_q, q);
+        REQUIRE(bits(mean, sum / 10.0));
+        REQUIRE(p.next_u64() == q.next_u64());
+      }
+    }
+  }
 }
 
 TEST_CASE("a term switched off does not change the other terms' random numbers") {
