@@ -143,9 +143,22 @@ std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
 
 namespace {
 
+/// std::round(x) (halves away from zero) without the libm call, which was 8 % of the simulator:
+/// the baseline x86-64 target has no rounding instruction. Exact: for |x| < 2^52 the truncation
+/// and x − trunc(x) are exact; larger and non-finite x go to std::round.
+double round_half_away(double x) noexcept {
+  if (!(std::abs(x) < 0x1p52)) return std::round(x);
+  const double t = static_cast<double>(static_cast<std::int64_t>(x));
+  const double fraction = x - t;
+  // Selects, not branches: the fraction's side of ±0.5 is a coin toss, a mispredicted branch.
+  const double up = fraction >= 0.5 ? 1.0 : 0.0;
+  const double down = fraction <= -0.5 ? 1.0 : 0.0;
+  return std::copysign((t + up) - down, x);  // integers below 2^53: exact; round(−0.3) is −0
+}
+
 double quantise(double angle_deg, double resolution_deg) noexcept {
   if (!(resolution_deg > 0)) return angle_deg;
-  return resolution_deg * std::round(angle_deg / resolution_deg);
+  return resolution_deg * round_half_away(angle_deg / resolution_deg);
 }
 
 Eigen::Matrix3d rotation_z_deg(double deg) noexcept {
@@ -235,19 +248,6 @@ Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Ma
            1e-6 * (model.quadratic_ug_per_g2[i] * a(i) * a(i) + cross);
   }
   return model.sensitivity_v_per_g * f;
-}
-
-/// std::round(x) (halves away from zero) without the libm call, which was 8 % of the simulator:
-/// the baseline x86-64 target has no rounding instruction. Exact: for |x| < 2^52 the truncation
-/// and x − trunc(x) are exact; larger and non-finite x go to std::round.
-double round_half_away(double x) noexcept {
-  if (!(std::abs(x) < 0x1p52)) return std::round(x);
-  const double t = static_cast<double>(static_cast<std::int64_t>(x));
-  const double fraction = x - t;
-  // Selects, not branches: the fraction's side of ±0.5 is a coin toss, a mispredicted branch.
-  const double up = fraction >= 0.5 ? 1.0 : 0.0;
-  const double down = fraction <= -0.5 ? 1.0 : 0.0;
-  return std::copysign((t + up) - down, x);  // integers below 2^53: exact; round(−0.3) is −0
 }
 
 /// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
