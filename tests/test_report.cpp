@@ -160,16 +160,24 @@ struct Json {
   double number = 0;
   std::string string;
   std::vector<Json> array;
-  std::vector<std::pair<std::string, Json>> object;  // in document order
+  struct Member;  // key and value; not std::pair, which clang rejects for an incomplete Json
+  std::vector<Member> object;  // in document order
 
-  const Json& operator[](const std::string& key) const {
-    for (const auto& [k, v] : object) {
-      if (k == key) return v;
-    }
-    throw std::out_of_range("no key " + key);
-  }
+  const Json& operator[](const std::string& key) const;
   const Json& operator[](std::size_t i) const { return array.at(i); }
 };
+
+struct Json::Member {
+  std::string key;
+  Json value;
+};
+
+const Json& Json::operator[](const std::string& key) const {
+  for (const auto& [k, v] : object) {
+    if (k == key) return v;
+  }
+  throw std::out_of_range("no key " + key);
+}
 
 class JsonParser {
  public:
@@ -254,7 +262,7 @@ class JsonParser {
         ws();
         std::string k = str();
         expect(':');
-        v.object.emplace_back(std::move(k), value());
+        v.object.push_back({std::move(k), value()});
       } while (eat(','));
       expect('}');
     } else if (c == '[') {
