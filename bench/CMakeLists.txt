@@ -77,8 +77,14 @@ if(BALCAL_BUILD_TESTS)
            COMMAND bench_solve "--benchmark_filter=(/N:1000/|^isa/.*/N:100000/)" --benchmark_min_time=0)
   add_test(NAME bench_calibrate_smoke COMMAND bench_calibrate --benchmark_min_time=0)
   add_test(NAME bench_stats_smoke COMMAND bench_stats --benchmark_min_time=0)
+  # In the Release half of scripts/test (the top CMakeLists.txt): benchmarks are not built with
+  # the sanitizers.
+  balcal_release_check(bench_solve_smoke bench_solve)
+  balcal_release_check(bench_calibrate_smoke bench_calibrate)
+  balcal_release_check(bench_stats_smoke bench_stats)
   if(TARGET bench_montecarlo)
     add_test(NAME bench_montecarlo_smoke COMMAND bench_montecarlo --benchmark_min_time=0 --trials=4)
+    balcal_release_check(bench_montecarlo_smoke bench_montecarlo)
   endif()
 
   # tests/test_batch.cpp again with the scalar fallback and with every instruction set the
@@ -97,6 +103,7 @@ if(BALCAL_BUILD_TESTS)
       target_compile_options(test_batch_${suffix} PRIVATE ${ARG_OPTIONS})
       target_compile_definitions(test_batch_${suffix} PRIVATE ${ARG_DEFINITIONS})
       add_test(NAME test_batch_${suffix} COMMAND test_batch_${suffix})
+      balcal_release_check(test_batch_${suffix} test_batch_${suffix})
     endfunction()
     balcal_add_batch_test(scalar DEFINITIONS BALCAL_BATCH_SIMD=0)
     if(balcal_x86 AND xsimd_FOUND)
