@@ -382,6 +382,34 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
   CHECK(e.group_condition(0) / a.group_condition(0) == Approx(7.465).epsilon(1e-3));
 }
 
+TEMPLATE_TEST_CASE("figures are scale-free: readings of any magnitude calibrate alike",
+                   "[correction][eabc]", float, double) {
+  // Raw counts or microvolts: the relative determinant and the condition number must not
+  // depend on the unit. In float the product of three column norms overflows above ~1e13 and
+  // underflows below ~1e-13; the figures are computed so that neither happens.
+  using S = TestType;
+  const S ic = S(1.206);
+  const Design<S> d = balcal::eabc_design(ic);
+  const Correction<S> unit = calibrated(d, balcal_test::ideal_sensor());
+  const S tol = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
+  for (const double scale : {1e-20, 1e-14, 1e14, 1e20}) {
+    AffineSensor sensor = balcal_test::ideal_sensor();
+    sensor.scale = scale;
+    const auto r = balcal::calibrate(d, balcal_test::readings_of(d, sensor).span());
+    INFO("scale " << scale << ", status " << balcal::to_string(r.status) << ", figure "
+                  << r.figure);
+    REQUIRE(r.ok());
+    for (int g = 0; g < r.correction->group_count(); ++g) {
+      CHECK(r.correction->group_relative_det(g) == Approx(unit.group_relative_det(g)).epsilon(tol));
+      CHECK(r.correction->group_condition(g) == Approx(unit.group_condition(g)).epsilon(tol));
+    }
+    // C absorbs the scale: applied to a scaled reading it gives the unit-sensor result.
+    const Vector3<S> g_true = balcal::gravity_vector_deg(S(3), S(40));
+    const Vector3<S> g = r.correction->apply(sensor.reading<S>(g_true));
+    CHECK((g - g_true).norm() < S(100) * std::numeric_limits<S>::epsilon());
+  }
+}
+
 TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
                    "[correction][failure]", float, double) {
   using S = TestType;

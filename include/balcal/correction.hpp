@@ -172,11 +172,18 @@ template <class Scalar>
 }
 
 /// |det m| / (‖m₀‖‖m₁‖‖m₂‖): Hadamard's ratio, scale-free, 0 for dependent columns.
+/// Computed as |det| of the unit columns, each norm scaled (stableNorm), so that readings of any
+/// magnitude give the same figure: the product of three norms under- or overflows in float
+/// beyond about 1e∓13 (raw counts of a 24-bit converter reach 1e7).
 template <class Scalar>
 [[nodiscard]] Scalar relative_determinant(const Matrix3<Scalar>& m) noexcept {
-  const Scalar norms = m.col(0).norm() * m.col(1).norm() * m.col(2).norm();
-  if (!(norms > Scalar(0))) return Scalar(0);
-  return std::abs(m.determinant()) / norms;
+  Matrix3<Scalar> unit;
+  for (int k = 0; k < 3; ++k) {
+    const Scalar norm = m.col(k).stableNorm();
+    if (!(norm > Scalar(0))) return Scalar(0);
+    unit.col(k) = m.col(k) / norm;
+  }
+  return std::abs(unit.determinant());
 }
 
 /// A singular matrix (infinite condition) is rejected whatever the limit says: a caller that
