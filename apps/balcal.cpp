@@ -1,4 +1,5 @@
-// The balcal command-line app: `balcal stats`, `balcal calibrate`, `balcal simulate`.
+// The balcal command-line app: `balcal stats`, `balcal calibrate`, `balcal simulate`,
+// `balcal design`, `balcal apply`.
 // Exit codes: 0 success, 2 bad input or bad usage, 1 any other failure.
 
 #include <exception>
@@ -14,7 +15,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "balcal: accelerometer attitude correction for drilling tools near vertical.\n"
       "Computes correction matrices from turntable calibration positions (TC, BC, ABC, EABC,\n"
-      "EABC-sector, LS) and the paper's error tables; simulates turntable data.\n"
+      "EABC-sector, LS) and the paper's error tables; simulates turntable data; replays survey\n"
+      "logs through a correction (`balcal apply`).\n"
       "Run `balcal stats` for the error tables of the bundled sample.",
       "balcal"};
   app.set_version_flag("--version", std::string("balcal ") + balcal::version_string);
@@ -23,6 +25,7 @@ int main(int argc, char** argv) {
   balcal::cli::add_calibrate_command(app);
   balcal::cli::add_simulate_command(app);
   balcal::cli::add_design_command(app);
+  balcal::cli::add_apply_command(app);
 
   try {
     app.parse(argc, argv);

@@ -15,5 +15,7 @@ void add_calibrate_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 /// `balcal design`: predicted errors of designs, analytic and Monte Carlo (cmd_design.cpp).
 void add_design_command(CLI::App& app);
+/// `balcal apply`: a survey log replayed through a correction (cmd_apply.cpp).
+void add_apply_command(CLI::App& app);
 
 }  // namespace balcal::cli

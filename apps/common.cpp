@@ -12,6 +12,17 @@
 namespace balcal::cli {
 
 void add_data_options(CLI::App& cmd, DataOptions& options) {
+  add_tolerance_options(cmd, options);
+  cmd.add_option("--cal-inclination", options.cal_inclination,
+                 "'per-set': each set is calibrated from its own positions (the paper's "
+                 "protocol); a number X (degrees): the set nearest X calibrates every set")
+      ->capture_default_str();
+  cmd.add_option("--cal", options.cal_file,
+                 "Take TC's calibration positions (x-up I=90° T=0°, y-up I=90° T=90°, z-up I=0°) "
+                 "from this CSV instead of the data files");
+}
+
+void add_tolerance_options(CLI::App& cmd, DataOptions& options) {
   cmd.add_option("--set-tolerance", options.set_tolerance_deg,
                  "Positions whose reference inclinations agree within this many degrees form one "
                  "inclination set (degrees)")
@@ -22,13 +33,6 @@ void add_data_options(CLI::App& cmd, DataOptions& options) {
                  "toolface agree within this many degrees (degrees)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd.add_option("--cal-inclination", options.cal_inclination,
-                 "'per-set': each set is calibrated from its own positions (the paper's "
-                 "protocol); a number X (degrees): the set nearest X calibrates every set")
-      ->capture_default_str();
-  cmd.add_option("--cal", options.cal_file,
-                 "Take TC's calibration positions (x-up I=90° T=0°, y-up I=90° T=90°, z-up I=0°) "
-                 "from this CSV instead of the data files");
 }
 
 std::string sample_data_path() {
@@ -122,6 +126,28 @@ std::vector<app::Method> parse_methods(const std::string& text) {
   }
   if (methods.empty()) throw app::InputError("--methods", 0, "", "no method given");
   return methods;
+}
+
+app::Method parse_one_method(const std::string& name) {
+  const auto method = app::parse_method(name);
+  if (!method) {
+    throw app::InputError(
+        "--method", 0, "",
+        "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+  }
+  return *method;
+}
+
+app::CalibrationExport calibrate_method(const DataOptions& options, app::Method method) {
+  const app::Evaluation evaluation = load_and_evaluate(options, {method});
+  app::CalibrationExport calibration = app::make_calibration_export(evaluation, method);
+  if (calibration.entries.empty()) {
+    std::string reason =
+        calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;
+    throw app::InputError(evaluation.source, 0, "",
+                          std::string(app::method_name(method)) + " cannot calibrate: " + reason);
+  }
+  return calibration;
 }
 
 }  // namespace balcal::cli

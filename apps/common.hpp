@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "calibration_export.hpp"
 #include "dataset.hpp"
 #include "evaluate.hpp"
 
@@ -24,6 +25,9 @@ struct DataOptions {
 
 /// Registers --set-tolerance, --position-tolerance, --cal-inclination and --cal on `cmd`.
 void add_data_options(CLI::App& cmd, DataOptions& options);
+
+/// Registers only --set-tolerance and --position-tolerance (degrees), as add_data_options does.
+void add_tolerance_options(CLI::App& cmd, DataOptions& options);
 
 /// The bundled sample, data/sample_turntable.csv.
 [[nodiscard]] std::string sample_data_path();
@@ -45,5 +49,14 @@ void add_data_options(CLI::App& cmd, DataOptions& options);
 
 /// Parses a comma-separated method list ("TC,ABC,EABC"). Throws InputError on an unknown name.
 [[nodiscard]] std::vector<app::Method> parse_methods(const std::string& text);
+
+/// Parses one method name. Throws InputError ("--method: unknown method ...") when unknown.
+[[nodiscard]] app::Method parse_one_method(const std::string& name);
+
+/// The corrections of `method` as `balcal calibrate` computes them: load_and_evaluate() and
+/// make_calibration_export(). Throws InputError ("<source>: M cannot calibrate: <reason>") when
+/// the method calibrates no set.
+[[nodiscard]] app::CalibrationExport calibrate_method(const DataOptions& options,
+                                                      app::Method method);
 
 }  // namespace balcal::cli

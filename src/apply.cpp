@@ -1,0 +1,396 @@
+/// \file apply.cpp
+/// `balcal apply`: block-wise reader of survey logs, the batch solve and the output CSV
+/// (docs/apply.md).
+
+#include "apply.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <istream>
+#include <iterator>
+#include <limits>
+#include <optional>
+#include <ostream>
+#include <string_view>
+#include <system_error>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "balcal/batch.hpp"
+#include "input_error.hpp"
+
+namespace balcal::app {
+namespace {
+
+// The tokenizer below follows src/turntable_csv.cpp (docs/csv.md) rule for rule; that file keeps
+// its helpers private, so they are repeated here rather than shared.
+
+constexpr std::array<std::string_view, 3> kRequired{"ax", "ay", "az"};
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
+
+[[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+[[nodiscard]] std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+void split(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  for (;;) {
+    const auto comma = line.find(',');
+    out.push_back(trim(line.substr(0, comma)));
+    if (comma == std::string_view::npos) return;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+/// At most 40 characters, control bytes as \xNN (as the turntable reader quotes).
+[[nodiscard]] std::string quote(std::string_view s) {
+  constexpr std::size_t kMax = 40;
+  std::string q = "'";
+  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7F) {
+      constexpr std::string_view hex = "0123456789ABCDEF";
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 0xF];
+    } else {
+      q += static_cast<char>(c);
+    }
+  }
+  if (s.size() > kMax) q += "...";
+  return q + "'";
+}
+
+enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
+
+[[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept {
+  if (s.empty()) return NumberStatus::empty;
+  std::string_view body = s;
+  if (body.front() == '+') {
+    body.remove_prefix(1);
+    if (body.empty() || body.front() == '-' || body.front() == '+')
+      return NumberStatus::not_a_number;
+  }
+  const char* last = body.data() + body.size();
+  const auto [ptr, ec] = std::from_chars(body.data(), last, value, std::chars_format::general);
+  if (ec == std::errc::invalid_argument || ptr != last) return NumberStatus::not_a_number;
+  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
+  if (ec != std::errc{}) return NumberStatus::not_a_number;
+  if (!std::isfinite(value)) return NumberStatus::non_finite;
+  return NumberStatus::ok;
+}
+
+/// One block of rows: readings and, per row, the kept fields joined as "k1,k2,...,".
+struct Block {
+  std::vector<double> ax, ay, az;
+  std::string kept;
+  std::vector<std::size_t> kept_end;  ///< end offset of each row's kept text in `kept`
+
+  void clear() {
+    ax.clear();
+    ay.clear();
+    az.clear();
+    kept.clear();
+    kept_end.clear();
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return ax.size(); }
+};
+
+/// Streams a log: the header on construction, then blocks of rows. Throws InputError.
+class LogReader {
+ public:
+  LogReader(std::istream& in, const std::string& source, const std::vector<std::string>& keep)
+      : in_(in), source_(source) {
+    if (!next_content_line())
+      throw InputError(source_, 0, "",
+                       "no header row (the file is empty or holds only comments and blank lines)");
+    header_line_ = line_no_;
+    split(line_, fields_);
+    names_.assign(fields_.begin(), fields_.end());
+    map_header(keep);
+  }
+
+  /// Appends up to `max_rows` rows to `b` (cleared first); returns false at the end of the file.
+  bool read_block(Block& b, std::size_t max_rows) {
+    b.clear();
+    while (b.size() < max_rows && next_content_line()) parse_row(b);
+    if (b.size() == 0 && rows_ == 0)
+      throw InputError(source_, header_line_, "",
+                       "no data rows (the header is the last line that is not a comment or blank)");
+    return b.size() > 0;
+  }
+
+  [[nodiscard]] std::size_t rows() const noexcept { return rows_; }
+
+ private:
+  /// Advances to the next line that is neither blank nor a comment; false at the end.
+  bool next_content_line() {
+    while (std::getline(in_, raw_)) {
+      ++line_no_;
+      std::string_view line = raw_;
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (line_no_ == 1) {
+        if (line.starts_with(kBom)) {
+          line.remove_prefix(kBom.size());
+        } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
+          throw InputError(source_, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
+        }
+      }
+      const std::string_view content = trim(line);
+      if (content.empty() || content.front() == '#') continue;
+      line_ = line;
+      return true;
+    }
+    if (in_.bad())
+      throw InputError(source_, 0, "", "read error after line " + std::to_string(line_no_));
+    return false;
+  }
+
+  [[nodiscard]] std::string header_list() const {
+    std::string s;
+    for (std::size_t i = 0; i < names_.size(); ++i) s += (i ? ", " : "") + quote(names_[i]);
+    return s;
+  }
+
+  [[nodiscard]] std::size_t find_unique(const std::string& name) const {
+    constexpr auto kNone = static_cast<std::size_t>(-1);
+    std::size_t found = kNone;
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (names_[i] != name) continue;
+      if (found != kNone)
+        throw InputError(source_, header_line_, name,
+                         "duplicated column (fields " + std::to_string(found + 1) + " and " +
+                             std::to_string(i + 1) + " of the header)");
+      found = i;
+    }
+    return found;
+  }
+
+  void map_header(const std::vector<std::string>& keep) {
+    constexpr auto kNone = static_cast<std::size_t>(-1);
+    for (std::size_t r = 0; r < kRequired.size(); ++r) {
+      const std::string name(kRequired[r]);
+      required_[r] = find_unique(name);
+      if (required_[r] != kNone) continue;
+      bool numeric = true;
+      for (const auto f : fields_) {
+        double v = 0;
+        if (parse_number(f, v) != NumberStatus::ok) numeric = false;
+      }
+      if (numeric)
+        throw InputError(source_, header_line_, "",
+                         "no header row: the first line that is not a comment or blank holds "
+                         "numbers; it must name the columns ax, ay, az");
+      std::string message =
+          "missing required column (required: ax, ay, az; the header has " + header_list() + ")";
+      if (names_.size() == 1 &&
+          (names_[0].find(';') != std::string::npos || names_[0].find('\t') != std::string::npos))
+        message += "; the field separator must be a comma, not a semicolon or tab";
+      throw InputError(source_, header_line_, name, message);
+    }
+    for (const std::string& k : keep) {
+      const std::size_t i = find_unique(k);
+      if (i == kNone)
+        throw InputError(source_, header_line_, k,
+                         "--keep names a column the header does not have (the header has " +
+                             header_list() + ")");
+      keep_.push_back(i);
+    }
+  }
+
+  void parse_row(Block& b) {
+    split(line_, fields_);
+    if (fields_.size() != names_.size()) {
+      const std::string column = fields_.size() < names_.size() ? names_[fields_.size()] : "";
+      throw InputError(source_, line_no_, column,
+                       std::string(fields_.size() < names_.size() ? "too few" : "too many") +
+                           " fields: expected " + std::to_string(names_.size()) +
+                           " (as in the header), found " + std::to_string(fields_.size()));
+    }
+    // Required fields in file order, so the first bad one of the row is reported.
+    std::array<double, 3> v{};
+    std::array<std::size_t, 3> order{0, 1, 2};
+    std::sort(order.begin(), order.end(),
+              [this](std::size_t a, std::size_t c) { return required_[a] < required_[c]; });
+    for (const std::size_t r : order) {
+      const std::string_view f = fields_[required_[r]];
+      const auto fail = [&](const std::string& message) {
+        throw InputError(source_, line_no_, std::string(kRequired[r]),
+                         "field " + std::to_string(required_[r] + 1) + ": " + message);
+      };
+      switch (parse_number(f, v[r])) {
+        case NumberStatus::ok: break;
+        case NumberStatus::empty: fail("empty field (a number is required)"); break;
+        case NumberStatus::not_a_number: fail("not a number: " + quote(f)); break;
+        case NumberStatus::non_finite:
+          fail("non-finite value " + quote(f) + " (NaN and infinity are not accepted)");
+          break;
+        case NumberStatus::out_of_range:
+          fail("number " + quote(f) + " is out of the range of a double");
+          break;
+      }
+    }
+    b.ax.push_back(v[0]);
+    b.ay.push_back(v[1]);
+    b.az.push_back(v[2]);
+    for (const std::size_t k : keep_) {
+      b.kept.append(fields_[k]);
+      b.kept.push_back(',');
+    }
+    b.kept_end.push_back(b.kept.size());
+    ++rows_;
+  }
+
+  std::istream& in_;
+  const std::string& source_;
+  std::string raw_;
+  std::string_view line_;
+  std::vector<std::string_view> fields_;
+  std::vector<std::string> names_;
+  std::array<std::size_t, 3> required_{};
+  std::vector<std::size_t> keep_;
+  long line_no_ = 0;
+  long header_line_ = 0;
+  std::size_t rows_ = 0;
+};
+
+[[nodiscard]] unsigned thread_count(unsigned requested) noexcept {
+  if (requested != 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : hw;
+}
+
+/// Solves one block in Scalar and appends its output rows to `text`.
+template <class Scalar>
+void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
+                      const balcal::ParallelOptions& parallel, std::vector<Scalar>& work,
+                      std::vector<balcal::AttitudeStatus>& status, std::string& text) {
+  const std::size_t n = b.size();
+  work.resize(5 * n);
+  status.resize(n);
+  Scalar* const x = work.data();
+  Scalar* const y = x + n;
+  Scalar* const z = y + n;
+  Scalar* const inc = z + n;
+  Scalar* const tf = inc + n;
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = static_cast<Scalar>(b.ax[i]);
+    y[i] = static_cast<Scalar>(b.ay[i]);
+    z[i] = static_cast<Scalar>(b.az[i]);
+  }
+  (void)balcal::solve_attitudes_deg_parallel<Scalar>(
+      parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},
+      balcal::AttitudeColumns<Scalar>{{inc, n}, {tf, n}, {status.data(), n}});
+  // max_digits10: 17 for double, 9 for float (reads back to the same value).
+  constexpr int digits = std::numeric_limits<Scalar>::max_digits10;
+  auto it = std::back_inserter(text);
+  std::size_t begin = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    text.append(b.kept, begin, b.kept_end[i] - begin);
+    begin = b.kept_end[i];
+    const balcal::AttitudeStatus s = status[i];
+    // Angles that mean nothing are empty fields, never "nan" or a placeholder 0.
+    const bool inc_valid =
+        s == balcal::AttitudeStatus::ok || s == balcal::AttitudeStatus::toolface_undefined;
+    if (inc_valid) fmt::format_to(it, "{:.{}g}", inc[i], digits);
+    text.push_back(',');
+    if (s == balcal::AttitudeStatus::ok) fmt::format_to(it, "{:.{}g}", tf[i], digits);
+    text.push_back(',');
+    text.append(status_name(s));
+    text.push_back('\n');
+  }
+}
+
+}  // namespace
+
+const char* status_name(balcal::AttitudeStatus s) noexcept {
+  switch (s) {
+    case balcal::AttitudeStatus::ok: return "ok";
+    case balcal::AttitudeStatus::toolface_undefined: return "toolface_undefined";
+    case balcal::AttitudeStatus::zero_vector: return "zero_vector";
+    case balcal::AttitudeStatus::non_finite_input: return "non_finite_input";
+  }
+  return "unknown";
+}
+
+std::size_t validate_log(std::istream& in, const std::string& source, const ApplyOptions& options) {
+  LogReader reader(in, source, options.keep);
+  Block block;
+  while (reader.read_block(block, options.block_rows)) {
+  }
+  return reader.rows();
+}
+
+std::size_t apply_log(std::istream& in, const std::string& source,
+                      const balcal::Correction<double>& correction, const ApplyOptions& options,
+                      std::ostream& out) {
+  LogReader reader(in, source, options.keep);
+  const balcal::ParallelOptions parallel{thread_count(options.threads)};
+  std::optional<balcal::Correction<float>> correction_f;
+  if (options.scalar == ApplyScalar::f32) correction_f = to_float_correction(correction);
+
+  std::string text;
+  for (const std::string& k : options.keep) text.append(k).push_back(',');
+  text.append("inclination_deg,toolface_deg,status\n");
+  out << text;
+
+  Block block;
+  std::vector<double> work_d;
+  std::vector<float> work_f;
+  std::vector<balcal::AttitudeStatus> status;
+  while (reader.read_block(block, options.block_rows == 0 ? 1 : options.block_rows)) {
+    text.clear();
+    if (correction_f) {
+      solve_and_format(block, *correction_f, parallel, work_f, status, text);
+    } else {
+      solve_and_format(block, correction, parallel, work_d, status, text);
+    }
+    out << text;
+  }
+  return reader.rows();
+}
+
+balcal::Correction<float> to_float_correction(const balcal::Correction<double>& c) {
+  // W = identity exactly (gravity at I = 90°, T = 0° and 90°, and I = 0° is exact), so
+  // calibrating in float from S = C⁻¹ gives back C, rounded to float.
+  balcal::Design<float> design;
+  design.name = "float copy";
+  design.rule = c.rule();
+  design.sector_origin_deg = static_cast<float>(c.sector_origin_deg());
+  std::array<balcal::Vector3<float>, balcal::max_design_positions> readings{};
+  const auto add_group = [&](const balcal::Matrix3<double>& m) {
+    const balcal::Matrix3<double> s = m.inverse();
+    const int first = design.position_count;
+    constexpr std::array<balcal::Position<float>, 3> axes{{{90, 0}, {90, 90}, {0, 0}}};
+    for (int k = 0; k < 3; ++k) {
+      design.positions[static_cast<std::size_t>(first + k)] = axes[static_cast<std::size_t>(k)];
+      readings[static_cast<std::size_t>(first + k)] = s.col(k).cast<float>();
+    }
+    design.position_count += 3;
+    if (design.rule != balcal::CombineRule::least_squares)
+      design.groups[static_cast<std::size_t>(design.group_count++)] = {first, first + 1, first + 2};
+  };
+  if (c.rule() == balcal::CombineRule::sector) {
+    for (int g = 0; g < c.group_count(); ++g) add_group(c.group_matrix(g));
+  } else {
+    // Mean and least squares apply matrix() only.
+    add_group(c.matrix());
+  }
+  const auto result = balcal::calibrate<float>(
+      design, std::span<const balcal::Vector3<float>>(
+                  readings.data(), static_cast<std::size_t>(design.position_count)));
+  if (!result.ok())
+    throw InputError("--scalar float", 0, "",
+                     std::string("the correction cannot be represented in float: ") +
+                         balcal::to_string(result.status));
+  return *result.correction;
+}
+
+}  // namespace balcal::app

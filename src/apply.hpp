@@ -1,0 +1,49 @@
+#pragma once
+/// \file apply.hpp
+/// `balcal apply` (docs/apply.md): replays a survey log of raw readings (columns ax, ay, az in
+/// the calibration's unit) through a Correction and writes inclination, toolface (degrees) and
+/// the solve status per row. The log is read in blocks, so memory is bounded by the block size,
+/// not by the file.
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "balcal/correction.hpp"
+
+namespace balcal::app {
+
+/// Scalar type of the correction and the solve.
+enum class ApplyScalar { f64, f32 };
+
+struct ApplyOptions {
+  std::vector<std::string> keep;  ///< log columns copied to the output, in this order
+  ApplyScalar scalar = ApplyScalar::f64;
+  unsigned threads = 0;               ///< 0: std::thread::hardware_concurrency()
+  std::size_t block_rows = 1u << 16;  ///< rows read, solved and written at a time
+};
+
+/// Reads the whole log without solving (the first pass before writing to a stream that cannot be
+/// taken back). Returns the number of data rows. Throws InputError (file, line, column) on any
+/// problem apply_log() would report.
+std::size_t validate_log(std::istream& in, const std::string& source, const ApplyOptions& options);
+
+/// Reads the log, solves every row through `correction` with solve_attitudes_deg_parallel() and
+/// writes the output CSV (header `KEEP...,inclination_deg,toolface_deg,status`) to `out`. Returns
+/// the number of data rows. Throws InputError on bad input, possibly after writing some blocks:
+/// the caller must discard `out` then. Output does not depend on options.threads.
+std::size_t apply_log(std::istream& in, const std::string& source,
+                      const balcal::Correction<double>& correction, const ApplyOptions& options,
+                      std::ostream& out);
+
+/// The float version of `c`: the same rule, group structure and sector origin, each matrix
+/// rounded to float (recalibrated in float from exactly identity W and S = C⁻¹, so the result is
+/// C within a few float roundings times cond(C)). Throws InputError when float cannot hold it.
+[[nodiscard]] balcal::Correction<float> to_float_correction(const balcal::Correction<double>& c);
+
+/// The output name of a status: the AttitudeStatus enumerator ("ok", "toolface_undefined",
+/// "zero_vector", "non_finite_input").
+[[nodiscard]] const char* status_name(balcal::AttitudeStatus s) noexcept;
+
+}  // namespace balcal::app
