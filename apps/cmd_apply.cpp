@@ -25,6 +25,7 @@ struct ApplyCommandOptions {
   std::string method;
   std::string scalar = "double";
   std::string keep;
+  std::string cal_file;
   unsigned threads = 0;
   DataOptions data;
 };
@@ -81,7 +82,9 @@ void run_apply(const ApplyCommandOptions& o) {
   if (o.log == "-")
     throw app::InputError("-", 0, "", "reading the log from stdin is not supported; give a file");
   // Calibrate first: a bad calibration file fails before any output exists.
-  const balcal::Correction<double> correction = resolve_correction(o.data, o.method);
+  DataOptions data = o.data;
+  data.files = {o.cal_file};
+  const balcal::Correction<double> correction = resolve_correction(data, o.method);
 
   const auto open_log = [&o] {
     std::ifstream in(o.log, std::ios::binary);
@@ -153,8 +156,8 @@ void add_apply_command(CLI::App& app) {
       "--cal-inclination 1.2 --keep time -o attitudes.csv");
   cmd->add_option("log", options->log, "Survey log CSV (a file; stdin is not accepted)")
       ->required();
-  cmd->add_option("--cal", options->data.files,
-                  "Turntable calibration CSV(s) (docs/csv.md), as `balcal calibrate FILE...`")
+  cmd->add_option("--cal", options->cal_file,
+                  "Turntable calibration CSV (docs/csv.md), as `balcal calibrate FILE`")
       ->required();
   cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
       ->required();

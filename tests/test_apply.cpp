@@ -333,6 +333,15 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
   INFO(tc.err);
   CHECK(tc.exit_code == 0);
   CHECK(count_lines(tc.out) == 2);
+  // Options before the log: --cal takes one value.
+  CHECK(run_balcal("apply --cal '" + cal.string() + "' '" + log.string() + "' --method TC").out ==
+        tc.out);
+  // An existing OUT is left as it was when the run fails.
+  const auto out = dir / "keep_me.csv";
+  write_file(out, "old\n");
+  CHECK(run_balcal("apply '" + log.string() + "'" + kCal + " --keep nope -o '" + out.string() + "'")
+            .exit_code == 2);
+  CHECK(read_file(out) == "old\n");
   CHECK(run_balcal("apply '" + log.string() + "'" + kCal + " --scalar half").exit_code == 2);
   CHECK(run_balcal("apply '" + log.string() + "' --cal '" + sample_path() +
                    "' --method ABC --cal-inclination per-set")
