@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <istream>
 #include <iterator>
@@ -14,78 +13,26 @@
 #include <optional>
 #include <ostream>
 #include <string_view>
-#include <system_error>
 #include <thread>
 
 #include <fmt/format.h>
 
 #include "balcal/batch.hpp"
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 
 namespace balcal::app {
 namespace {
 
-// The tokenizer below follows src/turntable_csv.cpp (docs/csv.md) rule for rule; that file keeps
-// its helpers private, so they are repeated here rather than shared.
-
 constexpr std::array<std::string_view, 3> kRequired{"ax", "ay", "az"};
-constexpr std::string_view kBom = "\xEF\xBB\xBF";
 
-[[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
-
-[[nodiscard]] std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-void split(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  for (;;) {
-    const auto comma = line.find(',');
-    out.push_back(trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) return;
-    line.remove_prefix(comma + 1);
-  }
-}
-
-/// At most 40 characters, control bytes as \xNN (as the turntable reader quotes).
-[[nodiscard]] std::string quote(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c < 0x20 || c == 0x7F) {
-      constexpr std::string_view hex = "0123456789ABCDEF";
-      q += "\\x";
-      q += hex[c >> 4];
-      q += hex[c & 0xF];
-    } else {
-      q += static_cast<char>(c);
-    }
-  }
-  if (s.size() > kMax) q += "...";
-  return q + "'";
-}
-
-enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
-
-[[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept {
-  if (s.empty()) return NumberStatus::empty;
-  std::string_view body = s;
-  if (body.front() == '+') {
-    body.remove_prefix(1);
-    if (body.empty() || body.front() == '-' || body.front() == '+')
-      return NumberStatus::not_a_number;
-  }
-  const char* last = body.data() + body.size();
-  const auto [ptr, ec] = std::from_chars(body.data(), last, value, std::chars_format::general);
-  if (ec == std::errc::invalid_argument || ptr != last) return NumberStatus::not_a_number;
-  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
-  if (ec != std::errc{}) return NumberStatus::not_a_number;
-  if (!std::isfinite(value)) return NumberStatus::non_finite;
-  return NumberStatus::ok;
-}
+// The field rules of the turntable reader (docs/csv.md).
+using csv::NumberStatus;
+using csv::parse_number;
+using csv::quote;
+using csv::split;
+using csv::trim;
+constexpr std::string_view kBom = csv::bom;
 
 /// One block of rows: readings and, per row, the kept fields joined as "k1,k2,...,".
 struct Block {

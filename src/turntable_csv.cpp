@@ -5,15 +5,14 @@
 
 #include <array>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <istream>
 #include <string_view>
-#include <system_error>
 #include <unordered_map>
 
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 
 namespace balcal::app {
@@ -23,45 +22,13 @@ constexpr std::array<std::string_view, 5> kRequired{"inclination_deg", "toolface
                                                     "az"};
 enum Req { kIncl = 0, kTool = 1, kAx = 2, kAy = 3, kAz = 4 };
 
-constexpr std::string_view kBom = "\xEF\xBB\xBF";
-
-[[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
-
-[[nodiscard]] std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-/// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
-void split(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  for (;;) {
-    const auto comma = line.find(',');
-    out.push_back(trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) return;
-    line.remove_prefix(comma + 1);
-  }
-}
-
-/// The text quoted for a message: at most 40 characters, control bytes escaped.
-[[nodiscard]] std::string quote(std::string_view s) {
-  constexpr std::size_t kMax = 40;
-  std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c < 0x20 || c == 0x7F) {
-      constexpr std::string_view hex = "0123456789ABCDEF";
-      q += "\\x";
-      q += hex[c >> 4];
-      q += hex[c & 0xF];
-    } else {
-      q += static_cast<char>(c);
-    }
-  }
-  if (s.size() > kMax) q += "...";
-  return q + "'";
-}
+// The field rules shared with the survey-log reader (csv_fields.hpp).
+using csv::NumberStatus;
+using csv::parse_number;
+using csv::quote;
+using csv::split;
+using csv::trim;
+constexpr std::string_view kBom = csv::bom;
 
 [[nodiscard]] bool all_digits(std::string_view s) noexcept {
   if (s.empty()) return false;
@@ -74,28 +41,6 @@ void split(std::string_view line, std::vector<std::string_view>& out) {
 [[nodiscard]] bool integer_like(std::string_view s) noexcept {
   if (!s.empty() && (s.front() == '-' || s.front() == '+')) s.remove_prefix(1);
   return all_digits(s);
-}
-
-enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
-
-/// Parses the whole of a trimmed field as a double, locale-independently (std::from_chars).
-/// One leading '+' is accepted; "nan"/"inf"/"infinity" parse but are reported non-finite.
-[[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept {
-  if (s.empty()) return NumberStatus::empty;
-  std::string_view body = s;
-  if (body.front() == '+') {
-    body.remove_prefix(1);
-    if (body.empty() || body.front() == '-' || body.front() == '+')
-      return NumberStatus::not_a_number;
-  }
-  const char* first = body.data();
-  const char* last = body.data() + body.size();
-  const auto [ptr, ec] = std::from_chars(first, last, value, std::chars_format::general);
-  if (ec == std::errc::invalid_argument || ptr != last) return NumberStatus::not_a_number;
-  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
-  if (ec != std::errc{}) return NumberStatus::not_a_number;
-  if (!std::isfinite(value)) return NumberStatus::non_finite;
-  return NumberStatus::ok;
 }
 
 /// The exact (inclination, toolface) pair of a position. −0 is stored as +0 so that equal

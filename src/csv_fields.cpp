@@ -1,0 +1,65 @@
+#include "csv_fields.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+namespace balcal::app::csv {
+namespace {
+
+[[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+}  // namespace
+
+std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+void split(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  for (;;) {
+    const auto comma = line.find(',');
+    out.push_back(trim(line.substr(0, comma)));
+    if (comma == std::string_view::npos) return;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+std::string quote(std::string_view s) {
+  constexpr std::size_t kMax = 40;
+  std::string q = "'";
+  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7F) {
+      constexpr std::string_view hex = "0123456789ABCDEF";
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 0xF];
+    } else {
+      q += static_cast<char>(c);
+    }
+  }
+  if (s.size() > kMax) q += "...";
+  return q + "'";
+}
+
+NumberStatus parse_number(std::string_view s, double& value) noexcept {
+  if (s.empty()) return NumberStatus::empty;
+  std::string_view body = s;
+  if (body.front() == '+') {
+    body.remove_prefix(1);
+    if (body.empty() || body.front() == '-' || body.front() == '+')
+      return NumberStatus::not_a_number;
+  }
+  const char* last = body.data() + body.size();
+  const auto [ptr, ec] = std::from_chars(body.data(), last, value, std::chars_format::general);
+  if (ec == std::errc::invalid_argument || ptr != last) return NumberStatus::not_a_number;
+  if (ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
+  if (ec != std::errc{}) return NumberStatus::not_a_number;
+  if (!std::isfinite(value)) return NumberStatus::non_finite;
+  return NumberStatus::ok;
+}
+
+}  // namespace balcal::app::csv

@@ -1,0 +1,32 @@
+#pragma once
+/// \file csv_fields.hpp
+/// The field rules shared by the app's CSV readers (the turntable reader, the survey-log reader
+/// of `balcal apply`): docs/csv.md. Fields are split at every comma and trimmed of spaces and
+/// tabs; numbers are parsed locale-independently; text quoted in messages is shortened and its
+/// control bytes escaped.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace balcal::app::csv {
+
+/// The UTF-8 byte-order mark, skipped at the start of a file.
+inline constexpr std::string_view bom = "\xEF\xBB\xBF";
+
+/// `s` without leading and trailing spaces and tabs.
+[[nodiscard]] std::string_view trim(std::string_view s) noexcept;
+
+/// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
+void split(std::string_view line, std::vector<std::string_view>& out);
+
+/// The text quoted for a message: at most 40 characters, control bytes as \xNN.
+[[nodiscard]] std::string quote(std::string_view s);
+
+enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
+
+/// Parses the whole of a trimmed field as a double, locale-independently (std::from_chars).
+/// One leading '+' is accepted; "nan"/"inf"/"infinity" parse but are reported non-finite.
+[[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept;
+
+}  // namespace balcal::app::csv
