@@ -23,20 +23,8 @@ void run_calibrate(const CalibrateOptions& o) {
   if (!format) {
     throw app::InputError("--format", 0, "", "unknown format '" + o.format + "' (text, json, cpp)");
   }
-  const auto method = app::parse_method(o.method);
-  if (!method) {
-    throw app::InputError(
-        "--method", 0, "",
-        "unknown method '" + o.method + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
-  }
-  const app::Evaluation evaluation = load_and_evaluate(o.data, {*method});
-  const app::CalibrationExport calibration = app::make_calibration_export(evaluation, *method);
-  if (calibration.entries.empty()) {
-    std::string reason =
-        calibration.skipped.empty() ? "no set" : calibration.skipped.front().reason;
-    throw app::InputError(evaluation.source, 0, "",
-                          std::string(app::method_name(*method)) + " cannot calibrate: " + reason);
-  }
+  const app::Method method = parse_one_method(o.method);
+  const app::CalibrationExport calibration = calibrate_method(o.data, method);
   std::ostringstream text;
   app::write_calibration(text, calibration, *format);
   std::cout << text.str() << std::flush;

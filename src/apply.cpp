@@ -32,7 +32,6 @@ using csv::parse_number;
 using csv::quote;
 using csv::split;
 using csv::trim;
-constexpr std::string_view kBom = csv::bom;
 
 /// One block of rows: readings and, per row, the kept fields joined as "k1,k2,...,".
 struct Block {
@@ -81,18 +80,9 @@ class LogReader {
   bool next_content_line() {
     while (std::getline(in_, raw_)) {
       ++line_no_;
-      std::string_view line = raw_;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (line_no_ == 1) {
-        if (line.starts_with(kBom)) {
-          line.remove_prefix(kBom.size());
-        } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
-          throw InputError(source_, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
-        }
-      }
-      const std::string_view content = trim(line);
-      if (content.empty() || content.front() == '#') continue;
-      line_ = line;
+      const csv::Line classified = csv::classify_line(raw_, line_no_, source_);
+      if (classified.kind != csv::Line::Kind::content) continue;
+      line_ = classified.text;
       return true;
     }
     if (in_.bad())

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <system_error>
 
+#include "input_error.hpp"
+
 namespace balcal::app::csv {
 namespace {
 
@@ -43,6 +45,22 @@ std::string quote(std::string_view s) {
   }
   if (s.size() > kMax) q += "...";
   return q + "'";
+}
+
+Line classify_line(std::string_view raw, long line_no, const std::string& source) {
+  std::string_view line = raw;
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  if (line_no == 1) {
+    if (line.starts_with(bom)) {
+      line.remove_prefix(bom.size());
+    } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
+      throw InputError(source, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
+    }
+  }
+  const std::string_view content = trim(line);
+  if (content.empty()) return {};
+  if (content.front() == '#') return {Line::Kind::comment, line.substr(line.find('#') + 1)};
+  return {Line::Kind::content, line};
 }
 
 NumberStatus parse_number(std::string_view s, double& value) noexcept {

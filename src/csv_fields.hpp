@@ -23,6 +23,18 @@ void split(std::string_view line, std::vector<std::string_view>& out);
 /// The text quoted for a message: at most 40 characters, control bytes as \xNN.
 [[nodiscard]] std::string quote(std::string_view s);
 
+/// A raw line of a file, as the readers see it (docs/csv.md).
+struct Line {
+  enum class Kind { blank, comment, content } kind = Kind::blank;
+  /// content: the line without its line end (CR) and, on line 1, without a UTF-8 byte-order
+  /// mark; comment: everything after the '#', as written; blank: empty.
+  std::string_view text;
+};
+
+/// Classifies line `line_no` (1-based) of `source`. Throws InputError for a UTF-16 byte-order
+/// mark on line 1 (the readers take UTF-8 or ASCII).
+[[nodiscard]] Line classify_line(std::string_view raw, long line_no, const std::string& source);
+
 enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
 
 /// Parses the whole of a trimmed field as a double, locale-independently (std::from_chars).

@@ -28,7 +28,6 @@ using csv::parse_number;
 using csv::quote;
 using csv::split;
 using csv::trim;
-constexpr std::string_view kBom = csv::bom;
 
 [[nodiscard]] bool all_digits(std::string_view s) noexcept {
   if (s.empty()) return false;
@@ -176,22 +175,13 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
 
   while (std::getline(in, raw)) {
     ++line_no;
-    std::string_view line = raw;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line_no == 1) {
-      if (line.starts_with(kBom)) {
-        line.remove_prefix(kBom.size());
-      } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
-        throw InputError(source, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
-      }
-    }
-    const std::string_view content = trim(line);
-    if (content.empty()) continue;
-    if (content.front() == '#') {
-      // Everything after the '#' on a comment line, as written (only the line end removed).
-      data.comments.emplace_back(line.substr(line.find('#') + 1));
+    const csv::Line classified = csv::classify_line(raw, line_no, source);
+    if (classified.kind == csv::Line::Kind::blank) continue;
+    if (classified.kind == csv::Line::Kind::comment) {
+      data.comments.emplace_back(classified.text);
       continue;
     }
+    const std::string_view line = classified.text;
 
     split(line, fields);
     if (!have_header) {
