@@ -2,17 +2,26 @@
 // does (docs/apply.md).
 
 #include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include "apply.hpp"
+#include "balcal/batch.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 
 namespace balcal::cli {
@@ -34,9 +43,13 @@ std::vector<std::string> split_keep(const std::string& text) {
   std::vector<std::string> names;
   if (text.empty()) return names;
   std::stringstream in(text);
-  std::string name;
-  while (std::getline(in, name, ',')) {
+  std::string field;
+  while (std::getline(in, field, ',')) {
+    // Trimmed as the log's header names are.
+    const std::string name(app::csv::trim(field));
     if (name.empty()) throw app::InputError("--keep", 0, "", "empty column name in '" + text + "'");
+    if (std::find(names.begin(), names.end(), name) != names.end())
+      throw app::InputError("--keep", 0, "", "column '" + name + "' given twice");
     names.push_back(name);
   }
   if (text.back() == ',')
@@ -61,6 +74,45 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
   }
   return calibrate_method(data, method).entries.front().correction;
 }
+
+std::string errno_text() { return errno != 0 ? std::strerror(errno) : "unknown error"; }
+
+/// -o replaces OUT atomically (rename), which only makes sense for a regular file, and never one
+/// of the inputs.
+void check_output_path(const std::filesystem::path& target,
+                       std::initializer_list<std::string> inputs) {
+  std::error_code ec;
+  const auto status = std::filesystem::symlink_status(target, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw app::InputError(target.string(), 0, "",
+                          "not a regular file: -o writes a new file and renames it over OUT; "
+                          "omit -o to write to stdout");
+  }
+  for (const std::string& input : inputs) {
+    if (!input.empty() && std::filesystem::equivalent(target, input, ec)) {
+      throw app::InputError(target.string(), 0, "",
+                            "is also an input (" + input + "): give another output file");
+    }
+  }
+}
+
+/// A std::streambuf writing into a C FILE (the unnamed temporary file of std::tmpfile()).
+class SpoolBuffer : public std::streambuf {
+ public:
+  explicit SpoolBuffer(std::FILE* f) : f_(f) {}
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
+    return std::fputc(c, f_) == EOF ? traits_type::eof() : c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    return static_cast<std::streamsize>(std::fwrite(s, 1, static_cast<std::size_t>(n), f_));
+  }
+
+ private:
+  std::FILE* f_;
+};
 
 void remove_quietly(const std::filesystem::path& p) {
   std::error_code ignored;
@@ -93,21 +145,21 @@ void run_apply(const ApplyCommandOptions& o) {
   };
 
   if (!o.output.empty()) {
-    // A temporary file next to OUT, renamed only on success: a failed run leaves no OUT.
     const std::filesystem::path target(o.output);
+    check_output_path(target, {o.log, o.cal_file, o.data.cal_file});
+    // A temporary file next to OUT, renamed only on success: a failed run leaves OUT as it was.
     std::filesystem::path temp = target;
     temp += ".tmp." + std::to_string(::getpid());
     try {
       std::ifstream in = open_log();
       std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-      if (!out) throw app::InputError(o.output, 0, "", "cannot open for writing");
+      if (!out) throw app::InputError(o.output, 0, "", "cannot open for writing: " + errno_text());
       (void)app::apply_log(in, o.log, correction, options, out);
-      out.flush();
-      if (!out) throw app::InputError(o.output, 0, "", "write failed");
       out.close();
+      if (!out) throw std::runtime_error(o.output + ": write failed: " + errno_text());
       std::error_code ec;
       std::filesystem::rename(temp, target, ec);
-      if (ec) throw app::InputError(o.output, 0, "", "cannot write: " + ec.message());
+      if (ec) throw std::runtime_error(o.output + ": cannot replace: " + ec.message());
     } catch (...) {
       remove_quietly(temp);
       throw;
@@ -115,23 +167,31 @@ void run_apply(const ApplyCommandOptions& o) {
     return;
   }
 
-  // stdout cannot be taken back: a first pass only parses the whole log, so bad input leaves
-  // stdout empty. That needs a file that can be read twice.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(o.log, ec)) {
-    if (!std::filesystem::exists(o.log, ec))
-      throw app::InputError(o.log, 0, "", "cannot open the file for reading");
-    throw app::InputError(o.log, 0, "",
-                          "not a regular file: writing to stdout reads the log twice (validate, "
-                          "then solve); use -o OUT.csv for a pipe");
-  }
-  {
-    std::ifstream in = open_log();
-    (void)app::validate_log(in, o.log, options);
-  }
+  // stdout cannot be taken back: the output goes to an unnamed temporary file first and is
+  // copied to stdout only when the whole log has been read and solved (one pass, so a log that
+  // changes while it is read cannot leave half an output).
   std::ifstream in = open_log();
-  (void)app::apply_log(in, o.log, correction, options, std::cout);
+  std::FILE* spool = std::tmpfile();
+  if (spool == nullptr) throw std::runtime_error("cannot create a temporary file: " + errno_text());
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> spool_owner(spool, &std::fclose);
+  {
+    SpoolBuffer buffer(spool);
+    std::ostream out(&buffer);
+    (void)app::apply_log(in, o.log, correction, options, out);
+    out.flush();
+    if (!out || std::fflush(spool) != 0)
+      throw std::runtime_error("temporary file: write failed: " + errno_text());
+  }
+  std::rewind(spool);
+  std::array<char, 1 << 16> chunk{};
+  std::size_t n = 0;
+  while ((n = std::fread(chunk.data(), 1, chunk.size(), spool)) > 0) {
+    std::cout.write(chunk.data(), static_cast<std::streamsize>(n));
+    if (!std::cout) break;
+  }
   std::cout.flush();
+  if (std::ferror(spool) != 0) throw std::runtime_error("temporary file: read failed");
+  if (!std::cout) throw std::runtime_error("write to stdout failed: " + errno_text());
 }
 
 }  // namespace
@@ -148,13 +208,14 @@ void add_apply_command(CLI::App& app) {
       "calibration file (volts, counts or g; only the unit must match). '#' comments, blank lines, "
       "CRLF and a UTF-8 BOM are accepted as in turntable files (docs/csv.md).\n"
       "Output: the --keep columns, then inclination_deg (0 to 180), toolface_deg ([0, 360); an "
-      "empty field when the status is toolface_undefined), status (ok, toolface_undefined, "
-      "zero_vector, non_finite_input); 17 significant digits in double, 9 in float.\n"
+      "empty field unless the status is ok), status (ok, toolface_undefined, zero_vector, "
+      "non_finite_input; both angles empty for the last two); 17 significant digits in double, 9 "
+      "in float.\n"
       "The correction is the one `balcal calibrate --method M --cal-inclination X` prints for "
       "the --cal file. Bad input: exit 2 and no output (docs/apply.md).\n"
       "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC-sector "
       "--cal-inclination 1.2 --keep time -o attitudes.csv");
-  cmd->add_option("log", options->log, "Survey log CSV (a file; stdin is not accepted)")
+  cmd->add_option("log", options->log, "Survey log CSV (a file or a pipe; '-' is not accepted)")
       ->required();
   cmd->add_option("--cal", options->cal_file,
                   "Turntable calibration CSV (docs/csv.md), as `balcal calibrate FILE`")
@@ -173,15 +234,17 @@ void add_apply_command(CLI::App& app) {
                   "Scalar type of the correction and the solve: double or float")
       ->capture_default_str();
   cmd->add_option("--threads", options->threads,
-                  "Threads for the solve; 0: the hardware's concurrency. The output is identical "
-                  "for any count")
+                  "Threads for the solve (0 to 64); 0: the hardware's concurrency. A block of "
+                  "rows uses at most one thread per 10⁴ rows. The output is identical for any "
+                  "count")
+      ->check(CLI::Range(0u, balcal::max_batch_threads))
       ->capture_default_str();
   cmd->add_option("--keep", options->keep,
                   "Comma-separated log columns copied verbatim (spaces around a field trimmed) "
                   "before the computed columns, in this order");
   cmd->add_option("-o,--output", options->output,
-                  "Output CSV; written to a temporary file next to it and renamed on success. "
-                  "Default: stdout");
+                  "Output CSV (a regular file, not an input); written to a temporary file next "
+                  "to it and renamed on success. Default: stdout, after the whole log is solved");
   cmd->callback([options] { run_apply(*options); });
 }
 

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <istream>
 #include <iterator>
 #include <limits>
@@ -31,7 +30,6 @@ using csv::NumberStatus;
 using csv::parse_number;
 using csv::quote;
 using csv::split;
-using csv::trim;
 
 /// One block of rows: readings and, per row, the kept fields joined as "k1,k2,...,".
 struct Block {
@@ -63,10 +61,13 @@ class LogReader {
     map_header(keep);
   }
 
-  /// Appends up to `max_rows` rows to `b` (cleared first); returns false at the end of the file.
+  /// Appends up to `max_rows` rows to `b` (cleared first), fewer once their kept text passes
+  /// max_block_kept_bytes (wide kept columns must not grow a block without bound); returns false
+  /// at the end of the file.
   bool read_block(Block& b, std::size_t max_rows) {
     b.clear();
-    while (b.size() < max_rows && next_content_line()) parse_row(b);
+    while (b.size() < max_rows && b.kept.size() < max_block_kept_bytes && next_content_line())
+      parse_row(b);
     if (b.size() == 0 && rows_ == 0)
       throw InputError(source_, header_line_, "",
                        "no data rows (the header is the last line that is not a comment or blank)");

@@ -14,6 +14,10 @@
 
 namespace balcal::app {
 
+/// A block ends early once its kept columns hold this many bytes: memory stays bounded
+/// (about 2·8 MiB for the kept text in and out) whatever the width of the kept columns.
+inline constexpr std::size_t max_block_kept_bytes = std::size_t{8} << 20;
+
 /// Scalar type of the correction and the solve.
 enum class ApplyScalar { f64, f32 };
 

@@ -347,6 +347,32 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
                    "' --method ABC --cal-inclination per-set")
             .exit_code == 2);
   CHECK(run_balcal("apply - " + kCal).exit_code == 2);
+  // --keep names trimmed as header names are; twice is an error.
+  write_file(dir / "timed.csv", "time,ax,ay,az\n7,0.1,0.2,5\n");
+  const std::string timed = "apply '" + (dir / "timed.csv").string() + "'" + kCal;
+  CHECK(run_balcal(timed + " --keep ' time '").out.starts_with("time,inclination_deg"));
+  const auto twice = run_balcal(timed + " --keep time,time");
+  CHECK(twice.exit_code == 2);
+  CHECK(twice.err.find("column 'time' given twice") != std::string::npos);
+  CHECK(run_balcal(timed + " --threads 65").exit_code == 2);
+  // -o never replaces an input or a non-regular file.
+  const auto onto_log = run_balcal(timed + " -o '" + (dir / "timed.csv").string() + "'");
+  CHECK(onto_log.exit_code == 2);
+  CHECK(onto_log.err.find("is also an input") != std::string::npos);
+  CHECK(read_file(dir / "timed.csv") == "time,ax,ay,az\n7,0.1,0.2,5\n");
+  const auto onto_dir = run_balcal(timed + " -o '" + dir.string() + "'");
+  CHECK(onto_dir.exit_code == 2);
+  CHECK(onto_dir.err.find("not a regular file") != std::string::npos);
+  // A failed write to stdout is an error (exit 1), not a silently short output.
+  if (std::filesystem::exists("/dev/full")) {
+    const auto err = dir / "full_err.txt";
+    const std::string cmd =
+        std::string("'") + BALCAL_CLI + "' " + timed + " >/dev/full 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 1);
+    CHECK(read_file(err).find("write to stdout failed") != std::string::npos);
+  }
   const auto help = run_balcal("apply --help");
   CHECK(help.exit_code == 0);
   CHECK(help.out.find("toolface_undefined") != std::string::npos);
