@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -57,6 +59,14 @@ std::vector<std::string> split_keep(const std::string& text) {
   return names;
 }
 
+/// A number of degrees in [0, 180], the whole text.
+bool is_inclination(const std::string& text) {
+  double value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  return ec == std::errc() && ptr == end && std::isfinite(value) && value >= 0 && value <= 180;
+}
+
 /// The one correction of the run. --cal-inclination 'lowest' (the default) picks the lowest set
 /// of the calibration file, where a method's near-vertical behaviour matters most.
 balcal::Correction<double> resolve_correction(DataOptions data, const std::string& method_name) {
@@ -67,10 +77,21 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
                           "(degrees) or 'lowest', not 'per-set'");
   }
   if (data.cal_inclination == "lowest") {
-    const app::Dataset dataset = load_dataset(data);
-    double lowest = 180;
+    DataOptions quiet = data;  // the file is read again below, with its warnings
+    quiet.print_warnings = false;
+    const app::Dataset dataset = load_dataset(quiet);
+    if (dataset.sets.empty()) {
+      throw app::InputError(data.files.front(), 0, "",
+                            "no inclination set to calibrate 'lowest' from; give "
+                            "--cal-inclination X (degrees)");
+    }
+    double lowest = dataset.sets.front().inclination_deg;
     for (const auto& set : dataset.sets) lowest = std::min(lowest, set.inclination_deg);
     data.cal_inclination = fmt::format("{:.17g}", lowest);
+  } else if (!is_inclination(data.cal_inclination)) {
+    throw app::InputError("--cal-inclination", 0, "",
+                          "expected an inclination in degrees (0 to 180) or 'lowest', got '" +
+                              data.cal_inclination + "'");
   }
   return calibrate_method(data, method).entries.front().correction;
 }

@@ -69,8 +69,11 @@ app::TurntableData merge(std::vector<app::TurntableData> parts) {
 app::Dataset read_all(const std::vector<std::string>& files, const DataOptions& options) {
   std::vector<app::TurntableData> parts;
   for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f));
-  return app::build_dataset(merge(std::move(parts)),
-                            {options.set_tolerance_deg, options.position_tolerance_deg});
+  app::DatasetOptions dataset_options;
+  dataset_options.set_tolerance_deg = options.set_tolerance_deg;
+  dataset_options.position_tolerance_deg = options.position_tolerance_deg;
+  dataset_options.print_warnings = options.print_warnings;
+  return app::build_dataset(merge(std::move(parts)), dataset_options);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ struct DataOptions {
   double position_tolerance_deg = 0.01;
   std::string cal_inclination = "per-set";  ///< "per-set" or a number, degrees
   std::string cal_file;                     ///< TC positions from this file; empty: from the data
+  bool print_warnings = true;               ///< the data set's warnings on stderr
 };
 
 /// Registers --set-tolerance, --position-tolerance, --cal-inclination and --cal on `cmd`.

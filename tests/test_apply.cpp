@@ -355,6 +355,10 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
   CHECK(twice.exit_code == 2);
   CHECK(twice.err.find("column 'time' given twice") != std::string::npos);
   CHECK(run_balcal(timed + " --threads 65").exit_code == 2);
+  const auto bad_ic = run_balcal("apply '" + (dir / "timed.csv").string() + "' --cal '" +
+                                 sample_path() + "' --method ABC --cal-inclination abc");
+  CHECK(bad_ic.exit_code == 2);
+  CHECK(bad_ic.err.find("or 'lowest', got 'abc'") != std::string::npos);
   // -o never replaces an input or a non-regular file.
   const auto onto_log = run_balcal(timed + " -o '" + (dir / "timed.csv").string() + "'");
   CHECK(onto_log.exit_code == 2);
