@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <istream>
 #include <iterator>
 #include <limits>
@@ -205,6 +206,16 @@ class LogReader {
   return hw == 0 ? 1 : hw;
 }
 
+/// A finite reading in Scalar: beyond float's range it becomes ±∞ (reported non_finite_input)
+/// instead of an out-of-range conversion, which is undefined behaviour.
+template <class Scalar>
+[[nodiscard]] Scalar to_scalar(double v) noexcept {
+  constexpr double max = static_cast<double>(std::numeric_limits<Scalar>::max());
+  constexpr Scalar inf = std::numeric_limits<Scalar>::infinity();
+  if (std::abs(v) > max) return v > 0 ? inf : -inf;
+  return static_cast<Scalar>(v);
+}
+
 /// Solves one block in Scalar and appends its output rows to `text`.
 template <class Scalar>
 void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
@@ -219,9 +230,9 @@ void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
   Scalar* const inc = z + n;
   Scalar* const tf = inc + n;
   for (std::size_t i = 0; i < n; ++i) {
-    x[i] = static_cast<Scalar>(b.ax[i]);
-    y[i] = static_cast<Scalar>(b.ay[i]);
-    z[i] = static_cast<Scalar>(b.az[i]);
+    x[i] = to_scalar<Scalar>(b.ax[i]);
+    y[i] = to_scalar<Scalar>(b.ay[i]);
+    z[i] = to_scalar<Scalar>(b.az[i]);
   }
   (void)balcal::solve_attitudes_deg_parallel<Scalar>(
       parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},

@@ -355,6 +355,12 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
   CHECK(twice.exit_code == 2);
   CHECK(twice.err.find("column 'time' given twice") != std::string::npos);
   CHECK(run_balcal(timed + " --threads 65").exit_code == 2);
+  // A finite reading beyond float's range: ok in double, non_finite_input in float (never an
+  // out-of-range conversion).
+  write_file(dir / "huge.csv", "ax,ay,az\n1e300,1e300,1e300\n");
+  const std::string huge = "apply '" + (dir / "huge.csv").string() + "'" + kCal;
+  CHECK(run_balcal(huge).out.ends_with(",ok\n"));
+  CHECK(run_balcal(huge + " --scalar float").out.ends_with("\n,,non_finite_input\n"));
   const auto bad_ic = run_balcal("apply '" + (dir / "timed.csv").string() + "' --cal '" +
                                  sample_path() + "' --method ABC --cal-inclination abc");
   CHECK(bad_ic.exit_code == 2);
