@@ -150,13 +150,7 @@ struct SeriesAccumulator {
 };
 
 std::string describe_failure(const balcal::SensitivityResult<double>& r) {
-  std::string s = balcal::to_string(r.status);
-  if (r.group >= 0) s += fmt::format(" (group {})", r.group + 1);
-  if (r.status == balcal::CalibrationStatus::singular_group)
-    s += fmt::format(": relative determinant {:.3g}", r.figure);
-  if (r.status == balcal::CalibrationStatus::ill_conditioned_group)
-    s += fmt::format(": condition number {:.3g}", r.figure);
-  return s;
+  return describe_calibration_failure(r.status, r.group, r.position, r.figure);
 }
 
 }  // namespace

@@ -40,19 +40,7 @@ struct Calibration {
 
 /// Human-readable reason for a failed calibrate().
 std::string describe_failure(const balcal::CalibrationResult<double>& r) {
-  std::string s = balcal::to_string(r.status);
-  if (r.group >= 0) s += fmt::format(" (group {})", r.group + 1);
-  if (r.position >= 0) s += fmt::format(" (position {})", r.position + 1);
-  switch (r.status) {
-    case balcal::CalibrationStatus::singular_group:
-      s += fmt::format(": relative determinant {:.3g}", r.figure);
-      break;
-    case balcal::CalibrationStatus::ill_conditioned_group:
-      s += fmt::format(": condition number {:.3g}", r.figure);
-      break;
-    default: break;
-  }
-  return s;
+  return describe_calibration_failure(r.status, r.group, r.position, r.figure);
 }
 
 /// Calibrates `design` after replacing its nominal positions with the matched data positions'
@@ -237,4 +225,21 @@ Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options) {
   return ev;
 }
 
+std::string describe_calibration_failure(balcal::CalibrationStatus status, int group, int position,
+                                         double figure) {
+  std::string s = balcal::to_string(status);
+  if (group >= 0) s += fmt::format(" (group {})", group + 1);
+  if (position >= 0) s += fmt::format(" (position {})", position + 1);
+  switch (status) {
+    case balcal::CalibrationStatus::singular_group:
+      s += fmt::format(": relative determinant {:.3g}", figure);
+      break;
+    case balcal::CalibrationStatus::ill_conditioned_group:
+      s += std::isfinite(figure) ? fmt::format(": condition number {:.3g}", figure)
+                                 : std::string(": singular (infinite condition number)");
+      break;
+    default: break;
+  }
+  return s;
+}
 }  // namespace balcal::app

@@ -28,6 +28,12 @@ enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
 /// The design of `m` at calibration inclination `ic_deg` (ignored by TC).
 [[nodiscard]] balcal::Design<double> method_design(Method m, double ic_deg) noexcept;
 
+/// Why calibrate() (or linearize_design()) failed, for people: the status, the 1-based group or
+/// position, and the failing figure. An infinite condition number reads "singular (infinite
+/// condition number)": a message never prints inf or nan.
+[[nodiscard]] std::string describe_calibration_failure(balcal::CalibrationStatus status, int group,
+                                                       int position, double figure);
+
 struct EvaluationOptions {
   std::vector<Method> methods{Method::TC, Method::ABC, Method::EABC};
   /// nullopt: each set is calibrated from its own positions (the paper's protocol, "per-set");

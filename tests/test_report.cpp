@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "balcal/balcal.hpp"
+#include "evaluate.hpp"
 #include "input_error.hpp"
 #include "report.hpp"
 
@@ -362,6 +363,23 @@ TEST_CASE("percentages are |figure| / |baseline| x 100, n/a without a usable bas
   CHECK_FALSE(percentage_of(1.0, nan_value));
   CHECK_FALSE(percentage_of(1.0, std::numeric_limits<double>::infinity()));
   CHECK_FALSE(percentage_of(1e300, 1e-300));  // overflows to inf
+}
+
+TEST_CASE("a calibration failure reads without inf or nan") {
+  using balcal::CalibrationStatus;
+  using balcal::app::describe_calibration_failure;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // Found by fuzz_csv: a reading of -2.2e48 made TC's triplet numerically singular, and the
+  // reason printed "condition number inf"
+  // (tests/fuzz/corpus/fuzz_csv/found_singular_huge_reading.csv).
+  CHECK(describe_calibration_failure(CalibrationStatus::ill_conditioned_group, 0, -1, inf) ==
+        "ill-conditioned group (group 1): singular (infinite condition number)");
+  CHECK(describe_calibration_failure(CalibrationStatus::ill_conditioned_group, 2, -1, 7.94e49) ==
+        "ill-conditioned group (group 3): condition number 7.94e+49");
+  CHECK(describe_calibration_failure(CalibrationStatus::singular_group, 0, -1, 2.5e-48) ==
+        "singular group (group 1): relative determinant 2.5e-48");
+  CHECK(describe_calibration_failure(CalibrationStatus::non_finite_reading, -1, 4, 0) ==
+        "non-finite reading (position 5)");
 }
 
 TEST_CASE("number formatting never prints nan or inf") {
