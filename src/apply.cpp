@@ -27,7 +27,6 @@ namespace {
 constexpr std::array<std::string_view, 3> kRequired{"ax", "ay", "az"};
 
 // The field rules of the turntable reader (docs/csv.md).
-using csv::NumberStatus;
 using csv::parse_number;
 using csv::quote;
 using csv::split;
@@ -121,7 +120,7 @@ class LogReader {
       bool numeric = true;
       for (const auto f : fields_) {
         double v = 0;
-        if (parse_number(f, v) != NumberStatus::ok) numeric = false;
+        if (parse_number(f, v) != csv::NumberStatus::ok) numeric = false;
       }
       if (numeric)
         throw InputError(source_, header_line_, "",
@@ -164,17 +163,8 @@ class LogReader {
         throw InputError(source_, line_no_, std::string(kRequired[r]),
                          "field " + std::to_string(required_[r] + 1) + ": " + message);
       };
-      switch (parse_number(f, v[r])) {
-        case NumberStatus::ok: break;
-        case NumberStatus::empty: fail("empty field (a number is required)"); break;
-        case NumberStatus::not_a_number: fail("not a number: " + quote(f)); break;
-        case NumberStatus::non_finite:
-          fail("non-finite value " + quote(f) + " (NaN and infinity are not accepted)");
-          break;
-        case NumberStatus::out_of_range:
-          fail("number " + quote(f) + " is out of the range of a double");
-          break;
-      }
+      if (const std::string error = csv::number_error(parse_number(f, v[r]), f); !error.empty())
+        fail(error);
     }
     b.ax.push_back(v[0]);
     b.ay.push_back(v[1]);

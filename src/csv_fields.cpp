@@ -80,4 +80,17 @@ NumberStatus parse_number(std::string_view s, double& value) noexcept {
   return NumberStatus::ok;
 }
 
+std::string number_error(NumberStatus status, std::string_view field) {
+  switch (status) {
+    case NumberStatus::ok: return {};
+    case NumberStatus::empty: return "empty field (a number is required)";
+    case NumberStatus::not_a_number: return "not a number: " + quote(field);
+    case NumberStatus::non_finite:
+      return "non-finite value " + quote(field) + " (NaN and infinity are not accepted)";
+    case NumberStatus::out_of_range:
+      return "number " + quote(field) + " is out of the range of a double";
+  }
+  return "not a number: " + quote(field);
+}
+
 }  // namespace balcal::app::csv

@@ -41,4 +41,7 @@ enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
 /// One leading '+' is accepted; "nan"/"inf"/"infinity" parse but are reported non-finite.
 [[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept;
 
+/// The message for a field that did not parse (docs/csv.md), empty for NumberStatus::ok.
+[[nodiscard]] std::string number_error(NumberStatus status, std::string_view field);
+
 }  // namespace balcal::app::csv

@@ -345,81 +345,6 @@ void simulate_into(const PreparedModel& model, const StudyLayout& layout, int re
   }
 }
 
-/// balcal::SeriesAccumulator<double>: the same operations in the same order, so the same doubles.
-struct Series {
-  int count = 0;
-  double mean = 0;
-  double m2 = 0;
-  double sum_squares = 0;
-  double min = std::numeric_limits<double>::infinity();
-  double max = -std::numeric_limits<double>::infinity();
-
-  void add(double x) noexcept {
-    ++count;
-    const double delta = x - mean;
-    mean += delta / static_cast<double>(count);
-    m2 += delta * (x - mean);
-    sum_squares += x * x;
-    min = std::min(min, x);
-    max = std::max(max, x);
-  }
-  [[nodiscard]] balcal::SeriesStats<double> result() const noexcept {
-    balcal::SeriesStats<double> s;
-    s.count = count;
-    if (count == 0) return s;
-    s.mean = mean;
-    s.min = min;
-    s.max = max;
-    s.peak_to_peak = max - min;
-    s.rms = std::sqrt(sum_squares / static_cast<double>(count));
-    s.max_abs = std::max(std::abs(min), std::abs(max));
-    if (count >= 2) s.std_dev = std::sqrt(m2 / static_cast<double>(count - 1));
-    return s;
-  }
-};
-
-/// balcal::ErrorAccumulator<double>, bit for bit (tested), without its per-point fmod: it was a
-/// third of the statistics' cost, and a toolface error T_solved − T_ref of the batch solver's
-/// output lies in [−360°, 360°), where fmod(d, 360) is d.
-class SweepAccumulator {
- public:
-  void add(double inclination_ref_deg, double toolface_ref_deg, double inclination_deg,
-           double toolface_deg, balcal::AttitudeStatus status) noexcept {
-    ++points_;
-    const bool inclination_valid = status == balcal::AttitudeStatus::ok ||
-                                   status == balcal::AttitudeStatus::toolface_undefined;
-    if (!inclination_valid || !std::isfinite(inclination_ref_deg)) {
-      ++rejected_;
-      return;
-    }
-    inclination_.add(inclination_deg - inclination_ref_deg);
-    if (status == balcal::AttitudeStatus::ok && inclination_ref_deg > 0 &&
-        std::isfinite(toolface_ref_deg)) {
-      toolface_.add(wrap_180(toolface_deg - toolface_ref_deg));
-    } else {
-      ++toolface_undefined_;
-    }
-  }
-  [[nodiscard]] balcal::ErrorStats<double> result() const noexcept {
-    return {inclination_.result(), toolface_.result(), points_, toolface_undefined_, rejected_};
-  }
-
- private:
-  /// balcal::wrap_deg_180(d).
-  static double wrap_180(double d) noexcept {
-    if (!(d > -360 && d < 360)) return balcal::wrap_deg_180(d);
-    if (d > 180) return d - 360;  // exact, as in wrap_deg_180
-    if (d <= -180) return d + 360;
-    return d;
-  }
-
-  Series inclination_;
-  Series toolface_;
-  int points_ = 0;
-  int toolface_undefined_ = 0;
-  int rejected_ = 0;
-};
-
 }  // namespace
 
 TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
@@ -473,10 +398,10 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
         std::span<const Eigen::Vector3d>(
             w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
         {w.solved_inclination_deg, w.solved_toolface_deg, w.solved_status});
-    SweepAccumulator errors;
+    balcal::ErrorAccumulator<double> errors;
     for (std::size_t t = 0; t < sweep; ++t) {
-      errors.add(inclination, layout.toolfaces_deg[t], w.solved_inclination_deg[t],
-                 w.solved_toolface_deg[t], w.solved_status[t]);
+      errors.add(inclination, layout.toolfaces_deg[t],
+                 {w.solved_inclination_deg[t], w.solved_toolface_deg[t], w.solved_status[t]});
     }
     w.stats[i] = errors.result();
   }

@@ -23,7 +23,6 @@ constexpr std::array<std::string_view, 5> kRequired{"inclination_deg", "toolface
 enum Req { kIncl = 0, kTool = 1, kAx = 2, kAy = 3, kAz = 4 };
 
 // The field rules shared with the survey-log reader (csv_fields.hpp).
-using csv::NumberStatus;
 using csv::parse_number;
 using csv::quote;
 using csv::split;
@@ -106,7 +105,7 @@ struct PositionKeyHash {
     bool numeric = true;
     for (const auto f : names) {
       double v = 0;
-      if (parse_number(f, v) != NumberStatus::ok) numeric = false;
+      if (parse_number(f, v) != csv::NumberStatus::ok) numeric = false;
     }
     if (numeric)
       throw InputError(
@@ -209,17 +208,8 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
       const auto fail = [&](const std::string& message) {
         throw InputError(source, line_no, std::string(kRequired[r]), message);
       };
-      switch (parse_number(f, v[r])) {
-        case NumberStatus::ok: break;
-        case NumberStatus::empty: fail("empty field (a number is required)"); break;
-        case NumberStatus::not_a_number: fail("not a number: " + quote(f)); break;
-        case NumberStatus::non_finite:
-          fail("non-finite value " + quote(f) + " (NaN and infinity are not accepted)");
-          break;
-        case NumberStatus::out_of_range:
-          fail("number " + quote(f) + " is out of the range of a double");
-          break;
-      }
+      if (const std::string error = csv::number_error(parse_number(f, v[r]), f); !error.empty())
+        fail(error);
       if (v[r] == 0) v[r] = 0;  // −0 → +0: equal keys must hash equally
       if (r == kIncl && (v[r] < 0 || v[r] > 180))
         fail("inclination " + quote(f) + " is out of range (0 to 180 degrees)");

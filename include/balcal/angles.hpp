@@ -56,9 +56,14 @@ Scalar wrap_deg_360(Scalar deg) noexcept {
 
 template <class Scalar>
 Scalar wrap_deg_180(Scalar deg) noexcept {
-  if (!std::isfinite(deg)) return deg;
   // Not via wrap_deg_360: r + 360 would round a small negative r to a multiple of ulp(360).
-  Scalar r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  // fmod(deg, 360) is deg itself in (−360, 360), the usual case (a difference of two angles in
+  // [0, 360)): skipping the call there gives the same value at a third of a statistic's cost.
+  Scalar r = deg;
+  if (!(deg > Scalar(-360) && deg < Scalar(360))) {
+    if (!std::isfinite(deg)) return deg;
+    r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  }
   // Both shifts are exact (Sterbenz): r − 360 for r in (180, 360), r + 360 for r in (−360, −180].
   if (r > Scalar(180)) {
     r -= Scalar(360);
