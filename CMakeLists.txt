@@ -8,6 +8,7 @@ option(BALCAL_BUILD_BENCHMARKS "Build the balcal benchmarks" ${PROJECT_IS_TOP_LE
 option(BALCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE uses CMAKE_INSTALL_INCLUDEDIR
 
 # --- The header-only core --------------------------------------------------------------------

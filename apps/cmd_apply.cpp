@@ -38,6 +38,7 @@ struct ApplyCommandOptions {
   std::string keep;
   std::string cal_file;
   unsigned threads = 0;
+  std::string isa = "auto";
   DataOptions data;
 };
 
@@ -143,6 +144,7 @@ void remove_quietly(const std::filesystem::path& p) {
 void run_apply(const ApplyCommandOptions& o) {
   app::ApplyOptions options;
   options.threads = o.threads;
+  options.solver = &parse_isa(o.isa);
   options.keep = split_keep(o.keep);
   if (o.scalar == "double") {
     options.scalar = app::ApplyScalar::f64;
@@ -260,6 +262,7 @@ void add_apply_command(CLI::App& app) {
                   "count")
       ->check(CLI::Range(0u, balcal::max_batch_threads))
       ->capture_default_str();
+  add_isa_option(*cmd, options->isa);
   cmd->add_option("--keep", options->keep,
                   "Comma-separated log columns copied verbatim (spaces around a field trimmed) "
                   "before the computed columns, in this order");

@@ -27,6 +27,7 @@ struct DesignOptions {
   std::string model_file;
   std::string trials = "2000";
   std::string threads = "0";
+  std::string isa = "auto";
   std::string seed;  ///< empty: the model's seed
   std::string format = "text";
   std::string plot;
@@ -70,6 +71,7 @@ void run_design(const DesignOptions& o) {
         app::parse_inclination_list(o.inclinations, "--inclinations");
   config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials);
   config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024));
+  config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
   const app::DesignStudy study = app::run_design_study(config, source);
@@ -82,8 +84,8 @@ void run_design(const DesignOptions& o) {
   if (o.timing && study.monte_carlo) {
     const app::MonteCarloResult& r = *study.monte_carlo;
     std::cerr << fmt::format(
-        "balcal design: {} trials in {:.3f} s on {} threads: {:.0f} trials/s\n", r.trials,
-        r.seconds, r.threads, r.trials_per_second());
+        "balcal design: {} trials in {:.3f} s on {} threads ({} batch solver): {:.0f} trials/s\n",
+        r.trials, r.seconds, r.threads, r.isa, r.trials_per_second());
   }
 }
 
@@ -139,6 +141,7 @@ void add_design_command(CLI::App& app) {
                   "Worker threads; 0: every core. The result does not depend on it")
       ->type_name("N")
       ->capture_default_str();
+  add_isa_option(*cmd, options->isa);
   cmd->add_option("--seed", options->seed,
                   "Seed of the Monte Carlo (default: the model's seed, 20240607)")
       ->type_name("N");

@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -139,6 +140,41 @@ app::Method parse_one_method(const std::string& name) {
         "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
   }
   return *method;
+}
+
+namespace {
+
+template <class Names>
+std::string join_names(const Names& names) {
+  std::string text;
+  for (const auto& n : names) {
+    if (!text.empty()) text += ", ";
+    text += n;
+  }
+  return text;
+}
+
+}  // namespace
+
+void add_isa_option(CLI::App& cmd, std::string& isa) {
+  cmd.add_option("--isa", isa,
+                 "Instruction set of the batch solver: auto (the widest this CPU runs) or one of " +
+                     join_names(app::built_batch_solver_names()) +
+                     ". Every set solves within 1e-12 deg of the others; only the last bits "
+                     "differ (sse2 gives the same bits on every x86-64 CPU)")
+      ->capture_default_str();
+}
+
+const app::BatchSolver& parse_isa(const std::string& name) {
+  if (const app::BatchSolver* s = app::find_batch_solver(name)) return *s;
+  std::vector<std::string_view> runnable;
+  for (const app::BatchSolver* s : app::available_batch_solvers()) runnable.push_back(s->name);
+  const auto built = app::built_batch_solver_names();
+  const bool is_built = std::find(built.begin(), built.end(), name) != built.end();
+  throw app::InputError(
+      "--isa", 0, "",
+      (is_built ? "this CPU cannot run '" + name + "'" : "unknown instruction set '" + name + "'") +
+          " (it runs: auto, " + join_names(runnable) + ")");
 }
 
 app::CalibrationExport calibrate_method(const DataOptions& options, app::Method method) {

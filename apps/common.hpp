@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "batch_solver.hpp"
 #include "calibration_export.hpp"
 #include "dataset.hpp"
 #include "evaluate.hpp"
@@ -59,5 +60,12 @@ void add_tolerance_options(CLI::App& cmd, DataOptions& options);
 /// the method calibrates no set.
 [[nodiscard]] app::CalibrationExport calibrate_method(const DataOptions& options,
                                                       app::Method method);
+
+/// Registers --isa (default "auto") on `cmd`: the batch solver's instruction set.
+void add_isa_option(CLI::App& cmd, std::string& isa);
+
+/// The batch solver --isa names: "auto" (the widest this CPU runs) or a set's name. Throws
+/// InputError ("--isa: ...") when the name is unknown or this CPU cannot run that set.
+[[nodiscard]] const app::BatchSolver& parse_isa(const std::string& name);
 
 }  // namespace balcal::cli

@@ -5,35 +5,12 @@
 # (kernels.hpp). bench_montecarlo comes with the Monte Carlo engine (bench/README.md).
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
-find_package(xsimd QUIET)
-# Debian's xsimd target links an "xtl" library that does not exist (xsimd is header-only): use
-# only its include directories.
-set(balcal_xsimd_includes "")
-if(xsimd_FOUND)
-  get_target_property(balcal_xsimd_includes xsimd INTERFACE_INCLUDE_DIRECTORIES)
-endif()
-include(CheckCXXCompilerFlag)
+include(BalcalIsa)
 
 # --- Batch kernels, one translation unit per instruction set -------------------------------
 set(balcal_bench_kernel_sources kernels_scalar.cpp)
 set(balcal_bench_kernel_defs "")
-set(balcal_x86 OFF)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
-  set(balcal_x86 ON)
-endif()
-
-# Flags of the x86-64 micro-architecture levels v3 (AVX2, FMA, BMI1/2) and v4 (AVX-512
-# F/CD/DQ/BW/VL). Spelled out for compilers without -march=x86-64-v3.
-check_cxx_compiler_flag(-march=x86-64-v3 balcal_has_march_v3)
-if(balcal_has_march_v3)
-  set(balcal_flags_avx2 -march=x86-64-v3)
-  set(balcal_flags_avx512 -march=x86-64-v4)
-else()
-  set(balcal_flags_avx2 -mavx2 -mfma -mbmi -mbmi2)
-  set(balcal_flags_avx512 -mavx2 -mfma -mbmi -mbmi2 -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl)
-endif()
-
-if(balcal_x86 AND xsimd_FOUND)
+if(balcal_isa_kernels)
   list(APPEND balcal_bench_kernel_sources kernels_sse2.cpp kernels_avx2.cpp kernels_avx512.cpp)
   list(APPEND balcal_bench_kernel_defs BALCAL_BENCH_HAVE_SSE2 BALCAL_BENCH_HAVE_AVX2 BALCAL_BENCH_HAVE_AVX512)
   set_source_files_properties(kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2}")
@@ -56,6 +33,7 @@ endfunction()
 
 balcal_add_benchmark(bench_solve kernels.cpp)
 target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
+target_include_directories(bench_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)  # cpu_features.hpp
 target_compile_definitions(bench_solve PRIVATE ${balcal_bench_kernel_defs})
 balcal_add_benchmark(bench_calibrate)
 balcal_add_benchmark(bench_stats)
@@ -106,7 +84,7 @@ if(BALCAL_BUILD_TESTS)
       balcal_release_check(test_batch_${suffix} test_batch_${suffix})
     endfunction()
     balcal_add_batch_test(scalar DEFINITIONS BALCAL_BATCH_SIMD=0)
-    if(balcal_x86 AND xsimd_FOUND)
+    if(balcal_isa_kernels)
       if(balcal_cpuinfo MATCHES "[ \t]avx2[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]fma[ \t\n]")
         balcal_add_batch_test(avx2 OPTIONS ${balcal_flags_avx2})
       endif()

@@ -14,6 +14,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -26,6 +27,8 @@ namespace {
 using namespace balcal::app;
 
 std::uint64_t trials_per_iteration = 256;
+/// The evaluation's batch solver (--isa=NAME; default the widest this CPU runs).
+const BatchSolver* batch_solver = nullptr;
 
 StudyConfig issue_config() {
   StudyConfig c;
@@ -45,7 +48,9 @@ StudyConfig paper_config() {
 }
 
 StudyConfig config_named(const std::string& name) {
-  return name == "issue" ? issue_config() : paper_config();
+  StudyConfig c = name == "issue" ? issue_config() : paper_config();
+  c.solver = batch_solver;
+  return c;
 }
 
 void set_trials_rate(benchmark::State& state, double trials_per_iter) {
@@ -164,12 +169,21 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--trials=", 9) == 0) {
       trials_per_iteration = std::strtoull(argv[i] + 9, nullptr, 10);
       if (trials_per_iteration == 0) trials_per_iteration = 1;
+    } else if (std::strncmp(argv[i], "--isa=", 6) == 0) {
+      batch_solver = find_batch_solver(argv[i] + 6);
+      if (batch_solver == nullptr) {
+        std::fprintf(stderr, "bench_montecarlo: --isa=%s: not a set this CPU runs\n", argv[i] + 6);
+        return 1;
+      }
     } else {
       argv[kept++] = argv[i];
     }
   }
   argc = kept;
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext(
+      "batch_solver",
+      std::string(batch_solver != nullptr ? batch_solver->name : widest_batch_solver().name));
   register_all();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

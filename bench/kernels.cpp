@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "balcal/correction.hpp"
+#include "cpu_features.hpp"
 
 // Baseline copies of the inline functions the per-ISA kernels call on their scalar path (see
 // kernels.hpp): this object is linked before the per-ISA ones, so the linker keeps these.
@@ -23,27 +24,6 @@ template class balcal::Correction<float>;
 namespace balcal_bench {
 namespace {
 
-bool cpu_has_avx2() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-         __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
-#else
-  return false;
-#endif
-}
-
-bool cpu_has_avx512() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_cpu_init();
-  return cpu_has_avx2() && __builtin_cpu_supports("avx512f") &&
-         __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
-#else
-  return false;
-#endif
-}
-
 struct Table {
   std::array<const Kernels*, 4> list{};
   std::size_t count = 0;
@@ -53,10 +33,10 @@ const Table& table() {
   static const Table t = [] {
     Table r;
 #if defined(BALCAL_BENCH_HAVE_AVX512)
-    if (cpu_has_avx512()) r.list[r.count++] = &kernels_avx512();
+    if (balcal::app::cpu_has_x86_64_v4()) r.list[r.count++] = &kernels_avx512();
 #endif
 #if defined(BALCAL_BENCH_HAVE_AVX2)
-    if (cpu_has_avx2()) r.list[r.count++] = &kernels_avx2();
+    if (balcal::app::cpu_has_x86_64_v3()) r.list[r.count++] = &kernels_avx2();
 #endif
 #if defined(BALCAL_BENCH_HAVE_SSE2)
     r.list[r.count++] = &kernels_sse2();

@@ -2,7 +2,33 @@
 file(GLOB balcal_app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(balcal_app_sources)
   find_package(fmt REQUIRED)
-  add_library(balcal_app STATIC ${balcal_app_sources})
+  find_package(Threads REQUIRED)
+  include(BalcalIsa)
+
+  # The batch solver once per instruction set, chosen at run time (batch_solver.hpp). Listed
+  # after the glob's batch_solver.cpp: in the archive the baseline object comes first.
+  set(balcal_isa_dir ${CMAKE_CURRENT_SOURCE_DIR}/batch_isa)
+  set(balcal_isa_sources ${balcal_isa_dir}/solver_scalar.cpp)
+  set(balcal_isa_defs "")
+  if(balcal_isa_kernels)
+    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_sse2.cpp ${balcal_isa_dir}/solver_avx2.cpp
+         ${balcal_isa_dir}/solver_avx512.cpp)
+    set(balcal_isa_defs BALCAL_APP_HAVE_SSE2 BALCAL_APP_HAVE_AVX2 BALCAL_APP_HAVE_AVX512)
+    # -O3 (as Release) whatever the build type: at -O0/-Og the compiler leaves small inline
+    # functions out of line in these objects, each one more copy the linker could keep for the
+    # whole program (batch_solver.hpp); at -O3 they are inlined.
+    set_source_files_properties(${balcal_isa_dir}/solver_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2};-O3")
+    # GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet code of small matrices, and
+    # (under the sanitizers) -Wuninitialized inside its own avx512fintrin.h.
+    set_source_files_properties(${balcal_isa_dir}/solver_avx512.cpp PROPERTIES COMPILE_OPTIONS
+      "${balcal_flags_avx512};-O3;-Wno-uninitialized;-Wno-maybe-uninitialized;-Wno-array-bounds;-Wno-stringop-overflow")
+  endif()
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/batch_solver.cpp PROPERTIES
+    COMPILE_DEFINITIONS "${balcal_isa_defs}")
+
+  add_library(balcal_app STATIC ${balcal_app_sources} ${balcal_isa_sources})
   target_include_directories(balcal_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(balcal_app PUBLIC balcal::balcal balcal_core_instances fmt::fmt PRIVATE balcal_warnings)
+  target_include_directories(balcal_app SYSTEM PUBLIC ${balcal_xsimd_includes})
+  target_link_libraries(balcal_app PUBLIC balcal::balcal balcal_core_instances fmt::fmt Threads::Threads
+    PRIVATE balcal_warnings)
 endif()

@@ -209,8 +209,9 @@ template <class Scalar>
 /// Solves one block in Scalar and appends its output rows to `text`.
 template <class Scalar>
 void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
-                      const balcal::ParallelOptions& parallel, std::vector<Scalar>& work,
-                      std::vector<balcal::AttitudeStatus>& status, std::string& text) {
+                      const BatchSolver& solver, const balcal::ParallelOptions& parallel,
+                      std::vector<Scalar>& work, std::vector<balcal::AttitudeStatus>& status,
+                      std::string& text) {
   const std::size_t n = b.size();
   work.resize(5 * n);
   status.resize(n);
@@ -224,7 +225,7 @@ void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
     y[i] = to_scalar<Scalar>(b.ay[i]);
     z[i] = to_scalar<Scalar>(b.az[i]);
   }
-  (void)balcal::solve_attitudes_deg_parallel<Scalar>(
+  (void)solver.solve_parallel<Scalar>(
       parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},
       balcal::AttitudeColumns<Scalar>{{inc, n}, {tf, n}, {status.data(), n}});
   // max_digits10: 17 for double, 9 for float (reads back to the same value).
@@ -272,6 +273,7 @@ std::size_t apply_log(std::istream& in, const std::string& source,
                       std::ostream& out) {
   LogReader reader(in, source, options.keep);
   const balcal::ParallelOptions parallel{thread_count(options.threads)};
+  const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
   std::optional<balcal::Correction<float>> correction_f;
   if (options.scalar == ApplyScalar::f32) correction_f = to_float_correction(correction);
 
@@ -287,9 +289,9 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   while (reader.read_block(block, options.block_rows == 0 ? 1 : options.block_rows)) {
     text.clear();
     if (correction_f) {
-      solve_and_format(block, *correction_f, parallel, work_f, status, text);
+      solve_and_format(block, *correction_f, solver, parallel, work_f, status, text);
     } else {
-      solve_and_format(block, correction, parallel, work_d, status, text);
+      solve_and_format(block, correction, solver, parallel, work_d, status, text);
     }
     out << text;
   }

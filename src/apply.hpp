@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "balcal/correction.hpp"
+#include "batch_solver.hpp"
 
 namespace balcal::app {
 
@@ -24,7 +25,10 @@ enum class ApplyScalar { f64, f32 };
 struct ApplyOptions {
   std::vector<std::string> keep;  ///< log columns copied to the output, in this order
   ApplyScalar scalar = ApplyScalar::f64;
-  unsigned threads = 0;               ///< 0: std::thread::hardware_concurrency()
+  unsigned threads = 0;  ///< 0: std::thread::hardware_concurrency()
+  /// The batch solver's instruction set; nullptr: the widest this CPU runs. The output's last
+  /// digits may depend on it (never on `threads`).
+  const BatchSolver* solver = nullptr;
   std::size_t block_rows = 1u << 16;  ///< rows read, solved and written at a time
 };
 
@@ -33,7 +37,7 @@ struct ApplyOptions {
 /// problem apply_log() would report.
 std::size_t validate_log(std::istream& in, const std::string& source, const ApplyOptions& options);
 
-/// Reads the log, solves every row through `correction` with solve_attitudes_deg_parallel() and
+/// Reads the log, solves every row through `correction` with options.solver (in parallel) and
 /// writes the output CSV (header `KEEP...,inclination_deg,toolface_deg,status`) to `out`. Returns
 /// the number of data rows. Throws InputError on bad input, possibly after writing some blocks:
 /// the caller must discard `out` then. Output does not depend on options.threads.

@@ -386,18 +386,18 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
                     TrialWorkspace& w) noexcept {
   const std::vector<double>& sets = config.plan.set_inclinations_deg;
   const std::size_t sweep = layout.toolfaces_deg.size();
+  const BatchSolver& solver = config.solver != nullptr ? *config.solver : widest_batch_solver();
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
     const StudyCell& cell = layout.cells[i];
     if (w.calibrated[cell.calibration] == 0) continue;
     const balcal::Correction<double>& corr = w.corrections[cell.calibration];
     const double inclination = sets[cell.set];
     // The batch solver: the scalar path's statuses, angles within 1e-12°
-    // (include/balcal/batch.hpp).
-    balcal::solve_attitudes_deg<double>(
-        corr,
-        std::span<const Eigen::Vector3d>(
-            w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
-        {w.solved_inclination_deg, w.solved_toolface_deg, w.solved_status});
+    // (include/balcal/batch.hpp), of the instruction set chosen for the run.
+    solver.solve(corr,
+                 std::span<const Eigen::Vector3d>(
+                     w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
+                 {w.solved_inclination_deg, w.solved_toolface_deg, w.solved_status});
     balcal::ErrorAccumulator<double> errors;
     for (std::size_t t = 0; t < sweep; ++t) {
       errors.add(inclination, layout.toolfaces_deg[t],
@@ -496,6 +496,7 @@ MonteCarloResult run_monte_carlo(const StudyConfig& config, const StudyLayout& l
   validate_study(config);
   MonteCarloResult result;
   result.trials = config.trials;
+  result.isa = (config.solver != nullptr ? *config.solver : widest_batch_solver()).name;
   const std::size_t cells = layout.cells.size();
   const std::uint64_t chunks =
       (config.trials + monte_carlo_chunk_trials - 1) / monte_carlo_chunk_trials;

@@ -27,11 +27,13 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "balcal/correction.hpp"
 #include "balcal/design.hpp"
 #include "balcal/stats.hpp"
+#include "batch_solver.hpp"
 #include "evaluate.hpp"
 #include "simulate.hpp"
 
@@ -69,6 +71,10 @@ struct StudyConfig {
   std::uint64_t seed = sample_seed;
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
+  /// The evaluation's batch solver (src/batch_solver.hpp); nullptr: the widest instruction set
+  /// this CPU runs. The statistics' last bits depend on it (never on `threads`); "sse2" gives the
+  /// same bits on every x86-64 CPU.
+  const BatchSolver* solver = nullptr;
   /// Draw a progress bar on stderr when the run has taken more than a second and stderr is a
   /// terminal (isatty). Never on stdout; never changes the result.
   bool progress = false;
@@ -151,6 +157,7 @@ struct MonteCarloResult {
   std::uint64_t trials = 0;
   unsigned threads = 0;  ///< threads used
   double seconds = 0;    ///< wall time of the trials
+  std::string_view isa;  ///< the evaluation's instruction set (BatchSolver::name)
 
   [[nodiscard]] double trials_per_second() const noexcept {
     return seconds > 0 ? double(trials) / seconds : 0;

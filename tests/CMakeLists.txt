@@ -46,6 +46,14 @@ foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply)
   endif()
 endforeach()
 
+# The run-time kernel choice keeps baseline copies of the inline functions its wider-ISA objects
+# share with the rest of the program (src/batch_solver.hpp, tests/cmake/check_isa_symbols.cmake).
+if(TARGET balcal_app AND CMAKE_NM)
+  add_test(NAME batch_solver_symbols
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:balcal_app>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_isa_symbols.cmake)
+endif()
+
 # The installed package works for a consumer project (find_package(balcal 0.1)).
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}

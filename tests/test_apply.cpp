@@ -16,6 +16,7 @@
 #include "apply.hpp"
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
+#include "batch_solver.hpp"
 #include "calibration_export.hpp"
 #include "cli_support.hpp"
 #include "dataset.hpp"
@@ -229,6 +230,55 @@ TEST_CASE("apply CLI: thread counts 1, 2, 3 give byte-identical output; 2e5 rows
   const auto r = run_balcal("apply '" + log.string() + "'" + kCal + " --threads 2");
   REQUIRE(r.exit_code == 0);
   CHECK(r.out == first);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("apply CLI: --isa names the batch solver; every set agrees within 1e-11 degrees",
+          "[apply]") {
+  const auto dir = temp_dir("apply_isa");
+  const auto log = dir / "log.csv";
+  const std::size_t n = 20000;
+  write_log(log, n);
+  // The scalar fallback is the reference; "auto" is the widest set this CPU runs.
+  const auto ref = run_balcal("apply '" + log.string() + "'" + kCal + " --isa scalar");
+  INFO(ref.err);
+  REQUIRE(ref.exit_code == 0);
+  const std::vector<Row> want = parse_csv(ref.out);
+  REQUIRE(want.size() == n + 1);
+  std::vector<std::string> names{"auto"};
+  for (const balcal::app::BatchSolver* s : balcal::app::available_batch_solvers())
+    names.emplace_back(s->name);
+  for (const std::string& isa : names) {
+    CAPTURE(isa);
+    const auto r = run_balcal("apply '" + log.string() + "'" + kCal + " --isa " + isa);
+    REQUIRE(r.exit_code == 0);
+    const std::vector<Row> got = parse_csv(r.out);
+    REQUIRE(got.size() == want.size());
+    CHECK(got[0].fields == want[0].fields);
+    std::size_t bad = 0;
+    for (std::size_t i = 1; i < got.size(); ++i) {
+      const auto& g = got[i].fields;
+      const auto& w = want[i].fields;
+      // time,inclination_deg,toolface_deg,status (write_log's kept columns: none).
+      if (g.size() != w.size() || g.back() != w.back()) {
+        ++bad;
+        continue;
+      }
+      for (std::size_t k = g.size() - 3; k + 1 < g.size(); ++k) {
+        if (g[k].empty() != w[k].empty()) ++bad;
+        if (!g[k].empty() &&
+            std::abs(balcal::wrap_deg_180(to_double(g[k]) - to_double(w[k]))) > 1e-11)
+          ++bad;
+      }
+    }
+    CHECK(bad == 0);
+  }
+  // A set this build does not know, and the message that lists what this CPU runs.
+  const auto bogus = run_balcal("apply '" + log.string() + "'" + kCal + " --isa avx9");
+  CHECK(bogus.exit_code == 2);
+  CHECK(bogus.out.empty());
+  CHECK(bogus.err.find("--isa: unknown instruction set 'avx9' (it runs: auto, ") !=
+        std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

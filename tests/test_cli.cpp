@@ -302,3 +302,20 @@ TEST_CASE("simulate -> stats: with bias and scale only, balance methods are exac
     CHECK(tc[3] < 0.5);
   }
 }
+
+TEST_CASE("design --isa: the named batch solver runs the Monte Carlo; an unknown one is refused") {
+  const std::string run = "design --inclinations 1 --methods ABC,EABC-sector --trials 8 --timing";
+  const auto scalar = run_balcal(run + " --isa scalar");
+  INFO(scalar.err);
+  REQUIRE(scalar.exit_code == 0);
+  CHECK(scalar.err.find("threads (scalar batch solver)") != std::string::npos);
+  const auto widest = run_balcal(run);
+  REQUIRE(widest.exit_code == 0);
+  // The same table: the sets differ in the last bits only, far below the text format's digits
+  // (the csv and json formats print every digit).
+  CHECK(widest.out == scalar.out);
+  const auto bogus = run_balcal(run + " --isa neon");
+  CHECK(bogus.exit_code == 2);
+  CHECK(bogus.out.empty());
+  CHECK(bogus.err.find("--isa: ") != std::string::npos);
+}

@@ -160,43 +160,48 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
     for (std::size_t i = 0; i < session.size(); ++i)
       REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
     REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
-    evaluate_trial(c, layout, w);
-    const std::size_t sweep = layout.toolfaces_deg.size();
-    for (std::size_t i = 0; i < layout.cells.size(); ++i) {
-      const StudyCell& cell = layout.cells[i];
-      const balcal::Correction<double>& corr = w.corrections[cell.calibration];
-      const double inclination = c.plan.set_inclinations_deg[cell.set];
-      std::vector<double> inc(sweep), tf(sweep);
-      std::vector<balcal::AttitudeStatus> st(sweep);
-      const std::span<const Eigen::Vector3d> m(w.readings.data() + cell.sweep_begin, sweep);
-      (void)balcal::solve_attitudes_deg<double>(corr, m, {inc, tf, st});
-      balcal::ErrorAccumulator<double> batch, scalar;
-      for (std::size_t t = 0; t < sweep; ++t) {
-        batch.add(inclination, layout.toolfaces_deg[t], {inc[t], tf[t], st[t]});
-        scalar.add(inclination, layout.toolfaces_deg[t],
-                   balcal::solve_attitude_deg<double>(corr.apply(m[t])));
+    // Each instruction set this CPU runs (config.solver; nullptr = the widest).
+    for (const BatchSolver* solver : available_batch_solvers()) {
+      CAPTURE(solver->name);
+      c.solver = solver;
+      evaluate_trial(c, layout, w);
+      const std::size_t sweep = layout.toolfaces_deg.size();
+      for (std::size_t i = 0; i < layout.cells.size(); ++i) {
+        const StudyCell& cell = layout.cells[i];
+        const balcal::Correction<double>& corr = w.corrections[cell.calibration];
+        const double inclination = c.plan.set_inclinations_deg[cell.set];
+        std::vector<double> inc(sweep), tf(sweep);
+        std::vector<balcal::AttitudeStatus> st(sweep);
+        const std::span<const Eigen::Vector3d> m(w.readings.data() + cell.sweep_begin, sweep);
+        (void)solver->solve(corr, m, {inc, tf, st});
+        balcal::ErrorAccumulator<double> batch, scalar;
+        for (std::size_t t = 0; t < sweep; ++t) {
+          batch.add(inclination, layout.toolfaces_deg[t], {inc[t], tf[t], st[t]});
+          scalar.add(inclination, layout.toolfaces_deg[t],
+                     balcal::solve_attitude_deg<double>(corr.apply(m[t])));
+        }
+        // The engine's statistics are ErrorAccumulator's of the batch solve, bit for bit ...
+        const balcal::ErrorStats<double> e = batch.result();
+        const balcal::ErrorStats<double>& got = w.stats[i];
+        for (const auto& [a, b] : {std::pair{got.inclination_error_deg, e.inclination_error_deg},
+                                   std::pair{got.toolface_error_deg, e.toolface_error_deg}}) {
+          CHECK(a.count == b.count);
+          CHECK(same_bits(a.mean, b.mean));
+          CHECK(same_bits(a.peak_to_peak, b.peak_to_peak));
+          CHECK(same_bits(a.std_dev, b.std_dev));
+          CHECK(same_bits(a.rms, b.rms));
+          CHECK(same_bits(a.max_abs, b.max_abs));
+        }
+        CHECK(got.point_count == e.point_count);
+        CHECK(got.toolface_undefined_count == e.toolface_undefined_count);
+        CHECK(got.rejected_count == e.rejected_count);
+        // ... and those of the scalar path within the batch solver's 1e-12°.
+        const balcal::ErrorStats<double> r = scalar.result();
+        CHECK(got.toolface_error_deg.std_dev == Approx(r.toolface_error_deg.std_dev).margin(1e-12));
+        CHECK(got.toolface_error_deg.mean == Approx(r.toolface_error_deg.mean).margin(1e-12));
+        CHECK(got.inclination_error_deg.peak_to_peak ==
+              Approx(r.inclination_error_deg.peak_to_peak).margin(1e-12));
       }
-      // The engine's statistics are ErrorAccumulator's of the batch solve, bit for bit ...
-      const balcal::ErrorStats<double> e = batch.result();
-      const balcal::ErrorStats<double>& got = w.stats[i];
-      for (const auto& [a, b] : {std::pair{got.inclination_error_deg, e.inclination_error_deg},
-                                 std::pair{got.toolface_error_deg, e.toolface_error_deg}}) {
-        CHECK(a.count == b.count);
-        CHECK(same_bits(a.mean, b.mean));
-        CHECK(same_bits(a.peak_to_peak, b.peak_to_peak));
-        CHECK(same_bits(a.std_dev, b.std_dev));
-        CHECK(same_bits(a.rms, b.rms));
-        CHECK(same_bits(a.max_abs, b.max_abs));
-      }
-      CHECK(got.point_count == e.point_count);
-      CHECK(got.toolface_undefined_count == e.toolface_undefined_count);
-      CHECK(got.rejected_count == e.rejected_count);
-      // ... and those of the scalar path within the batch solver's 1e-12°.
-      const balcal::ErrorStats<double> r = scalar.result();
-      CHECK(got.toolface_error_deg.std_dev == Approx(r.toolface_error_deg.std_dev).margin(1e-12));
-      CHECK(got.toolface_error_deg.mean == Approx(r.toolface_error_deg.mean).margin(1e-12));
-      CHECK(got.inclination_error_deg.peak_to_peak ==
-            Approx(r.inclination_error_deg.peak_to_peak).margin(1e-12));
     }
   }
 }

@@ -1,0 +1,5 @@
+// The batch solver for the scalar fallback (BALCAL_BATCH_SIMD=0); flags from src/CMakeLists.txt.
+#define BALCAL_BATCH_SIMD 0
+#define BALCAL_APP_SOLVER_FN batch_solver_scalar
+#define BALCAL_APP_SOLVER_NAME "scalar"
+#include "solver_impl.hpp"

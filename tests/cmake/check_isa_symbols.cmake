@@ -1,0 +1,77 @@
+# The one-definition-rule guard of the run-time kernel choice (src/batch_solver.hpp).
+#
+#   cmake -DNM=<nm> -DOBJECTS=<the app library's objects> -P check_isa_symbols.cmake
+#
+# BASELINE is batch_solver.cpp's object; the wider-ISA ones are batch_isa/solver_avx2.cpp's and
+# solver_avx512.cpp's (solver_sse2 and solver_scalar have the baseline flags).
+#
+# Every weak function (nm type W) an object compiled for a wider instruction set defines outside
+# batch.hpp's per-ISA namespace is an inline function the linker may pick from that object for
+# the whole program. BASELINE (compiled with the baseline flags, linked first) must define each
+# of them too, so that the kept copy is the baseline one. Fails, listing the missing ones.
+foreach(var NM OBJECTS)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "check_isa_symbols: ${var} not set")
+  endif()
+endforeach()
+set(BASELINE "")
+set(ISA_OBJECTS "")
+foreach(object IN LISTS OBJECTS)
+  get_filename_component(file ${object} NAME)
+  if(file MATCHES "^batch_solver\\.cpp\\.o(bj)?$")
+    set(BASELINE ${object})
+  elseif(file MATCHES "^solver_avx(2|512)\\.cpp\\.o(bj)?$")
+    list(APPEND ISA_OBJECTS ${object})
+  endif()
+endforeach()
+if(NOT BASELINE)
+  message(FATAL_ERROR "check_isa_symbols: no batch_solver.cpp object among ${OBJECTS}")
+endif()
+if(NOT ISA_OBJECTS)
+  message(STATUS "check_isa_symbols: no wider-ISA objects in this build, nothing to check")
+  return()
+endif()
+
+# The names of the symbols `object` defines whose nm type matches `types` (a regex class).
+function(symbols object types out)
+  execute_process(COMMAND ${NM} --defined-only ${object} OUTPUT_VARIABLE text RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "check_isa_symbols: ${NM} failed on ${object}")
+  endif()
+  string(REGEX MATCHALL "[^\n]+" lines "${text}")
+  set(names "")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^[0-9a-fA-F]* +${types} +([^ ]+)$")
+      list(APPEND names "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  set(${out} "${names}" PARENT_SCOPE)
+endfunction()
+
+symbols(${BASELINE} "[A-Za-z]" baseline)
+set(missing "")
+set(checked 0)
+foreach(object IN LISTS ISA_OBJECTS)
+  symbols(${object} "W" weak)
+  foreach(name IN LISTS weak)
+    # Unique to their object, so harmless: what lives in batch.hpp's per-ISA inline namespace
+    # (mangled e.g. "10avx512_fma") and xsimd's templates on an instruction-set type (e.g.
+    # "8avx512bwE", "4fma3I").
+    if(name MATCHES "(avx512|avx2|avx|sse4|sse2|neon|scalar)_(no)?fma" OR
+       name MATCHES "(3avx|4avx2|4fma3|7avx512f|8avx512cd|8avx512dq|8avx512bw|4sse2|4sse3|5ssse3|6sse4_1|6sse4_2)[EI]")
+      continue()
+    endif()
+    math(EXPR checked "${checked} + 1")
+    list(FIND baseline "${name}" at)
+    if(at EQUAL -1)
+      list(APPEND missing "${name} (from ${object})")
+    endif()
+  endforeach()
+endforeach()
+
+if(missing)
+  list(JOIN missing "\n  " text)
+  message(FATAL_ERROR "Inline functions the wider-ISA kernels emit that ${BASELINE} does not "
+                      "(instantiate them there, src/batch_solver.cpp):\n  ${text}")
+endif()
+message(STATUS "check_isa_symbols: ${checked} shared inline functions, all with a baseline copy")

@@ -1,0 +1,200 @@
+// The app's run-time choice of the batch solver (src/batch_solver.hpp): the sets this CPU runs,
+// widest first; each set of the app library solves as the scalar path does (double within
+// 1e-12° plus the rounding of C·M, equal statuses; float statuses equal); the parallel front end
+// bit-identical to one thread; --isa in `balcal apply` and `balcal design`. The kernels
+// themselves are tested per instruction set by test_batch_{scalar,avx2,avx512}.
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "balcal/balcal.hpp"
+#include "batch_solver.hpp"
+#include "core_test_support.hpp"
+#include "cpu_features.hpp"
+
+using balcal::AttitudeStatus;
+using balcal::Correction;
+using balcal::Vector3;
+using balcal::app::available_batch_solvers;
+using balcal::app::BatchSolver;
+using balcal::app::find_batch_solver;
+
+namespace {
+
+std::vector<std::string_view> runnable_names() {
+  std::vector<std::string_view> names;
+  for (const BatchSolver* s : available_batch_solvers()) names.push_back(s->name);
+  return names;
+}
+
+/// Readings of a 2 %-misaligned, biased sensor at 5 V/g over inclinations from 1e-9° to 179.99°
+/// and every quarter degree of toolface, plus the special inputs.
+template <class S>
+std::vector<Vector3<S>> readings() {
+  const balcal_test::AffineSensor sensor = balcal_test::random_affine_sensor(7, 5.0);
+  std::vector<Vector3<S>> m;
+  for (double i : {1e-9, 1e-4, 0.01, 0.612, 1.0, 3.0, 5.004, 45.0, 90.0, 135.0, 179.99}) {
+    for (int k = 0; k < 1440; ++k)
+      m.push_back(sensor.reading_deg<double>(i, 0.25 * k).template cast<S>());
+  }
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const S inf = std::numeric_limits<S>::infinity();
+  m.push_back({0, 0, 0});
+  m.push_back({nan, 1, 1});
+  m.push_back({1, inf, 1});
+  return m;
+}
+
+template <class S>
+Correction<S> correction(const balcal::Design<S>& d) {
+  const balcal_test::AffineSensor sensor = balcal_test::random_affine_sensor(7, 5.0);
+  const auto r = balcal::calibrate<S>(d, balcal_test::readings_of(d, sensor).span());
+  REQUIRE(r.ok());
+  return *r.correction;
+}
+
+template <class S>
+struct Solved {
+  std::vector<S> inc, tf;
+  std::vector<AttitudeStatus> st;
+  explicit Solved(std::size_t n) : inc(n), tf(n), st(n) {}
+  balcal::AttitudeColumns<S> cols() { return {inc, tf, st}; }
+};
+
+template <class S>
+struct Columns {
+  std::vector<S> x, y, z;
+  explicit Columns(const std::vector<Vector3<S>>& m) {
+    for (const Vector3<S>& v : m) {
+      x.push_back(v.x());
+      y.push_back(v.y());
+      z.push_back(v.z());
+    }
+  }
+  balcal::VectorColumns<S> cols() const { return {x, y, z}; }
+};
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+
+}  // namespace
+
+TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]") {
+  const std::vector<std::string_view> names = runnable_names();
+  REQUIRE(!names.empty());
+  CHECK(names.back() == "scalar");
+  CHECK(&balcal::app::widest_batch_solver() == available_batch_solvers().front());
+  CHECK(find_batch_solver("auto") == available_batch_solvers().front());
+  CHECK(find_batch_solver("avx") == nullptr);
+  CHECK(find_batch_solver("") == nullptr);
+  const auto built = balcal::app::built_batch_solver_names();
+  std::vector<std::string_view> expected;
+  for (std::string_view n : built) {
+    const bool runs = n == "avx512" ? balcal::app::cpu_has_x86_64_v4()
+                      : n == "avx2" ? balcal::app::cpu_has_x86_64_v3()
+                                    : true;
+    if (runs) expected.push_back(n);
+  }
+  CHECK(names == expected);
+#if defined(__x86_64__)
+  // This project's x86-64 builds carry every set (with xsimd, which the bootstrap installs).
+  CHECK(built.size() == 4);
+#endif
+  for (const BatchSolver* s : available_batch_solvers()) {
+    CAPTURE(s->name, s->isa);
+    CHECK(find_batch_solver(s->name) == s);
+    // The translation unit really was built for the set it is named after.
+    const std::string_view isa_prefix = s->name == "avx512" ? "avx512_fma"
+                                        : s->name == "avx2" ? "avx2_fma"
+                                        : s->name == "sse2" ? "sse2_nofma"
+                                                            : "scalar_nofma";
+    CHECK(s->isa == isa_prefix);
+    const std::size_t lanes = s->name == "avx512" ? 8
+                              : s->name == "avx2" ? 4
+                              : s->name == "sse2" ? 2
+                                                  : 1;
+    CHECK(s->width_double == lanes);
+    CHECK(s->width_float == (lanes == 1 ? 1 : 2 * lanes));
+  }
+}
+
+TEST_CASE("batch solver: every set solves as the scalar path", "[batch_solver]") {
+  const double eps = std::numeric_limits<double>::epsilon();
+  const std::vector<Vector3<double>> m = readings<double>();
+  const Columns<double> soa(m);
+  struct Case {
+    const char* name;
+    Correction<double> c;
+  };
+  const Case cases[] = {
+      {"EABC", correction<double>(balcal::eabc_design<double>(1.0))},
+      {"LS", correction<double>(balcal::ls_design<double>(1.0))},
+      {"EABC-sector", correction<double>(balcal::eabc_sector_design<double>(1.0))},
+  };
+  for (const BatchSolver* s : available_batch_solvers()) {
+    for (const Case& cs : cases) {
+      CAPTURE(s->name, cs.name);
+      Solved<double> a(m.size()), b(m.size());
+      const balcal::BatchCounts ca = s->solve(cs.c, soa.cols(), a.cols());
+      const balcal::BatchCounts cb = s->solve(cs.c, std::span<const Vector3<double>>(m), b.cols());
+      CHECK(ca == cb);
+      std::size_t bad = 0;
+      for (std::size_t i = 0; i < m.size(); ++i) {
+        const Vector3<double> g = cs.c.apply(m[i]);
+        const balcal::AttitudeDeg<double> r = balcal::solve_attitude_deg(g);
+        // 1e-12° plus the rounding of G = C·M (FMA in the batch path): test_batch.cpp's bound.
+        const double h = std::hypot(g.x(), g.y());
+        const double tol = 1e-12 + (h > 0 ? 8 * eps * g.norm() / h * 180 / std::numbers::pi : 0.0);
+        const bool ok =
+            a.st[i] == r.status && b.st[i] == r.status && same_bits(a.inc[i], b.inc[i]) &&
+            same_bits(a.tf[i], b.tf[i]) &&
+            (std::isnan(r.inclination_deg) ? std::isnan(a.inc[i])
+                                           : std::abs(a.inc[i] - r.inclination_deg) <= 1e-12) &&
+            (r.status != AttitudeStatus::ok ||
+             std::abs(balcal::wrap_deg_180(a.tf[i] - r.toolface_deg)) <= tol);
+        if (!ok) ++bad;
+      }
+      CHECK(bad == 0);
+    }
+    // Float: the same statuses (the angles' bound is test_batch.cpp's).
+    const std::vector<Vector3<float>> mf = readings<float>();
+    const Correction<float> cf = correction<float>(balcal::eabc_sector_design<float>(1.0f));
+    Solved<float> f(mf.size());
+    (void)s->solve(cf, Columns<float>(mf).cols(), f.cols());
+    std::size_t status_diff = 0;
+    for (std::size_t i = 0; i < mf.size(); ++i) {
+      if (f.st[i] != balcal::solve_attitude_deg(cf.apply(mf[i])).status) ++status_diff;
+    }
+    CHECK(status_diff == 0);
+  }
+}
+
+TEST_CASE("batch solver: parallel solves are bit-identical to one thread", "[batch_solver]") {
+  std::vector<Vector3<double>> m = readings<double>();
+  while (m.size() < 50000) m.insert(m.end(), m.begin(), m.begin() + 4000);
+  const Columns<double> soa(m);
+  const Correction<double> c = correction<double>(balcal::eabc_design<double>(1.0));
+  for (const BatchSolver* s : available_batch_solvers()) {
+    CAPTURE(s->name);
+    Solved<double> one(m.size());
+    const balcal::BatchCounts c1 = s->solve(c, soa.cols(), one.cols());
+    for (unsigned threads : {2u, 3u, 7u}) {
+      CAPTURE(threads);
+      Solved<double> many(m.size());
+      const balcal::BatchCounts cn = s->solve_parallel<double>(
+          {.threads = threads, .min_samples_per_thread = 1000}, c, soa.cols(), many.cols());
+      CHECK(cn == c1);
+      CHECK(many.st == one.st);
+      CHECK(std::memcmp(many.inc.data(), one.inc.data(), m.size() * sizeof(double)) == 0);
+      CHECK(std::memcmp(many.tf.data(), one.tf.data(), m.size() * sizeof(double)) == 0);
+    }
+  }
+}
