@@ -54,6 +54,20 @@ if(TARGET balcal_app AND CMAKE_NM)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_isa_symbols.cmake)
 endif()
 
+# One binary for every CPU: the app on emulated CPUs without AVX-512 and without AVX
+# (qemu-user, installed by scripts/bootstrap; tests/cmake/check_cpu_emulation.cmake). Not in a
+# sanitizer build: ASan's shadow memory does not run under qemu-user.
+find_program(BALCAL_QEMU_X86_64 qemu-x86_64)
+if(TARGET balcal_cli AND BALCAL_QEMU_X86_64 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
+   AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  add_test(NAME cpu_emulation
+           COMMAND ${CMAKE_COMMAND} -DQEMU=${BALCAL_QEMU_X86_64} -DBALCAL=$<TARGET_FILE:balcal_cli>
+                   -DSAMPLE=${PROJECT_SOURCE_DIR}/data/sample_turntable.csv
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cpu_emulation
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_cpu_emulation.cmake)
+  balcal_release_check(cpu_emulation balcal_cli)
+endif()
+
 # The installed package works for a consumer project (find_package(balcal 0.1)).
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
