@@ -328,37 +328,34 @@ namespace batch_detail {
 
 // ---- coefficients -------------------------------------------------------------------------
 
-/// Minimax coefficients of P in atan(t) = t + t·s·P(s), s = t², t in [0, 1], relative error
-/// (Remez exchange, docs/batch.md): 5.39e-17 in double (19 terms), 3.04e-8 in float (8 terms).
+/// Minimax coefficients of P in atan(t) = t + t·s·P(s), s = t², |t| ≤ tan(π/8) (the range after
+/// the octant reduction, reduce_atan()), relative error of atan before rounding (Remez exchange,
+/// scripts/atan-coefficients, docs/batch.md): 3.52e-17 in double (10 terms), 2.05e-8 in float
+/// (4 terms).
 template <class Scalar>
 struct AtanPoly;
 
 template <>
 struct AtanPoly<double> {
-  static constexpr std::array<long double, 19> c = {
-      -0.3333333333333282039002889L,    0.1999999999987587547657776L,
-      -0.1428571427668246343167276L,    0.1111111079908231499005617L,
-      -0.09090902853607466518541379L,   0.07692227158764003864521483L,
-      -0.0666594679629108508810031L,    0.05877683317592678164700544L,
-      -0.05240424002370343690538101L,   0.04676728891853679790027573L,
-      -0.04097384184898166491224036L,   0.03412553861838052790107952L,
-      -0.02587304121674803728535547L,   0.01699579710481588073277155L,
-      -0.009177329795619292114015454L,  0.003841386493277909424991878L,
-      -0.001154882930517393779820308L,  0.0002201219370407130616748439L,
-      -0.00001987401304406508747391952L};
-  /// s is computed from max(t, t_min): below t_min, t·P(t_min²) differs from atan(t) by at
-  /// most t_min²/3 relative (3e-19), and s never reaches the subnormals.
-  static constexpr double t_min = 0x1p-30;
+  static constexpr std::array<long double, 10> c = {
+      -0.3333333333333015082845822L,  0.199999999990889711899683L,
+      -0.1428571419526244391794066L,  0.1111110665362876203281656L,
+      -0.09090782413335130574909176L, 0.07690068311486242227792478L,
+      -0.06641121274615369751388752L, 0.05692539361465802374004631L,
+      -0.04359096142889458585937935L, 0.02125985324742371507982646L};
+  /// s = max(t², s_min): below t = 2⁻³⁰, t·Q(s_min) differs from atan(t) by at most s_min/3
+  /// relative (3e-19), and the polynomial never sees the subnormals (t² itself reaches them only
+  /// for |t| < 2⁻⁵¹¹).
+  static constexpr double s_min = 0x1p-60;
 };
 
 template <>
 struct AtanPoly<float> {
-  static constexpr std::array<long double, 8> c = {
-      -0.3333321385907401399761261L,  0.199947573825426310577372L,    -0.1421586738180600824685001L,
-      0.1067399362450655489974316L,   -0.07549197658002098916460155L, 0.04297348582563424261622056L,
-      -0.01611413986449447576733317L, 0.002834096355576202577520814L};
-  /// t_min²/3 = 2e-8 relative, a third of half an ulp.
-  static constexpr float t_min = 0x1p-12f;
+  static constexpr std::array<long double, 4> c = {
+      -0.3333294913862929413977636L, 0.1997771002599906411491548L, -0.1387767873992650914569362L,
+      0.08053722710663772548417595L};
+  /// s_min/3 = 2e-8 relative, a third of half an ulp (t² is subnormal only for |t| < 2⁻⁶³).
+  static constexpr float s_min = 0x1p-24f;
 };
 
 /// The polynomial Q(s) = scale·(1 + s·P(s)) so that scale·atan(t) = t·Q(t²): one multiplication
@@ -422,6 +419,12 @@ template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> fmadd(const Vec<S>& a, const Vec<S>& b,
                                         const Vec<S>& c) noexcept {
   return xsimd::fma(a, b, c);
+}
+/// c − a·b (fused where the ISA has it).
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> fnmadd(const Vec<S>& a, const Vec<S>& b,
+                                         const Vec<S>& c) noexcept {
+  return xsimd::fnma(a, b, c);
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a,
@@ -516,6 +519,10 @@ BALCAL_DETAIL_BATCH_INLINE S fmadd(S a, S b, S c) noexcept {
   return a * b + c;
 }
 template <class S>
+BALCAL_DETAIL_BATCH_INLINE S fnmadd(S a, S b, S c) noexcept {
+  return c - a * b;
+}
+template <class S>
 BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept {
   return m ? a : b;
 }
@@ -566,8 +573,7 @@ inline constexpr bool can_stream = false;
 // ---- atan, atan2 ----------------------------------------------------------------------------
 
 /// Polynomial P(s) = Σ c[k]·s^k by Estrin's scheme: pairs c[2i] + c[2i+1]·s, then pairs of
-/// those with s², s⁴, ... Short dependency chains let the two atan evaluations of a sample and
-/// neighbouring vectors overlap in the pipeline. Fully unrolled at compile time.
+/// those with s², s⁴, ... Fully unrolled at compile time.
 template <class S, class V, std::size_t N, std::size_t Offset = 0, std::size_t Stride = 1>
 struct Estrin {
   // Evaluates Σ_k c[Offset + k·Stride]·x^k over the k with Offset + k·Stride < N, where x =
@@ -590,7 +596,7 @@ struct Estrin {
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V estrin(const V& s, const std::array<S, N>& c) noexcept {
   static_assert(N >= 2 && N <= 64);
-  // Only the powers s^(2^j) the scheme uses: higher ones would underflow into subnormals.
+  // Only the powers s^(2^j) the scheme uses.
   constexpr std::size_t levels = std::bit_width(N - 1);
   std::array<V, 6> pw;
   pw[0] = s;
@@ -606,30 +612,103 @@ BALCAL_DETAIL_BATCH_INLINE V horner(const V& s, const std::array<S, N>& c) noexc
   return p;
 }
 
-/// scale·atan(t) for t in [0, 1] (garbage, never a trap, outside) with `q` one of AtanTables.
-/// Double: Estrin's scheme (20 terms; measured 5–15% faster than Horner's with AVX2 and
-/// AVX-512). Float: Horner's (9 terms; Estrin's s⁸ would reach the subnormals, and Horner's is
-/// faster there anyway). BALCAL_BATCH_POLY=1 forces Horner, 2 Estrin (for measurements).
+/// tan(π/8) = √2 − 1, the bound of the reduced atan argument.
+template <class S>
+inline constexpr S tan_pi_8 = static_cast<S>(0.4142135623730950488016887242096980786L);
+
+/// Octant reduction of atan(n/d), 0 ≤ n ≤ d, d > 0, before the division: where n/d > tan(π/8),
+/// atan(n/d) = π/4 + atan((n − d)/(n + d)), whose argument lies in [−tan(π/8), 0]. Returns the
+/// lanes that take that branch (45° to be added), the numerator and denominator in num, den.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& den) noexcept {
+  const auto big = n > V(tan_pi_8<S>) * d;
+  num = vsel<S>(big, n - d, n);
+  den = vsel<S>(big, n + d, d);
+  return big;
+}
+
+/// base + scale·atan(t) for |t| ≤ tan(π/8) (a few ulps beyond are fine; garbage, never a trap,
+/// further out), `q` one of AtanTables. Horner's scheme (11 terms in double, 5 in float):
+/// BALCAL_BATCH_POLY=2 forces Estrin's (for measurements).
 template <class S, class V, std::size_t N>
-BALCAL_DETAIL_BATCH_INLINE V atan01_scaled(const V& t, const std::array<S, N>& q) noexcept {
-  const V tc = vmax<S>(t, V(AtanPoly<S>::t_min));
-  const V s = tc * tc;
+BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>& q,
+                                             const V& base) noexcept {
+  const V s = vmax<S>(t * t, V(AtanPoly<S>::s_min));
 #if defined(BALCAL_BATCH_POLY)
   constexpr bool use_estrin = BALCAL_BATCH_POLY == 2;
 #else
-  constexpr bool use_estrin = std::is_same_v<S, double>;
+  constexpr bool use_estrin = false;
 #endif
   if constexpr (use_estrin) {
-    return t * estrin<S>(s, q);
+    return fmadd<S>(t, estrin<S>(s, q), base);
   } else {
-    return t * horner<S>(s, q);
+    return fmadd<S>(t, horner<S>(s, q), base);
   }
 }
 
-/// atan(t) in radians, t in [0, 1].
+/// 1/x. With AVX-512, vrcp14 and two Newton–Raphson steps (relative error below 2⁻⁵⁶ before the
+/// last rounding, so within about 0.56 ulp): the divider is slow for zmm and shared with the
+/// square root. Elsewhere a division.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V vrecip(const V& x) noexcept {
+#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && !defined(BALCAL_BATCH_NO_RCP)
+  const V one(S(1));
+  if constexpr (std::is_same_v<S, double>) {
+    V r = V(_mm512_rcp14_pd(x));
+    r = fmadd<S>(r, V(_mm512_fnmadd_pd(x, r, one)), r);
+    return fmadd<S>(r, V(_mm512_fnmadd_pd(x, r, one)), r);
+  } else {
+    // float: one step from 2⁻¹⁴ reaches 2⁻²⁸ before rounding.
+    const V r = V(_mm512_rcp14_ps(x));
+    return fmadd<S>(r, V(_mm512_fnmadd_ps(x, r, one)), r);
+  }
+#else
+  return V(S(1)) / x;
+#endif
+}
+
+/// n/d: n·vrecip(d) with AVX-512, a division elsewhere.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V vdiv(const V& n, const V& d) noexcept {
+#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && !defined(BALCAL_BATCH_NO_RCP)
+  return n * vrecip<S>(d);
+#else
+  return n / d;
+#endif
+}
+
+/// √x for the fast path's x (normal, finite). With AVX-512 (BALCAL_BATCH_RSQRT=1), vrsqrt14 and
+/// Goldschmidt steps; elsewhere the square root.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE V vsqrt_fast(const V& x) noexcept {
+#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && defined(BALCAL_BATCH_RSQRT)
+  const V half(S(0.5));
+  V y;
+  if constexpr (std::is_same_v<S, double>)
+    y = V(_mm512_rsqrt14_pd(x));
+  else
+    y = V(_mm512_rsqrt14_ps(x));
+  V g = x * y;      // ≈ √x
+  V hy = half * y;  // ≈ 1/(2√x)
+  V r = fnmadd<S>(g, hy, half);
+  if constexpr (std::is_same_v<S, double>) {
+    g = fmadd<S>(g, r, g);
+    hy = fmadd<S>(hy, r, hy);
+    r = fnmadd<S>(g, hy, half);
+  }
+  return fmadd<S>(g, r, g);
+#else
+  return vsqrt<S>(x);
+#endif
+}
+
+/// atan(t) in radians, t in [0, 1] (the reduction and the polynomial, with its own division).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
-  return atan01_scaled<S>(t, AtanTables<S>::rad);
+  V num, den;
+  const auto big = reduce_atan<S>(t, V(S(1)), num, den);
+  const V base = vsel<S>(big, V(std::numbers::pi_v<S> / S(4)), V(S(0)));
+  return atan_scaled_add<S>(num / den, AtanTables<S>::rad, base);
 }
 
 /// atan2(y, x) in radians, (−π, π], with its own division (solve_core() shares one division
@@ -639,7 +718,9 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
   constexpr S pi = std::numbers::pi_v<S>;
   const V ax = vabs<S>(x);
   const V ay = vabs<S>(y);
-  V a = atan01<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay));
+  V num, den;
+  const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), num, den);
+  V a = atan_scaled_add<S>(num / den, AtanTables<S>::rad, vsel<S>(big, V(pi / S(4)), V(S(0))));
   a = vsel<S>(ay > ax, V(pi / S(2)) - a, a);
   a = vsel<S>(x < V(S(0)), V(pi) - a, a);
   return or_sign<S>(a, y);
@@ -648,43 +729,48 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
 // ---- the per-vector solve --------------------------------------------------------------------
 
 /// I and T (degrees) of G = (gx, gy, gz) with h2 = gx² + gy², valid where the fast-path mask is
-/// set. One division serves both angles: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
+/// set. Each angle is atan of min/max of two magnitudes, octant-reduced (reduce_atan()) before
+/// the division, and one reciprocal serves both: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2,
                                            V& inc_deg, V& tf_deg) noexcept {
-  const V h = vsqrt<S>(h2);
+  const V h = vsqrt_fast<S>(h2);
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
   const V az = vabs<S>(gz);
-  const V n1 = vmin<S>(h, az);
-  const V d1 = vmax<S>(h, az);
-  const V n2 = vmin<S>(ax, ay);
-  const V d2 = vmax<S>(ax, ay);
-  const V r = V(S(1)) / (d1 * d2);
+  V n1, d1, n2, d2;
+  const auto big1 = reduce_atan<S>(vmin<S>(h, az), vmax<S>(h, az), n1, d1);
+  const auto big2 = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n2, d2);
+  const V r = vrecip<S>(d1 * d2);
   const V t1 = (n1 * d2) * r;
   const V t2 = (n2 * d1) * r;
-  V a1 = atan01_scaled<S>(t1, AtanTables<S>::deg);
-  V a2 = atan01_scaled<S>(t2, AtanTables<S>::deg);
+  const V zero(S(0));
+  const V deg45(S(45));
+  V a1 = atan_scaled_add<S>(t1, AtanTables<S>::deg, vsel<S>(big1, deg45, zero));
+  V a2 = atan_scaled_add<S>(t2, AtanTables<S>::deg, vsel<S>(big2, deg45, zero));
   a1 = vsel<S>(h > az, V(S(90)) - a1, a1);
-  inc_deg = vsel<S>(gz < V(S(0)), V(S(180)) - a1, a1);
+  inc_deg = vsel<S>(gz < zero, V(S(180)) - a1, a1);
   a2 = vsel<S>(ay > ax, V(S(90)) - a2, a2);
-  a2 = vsel<S>(gx < V(S(0)), V(S(180)) - a2, a2);
+  a2 = vsel<S>(gx < zero, V(S(180)) - a2, a2);
   V t = or_sign<S>(a2, gy);
-  t = vsel<S>(t < V(S(0)), t + V(S(360)), t);
-  tf_deg = vsel<S>(t >= V(S(360)), V(S(0)), t);
+  t = vsel<S>(t < zero, t + V(S(360)), t);
+  tf_deg = vsel<S>(t >= V(S(360)), zero, t);
 }
 
 /// Toolface only (degrees, [0°, 360°]: 360 is left for the caller's edge test), for the sector
-/// choice: one division, one polynomial.
+/// choice: one reciprocal, one polynomial.
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V toolface_deg_only(const V& gx, const V& gy) noexcept {
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
-  V a = atan01_scaled<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay), AtanTables<S>::deg);
+  V n, d;
+  const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n, d);
+  const V zero(S(0));
+  V a = atan_scaled_add<S>(vdiv<S>(n, d), AtanTables<S>::deg, vsel<S>(big, V(S(45)), zero));
   a = vsel<S>(ay > ax, V(S(90)) - a, a);
-  a = vsel<S>(gx < V(S(0)), V(S(180)) - a, a);
+  a = vsel<S>(gx < zero, V(S(180)) - a, a);
   const V t = or_sign<S>(a, gy);
-  return vsel<S>(t < V(S(0)), t + V(S(360)), t);
+  return vsel<S>(t < zero, t + V(S(360)), t);
 }
 
 /// Fast-path mask of G: finite, in range, and clear of the toolface threshold.
