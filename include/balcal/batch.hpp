@@ -420,16 +420,53 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> fmadd(const Vec<S>& a, const Vec<S>& b,
                                         const Vec<S>& c) noexcept {
   return xsimd::fma(a, b, c);
 }
-/// c − a·b (fused where the ISA has it).
-template <class S>
-BALCAL_DETAIL_BATCH_INLINE Vec<S> fnmadd(const Vec<S>& a, const Vec<S>& b,
-                                         const Vec<S>& c) noexcept {
-  return xsimd::fnma(a, b, c);
-}
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a,
                                        const Vec<S>& b) noexcept {
   return xsimd::select(m, a, b);
+}
+/// a where m is set, +0 elsewhere. Where masks are vectors (SSE, AVX) one AND: a blend costs
+/// 2–3 µops there (or three instructions with SSE2). AVX-512 masks: a zero-masked move.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> keep_where(const Mask<S>& m, const Vec<S>& a) noexcept {
+  using R = typename Mask<S>::register_type;
+  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+    return Vec<S>(static_cast<R>(m)) & a;
+  } else {
+    return xsimd::select(m, a, Vec<S>(S(0)));
+  }
+}
+/// +0 where m is set, a elsewhere (one AND-NOT with vector masks).
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> zero_where(const Mask<S>& m, const Vec<S>& a) noexcept {
+  using R = typename Mask<S>::register_type;
+  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+    return xsimd::bitwise_andnot(a, Vec<S>(static_cast<R>(m)));
+  } else {
+    return xsimd::select(m, Vec<S>(S(0)), a);
+  }
+}
+/// a + b where m is set, a elsewhere: a masked addition with AVX-512, a + (b AND m) otherwise.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> add_where(const Mask<S>& m, const Vec<S>& a,
+                                            const Vec<S>& b) noexcept {
+  using R = typename Mask<S>::register_type;
+  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+    return a + keep_where<S>(m, b);
+  } else {
+    return xsimd::select(m, a + b, a);
+  }
+}
+/// a − b where m is set, a elsewhere.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> sub_where(const Mask<S>& m, const Vec<S>& a,
+                                            const Vec<S>& b) noexcept {
+  using R = typename Mask<S>::register_type;
+  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+    return a - keep_where<S>(m, b);
+  } else {
+    return xsimd::select(m, a - b, a);
+  }
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noexcept {
@@ -519,12 +556,24 @@ BALCAL_DETAIL_BATCH_INLINE S fmadd(S a, S b, S c) noexcept {
   return a * b + c;
 }
 template <class S>
-BALCAL_DETAIL_BATCH_INLINE S fnmadd(S a, S b, S c) noexcept {
-  return c - a * b;
-}
-template <class S>
 BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept {
   return m ? a : b;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S keep_where(bool m, S a) noexcept {
+  return m ? a : S(0);
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S zero_where(bool m, S a) noexcept {
+  return m ? S(0) : a;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S add_where(bool m, S a, S b) noexcept {
+  return m ? a + b : a;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S sub_where(bool m, S a, S b) noexcept {
+  return m ? a - b : a;
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept {
@@ -622,8 +671,8 @@ inline constexpr S tan_pi_8 = static_cast<S>(0.414213562373095048801688724209698
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& den) noexcept {
   const auto big = n > V(tan_pi_8<S>) * d;
-  num = vsel<S>(big, n - d, n);
-  den = vsel<S>(big, n + d, d);
+  num = sub_where<S>(big, n, d);
+  den = add_where<S>(big, d, n);
   return big;
 }
 
@@ -646,68 +695,12 @@ BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>&
   }
 }
 
-/// 1/x. With AVX-512, vrcp14 and two Newton–Raphson steps (relative error below 2⁻⁵⁶ before the
-/// last rounding, so within about 0.56 ulp): the divider is slow for zmm and shared with the
-/// square root. Elsewhere a division.
-template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE V vrecip(const V& x) noexcept {
-#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && !defined(BALCAL_BATCH_NO_RCP)
-  const V one(S(1));
-  if constexpr (std::is_same_v<S, double>) {
-    V r = V(_mm512_rcp14_pd(x));
-    r = fmadd<S>(r, V(_mm512_fnmadd_pd(x, r, one)), r);
-    return fmadd<S>(r, V(_mm512_fnmadd_pd(x, r, one)), r);
-  } else {
-    // float: one step from 2⁻¹⁴ reaches 2⁻²⁸ before rounding.
-    const V r = V(_mm512_rcp14_ps(x));
-    return fmadd<S>(r, V(_mm512_fnmadd_ps(x, r, one)), r);
-  }
-#else
-  return V(S(1)) / x;
-#endif
-}
-
-/// n/d: n·vrecip(d) with AVX-512, a division elsewhere.
-template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE V vdiv(const V& n, const V& d) noexcept {
-#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && !defined(BALCAL_BATCH_NO_RCP)
-  return n * vrecip<S>(d);
-#else
-  return n / d;
-#endif
-}
-
-/// √x for the fast path's x (normal, finite). With AVX-512 (BALCAL_BATCH_RSQRT=1), vrsqrt14 and
-/// Goldschmidt steps; elsewhere the square root.
-template <class S, class V>
-BALCAL_DETAIL_BATCH_INLINE V vsqrt_fast(const V& x) noexcept {
-#if BALCAL_BATCH_SIMD && defined(__AVX512F__) && defined(BALCAL_BATCH_RSQRT)
-  const V half(S(0.5));
-  V y;
-  if constexpr (std::is_same_v<S, double>)
-    y = V(_mm512_rsqrt14_pd(x));
-  else
-    y = V(_mm512_rsqrt14_ps(x));
-  V g = x * y;      // ≈ √x
-  V hy = half * y;  // ≈ 1/(2√x)
-  V r = fnmadd<S>(g, hy, half);
-  if constexpr (std::is_same_v<S, double>) {
-    g = fmadd<S>(g, r, g);
-    hy = fmadd<S>(hy, r, hy);
-    r = fnmadd<S>(g, hy, half);
-  }
-  return fmadd<S>(g, r, g);
-#else
-  return vsqrt<S>(x);
-#endif
-}
-
 /// atan(t) in radians, t in [0, 1] (the reduction and the polynomial, with its own division).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
   V num, den;
   const auto big = reduce_atan<S>(t, V(S(1)), num, den);
-  const V base = vsel<S>(big, V(std::numbers::pi_v<S> / S(4)), V(S(0)));
+  const V base = keep_where<S>(big, V(std::numbers::pi_v<S> / S(4)));
   return atan_scaled_add<S>(num / den, AtanTables<S>::rad, base);
 }
 
@@ -720,7 +713,7 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
   const V ay = vabs<S>(y);
   V num, den;
   const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), num, den);
-  V a = atan_scaled_add<S>(num / den, AtanTables<S>::rad, vsel<S>(big, V(pi / S(4)), V(S(0))));
+  V a = atan_scaled_add<S>(num / den, AtanTables<S>::rad, keep_where<S>(big, V(pi / S(4))));
   a = vsel<S>(ay > ax, V(pi / S(2)) - a, a);
   a = vsel<S>(x < V(S(0)), V(pi) - a, a);
   return or_sign<S>(a, y);
@@ -730,35 +723,36 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
 
 /// I and T (degrees) of G = (gx, gy, gz) with h2 = gx² + gy², valid where the fast-path mask is
 /// set. Each angle is atan of min/max of two magnitudes, octant-reduced (reduce_atan()) before
-/// the division, and one reciprocal serves both: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
+/// its division. Two divisions, not one shared reciprocal r = 1/(d₁·d₂) (t₁ = n₁·d₂·r, ...): the
+/// five multiplications that sharing costs are dearer than the second division, measured with
+/// AVX2 and AVX-512 (docs/batch.md), and each t is then correctly rounded. The quadrant fix-ups
+/// are masked subtractions: 90° − a, 180° − a, and 360° − a for gy < 0 (360° itself becomes 0).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2,
                                            V& inc_deg, V& tf_deg) noexcept {
-  const V h = vsqrt_fast<S>(h2);
+  const V h = vsqrt<S>(h2);
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
   const V az = vabs<S>(gz);
   V n1, d1, n2, d2;
   const auto big1 = reduce_atan<S>(vmin<S>(h, az), vmax<S>(h, az), n1, d1);
   const auto big2 = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n2, d2);
-  const V r = vrecip<S>(d1 * d2);
-  const V t1 = (n1 * d2) * r;
-  const V t2 = (n2 * d1) * r;
+  const V t1 = n1 / d1;
+  const V t2 = n2 / d2;
   const V zero(S(0));
   const V deg45(S(45));
-  V a1 = atan_scaled_add<S>(t1, AtanTables<S>::deg, vsel<S>(big1, deg45, zero));
-  V a2 = atan_scaled_add<S>(t2, AtanTables<S>::deg, vsel<S>(big2, deg45, zero));
+  V a1 = atan_scaled_add<S>(t1, AtanTables<S>::deg, keep_where<S>(big1, deg45));
+  V a2 = atan_scaled_add<S>(t2, AtanTables<S>::deg, keep_where<S>(big2, deg45));
   a1 = vsel<S>(h > az, V(S(90)) - a1, a1);
   inc_deg = vsel<S>(gz < zero, V(S(180)) - a1, a1);
   a2 = vsel<S>(ay > ax, V(S(90)) - a2, a2);
   a2 = vsel<S>(gx < zero, V(S(180)) - a2, a2);
-  V t = or_sign<S>(a2, gy);
-  t = vsel<S>(t < zero, t + V(S(360)), t);
-  tf_deg = vsel<S>(t >= V(S(360)), zero, t);
+  const V t = vsel<S>(gy < zero, V(S(360)) - a2, a2);
+  tf_deg = zero_where<S>(t >= V(S(360)), t);
 }
 
 /// Toolface only (degrees, [0°, 360°]: 360 is left for the caller's edge test), for the sector
-/// choice: one reciprocal, one polynomial.
+/// choice: one division, one polynomial.
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V toolface_deg_only(const V& gx, const V& gy) noexcept {
   const V ax = vabs<S>(gx);
@@ -766,11 +760,10 @@ BALCAL_DETAIL_BATCH_INLINE V toolface_deg_only(const V& gx, const V& gy) noexcep
   V n, d;
   const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n, d);
   const V zero(S(0));
-  V a = atan_scaled_add<S>(vdiv<S>(n, d), AtanTables<S>::deg, vsel<S>(big, V(S(45)), zero));
+  V a = atan_scaled_add<S>(n / d, AtanTables<S>::deg, keep_where<S>(big, V(S(45))));
   a = vsel<S>(ay > ax, V(S(90)) - a, a);
   a = vsel<S>(gx < zero, V(S(180)) - a, a);
-  const V t = or_sign<S>(a, gy);
-  return vsel<S>(t < zero, t + V(S(360)), t);
+  return vsel<S>(gy < zero, V(S(360)) - a, a);
 }
 
 /// Fast-path mask of G: finite, in range, and clear of the toolface threshold.
