@@ -855,10 +855,18 @@ BALCAL_DETAIL_BATCH_COLD void fix_lanes(const Params<S>& p, const bool* regular,
   }
 }
 
+/// Which outputs a loop writes, fixed at compile time (Outs::runtime: tested per vector).
+struct Outs {
+  static constexpr int runtime = -1;
+  static constexpr int inc = 1, tf = 2, st = 4;
+};
+
 /// Solves n ≤ width samples from x, y, z (each readable for `width` values) into the outputs
 /// (each writable for n values, or null). Lanes the fast path does not cover are redone by
-/// solve_one().
-template <class S, Mode mode>
+/// solve_one(). kOut ≥ 0: the outputs written (Outs bits; the others are null) and kStream the
+/// streamed ones (bit 0 I, bit 1 T), known at compile time; Outs::runtime: from the pointers and
+/// `stream`.
+template <class S, Mode mode, int kOut = Outs::runtime, int kStream = Outs::runtime>
 BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
                                              const std::array<Vec<S>, 9>* gv, const S* x,
                                              const S* y, const S* z, S* inc, S* tf,
@@ -910,20 +918,24 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   const auto regular = mand<S>(regular_mask<S>(h2, n2), extra);
   V inc_v, tf_v;
   solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
+  const bool has_inc = kOut == Outs::runtime ? inc != nullptr : (kOut & Outs::inc) != 0;
+  const bool has_tf = kOut == Outs::runtime ? tf != nullptr : (kOut & Outs::tf) != 0;
+  const bool has_st = kOut == Outs::runtime ? st != nullptr : (kOut & Outs::st) != 0;
+  const unsigned strm = kStream == Outs::runtime ? stream : static_cast<unsigned>(kStream);
   if (full) {
-    if (inc != nullptr) {
-      if (stream & 1u)
+    if (has_inc) {
+      if (strm & 1u)
         store_stream(inc, inc_v);
       else
         store(inc, inc_v);
     }
-    if (tf != nullptr) {
-      if (stream & 2u)
+    if (has_tf) {
+      if (strm & 2u)
         store_stream(tf, tf_v);
       else
         store(tf, tf_v);
     }
-    if (st != nullptr) std::fill_n(st, W, AttitudeStatus::ok);
+    if (has_st) std::fill_n(st, W, AttitudeStatus::ok);
   } else {
     alignas(64) std::array<S, W> bi;
     alignas(64) std::array<S, W> bt;
@@ -996,16 +1008,51 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
       if (tf != nullptr && aligned(tf + i)) stream |= 2u;
     }
   }
-  for (; i + W <= n; i += W) {
+  // The full vectors. The loop is compiled separately for the usual outputs (I and T, with or
+  // without the statuses, all streamed or none): testing the pointers and the stream flags per
+  // vector cost up to 14 % with AVX2. Other combinations take the run-time tests.
+  const auto full_vectors = [&](std::size_t i, auto out_tag, auto stream_tag) {
+    constexpr int kOut = decltype(out_tag)::value;
+    constexpr int kStream = decltype(stream_tag)::value;
+    for (; i + W <= n; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
-    // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
-    // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
-    __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
-    __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
-    __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
+      // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
+      __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
 #endif
-    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
-                          tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream, counts);
+      if constexpr (kOut == Outs::runtime) {
+        solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
+                              tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream,
+                              counts);
+      } else {
+        solve_vector<S, mode, kOut, kStream>(p, cv, gv.data(), x + i, y + i, z + i, inc + i, tf + i,
+                                             (kOut & Outs::st) ? st + i : nullptr, W, true, stream,
+                                             counts);
+      }
+    }
+    return i;
+  };
+  using IT = std::integral_constant<int, Outs::inc | Outs::tf>;
+  using ITS = std::integral_constant<int, Outs::inc | Outs::tf | Outs::st>;
+  using Rt = std::integral_constant<int, Outs::runtime>;
+  using NoStream = std::integral_constant<int, 0>;
+  using Stream = std::integral_constant<int, 3>;
+  if (inc != nullptr && tf != nullptr && (stream == 0 || stream == 3)) {
+    if (st != nullptr) {
+      if (stream == 0)
+        i = full_vectors(i, ITS{}, NoStream{});
+      else
+        i = full_vectors(i, ITS{}, Stream{});
+    } else {
+      if (stream == 0)
+        i = full_vectors(i, IT{}, NoStream{});
+      else
+        i = full_vectors(i, IT{}, Stream{});
+    }
+  } else {
+    i = full_vectors(i, Rt{}, Rt{});
   }
   if (i < n) partial(i, n - i);
   if (stream != 0) stream_fence();
