@@ -17,9 +17,9 @@
 ///   dispatch, see bench/kernels.hpp) without breaking the one-definition rule.
 ///
 /// Accuracy against solve_attitude_deg() (measured by tests/test_batch.cpp):
-/// - atan2 is a branch-free minimax polynomial (relative error 5.4e-17 in double, 3.0e-8 in
-///   float before rounding) with one division per sample for both angles; in double the angles
-///   agree with std::atan2 within 1e-12°.
+/// - atan2 is branch-free: an octant reduction to |t| ≤ tan(π/8) before the division, then a
+///   minimax polynomial (relative error 3.5e-17 in double, 2.1e-8 in float before rounding); in
+///   double the angles agree with std::atan2 within 1e-12° (measured ≤ 2.8e-14°).
 /// - With a correction, G = C·M is evaluated with fused multiply-adds where the ISA has them, so
 ///   G may differ from Eigen's product by a rounding; the toolface then differs by up to about
 ///   4ε·|G|/hypot(gx, gy) rad (ε = machine epsilon), which matters near vertical only.
@@ -278,8 +278,9 @@ BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Corre
                                          std::span<const Vector3<std::type_identity_t<Scalar>>> m,
                                          AttitudeColumns<Scalar> out);
 
-/// The batch path's atan(t) for t in [0, 1] (exposed for tests): t + t·s·P(s), s = t², P a
-/// minimax polynomial (19 coefficients in double, 8 in float).
+/// The batch path's atan(t) for t in [0, 1] (exposed for tests): the octant reduction (45° +
+/// atan((t − 1)/(t + 1)) above tan(π/8)), its division, then t' + t'·s·P(s), s = t'², P a minimax
+/// polynomial on |t'| ≤ tan(π/8) (10 coefficients in double, 4 in float).
 template <class Scalar>
 [[nodiscard]] Scalar batch_atan01(Scalar t) noexcept;
 
@@ -343,10 +344,11 @@ struct AtanPoly<double> {
       -0.09090782413335130574909176L, 0.07690068311486242227792478L,
       -0.06641121274615369751388752L, 0.05692539361465802374004631L,
       -0.04359096142889458585937935L, 0.02125985324742371507982646L};
-  /// s = max(t², s_min): below t = 2⁻³⁰, t·Q(s_min) differs from atan(t) by at most s_min/3
-  /// relative (3e-19), and the polynomial never sees the subnormals (t² itself reaches them only
-  /// for |t| < 2⁻⁵¹¹).
-  static constexpr double s_min = 0x1p-60;
+  /// s = t² + s_min in one FMA (t² is not rounded on its own, so it never underflows; without
+  /// FMA it may, for |t| < 2⁻⁵¹¹: slower, same value): s stays normal, the polynomial never sees
+  /// the subnormals, and t·Q(s) moves by s_min/3 relative (3e-31) at most. (One instruction, where
+  /// max(t², s_min) took two: 3 % of the kernel with AVX-512.)
+  static constexpr double s_min = 0x1p-100;
 };
 
 template <>
@@ -354,8 +356,8 @@ struct AtanPoly<float> {
   static constexpr std::array<long double, 4> c = {
       -0.3333294913862929413977636L, 0.1997771002599906411491548L, -0.1387767873992650914569362L,
       0.08053722710663772548417595L};
-  /// s_min/3 = 2e-8 relative, a third of half an ulp (t² is subnormal only for |t| < 2⁻⁶³).
-  static constexpr float s_min = 0x1p-24f;
+  /// s_min/3 = 3e-19 relative.
+  static constexpr float s_min = 0x1p-60f;
 };
 
 /// The polynomial Q(s) = scale·(1 + s·P(s)) so that scale·atan(t) = t·Q(t²): one multiplication
@@ -425,13 +427,20 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a,
                                        const Vec<S>& b) noexcept {
   return xsimd::select(m, a, b);
 }
-/// a where m is set, +0 elsewhere. Where masks are vectors (SSE, AVX) one AND: a blend costs
-/// 2–3 µops there (or three instructions with SSE2). AVX-512 masks: a zero-masked move.
+/// Whether a mask is a vector of all-ones / all-zero lanes in the register type of the data
+/// (SSE, AVX), so that it can be ANDed into a vector; AVX-512 masks are k registers, NEON's have
+/// their own (integer) type.
+#if defined(__SSE2__) && !defined(__AVX512F__)
+inline constexpr bool vector_masks = true;
+#else
+inline constexpr bool vector_masks = false;
+#endif
+/// a where m is set, +0 elsewhere. With vector masks one AND: a blend costs 2–3 µops there (or
+/// three instructions with SSE2). AVX-512 masks: a zero-masked move.
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> keep_where(const Mask<S>& m, const Vec<S>& a) noexcept {
-  using R = typename Mask<S>::register_type;
-  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
-    return Vec<S>(static_cast<R>(m)) & a;
+  if constexpr (vector_masks) {
+    return Vec<S>(static_cast<typename Mask<S>::register_type>(m)) & a;
   } else {
     return xsimd::select(m, a, Vec<S>(S(0)));
   }
@@ -439,9 +448,9 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> keep_where(const Mask<S>& m, const Vec<S>& a) 
 /// +0 where m is set, a elsewhere (one AND-NOT with vector masks).
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> zero_where(const Mask<S>& m, const Vec<S>& a) noexcept {
-  using R = typename Mask<S>::register_type;
-  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
-    return xsimd::bitwise_andnot(a, Vec<S>(static_cast<R>(m)));
+  if constexpr (vector_masks) {
+    // a AND NOT m (xsimd's bitwise_andnot(x, y) is ~x & y on some ISAs; spelled out instead).
+    return a & ~Vec<S>(static_cast<typename Mask<S>::register_type>(m));
   } else {
     return xsimd::select(m, Vec<S>(S(0)), a);
   }
@@ -450,8 +459,7 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> zero_where(const Mask<S>& m, const Vec<S>& a) 
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> add_where(const Mask<S>& m, const Vec<S>& a,
                                             const Vec<S>& b) noexcept {
-  using R = typename Mask<S>::register_type;
-  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+  if constexpr (vector_masks) {
     return a + keep_where<S>(m, b);
   } else {
     return xsimd::select(m, a + b, a);
@@ -461,8 +469,7 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> add_where(const Mask<S>& m, const Vec<S>& a,
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> sub_where(const Mask<S>& m, const Vec<S>& a,
                                             const Vec<S>& b) noexcept {
-  using R = typename Mask<S>::register_type;
-  if constexpr (std::is_same_v<R, typename Vec<S>::register_type>) {
+  if constexpr (vector_masks) {
     return a - keep_where<S>(m, b);
   } else {
     return xsimd::select(m, a - b, a);
@@ -682,7 +689,7 @@ BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& d
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>& q,
                                              const V& base) noexcept {
-  const V s = vmax<S>(t * t, V(AtanPoly<S>::s_min));
+  const V s = fmadd<S>(t, t, V(AtanPoly<S>::s_min));
 #if defined(BALCAL_BATCH_POLY)
   constexpr bool use_estrin = BALCAL_BATCH_POLY == 2;
 #else
