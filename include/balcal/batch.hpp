@@ -685,7 +685,8 @@ BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& d
 
 /// base + scale·atan(t) for |t| ≤ tan(π/8) (a few ulps beyond are fine; garbage, never a trap,
 /// further out), `q` one of AtanTables. Horner's scheme (11 terms in double, 5 in float):
-/// BALCAL_BATCH_POLY=2 forces Estrin's (for measurements).
+/// BALCAL_BATCH_POLY=2 forces Estrin's (for measurements only: in float its s⁴ reaches the
+/// subnormals for tiny t, and it was no faster in double; docs/batch.md).
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>& q,
                                              const V& base) noexcept {
@@ -711,8 +712,8 @@ BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
   return atan_scaled_add<S>(num / den, AtanTables<S>::rad, base);
 }
 
-/// atan2(y, x) in radians, (−π, π], with its own division (solve_core() shares one division
-/// between two angles instead). Precondition: (x, y) ≠ (0, 0), finite.
+/// atan2(y, x) in radians, (−π, π]: the arithmetic of one solve_core() angle (reduction, division,
+/// polynomial, fix-ups) in radians. Precondition: (x, y) ≠ (0, 0), finite.
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
   constexpr S pi = std::numbers::pi_v<S>;
