@@ -17,9 +17,9 @@
 ///   dispatch, see bench/kernels.hpp) without breaking the one-definition rule.
 ///
 /// Accuracy against solve_attitude_deg() (measured by tests/test_batch.cpp):
-/// - atan2 is a branch-free minimax polynomial (relative error 5.4e-17 in double, 3.0e-8 in
-///   float before rounding) with one division per sample for both angles; in double the angles
-///   agree with std::atan2 within 1e-12°.
+/// - atan2 is branch-free: an octant reduction to |t| ≤ tan(π/8) before the division, then a
+///   minimax polynomial (relative error 3.5e-17 in double, 2.1e-8 in float before rounding); in
+///   double the angles agree with std::atan2 within 1e-12° (measured ≤ 2.8e-14°).
 /// - With a correction, G = C·M is evaluated with fused multiply-adds where the ISA has them, so
 ///   G may differ from Eigen's product by a rounding; the toolface then differs by up to about
 ///   4ε·|G|/hypot(gx, gy) rad (ε = machine epsilon), which matters near vertical only.
@@ -278,8 +278,9 @@ BatchCounts solve_attitudes_deg_parallel(const ParallelOptions& opt, const Corre
                                          std::span<const Vector3<std::type_identity_t<Scalar>>> m,
                                          AttitudeColumns<Scalar> out);
 
-/// The batch path's atan(t) for t in [0, 1] (exposed for tests): t + t·s·P(s), s = t², P a
-/// minimax polynomial (19 coefficients in double, 8 in float).
+/// The batch path's atan(t) for t in [0, 1] (exposed for tests): the octant reduction (45° +
+/// atan((t − 1)/(t + 1)) above tan(π/8)), its division, then t' + t'·s·P(s), s = t'², P a minimax
+/// polynomial on |t'| ≤ tan(π/8) (10 coefficients in double, 4 in float).
 template <class Scalar>
 [[nodiscard]] Scalar batch_atan01(Scalar t) noexcept;
 
@@ -328,37 +329,35 @@ namespace batch_detail {
 
 // ---- coefficients -------------------------------------------------------------------------
 
-/// Minimax coefficients of P in atan(t) = t + t·s·P(s), s = t², t in [0, 1], relative error
-/// (Remez exchange, docs/batch.md): 5.39e-17 in double (19 terms), 3.04e-8 in float (8 terms).
+/// Minimax coefficients of P in atan(t) = t + t·s·P(s), s = t², |t| ≤ tan(π/8) (the range after
+/// the octant reduction, reduce_atan()), relative error of atan before rounding (Remez exchange,
+/// scripts/atan-coefficients, docs/batch.md): 3.52e-17 in double (10 terms), 2.05e-8 in float
+/// (4 terms).
 template <class Scalar>
 struct AtanPoly;
 
 template <>
 struct AtanPoly<double> {
-  static constexpr std::array<long double, 19> c = {
-      -0.3333333333333282039002889L,    0.1999999999987587547657776L,
-      -0.1428571427668246343167276L,    0.1111111079908231499005617L,
-      -0.09090902853607466518541379L,   0.07692227158764003864521483L,
-      -0.0666594679629108508810031L,    0.05877683317592678164700544L,
-      -0.05240424002370343690538101L,   0.04676728891853679790027573L,
-      -0.04097384184898166491224036L,   0.03412553861838052790107952L,
-      -0.02587304121674803728535547L,   0.01699579710481588073277155L,
-      -0.009177329795619292114015454L,  0.003841386493277909424991878L,
-      -0.001154882930517393779820308L,  0.0002201219370407130616748439L,
-      -0.00001987401304406508747391952L};
-  /// s is computed from max(t, t_min): below t_min, t·P(t_min²) differs from atan(t) by at
-  /// most t_min²/3 relative (3e-19), and s never reaches the subnormals.
-  static constexpr double t_min = 0x1p-30;
+  static constexpr std::array<long double, 10> c = {
+      -0.3333333333333015082845822L,  0.199999999990889711899683L,
+      -0.1428571419526244391794066L,  0.1111110665362876203281656L,
+      -0.09090782413335130574909176L, 0.07690068311486242227792478L,
+      -0.06641121274615369751388752L, 0.05692539361465802374004631L,
+      -0.04359096142889458585937935L, 0.02125985324742371507982646L};
+  /// s = t² + s_min in one FMA (t² is not rounded on its own, so it never underflows; without
+  /// FMA it may, for |t| < 2⁻⁵¹¹: slower, same value): s stays normal, the polynomial never sees
+  /// the subnormals, and t·Q(s) moves by s_min/3 relative (3e-31) at most. (One instruction, where
+  /// max(t², s_min) took two: 3 % of the kernel with AVX-512.)
+  static constexpr double s_min = 0x1p-100;
 };
 
 template <>
 struct AtanPoly<float> {
-  static constexpr std::array<long double, 8> c = {
-      -0.3333321385907401399761261L,  0.199947573825426310577372L,    -0.1421586738180600824685001L,
-      0.1067399362450655489974316L,   -0.07549197658002098916460155L, 0.04297348582563424261622056L,
-      -0.01611413986449447576733317L, 0.002834096355576202577520814L};
-  /// t_min²/3 = 2e-8 relative, a third of half an ulp.
-  static constexpr float t_min = 0x1p-12f;
+  static constexpr std::array<long double, 4> c = {
+      -0.3333294913862929413977636L, 0.1997771002599906411491548L, -0.1387767873992650914569362L,
+      0.08053722710663772548417595L};
+  /// s_min/3 = 3e-19 relative.
+  static constexpr float s_min = 0x1p-60f;
 };
 
 /// The polynomial Q(s) = scale·(1 + s·P(s)) so that scale·atan(t) = t·Q(t²): one multiplication
@@ -427,6 +426,54 @@ template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> vsel(const Mask<S>& m, const Vec<S>& a,
                                        const Vec<S>& b) noexcept {
   return xsimd::select(m, a, b);
+}
+/// Whether a mask is a vector of all-ones / all-zero lanes in the register type of the data
+/// (SSE, AVX), so that it can be ANDed into a vector; AVX-512 masks are k registers, NEON's have
+/// their own (integer) type.
+#if defined(__SSE2__) && !defined(__AVX512F__)
+inline constexpr bool vector_masks = true;
+#else
+inline constexpr bool vector_masks = false;
+#endif
+/// a where m is set, +0 elsewhere. With vector masks one AND: a blend costs 2–3 µops there (or
+/// three instructions with SSE2). AVX-512 masks: a zero-masked move.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> keep_where(const Mask<S>& m, const Vec<S>& a) noexcept {
+  if constexpr (vector_masks) {
+    return Vec<S>(static_cast<typename Mask<S>::register_type>(m)) & a;
+  } else {
+    return xsimd::select(m, a, Vec<S>(S(0)));
+  }
+}
+/// +0 where m is set, a elsewhere (one AND-NOT with vector masks).
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> zero_where(const Mask<S>& m, const Vec<S>& a) noexcept {
+  if constexpr (vector_masks) {
+    // a AND NOT m (xsimd's bitwise_andnot(x, y) is ~x & y on some ISAs; spelled out instead).
+    return a & ~Vec<S>(static_cast<typename Mask<S>::register_type>(m));
+  } else {
+    return xsimd::select(m, Vec<S>(S(0)), a);
+  }
+}
+/// a + b where m is set, a elsewhere: a masked addition with AVX-512, a + (b AND m) otherwise.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> add_where(const Mask<S>& m, const Vec<S>& a,
+                                            const Vec<S>& b) noexcept {
+  if constexpr (vector_masks) {
+    return a + keep_where<S>(m, b);
+  } else {
+    return xsimd::select(m, a + b, a);
+  }
+}
+/// a − b where m is set, a elsewhere.
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE Vec<S> sub_where(const Mask<S>& m, const Vec<S>& a,
+                                            const Vec<S>& b) noexcept {
+  if constexpr (vector_masks) {
+    return a - keep_where<S>(m, b);
+  } else {
+    return xsimd::select(m, a - b, a);
+  }
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noexcept {
@@ -520,6 +567,22 @@ BALCAL_DETAIL_BATCH_INLINE S vsel(bool m, S a, S b) noexcept {
   return m ? a : b;
 }
 template <class S>
+BALCAL_DETAIL_BATCH_INLINE S keep_where(bool m, S a) noexcept {
+  return m ? a : S(0);
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S zero_where(bool m, S a) noexcept {
+  return m ? S(0) : a;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S add_where(bool m, S a, S b) noexcept {
+  return m ? a + b : a;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE S sub_where(bool m, S a, S b) noexcept {
+  return m ? a - b : a;
+}
+template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept {
   return a && b;
 }
@@ -566,8 +629,7 @@ inline constexpr bool can_stream = false;
 // ---- atan, atan2 ----------------------------------------------------------------------------
 
 /// Polynomial P(s) = Σ c[k]·s^k by Estrin's scheme: pairs c[2i] + c[2i+1]·s, then pairs of
-/// those with s², s⁴, ... Short dependency chains let the two atan evaluations of a sample and
-/// neighbouring vectors overlap in the pipeline. Fully unrolled at compile time.
+/// those with s², s⁴, ... Fully unrolled at compile time.
 template <class S, class V, std::size_t N, std::size_t Offset = 0, std::size_t Stride = 1>
 struct Estrin {
   // Evaluates Σ_k c[Offset + k·Stride]·x^k over the k with Offset + k·Stride < N, where x =
@@ -590,7 +652,7 @@ struct Estrin {
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V estrin(const V& s, const std::array<S, N>& c) noexcept {
   static_assert(N >= 2 && N <= 64);
-  // Only the powers s^(2^j) the scheme uses: higher ones would underflow into subnormals.
+  // Only the powers s^(2^j) the scheme uses.
   constexpr std::size_t levels = std::bit_width(N - 1);
   std::array<V, 6> pw;
   pw[0] = s;
@@ -606,40 +668,60 @@ BALCAL_DETAIL_BATCH_INLINE V horner(const V& s, const std::array<S, N>& c) noexc
   return p;
 }
 
-/// scale·atan(t) for t in [0, 1] (garbage, never a trap, outside) with `q` one of AtanTables.
-/// Double: Estrin's scheme (20 terms; measured 5–15% faster than Horner's with AVX2 and
-/// AVX-512). Float: Horner's (9 terms; Estrin's s⁸ would reach the subnormals, and Horner's is
-/// faster there anyway). BALCAL_BATCH_POLY=1 forces Horner, 2 Estrin (for measurements).
+/// tan(π/8) = √2 − 1, the bound of the reduced atan argument.
+template <class S>
+inline constexpr S tan_pi_8 = static_cast<S>(0.4142135623730950488016887242096980786L);
+
+/// Octant reduction of atan(n/d), 0 ≤ n ≤ d, d > 0, before the division: where n/d > tan(π/8),
+/// atan(n/d) = π/4 + atan((n − d)/(n + d)), whose argument lies in [−tan(π/8), 0]. Returns the
+/// lanes that take that branch (45° to be added), the numerator and denominator in num, den.
+template <class S, class V>
+BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& den) noexcept {
+  const auto big = n > V(tan_pi_8<S>) * d;
+  num = sub_where<S>(big, n, d);
+  den = add_where<S>(big, d, n);
+  return big;
+}
+
+/// base + scale·atan(t) for |t| ≤ tan(π/8) (a few ulps beyond are fine; garbage, never a trap,
+/// further out), `q` one of AtanTables. Horner's scheme (11 terms in double, 5 in float):
+/// BALCAL_BATCH_POLY=2 forces Estrin's (for measurements only: in float its s⁴ reaches the
+/// subnormals for tiny t, and it was no faster in double; docs/batch.md).
 template <class S, class V, std::size_t N>
-BALCAL_DETAIL_BATCH_INLINE V atan01_scaled(const V& t, const std::array<S, N>& q) noexcept {
-  const V tc = vmax<S>(t, V(AtanPoly<S>::t_min));
-  const V s = tc * tc;
+BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>& q,
+                                             const V& base) noexcept {
+  const V s = fmadd<S>(t, t, V(AtanPoly<S>::s_min));
 #if defined(BALCAL_BATCH_POLY)
   constexpr bool use_estrin = BALCAL_BATCH_POLY == 2;
 #else
-  constexpr bool use_estrin = std::is_same_v<S, double>;
+  constexpr bool use_estrin = false;
 #endif
   if constexpr (use_estrin) {
-    return t * estrin<S>(s, q);
+    return fmadd<S>(t, estrin<S>(s, q), base);
   } else {
-    return t * horner<S>(s, q);
+    return fmadd<S>(t, horner<S>(s, q), base);
   }
 }
 
-/// atan(t) in radians, t in [0, 1].
+/// atan(t) in radians, t in [0, 1] (the reduction and the polynomial, with its own division).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V atan01(const V& t) noexcept {
-  return atan01_scaled<S>(t, AtanTables<S>::rad);
+  V num, den;
+  const auto big = reduce_atan<S>(t, V(S(1)), num, den);
+  const V base = keep_where<S>(big, V(std::numbers::pi_v<S> / S(4)));
+  return atan_scaled_add<S>(num / den, AtanTables<S>::rad, base);
 }
 
-/// atan2(y, x) in radians, (−π, π], with its own division (solve_core() shares one division
-/// between two angles instead). Precondition: (x, y) ≠ (0, 0), finite.
+/// atan2(y, x) in radians, (−π, π]: the arithmetic of one solve_core() angle (reduction, division,
+/// polynomial, fix-ups) in radians. Precondition: (x, y) ≠ (0, 0), finite.
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
   constexpr S pi = std::numbers::pi_v<S>;
   const V ax = vabs<S>(x);
   const V ay = vabs<S>(y);
-  V a = atan01<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay));
+  V num, den;
+  const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), num, den);
+  V a = atan_scaled_add<S>(num / den, AtanTables<S>::rad, keep_where<S>(big, V(pi / S(4))));
   a = vsel<S>(ay > ax, V(pi / S(2)) - a, a);
   a = vsel<S>(x < V(S(0)), V(pi) - a, a);
   return or_sign<S>(a, y);
@@ -648,7 +730,11 @@ BALCAL_DETAIL_BATCH_INLINE V atan2v(const V& y, const V& x) noexcept {
 // ---- the per-vector solve --------------------------------------------------------------------
 
 /// I and T (degrees) of G = (gx, gy, gz) with h2 = gx² + gy², valid where the fast-path mask is
-/// set. One division serves both angles: t₁ = n₁/d₁ and t₂ = n₂/d₂ from r = 1/(d₁·d₂).
+/// set. Each angle is atan of min/max of two magnitudes, octant-reduced (reduce_atan()) before
+/// its division. Two divisions, not one shared reciprocal r = 1/(d₁·d₂) (t₁ = n₁·d₂·r, ...): the
+/// five multiplications that sharing costs are dearer than the second division, measured with
+/// AVX2 and AVX-512 (docs/batch.md), and each t is then correctly rounded. The quadrant fix-ups
+/// are masked subtractions: 90° − a, 180° − a, and 360° − a for gy < 0 (360° itself becomes 0).
 template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz, const V& h2,
                                            V& inc_deg, V& tf_deg) noexcept {
@@ -656,22 +742,21 @@ BALCAL_DETAIL_BATCH_INLINE void solve_core(const V& gx, const V& gy, const V& gz
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
   const V az = vabs<S>(gz);
-  const V n1 = vmin<S>(h, az);
-  const V d1 = vmax<S>(h, az);
-  const V n2 = vmin<S>(ax, ay);
-  const V d2 = vmax<S>(ax, ay);
-  const V r = V(S(1)) / (d1 * d2);
-  const V t1 = (n1 * d2) * r;
-  const V t2 = (n2 * d1) * r;
-  V a1 = atan01_scaled<S>(t1, AtanTables<S>::deg);
-  V a2 = atan01_scaled<S>(t2, AtanTables<S>::deg);
+  V n1, d1, n2, d2;
+  const auto big1 = reduce_atan<S>(vmin<S>(h, az), vmax<S>(h, az), n1, d1);
+  const auto big2 = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n2, d2);
+  const V t1 = n1 / d1;
+  const V t2 = n2 / d2;
+  const V zero(S(0));
+  const V deg45(S(45));
+  V a1 = atan_scaled_add<S>(t1, AtanTables<S>::deg, keep_where<S>(big1, deg45));
+  V a2 = atan_scaled_add<S>(t2, AtanTables<S>::deg, keep_where<S>(big2, deg45));
   a1 = vsel<S>(h > az, V(S(90)) - a1, a1);
-  inc_deg = vsel<S>(gz < V(S(0)), V(S(180)) - a1, a1);
+  inc_deg = vsel<S>(gz < zero, V(S(180)) - a1, a1);
   a2 = vsel<S>(ay > ax, V(S(90)) - a2, a2);
-  a2 = vsel<S>(gx < V(S(0)), V(S(180)) - a2, a2);
-  V t = or_sign<S>(a2, gy);
-  t = vsel<S>(t < V(S(0)), t + V(S(360)), t);
-  tf_deg = vsel<S>(t >= V(S(360)), V(S(0)), t);
+  a2 = vsel<S>(gx < zero, V(S(180)) - a2, a2);
+  const V t = vsel<S>(gy < zero, V(S(360)) - a2, a2);
+  tf_deg = zero_where<S>(t >= V(S(360)), t);
 }
 
 /// Toolface only (degrees, [0°, 360°]: 360 is left for the caller's edge test), for the sector
@@ -680,11 +765,13 @@ template <class S, class V>
 BALCAL_DETAIL_BATCH_INLINE V toolface_deg_only(const V& gx, const V& gy) noexcept {
   const V ax = vabs<S>(gx);
   const V ay = vabs<S>(gy);
-  V a = atan01_scaled<S>(vmin<S>(ax, ay) / vmax<S>(ax, ay), AtanTables<S>::deg);
+  V n, d;
+  const auto big = reduce_atan<S>(vmin<S>(ax, ay), vmax<S>(ax, ay), n, d);
+  const V zero(S(0));
+  V a = atan_scaled_add<S>(n / d, AtanTables<S>::deg, keep_where<S>(big, V(S(45))));
   a = vsel<S>(ay > ax, V(S(90)) - a, a);
-  a = vsel<S>(gx < V(S(0)), V(S(180)) - a, a);
-  const V t = or_sign<S>(a, gy);
-  return vsel<S>(t < V(S(0)), t + V(S(360)), t);
+  a = vsel<S>(gx < zero, V(S(180)) - a, a);
+  return vsel<S>(gy < zero, V(S(360)) - a, a);
 }
 
 /// Fast-path mask of G: finite, in range, and clear of the toolface threshold.
@@ -776,10 +863,18 @@ BALCAL_DETAIL_BATCH_COLD void fix_lanes(const Params<S>& p, const bool* regular,
   }
 }
 
+/// Which outputs a loop writes, fixed at compile time (Outs::runtime: tested per vector).
+struct Outs {
+  static constexpr int runtime = -1;
+  static constexpr int inc = 1, tf = 2, st = 4;
+};
+
 /// Solves n ≤ width samples from x, y, z (each readable for `width` values) into the outputs
 /// (each writable for n values, or null). Lanes the fast path does not cover are redone by
-/// solve_one().
-template <class S, Mode mode>
+/// solve_one(). kOut ≥ 0: the outputs written (Outs bits; the others are null) and kStream the
+/// streamed ones (bit 0 I, bit 1 T), known at compile time; Outs::runtime: from the pointers and
+/// `stream`.
+template <class S, Mode mode, int kOut = Outs::runtime, int kStream = Outs::runtime>
 BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
                                              const std::array<Vec<S>, 9>* gv, const S* x,
                                              const S* y, const S* z, S* inc, S* tf,
@@ -831,20 +926,24 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   const auto regular = mand<S>(regular_mask<S>(h2, n2), extra);
   V inc_v, tf_v;
   solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
+  const bool has_inc = kOut == Outs::runtime ? inc != nullptr : (kOut & Outs::inc) != 0;
+  const bool has_tf = kOut == Outs::runtime ? tf != nullptr : (kOut & Outs::tf) != 0;
+  const bool has_st = kOut == Outs::runtime ? st != nullptr : (kOut & Outs::st) != 0;
+  const unsigned strm = kStream == Outs::runtime ? stream : static_cast<unsigned>(kStream);
   if (full) {
-    if (inc != nullptr) {
-      if (stream & 1u)
+    if (has_inc) {
+      if (strm & 1u)
         store_stream(inc, inc_v);
       else
         store(inc, inc_v);
     }
-    if (tf != nullptr) {
-      if (stream & 2u)
+    if (has_tf) {
+      if (strm & 2u)
         store_stream(tf, tf_v);
       else
         store(tf, tf_v);
     }
-    if (st != nullptr) std::fill_n(st, W, AttitudeStatus::ok);
+    if (has_st) std::fill_n(st, W, AttitudeStatus::ok);
   } else {
     alignas(64) std::array<S, W> bi;
     alignas(64) std::array<S, W> bt;
@@ -917,16 +1016,51 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
       if (tf != nullptr && aligned(tf + i)) stream |= 2u;
     }
   }
-  for (; i + W <= n; i += W) {
+  // The full vectors. The loop is compiled separately for the usual outputs (I and T, with or
+  // without the statuses, all streamed or none): testing the pointers and the stream flags per
+  // vector cost up to 14 % with AVX2. Other combinations take the run-time tests.
+  const auto full_vectors = [&](std::size_t i, auto out_tag, auto stream_tag) {
+    constexpr int kOut = decltype(out_tag)::value;
+    constexpr int kStream = decltype(stream_tag)::value;
+    for (; i + W <= n; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
-    // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
-    // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
-    __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
-    __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
-    __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
+      // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
+      __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
 #endif
-    solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
-                          tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream, counts);
+      if constexpr (kOut == Outs::runtime) {
+        solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
+                              tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream,
+                              counts);
+      } else {
+        solve_vector<S, mode, kOut, kStream>(p, cv, gv.data(), x + i, y + i, z + i, inc + i, tf + i,
+                                             (kOut & Outs::st) ? st + i : nullptr, W, true, stream,
+                                             counts);
+      }
+    }
+    return i;
+  };
+  using IT = std::integral_constant<int, Outs::inc | Outs::tf>;
+  using ITS = std::integral_constant<int, Outs::inc | Outs::tf | Outs::st>;
+  using Rt = std::integral_constant<int, Outs::runtime>;
+  using NoStream = std::integral_constant<int, 0>;
+  using Stream = std::integral_constant<int, 3>;
+  if (inc != nullptr && tf != nullptr && (stream == 0 || stream == 3)) {
+    if (st != nullptr) {
+      if (stream == 0)
+        i = full_vectors(i, ITS{}, NoStream{});
+      else
+        i = full_vectors(i, ITS{}, Stream{});
+    } else {
+      if (stream == 0)
+        i = full_vectors(i, IT{}, NoStream{});
+      else
+        i = full_vectors(i, IT{}, Stream{});
+    }
+  } else {
+    i = full_vectors(i, Rt{}, Rt{});
   }
   if (i < n) partial(i, n - i);
   if (stream != 0) stream_fence();
