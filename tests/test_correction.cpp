@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <span>
 #include <string>
 #include <vector>
@@ -639,5 +640,110 @@ TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions name
     CHECK(balcal::ReadingAverager<S>().calibrate(d).position == 0);
     CHECK(avg.calibrate(balcal::equiangular_design(ic, 10, S(0.5), 3)).status ==
           CalibrationStatus::invalid_design);
+  }
+}
+
+namespace {
+
+/// A random orthogonal matrix (Q of the QR of a matrix of uniform entries).
+Eigen::Matrix3d random_orthogonal(std::mt19937_64& gen) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 9; ++i) m(i) = u(gen);
+  return Eigen::HouseholderQR<Eigen::Matrix3d>(m).householderQ();
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("condition number: the closed form agrees with the SVD to 1e-9",
+                   "[correction][condition]", float, double) {
+  // calibrate()'s condition check: σ₁·σ_max(adj S)/|det S| from two closed-form eigenvalues,
+  // computed in double; the Jacobi SVD where it declines (correction.hpp).
+  using S = TestType;
+  using balcal::detail::condition_number;
+  using balcal::detail::condition_number_closed_form;
+  using balcal::detail::condition_number_svd;
+  std::mt19937_64 gen(20261213);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int answered = 0;
+  int declined = 0;
+  const auto check = [&](const Matrix3<S>& m) {
+    const double exact = condition_number_svd<double>(m.template cast<double>());
+    const double fast = condition_number_closed_form(m);
+    const S used = condition_number(m);
+    INFO("matrix\n" << m << "\nSVD " << exact << ", closed form " << fast);
+    if (std::isnan(fast)) {
+      ++declined;
+      CHECK(((std::isnan(used) && std::isnan(condition_number_svd(m))) ||
+             used == condition_number_svd(m)));
+    } else {
+      ++answered;
+      CHECK(fast <= balcal::detail::closed_form_max_condition);
+      CHECK(std::abs(fast - exact) <= 1e-9 * exact);
+      CHECK(used == static_cast<S>(fast));
+    }
+  };
+  const double scales[] = {1e-20, 1e-14, 1e-7, 1, 3.7e6, 1e14, 1e20};
+
+  SECTION("random matrices, every scale") {
+    for (int t = 0; t < 2000; ++t) {
+      Eigen::Matrix3d m;
+      for (int i = 0; i < 9; ++i) m(i) = u(gen);
+      for (const double scale : scales) check(Matrix3<S>((scale * m).cast<S>()));
+    }
+    CHECK(answered > 0.98 * (answered + declined));
+  }
+  SECTION("prescribed singular values: near-singular, clustered, every scale") {
+    const double small[] = {0.5, 1e-1, 1e-2, 1e-3, 1e-4, 3e-5, 1.05e-5, 9.5e-6, 1e-6, 1e-8};
+    int near_bound_answered = 0;
+    for (int t = 0; t < 40; ++t) {
+      const Eigen::Matrix3d uo = random_orthogonal(gen);
+      const Eigen::Matrix3d vo = random_orthogonal(gen);
+      for (const double s3 : small) {
+        // σ₂ from σ₃ (a double singular value at the bottom) to 1 (one at the top).
+        for (const double s2 : {s3, s3 * (1 + 1e-6), std::sqrt(s3), 1 - 1e-7, 1.0}) {
+          const Eigen::Matrix3d m = uo * Eigen::Vector3d(1, s2, s3).asDiagonal() * vo.transpose();
+          for (const double scale : scales) {
+            const Matrix3<S> scaled = (scale * m).cast<S>();
+            check(scaled);
+            if (s3 == 1.05e-5 && !std::isnan(condition_number_closed_form(scaled)))
+              ++near_bound_answered;
+          }
+        }
+      }
+    }
+    // Condition 9.5e4, just inside the bound: answered unless σ₂ is too close to σ₁ or σ₃.
+    CHECK(near_bound_answered > 0);
+    CHECK(answered > 0);
+    CHECK(declined > 0);
+  }
+  SECTION("the calibration triplets of every method at every Ic, and LS's R") {
+    for (const double ic : {0.612, 1.206, 3.006, 5.004, 30.0}) {
+      for (const auto& method : all_methods<S>(static_cast<S>(ic))) {
+        const auto readings =
+            balcal_test::readings_of(method.design, balcal_test::random_affine_sensor(3, 5.0));
+        for (const balcal::Triplet& t : method.design.group_span()) {
+          Matrix3<S> m;
+          for (int k = 0; k < 3; ++k) m.col(k) = readings.span()[static_cast<std::size_t>(t[k])];
+          check(m);
+        }
+      }
+    }
+    CHECK(declined == 0);
+  }
+  SECTION("identity, orthogonal, singular, zero, huge and tiny") {
+    check(Matrix3<S>::Identity());
+    CHECK(condition_number<S>(Matrix3<S>::Identity()) == S(1));
+    check(Matrix3<S>(random_orthogonal(gen).cast<S>()));
+    Matrix3<S> singular;
+    singular << 1, 2, 3, 4, 5, 9, 7, 8, 15;  // col 2 = col 0 + col 1
+    check(singular);
+    CHECK(std::isnan(condition_number_closed_form(singular)));
+    CHECK(std::isnan(condition_number_closed_form(Matrix3<S>::Zero().eval())));
+    CHECK(condition_number<S>(Matrix3<S>::Zero()) == std::numeric_limits<S>::infinity());
+    const Matrix3<S> tiny = Matrix3<S>::Identity() * std::numeric_limits<S>::denorm_min();
+    const Matrix3<S> huge = Matrix3<S>::Identity() * std::numeric_limits<S>::max();
+    check(tiny);
+    check(huge);
   }
 }
