@@ -28,6 +28,7 @@ struct DesignOptions {
   std::string trials = "2000";
   std::string threads = "0";
   std::string seed;  ///< empty: the model's seed
+  std::string normals = "ziggurat";
   std::string format = "text";
   std::string plot;
   bool timing = false;
@@ -68,6 +69,14 @@ void run_design(const DesignOptions& o) {
   if (!o.inclinations.empty())
     config.plan.set_inclinations_deg =
         app::parse_inclination_list(o.inclinations, "--inclinations");
+  if (o.normals == "polar") {
+    config.normals = app::NormalMethod::polar;
+  } else if (o.normals == "ziggurat") {
+    config.normals = app::NormalMethod::ziggurat;
+  } else {
+    throw app::InputError("--normals", 0, "",
+                          "unknown method '" + o.normals + "' (polar, ziggurat)");
+  }
   config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials);
   config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024));
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
@@ -142,6 +151,11 @@ void add_design_command(CLI::App& app) {
   cmd->add_option("--seed", options->seed,
                   "Seed of the Monte Carlo (default: the model's seed, 20240607)")
       ->type_name("N");
+  cmd->add_option("--normals", options->normals,
+                  "Normal deviates of the Monte Carlo's simulator: ziggurat (fast) or polar (as "
+                  "balcal simulate: each trial is then balcal simulate --seed <its seed>); the "
+                  "same distribution, other numbers")
+      ->capture_default_str();
   cmd->add_option("--format", options->format,
                   "Output format: text, md, csv or json (docs/design.md)")
       ->capture_default_str();

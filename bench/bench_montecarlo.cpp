@@ -114,13 +114,14 @@ void stage_evaluate(benchmark::State& state, const std::string& name) {
 }
 
 /// The floor of stage 1: the normal deviates one session draws (4 per position for the turntable,
-/// 3 per reading), from the simulator's generator (Marsaglia polar, glibc log and sqrt), alone.
-void stage_normals(benchmark::State& state, const std::string& name) {
+/// 3 per reading), alone: the Monte Carlo's generator (StudyConfig::normals, the ziggurat) and
+/// `balcal simulate`'s (Marsaglia polar, glibc log and sqrt).
+void stage_normals(benchmark::State& state, const std::string& name, NormalMethod normals) {
   const StudyConfig c = config_named(name);
   const StudyLayout layout = build_study_layout(c);
   const std::size_t per_trial =
       layout.positions.size() * static_cast<std::size_t>(4 + 3 * c.plan.readings_per_position);
-  Rng rng(c.seed);
+  Rng rng(c.seed, normals);
   for (auto _ : state) {
     double sum = 0;
     for (std::size_t k = 0; k < per_trial; ++k) sum += rng.normal();
@@ -142,8 +143,13 @@ void register_all() {
     benchmark::RegisterBenchmark(("montecarlo/" + name + "/simulate").c_str(),
                                  [name](benchmark::State& s) { stage_simulate(s, name); })
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("montecarlo/" + name + "/simulate/normals").c_str(),
-                                 [name](benchmark::State& s) { stage_normals(s, name); })
+    benchmark::RegisterBenchmark(
+        ("montecarlo/" + name + "/simulate/normals").c_str(),
+        [name](benchmark::State& s) { stage_normals(s, name, config_named(name).normals); })
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(
+        ("montecarlo/" + name + "/simulate/normals/polar").c_str(),
+        [name](benchmark::State& s) { stage_normals(s, name, NormalMethod::polar); })
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("montecarlo/" + name + "/calibrate").c_str(),
                                  [name](benchmark::State& s) { stage_calibrate(s, name); })

@@ -358,7 +358,7 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
 
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept {
-  Rng rng(trial_seed(config.seed, trial));
+  Rng rng(trial_seed(config.seed, trial), config.normals);
   simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng,
                 w.readings);
 }
@@ -482,7 +482,7 @@ class ProgressBar {
 std::vector<Eigen::Vector3d> simulate_session(const StudyConfig& config, const StudyLayout& layout,
                                               std::uint64_t trial) {
   std::vector<Eigen::Vector3d> out(layout.positions.size());
-  Rng rng(trial_seed(config.seed, trial));
+  Rng rng(trial_seed(config.seed, trial), config.normals);
   simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng, out);
   return out;
 }

@@ -16,8 +16,9 @@
 /// trials is summarised by a TrialStatistic.
 ///
 /// With the per-set protocol and no extra positions, trial k's session is exactly
-/// simulate(model, plan, trial_seed(seed, k)): the trial is `balcal simulate --seed
-/// <trial_seed> --sets-deg <inclinations>` followed by `balcal stats`.
+/// simulate(model, plan, trial_seed(seed, k), {normals}); with normals = polar (not the default)
+/// the trial is `balcal simulate --seed <trial_seed> --sets-deg <inclinations>` followed by
+/// `balcal stats`.
 ///
 /// Reproducibility: trial k uses its own generator Rng(trial_seed(seed, k)); trials are grouped
 /// into fixed chunks of monte_carlo_chunk_trials whatever the thread count; each chunk
@@ -67,6 +68,10 @@ struct StudyConfig {
   std::uint64_t trials = 1000;
   /// Seed of the run (trial_seed() derives each trial's).
   std::uint64_t seed = sample_seed;
+  /// The simulator's normal deviates (SimulationOptions::normals). The ziggurat by default:
+  /// the same normal distribution as `balcal simulate`'s polar method, other numbers, a third
+  /// of the cost of a trial's simulation less. polar reproduces `balcal simulate` trial by trial.
+  NormalMethod normals = NormalMethod::ziggurat;
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
   /// Draw a progress bar on stderr when the run has taken more than a second and stderr is a

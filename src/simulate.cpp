@@ -35,7 +35,11 @@ constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) 
 
 }  // namespace
 
-Rng::Rng(std::uint64_t seed) noexcept {
+const char* to_string(NormalMethod method) noexcept {
+  return method == NormalMethod::ziggurat ? "ziggurat" : "polar";
+}
+
+Rng::Rng(std::uint64_t seed, NormalMethod normals) noexcept : normals_(normals) {
   std::uint64_t x = seed;
   for (std::uint64_t& s : state_) s = splitmix64(x);
 }
@@ -54,7 +58,7 @@ std::uint64_t Rng::next_u64() noexcept {
 
 double Rng::uniform() noexcept { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
 
-double Rng::normal() noexcept {
+double Rng::normal_polar() noexcept {
   if (has_spare_) {
     has_spare_ = false;
     return spare_;
@@ -71,6 +75,66 @@ double Rng::normal() noexcept {
   spare_ = v * f;
   has_spare_ = true;
   return u * f;
+}
+
+namespace {
+
+/// The ziggurat's layers (Marsaglia & Tsang 2000, 256 layers; Doornik 2005's layout): layer i
+/// spans |x| < x[i] between the heights f(x[i]) and f(x[i+1]), f(x) = exp(−x²/2), all of area V;
+/// x[1] = R is where the tail starts, x[0] = V/f(R) the width of a rectangle of the base
+/// layer's area (its rectangle below f(R) up to R plus the tail beyond), x[256] = 0. Computed
+/// once with the C library's exp, log and sqrt, as the polar method depends on its log.
+struct ZigguratTables {
+  static constexpr int layers = 256;
+  static constexpr double r = 3.6541528853610088;
+  static constexpr double v = 0.00492867323399;
+  std::array<double, layers + 1> x{};
+  std::array<double, layers + 1> f{};
+  std::array<double, layers> ratio{};  ///< x[i+1]/x[i]: |u| below it is inside the rectangle
+
+  ZigguratTables() noexcept {
+    const auto density = [](double t) { return std::exp(-0.5 * t * t); };
+    x[0] = v / density(r);
+    x[1] = r;
+    x[layers] = 0;
+    for (int i = 2; i < layers; ++i)
+      x[i] = std::sqrt(-2 * std::log(v / x[i - 1] + density(x[i - 1])));
+    for (int i = 0; i <= layers; ++i) f[i] = density(x[i]);
+    for (int i = 0; i < layers; ++i) ratio[i] = x[i + 1] / x[i];
+  }
+};
+
+const ZigguratTables& ziggurat_tables() noexcept {
+  static const ZigguratTables tables;
+  return tables;
+}
+
+}  // namespace
+
+double Rng::normal_ziggurat() noexcept {
+  const ZigguratTables& t = ziggurat_tables();
+  for (;;) {
+    // One draw: the layer from the low 8 bits, u uniform in [−1, 1) from the top 53 (disjoint
+    // bits: independent).
+    const std::uint64_t bits = next_u64();
+    const int i = static_cast<int>(bits & 0xff);
+    const double u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
+    if (std::abs(u) < t.ratio[i]) return u * t.x[i];  // inside the layer's rectangle
+    if (i == 0) {
+      // The tail beyond R (Marsaglia 1964): R − log(U₁)/R, accepted with probability
+      // exp(−(x − R)²/2); U in (0, 1].
+      double x = 0;
+      double y = 0;
+      do {
+        x = std::log(1 - uniform()) / ZigguratTables::r;
+        y = std::log(1 - uniform());
+      } while (-2 * y < x * x);
+      return u < 0 ? x - ZigguratTables::r : ZigguratTables::r - x;
+    }
+    // The wedge between the rectangle and the curve: a uniform height in the layer.
+    const double z = u * t.x[i];
+    if (t.f[i] + uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * z * z)) return z;
+  }
 }
 
 // --- Models and plans -------------------------------------------------------------------------
@@ -365,10 +429,10 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
 }
 
 std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
-                                       std::uint64_t seed) {
+                                       std::uint64_t seed, const SimulationOptions& options) {
   validate(SimulationConfig{model, plan, seed}, "simulation");
   const PreparedModel prepared(model);
-  Rng rng(seed);
+  Rng rng(seed, options.normals);
   std::vector<SimulatedReading> out;
   const std::vector<NominalPosition> positions = plan_positions(plan);
   out.reserve(positions.size() * static_cast<std::size_t>(plan.readings_per_position));

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "balcal/batch.hpp"
@@ -96,12 +97,17 @@ TEST_CASE("Monte Carlo results are bit-identical for 1, 2 and 3 threads", "[mont
 }
 
 TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte_carlo]") {
+  // With either normal generator the trial is simulate() with that option; with polar (the
+  // simulator's default) that is `balcal simulate`'s file.
+  const NormalMethod normals = GENERATE(NormalMethod::polar, NormalMethod::ziggurat);
+  INFO("normals " << to_string(normals));
   StudyConfig c;
   c.model = default_error_model();
   c.plan = default_simulation_plan();
   c.methods = all_methods();
   c.trials = 1;
   c.seed = 12345;
+  c.normals = normals;
   const StudyLayout layout = build_study_layout(c);
   // The session is the simulator's plan, position for position.
   const std::vector<NominalPosition> plan = plan_positions(c.plan);
@@ -112,7 +118,8 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
   }
   // Its readings are those of simulate() with the trial's seed, averaged per position.
   const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, 0);
-  const std::vector<SimulatedReading> rows = simulate(c.model, c.plan, trial_seed(c.seed, 0));
+  const std::vector<SimulatedReading> rows =
+      simulate(c.model, c.plan, trial_seed(c.seed, 0), {normals});
   const int n = c.plan.readings_per_position;
   for (std::size_t i = 0; i < session.size(); ++i) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -123,7 +130,15 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
 
   // And its statistics are the app's evaluation of that file.
   std::stringstream csv;
-  write_simulation_csv(csv, c.model, c.plan, trial_seed(c.seed, 0));
+  if (normals == NormalMethod::polar) {
+    write_simulation_csv(csv, c.model, c.plan, trial_seed(c.seed, 0));
+  } else {  // the same rows, shortest round-trip text
+    csv << "inclination_deg,toolface_deg,ax,ay,az\n";
+    for (const SimulatedReading& row : rows) {
+      csv << fmt::format("{},{},{},{},{}\n", row.nominal.inclination_deg, row.nominal.toolface_deg,
+                         row.reading_v.x(), row.reading_v.y(), row.reading_v.z());
+    }
+  }
   const Dataset dataset = build_dataset(read_turntable_csv(csv, "trial.csv"), {});
   EvaluationOptions options;
   options.methods = c.methods;
@@ -238,7 +253,10 @@ TEST_CASE("session layout: fixed Ic sweeps, shared sweeps, TC once", "[monte_car
 }
 
 TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[monte_carlo]") {
+  const NormalMethod normals = GENERATE(NormalMethod::ziggurat, NormalMethod::polar);
+  INFO("normals " << to_string(normals));
   StudyConfig c;
+  c.normals = normals;
   c.model = default_error_model();
   c.plan.set_inclinations_deg = {1.206};
   c.methods = {Method::TC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS};

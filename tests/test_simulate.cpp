@@ -184,6 +184,102 @@ TEST_CASE("Rng: same seed, same sequence; normal deviates are standard normal") 
   }
 }
 
+TEST_CASE("Rng: the polar method is the default; the ziggurat is another exact normal") {
+  balcal::app::Rng a(42);
+  balcal::app::Rng b(42, balcal::app::NormalMethod::polar);
+  balcal::app::Rng c(42, balcal::app::NormalMethod::ziggurat);
+  CHECK(a.normals() == balcal::app::NormalMethod::polar);
+  CHECK(c.normals() == balcal::app::NormalMethod::ziggurat);
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const double z = a.normal();
+    CHECK(z == b.normal_polar());
+    differs = differs || z != c.normal();
+  }
+  CHECK(differs);
+  CHECK(std::string(balcal::app::to_string(balcal::app::NormalMethod::polar)) == "polar");
+  CHECK(std::string(balcal::app::to_string(balcal::app::NormalMethod::ziggurat)) == "ziggurat");
+}
+
+TEST_CASE("Rng: ziggurat deviates are standard normal (moments, tails, KS, χ², lag correlation)") {
+  // 10⁶ deviates with a fixed seed; every threshold is at least 4 standard errors of the figure
+  // (or the 0.1 % point of the test), so a correct generator passes and a biased layer, wedge
+  // or tail fails.
+  balcal::app::Rng r(20261213, balcal::app::NormalMethod::ziggurat);
+  const int n = 1'000'000;
+  std::vector<double> z(n);
+  for (double& v : z) v = r.normal();
+  double sum = 0;
+  double sum2 = 0;
+  double sum3 = 0;
+  double sum4 = 0;
+  double lag = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = z[static_cast<std::size_t>(i)];
+    sum += v;
+    sum2 += v * v;
+    sum3 += v * v * v;
+    sum4 += v * v * v * v;
+    if (i > 0) lag += v * z[static_cast<std::size_t>(i - 1)];
+  }
+  const double mean = sum / n;
+  const double var = sum2 / n - mean * mean;
+  CHECK(std::abs(mean) < 4 / std::sqrt(double(n)));               // σ 0.001
+  CHECK(std::abs(var - 1) < 4 * std::sqrt(2.0 / n));              // σ 0.0014
+  CHECK(std::abs(sum3 / n) < 4 * std::sqrt(15.0 / n));            // E z³ = 0, σ √(15/n)
+  CHECK(std::abs(sum4 / n - 3) < 4 * std::sqrt(96.0 / n));        // E z⁴ = 3, σ √(96/n)
+  CHECK(std::abs(lag / (n - 1)) < 4 / std::sqrt(double(n - 1)));  // no lag-1 correlation
+
+  // Tail fractions P(|z| > t), including beyond R = 3.654 (the tail algorithm) and the wedge
+  // region of the top layers (t < 0.5).
+  for (const double t : {0.25, 0.5, 1.0, 2.0, 3.0, 3.6541528853610088, 4.0, 4.5}) {
+    const double p = std::erfc(t / std::sqrt(2.0));
+    long count = 0;
+    for (const double v : z) count += std::abs(v) > t ? 1 : 0;
+    const double se = std::sqrt(p * (1 - p) / n);
+    INFO("t = " << t << ": " << count << " of " << n << ", expected " << p * n);
+    CHECK(std::abs(double(count) / n - p) < 4 * se + 1.0 / n);
+  }
+  long positive = 0;
+  for (const double v : z) positive += v > 0 ? 1 : 0;
+  CHECK(std::abs(double(positive) / n - 0.5) < 4 * 0.5 / std::sqrt(double(n)));
+
+  // χ² over 200 equiprobable bins of Φ(z): 199 degrees of freedom, 0.1 % point 267.
+  const auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  std::vector<long> bins(200, 0);
+  for (const double v : z) bins[std::min<std::size_t>(199, std::size_t(phi(v) * 200))] += 1;
+  double chi2 = 0;
+  for (const long b : bins) chi2 += (double(b) - n / 200.0) * (double(b) - n / 200.0) / (n / 200.0);
+  CHECK(chi2 < 267);
+
+  // Kolmogorov–Smirnov: √n·D below 1.95, the 0.1 % point.
+  std::sort(z.begin(), z.end());
+  double d = 0;
+  for (int i = 0; i < n; ++i) {
+    const double f = phi(z[static_cast<std::size_t>(i)]);
+    d = std::max({d, f - double(i) / n, double(i + 1) / n - f});
+  }
+  CHECK(std::sqrt(double(n)) * d < 1.95);
+}
+
+TEST_CASE("simulate: polar by default; the ziggurat option changes only the random numbers") {
+  SimulationConfig c;
+  c.plan.set_inclinations_deg = {1.206};
+  const auto polar = simulate(c.model, c.plan, c.seed);
+  const auto polar2 = simulate(c.model, c.plan, c.seed, {balcal::app::NormalMethod::polar});
+  const auto zig = simulate(c.model, c.plan, c.seed, {balcal::app::NormalMethod::ziggurat});
+  REQUIRE(polar.size() == zig.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < polar.size(); ++i) {
+    CHECK(polar[i].reading_v == polar2[i].reading_v);
+    CHECK(zig[i].nominal.inclination_deg == polar[i].nominal.inclination_deg);
+    CHECK(zig[i].nominal.toolface_deg == polar[i].nominal.toolface_deg);
+    CHECK((zig[i].reading_v - polar[i].reading_v).norm() < 0.01);  // same model, other noise
+    differs = differs || zig[i].reading_v != polar[i].reading_v;
+  }
+  CHECK(differs);
+}
+
 // --- Determinism and the bundled sample -------------------------------------------------------
 
 TEST_CASE("simulate: same seed gives identical bytes, another seed different readings") {
