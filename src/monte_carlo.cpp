@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -44,6 +45,31 @@ bool same_inclination(double a, double b) noexcept {
 }
 
 std::string shortest(double v) { return fmt::format("{}", v); }
+
+/// Both calibrations triplet designs (mean or sector rule) with the same positions (bit for
+/// bit), the same groups and the same session readings: they differ at most in their rule.
+bool same_groups(const StudyCalibration& a, const StudyCalibration& b) noexcept {
+  const auto triplet_rule = [](balcal::CombineRule r) {
+    return r == balcal::CombineRule::mean || r == balcal::CombineRule::sector;
+  };
+  const balcal::Design<double>& x = a.design;
+  const balcal::Design<double>& y = b.design;
+  if (!triplet_rule(x.rule) || !triplet_rule(y.rule)) return false;
+  if (x.position_count != y.position_count || x.group_count != y.group_count) return false;
+  if (a.session_positions != b.session_positions) return false;
+  for (int i = 0; i < x.position_count; ++i) {
+    if (std::bit_cast<std::uint64_t>(x.positions[i].inclination_deg) !=
+            std::bit_cast<std::uint64_t>(y.positions[i].inclination_deg) ||
+        std::bit_cast<std::uint64_t>(x.positions[i].toolface_deg) !=
+            std::bit_cast<std::uint64_t>(y.positions[i].toolface_deg)) {
+      return false;
+    }
+  }
+  for (int g = 0; g < x.group_count; ++g) {
+    if (x.groups[g] != y.groups[g]) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -193,6 +219,14 @@ StudyLayout build_study_layout(const StudyConfig& config) {
     } else {
       for (const auto& p : k.design.position_span())
         k.session_positions.push_back(session_index(p));
+    }
+    k.prepared = balcal::PreparedDesign<double>(k.design);
+    for (std::size_t c = 0; c < layout.calibrations.size(); ++c) {
+      const StudyCalibration& o = layout.calibrations[c];
+      if (same_groups(o, k)) {
+        k.twin = static_cast<int>(c);
+        break;
+      }
     }
     layout.calibrations.push_back(std::move(k));
     return layout.calibrations.size() - 1;
@@ -368,11 +402,23 @@ std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexce
   std::array<Eigen::Vector3d, balcal::max_design_positions> gathered;
   for (std::size_t c = 0; c < layout.calibrations.size(); ++c) {
     const StudyCalibration& k = layout.calibrations[c];
+    if (k.twin >= 0) {
+      // Same triplets, same readings: every check and solve gives what it gave the twin.
+      const auto twin = static_cast<std::size_t>(k.twin);
+      const auto same = w.calibrated[twin] != 0 ? w.corrections[twin].with_rule_of(k.design)
+                                                : std::optional<balcal::Correction<double>>();
+      w.calibrated[c] = same ? 1 : 0;
+      if (same) {
+        w.corrections[c] = *same;
+        ++ok;
+      }
+      continue;
+    }
     const std::size_t n = k.session_positions.size();
     for (std::size_t j = 0; j < n; ++j)
       gathered[j] = w.readings[static_cast<std::size_t>(k.session_positions[j])];
     const auto r =
-        balcal::calibrate<double>(k.design, std::span<const Eigen::Vector3d>(gathered.data(), n));
+        balcal::calibrate<double>(k.prepared, std::span<const Eigen::Vector3d>(gathered.data(), n));
     w.calibrated[c] = r.ok() ? 1 : 0;
     if (r.ok()) {
       w.corrections[c] = *r.correction;

@@ -92,9 +92,14 @@ void validate_study(const StudyConfig& config);
 /// One calibration: a method's design at one Ic, and where its positions are in the session.
 struct StudyCalibration {
   Method method = Method::TC;
-  double calibration_inclination_deg = 0;  ///< Ic (0 for TC, which ignores it)
-  balcal::Design<double> design{};         ///< method_design(method, Ic): nominal positions = W
-  std::vector<int> session_positions;      ///< session index of each design position
+  double calibration_inclination_deg = 0;   ///< Ic (0 for TC, which ignores it)
+  balcal::Design<double> design{};          ///< method_design(method, Ic): nominal positions = W
+  balcal::PreparedDesign<double> prepared;  ///< design with its gravity vectors, computed once
+  std::vector<int> session_positions;       ///< session index of each design position
+  /// An earlier calibration with the same positions, groups and readings that differs only in
+  /// its rule, mean or sector (EABC and EABC-sector at one Ic): this one's correction is that
+  /// one's with_rule_of(design), bit for bit, instead of solving the triplets again. −1: none.
+  int twin = -1;
 };
 
 /// One evaluated (protocol, method, inclination).

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -746,4 +747,75 @@ TEMPLATE_TEST_CASE("condition number: the closed form agrees with the SVD to 1e-
     check(tiny);
     check(huge);
   }
+}
+
+namespace {
+
+template <class S>
+bool same_correction(const Correction<S>& a, const Correction<S>& b) {
+  const auto same_bits = [](const auto& x, const auto& y) {
+    return std::memcmp(&x, &y, sizeof x) == 0;
+  };
+  if (a.rule() != b.rule() || a.group_count() != b.group_count()) return false;
+  if (!same_bits(a.matrix(), b.matrix()) || !same_bits(a.condition(), b.condition())) return false;
+  if (!same_bits(a.sector_origin_deg(), b.sector_origin_deg())) return false;
+  for (int g = 0; g < a.group_count(); ++g) {
+    if (!same_bits(a.group_matrix(g), b.group_matrix(g)) ||
+        !same_bits(a.group_condition(g), b.group_condition(g)) ||
+        !same_bits(a.group_relative_det(g), b.group_relative_det(g))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("PreparedDesign and with_rule_of: calibrate() bit for bit", "[correction]",
+                   float, double) {
+  using S = TestType;
+  for (const double ic : {0.612, 1.206, 5.004}) {
+    for (const unsigned seed : {1u, 2u, 3u}) {
+      const AffineSensor sensor = balcal_test::random_affine_sensor(seed, 5.0);
+      for (const auto& method : all_methods<S>(static_cast<S>(ic))) {
+        INFO(method.name << " at Ic = " << ic << ", sensor " << seed);
+        const auto readings = balcal_test::readings_of(method.design, sensor);
+        const auto direct = balcal::calibrate(method.design, readings.span());
+        const balcal::PreparedDesign<S> prepared(method.design);
+        const auto again = balcal::calibrate(prepared, readings.span());
+        REQUIRE(direct.ok());
+        REQUIRE(again.ok());
+        CHECK(same_correction(*direct.correction, *again.correction));
+        // The mean ↔ sector twin.
+        Design<S> twin = method.design;
+        if (twin.rule == CombineRule::least_squares) {
+          CHECK_FALSE(direct.correction->with_rule_of(twin).has_value());
+          continue;
+        }
+        twin.rule = twin.rule == CombineRule::mean ? CombineRule::sector : CombineRule::mean;
+        const auto twin_direct = balcal::calibrate(twin, readings.span());
+        REQUIRE(twin_direct.ok());
+        const auto shared = direct.correction->with_rule_of(twin);
+        REQUIRE(shared.has_value());
+        CHECK(shared->rule() == twin.rule);
+        CHECK(same_correction(*twin_direct.correction, *shared));
+      }
+    }
+  }
+  // EABC and EABC-sector, the Monte Carlo's pair.
+  const S ic = S(1.206);
+  const auto readings =
+      balcal_test::readings_of(balcal::eabc_design(ic), balcal_test::random_affine_sensor(9, 5.0));
+  const auto mean = balcal::calibrate(balcal::eabc_design(ic), readings.span());
+  const auto sector = balcal::calibrate(balcal::eabc_sector_design(ic), readings.span());
+  REQUIRE(mean.ok());
+  REQUIRE(sector.ok());
+  const auto shared = mean.correction->with_rule_of(balcal::eabc_sector_design(ic));
+  REQUIRE(shared.has_value());
+  CHECK(same_correction(*sector.correction, *shared));
+  CHECK_FALSE(mean.correction->with_rule_of(balcal::ls_design(ic)).has_value());
+  CHECK_FALSE(mean.correction->with_rule_of(balcal::bc_design(ic)).has_value());  // 1 group
+  // An empty prepared design is an invalid design.
+  CHECK(balcal::calibrate(balcal::PreparedDesign<S>(), readings.span()).status ==
+        CalibrationStatus::invalid_design);
 }

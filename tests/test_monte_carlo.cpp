@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -175,6 +176,33 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
     for (std::size_t i = 0; i < session.size(); ++i)
       REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
     REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
+    // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
+    // EABC-sector's through its EABC twin.
+    for (std::size_t k = 0; k < layout.calibrations.size(); ++k) {
+      const StudyCalibration& cal = layout.calibrations[k];
+      INFO("calibration " << k << ": " << method_name(cal.method));
+      CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
+      std::vector<Eigen::Vector3d> gathered;
+      for (const int p : cal.session_positions)
+        gathered.push_back(w.readings[static_cast<std::size_t>(p)]);
+      const auto r = balcal::calibrate<double>(cal.design, gathered);
+      REQUIRE(r.ok());
+      const balcal::Correction<double>& got = w.corrections[k];
+      const balcal::Correction<double>& want = *r.correction;
+      const auto same_matrix = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+        return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
+      };
+      CHECK(got.rule() == want.rule());
+      CHECK(got.group_count() == want.group_count());
+      CHECK(same_matrix(got.matrix(), want.matrix()));
+      CHECK(same_bits(got.condition(), want.condition()));
+      CHECK(same_bits(got.sector_origin_deg(), want.sector_origin_deg()));
+      for (int g = 0; g < want.group_count(); ++g) {
+        CHECK(same_matrix(got.group_matrix(g), want.group_matrix(g)));
+        CHECK(same_bits(got.group_condition(g), want.group_condition(g)));
+        CHECK(same_bits(got.group_relative_det(g), want.group_relative_det(g)));
+      }
+    }
     evaluate_trial(c, layout, w);
     const std::size_t sweep = layout.toolfaces_deg.size();
     for (std::size_t i = 0; i < layout.cells.size(); ++i) {

@@ -134,6 +134,8 @@ struct Outcome {
   int calibrations = 0;
   int applied = 0;
   int ok_attitudes = 0;
+  int prepared_same = 0;  ///< calibrate(PreparedDesign) gave calibrate(Design)'s matrix
+  int twins = 0;          ///< with_rule_of() gave a correction
   balcal::ErrorStats<S> stats{};
 };
 
@@ -174,6 +176,12 @@ void run_core(Outcome<S>& out) noexcept {
     record(out, r);
     if (!r.ok()) continue;
     const balcal::Correction<S>& c = *r.correction;
+    no_malloc_probe::phase = "PreparedDesign, calibrate(prepared)";
+    const balcal::PreparedDesign<S> prepared(d);
+    const balcal::CalibrationResult<S> again = balcal::calibrate(prepared, readings.span());
+    if (again.ok() && again.correction->matrix() == c.matrix()) ++out.prepared_same;
+    no_malloc_probe::phase = "with_rule_of";
+    if (c.with_rule_of(designs[4]).has_value()) ++out.twins;
     balcal::ErrorAccumulator<S> acc;
     for (int k = 0; k <= 72; ++k) {
       const S t = S(5) * static_cast<S>(k);
@@ -272,6 +280,8 @@ TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_m
   CHECK(out.statuses[10] == CalibrationStatus::ill_conditioned_group);
   CHECK(out.statuses[11] == CalibrationStatus::ill_conditioned_group);
   CHECK(out.statuses[12] == CalibrationStatus::ill_conditioned_group);
+  CHECK(out.prepared_same == 9);
+  CHECK(out.twins == 3);  // ABC, EABC and EABC-sector have EABC-sector's four groups
   CHECK(out.applied >= 8 * 73);
   CHECK(out.ok_attitudes == out.applied);
   CHECK(out.stats.point_count == 73);

@@ -63,6 +63,32 @@ struct CalibrationLimits {
   Scalar min_relative_det = std::numeric_limits<Scalar>::epsilon();
 };
 
+/// A design with what calibrate() derives from its nominal positions alone computed once: the
+/// unit gravity vector g(p) of every position (paper eq. 1; the columns of each triplet's W, the
+/// rows of least squares' Wᵀ). For calibrating one design from many sets of readings (the Monte
+/// Carlo): calibrate(prepared, readings) is calibrate(design, readings) bit for bit, without the
+/// sines and cosines. Fixed size, no heap.
+template <class Scalar>
+class PreparedDesign {
+ public:
+  /// An empty design (no positions), which calibrate() rejects as invalid_design.
+  PreparedDesign() noexcept = default;
+  explicit PreparedDesign(const Design<Scalar>& design) noexcept : design_(design) {
+    const int n = std::clamp(design.position_count, 0, max_design_positions);
+    for (int i = 0; i < n; ++i) {
+      gravity_[i] =
+          gravity_vector_deg(design.positions[i].inclination_deg, design.positions[i].toolface_deg);
+    }
+  }
+  [[nodiscard]] const Design<Scalar>& design() const noexcept { return design_; }
+  /// g of position i, unit. Precondition: 0 ≤ i < min(design().position_count, max).
+  [[nodiscard]] const Vector3<Scalar>& gravity(int i) const noexcept { return gravity_[i]; }
+
+ private:
+  Design<Scalar> design_;
+  std::array<Vector3<Scalar>, max_design_positions> gravity_{};
+};
+
 namespace detail {
 template <class S>
 struct CorrectionBuilder;
@@ -98,6 +124,22 @@ class Correction {
   }
   /// Sector rule: toolface where sector 0 starts, degrees; sector width 360°/group_count().
   [[nodiscard]] Scalar sector_origin_deg() const noexcept { return sector_origin_deg_; }
+  /// The correction of `twin` from the same readings: a design with this correction's
+  /// positions and groups, whose rule may differ between mean and sector (EABC and
+  /// EABC-sector). Group matrices, figures and their mean do not depend on the rule, so this is
+  /// calibrate(twin, readings) bit for bit — without solving the triplets again. nullopt when
+  /// either rule is least squares or the group counts differ. Precondition (not checked): the
+  /// positions and groups are those of the design this came from.
+  [[nodiscard]] std::optional<Correction> with_rule_of(const Design<Scalar>& twin) const noexcept {
+    if (rule_ == CombineRule::least_squares || twin.rule == CombineRule::least_squares ||
+        twin.group_count != group_count_) {
+      return std::nullopt;
+    }
+    Correction c = *this;
+    c.rule_ = twin.rule;
+    c.sector_origin_deg_ = twin.sector_origin_deg;
+    return c;
+  }
 
  private:
   template <class S>
@@ -133,6 +175,13 @@ struct [[nodiscard]] CalibrationResult {
 template <class Scalar>
 [[nodiscard]] CalibrationResult<Scalar> calibrate(
     const Design<Scalar>& design, std::span<const Vector3<Scalar>> readings,
+    const CalibrationLimits<Scalar>& limits = {}) noexcept;
+
+/// As above with the design's gravity vectors computed once (PreparedDesign): the same result,
+/// bit for bit.
+template <class Scalar>
+[[nodiscard]] CalibrationResult<Scalar> calibrate(
+    const PreparedDesign<Scalar>& design, std::span<const Vector3<Scalar>> readings,
     const CalibrationLimits<Scalar>& limits = {}) noexcept;
 
 /// Averages repeated readings per design position (the paper averages 4 per position).
@@ -315,8 +364,10 @@ template <class S>
 
 template <class S>
 struct CorrectionBuilder {
-  static CalibrationResult<S> build(const Design<S>& design, std::span<const Vector3<S>> readings,
+  static CalibrationResult<S> build(const PreparedDesign<S>& prepared,
+                                    std::span<const Vector3<S>> readings,
                                     const CalibrationLimits<S>& limits) noexcept {
+    const Design<S>& design = prepared.design();
     CalibrationResult<S> result;
     const auto fail = [&result](CalibrationStatus status, int group, int position, S figure) {
       result.status = status;
@@ -351,9 +402,7 @@ struct CorrectionBuilder {
       Tall wt(n, 3);
       for (int i = 0; i < n; ++i) {
         st.row(i) = readings[i].transpose();
-        wt.row(i) = gravity_vector_deg(design.positions[i].inclination_deg,
-                                       design.positions[i].toolface_deg)
-                        .transpose();
+        wt.row(i) = prepared.gravity(i).transpose();
       }
       const Eigen::HouseholderQR<Tall> qr(st);
       const Matrix3<S> r =
@@ -373,8 +422,7 @@ struct CorrectionBuilder {
         Matrix3<S> s;
         for (int k = 0; k < 3; ++k) {
           if (t[k] < 0 || t[k] >= n) return fail(CalibrationStatus::invalid_design, g, -1, 0);
-          const Position<S>& p = design.positions[t[k]];
-          w.col(k) = gravity_vector_deg(p.inclination_deg, p.toolface_deg);
+          w.col(k) = prepared.gravity(t[k]);
           s.col(k) = readings[t[k]];
         }
         const S rel_det = relative_determinant(s);
@@ -429,6 +477,13 @@ template <class Scalar>
 CalibrationResult<Scalar> calibrate(const Design<Scalar>& design,
                                     std::span<const Vector3<Scalar>> readings,
                                     const CalibrationLimits<Scalar>& limits) noexcept {
+  return detail::CorrectionBuilder<Scalar>::build(PreparedDesign<Scalar>(design), readings, limits);
+}
+
+template <class Scalar>
+CalibrationResult<Scalar> calibrate(const PreparedDesign<Scalar>& design,
+                                    std::span<const Vector3<Scalar>> readings,
+                                    const CalibrationLimits<Scalar>& limits) noexcept {
   return detail::CorrectionBuilder<Scalar>::build(design, readings, limits);
 }
 
@@ -469,6 +524,12 @@ extern template CalibrationResult<float> calibrate(const Design<float>&,
                                                    std::span<const Vector3<float>>,
                                                    const CalibrationLimits<float>&) noexcept;
 extern template CalibrationResult<double> calibrate(const Design<double>&,
+                                                    std::span<const Vector3<double>>,
+                                                    const CalibrationLimits<double>&) noexcept;
+extern template CalibrationResult<float> calibrate(const PreparedDesign<float>&,
+                                                   std::span<const Vector3<float>>,
+                                                   const CalibrationLimits<float>&) noexcept;
+extern template CalibrationResult<double> calibrate(const PreparedDesign<double>&,
                                                     std::span<const Vector3<double>>,
                                                     const CalibrationLimits<double>&) noexcept;
 }  // namespace balcal

@@ -13,6 +13,12 @@ template CalibrationResult<float> calibrate(const Design<float>&, std::span<cons
 template CalibrationResult<double> calibrate(const Design<double>&,
                                              std::span<const Vector3<double>>,
                                              const CalibrationLimits<double>&) noexcept;
+template CalibrationResult<float> calibrate(const PreparedDesign<float>&,
+                                            std::span<const Vector3<float>>,
+                                            const CalibrationLimits<float>&) noexcept;
+template CalibrationResult<double> calibrate(const PreparedDesign<double>&,
+                                             std::span<const Vector3<double>>,
+                                             const CalibrationLimits<double>&) noexcept;
 
 template SensitivityResult<float> linearize_design(const Design<float>&,
                                                    std::span<const Vector3<float>>,
