@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -191,6 +192,20 @@ TEMPLATE_TEST_CASE("wrap_deg_360 into [0, 360)", "[angles]", float, double) {
   CHECK(std::isnan(balcal::wrap_deg_360(std::numeric_limits<S>::quiet_NaN())));
   CHECK(balcal::wrap_deg_360(std::numeric_limits<S>::infinity()) ==
         std::numeric_limits<S>::infinity());
+  // Inside (−360, 360) fmod is skipped: the same bits as through fmod, −0 included.
+  const auto through_fmod = [](S deg) {
+    S r = std::fmod(deg, S(360));
+    if (r < S(0)) r += S(360);
+    if (r >= S(360)) r = S(0);
+    return r;
+  };
+  for (const S v : {S(0), -S(0), S(359.99997), S(-359.99997), S(-1e-30), S(1e-30), S(123.456),
+                    S(-123.456), std::nextafter(S(360), S(0)), std::nextafter(S(-360), S(0))}) {
+    INFO(v);
+    const S a = balcal::wrap_deg_360(v);
+    const S b = through_fmod(v);
+    CHECK(std::memcmp(&a, &b, sizeof a) == 0);
+  }
 }
 
 TEMPLATE_TEST_CASE("wrap_deg_180 into (-180, 180], exact", "[angles]", float, double) {

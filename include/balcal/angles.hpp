@@ -46,8 +46,12 @@ template <class Scalar>
 
 template <class Scalar>
 Scalar wrap_deg_360(Scalar deg) noexcept {
-  if (!std::isfinite(deg)) return deg;
-  Scalar r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  // fmod(deg, 360) is deg itself in (−360, 360), as in wrap_deg_180: skipped there, the same value.
+  Scalar r = deg;
+  if (!(deg > Scalar(-360) && deg < Scalar(360))) {
+    if (!std::isfinite(deg)) return deg;
+    r = std::fmod(deg, Scalar(360));  // exact, in (−360, 360)
+  }
   if (r < Scalar(0)) r += Scalar(360);
   // r + 360 may round up to exactly 360 for tiny negative r.
   if (r >= Scalar(360)) r = Scalar(0);
