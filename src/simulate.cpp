@@ -111,31 +111,56 @@ const ZigguratTables& ziggurat_tables() noexcept {
 
 }  // namespace
 
-double Rng::normal_ziggurat() noexcept {
+namespace {
+
+/// The ziggurat beyond its rectangles (0.7 % of the draws): the tail or a wedge for the first
+/// draw (layer i, u), then whole draws until one is accepted. Out of line, so that the common
+/// case inlines.
+[[gnu::noinline]] double ziggurat_outside_rectangles(Rng& rng, int i, double u) noexcept {
   const ZigguratTables& t = ziggurat_tables();
   for (;;) {
-    // One draw: the layer from the low 8 bits, u uniform in [−1, 1) from the top 53 (disjoint
-    // bits: independent).
-    const std::uint64_t bits = next_u64();
-    const int i = static_cast<int>(bits & 0xff);
-    const double u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
-    if (std::abs(u) < t.ratio[i]) return u * t.x[i];  // inside the layer's rectangle
     if (i == 0) {
       // The tail beyond R (Marsaglia 1964): R − log(U₁)/R, accepted with probability
       // exp(−(x − R)²/2); U in (0, 1].
       double x = 0;
       double y = 0;
       do {
-        x = std::log(1 - uniform()) / ZigguratTables::r;
-        y = std::log(1 - uniform());
+        x = std::log(1 - rng.uniform()) / ZigguratTables::r;
+        y = std::log(1 - rng.uniform());
       } while (-2 * y < x * x);
       return u < 0 ? x - ZigguratTables::r : ZigguratTables::r - x;
     }
     // The wedge between the rectangle and the curve: a uniform height in the layer.
     const double z = u * t.x[i];
-    if (t.f[i] + uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * z * z)) return z;
+    if (t.f[i] + rng.uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * z * z)) return z;
+    // Rejected: a new draw, as below.
+    const std::uint64_t bits = rng.next_u64();
+    i = static_cast<int>(bits & 0xff);
+    u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
+    if (std::abs(u) < t.ratio[i]) return u * t.x[i];
   }
 }
+
+/// Rng::normal_ziggurat(), inlined into the simulator's loops.
+[[gnu::always_inline]] inline double ziggurat_normal(Rng& rng) noexcept {
+  const ZigguratTables& t = ziggurat_tables();
+  // One draw: the layer from the low 8 bits, u uniform in [−1, 1) from the top 53 (disjoint
+  // bits: independent).
+  const std::uint64_t bits = rng.next_u64();
+  const int i = static_cast<int>(bits & 0xff);
+  const double u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
+  if (std::abs(u) < t.ratio[i]) return u * t.x[i];  // inside the layer's rectangle: 99.3 %
+  return ziggurat_outside_rectangles(rng, i, u);
+}
+
+/// Rng::normal(), with the ziggurat inlined.
+[[gnu::always_inline]] inline double normal_of(Rng& rng) noexcept {
+  return rng.normals() == NormalMethod::ziggurat ? ziggurat_normal(rng) : rng.normal_polar();
+}
+
+}  // namespace
+
+double Rng::normal_ziggurat() noexcept { return ziggurat_normal(*this); }
 
 // --- Models and plans -------------------------------------------------------------------------
 
@@ -243,10 +268,10 @@ Eigen::Matrix3d rotation_y_deg(double deg) noexcept {
 
 TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept {
   TurntableDeviation d;
-  d.inclination_error_deg = model.inclination_positioning_noise_deg * rng.normal();
-  d.toolface_error_deg = model.toolface_positioning_noise_deg * rng.normal();
-  d.play_x_deg = model.axis_play_deg * rng.normal();
-  d.play_y_deg = model.axis_play_deg * rng.normal();
+  d.inclination_error_deg = model.inclination_positioning_noise_deg * normal_of(rng);
+  d.toolface_error_deg = model.toolface_positioning_noise_deg * normal_of(rng);
+  d.play_x_deg = model.axis_play_deg * normal_of(rng);
+  d.play_y_deg = model.axis_play_deg * normal_of(rng);
   return d;
 }
 
@@ -357,9 +382,9 @@ double round_scale_of(int decimals) noexcept {
 Eigen::Vector3d noisy_rounded(Eigen::Vector3d v, double noise_v, int decimals, double scale,
                               Rng& rng) noexcept {
   if (decimals < 0) {
-    for (int i = 0; i < 3; ++i) v(i) = v(i) + noise_v * rng.normal();
+    for (int i = 0; i < 3; ++i) v(i) = v(i) + noise_v * normal_of(rng);
   } else {
-    for (int i = 0; i < 3; ++i) v(i) = round_to_scale(v(i) + noise_v * rng.normal(), scale);
+    for (int i = 0; i < 3; ++i) v(i) = round_to_scale(v(i) + noise_v * normal_of(rng), scale);
   }
   return v;
 }
@@ -415,7 +440,7 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int first = 0; first < readings; first += block) {
     const int n = std::min(block, readings - first);
-    for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = rng.normal();
+    for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = normal_of(rng);
     for (int r = 0; r < n; ++r) {
       Eigen::Vector3d v = out;
       for (int i = 0; i < 3; ++i) {
