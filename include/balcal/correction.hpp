@@ -300,10 +300,12 @@ inline constexpr double closed_form_eigen_tolerance = 1e-10;
 /// cond = σ_max(m)·σ_max(m⁻¹) = √(λ_max(mᵀm)·λ_max(m⁻ᵀm⁻¹)): two largest eigenvalues, each
 /// accurate to a few ε relative (Weyl; symmetric3_largest_eigenvalue), and m⁻¹ by partial
 /// pivoting, whose relative error is c·ε·cond (inverse_partial_pivoting). σ_min from the
-/// smallest eigenvalue of mᵀm would lose relative accuracy like ε·cond² instead. Measured on
-/// random and prescribed-spectrum matrices (tests/test_correction.cpp) the error stays below
-/// ~10ε·cond, so below 1e-9 relative up to the bound 1e5 with a margin of 4 (plus 1e-10 for each
-/// eigenvalue), where the Jacobi SVD itself is exact to ~ε·cond (its σ_min errs by ~ε·σ_max).
+/// smallest eigenvalue of mᵀm would lose relative accuracy like ε·cond² instead. Measured against
+/// the SVD on 3·10⁵ matrices of prescribed spectra (1, σ₂, σ₃ ≥ 1e-5): at most 1.4ε·cond, and up
+/// to 2e-10 where two eigenvalues nearly coincide (the closed form's own tolerance, 1e-10 each).
+/// At the bound 1e5 that is ≲ 3e-11 + 2e-10: within 1e-9 with a margin of 4, where the Jacobi
+/// SVD itself is exact to ~ε·cond (its σ_min errs by ~ε·σ_max). tests/test_correction.cpp
+/// asserts 1e-9 on random, near-singular, clustered and scaled matrices.
 /// Above 1e5 — the float default limit is 8.4e4; double's 4.5e13 matters only to reject — the
 /// SVD answers. m is scaled by a power of two first (exact), so readings of any magnitude
 /// neither overflow nor underflow.
