@@ -454,6 +454,8 @@ TEST_CASE("design reports and plot", "[monte_carlo][cli]") {
     return out.str();
   };
   const std::string text = render(ReportFormat::text);
+  CHECK(text.find("64 trials, seed 7, ziggurat normal deviates") != std::string::npos);
+  CHECK(render(ReportFormat::json).find("\"normals\": \"ziggurat\"") != std::string::npos);
   CHECK(text.find("σ_T pred (°)") != std::string::npos);
   CHECK(text.find("σ_T MC rms (°)") != std::string::npos);
   CHECK(text.find("dT_p-p MC (°)") != std::string::npos);
