@@ -16,8 +16,9 @@
 /// trials is summarised by a TrialStatistic.
 ///
 /// With the per-set protocol and no extra positions, trial k's session is exactly
-/// simulate(model, plan, trial_seed(seed, k)): the trial is `balcal simulate --seed
-/// <trial_seed> --sets-deg <inclinations>` followed by `balcal stats`.
+/// simulate(model, plan, trial_seed(seed, k), {normals}); with normals = polar (not the default)
+/// the trial is `balcal simulate --seed <trial_seed> --sets-deg <inclinations>` followed by
+/// `balcal stats`.
 ///
 /// Reproducibility: trial k uses its own generator Rng(trial_seed(seed, k)); trials are grouped
 /// into fixed chunks of monte_carlo_chunk_trials whatever the thread count; each chunk
@@ -69,6 +70,10 @@ struct StudyConfig {
   std::uint64_t trials = 1000;
   /// Seed of the run (trial_seed() derives each trial's).
   std::uint64_t seed = sample_seed;
+  /// The simulator's normal deviates (SimulationOptions::normals). The ziggurat by default:
+  /// the same normal distribution as `balcal simulate`'s polar method, other numbers, a third
+  /// of the cost of a trial's simulation less. polar reproduces `balcal simulate` trial by trial.
+  NormalMethod normals = NormalMethod::ziggurat;
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
   /// The evaluation's batch solver (src/batch_solver.hpp); nullptr: the widest instruction set
@@ -93,9 +98,14 @@ void validate_study(const StudyConfig& config);
 /// One calibration: a method's design at one Ic, and where its positions are in the session.
 struct StudyCalibration {
   Method method = Method::TC;
-  double calibration_inclination_deg = 0;  ///< Ic (0 for TC, which ignores it)
-  balcal::Design<double> design{};         ///< method_design(method, Ic): nominal positions = W
-  std::vector<int> session_positions;      ///< session index of each design position
+  double calibration_inclination_deg = 0;   ///< Ic (0 for TC, which ignores it)
+  balcal::Design<double> design{};          ///< method_design(method, Ic): nominal positions = W
+  balcal::PreparedDesign<double> prepared;  ///< design with its gravity vectors, computed once
+  std::vector<int> session_positions;       ///< session index of each design position
+  /// An earlier calibration with the same positions, groups and readings that differs only in
+  /// its rule, mean or sector (EABC and EABC-sector at one Ic): this one's correction is that
+  /// one's with_rule_of(design), bit for bit, instead of solving the triplets again. −1: none.
+  int twin = -1;
 };
 
 /// One evaluated (protocol, method, inclination).

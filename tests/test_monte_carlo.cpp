@@ -4,10 +4,12 @@
 
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "balcal/batch.hpp"
@@ -96,12 +98,17 @@ TEST_CASE("Monte Carlo results are bit-identical for 1, 2 and 3 threads", "[mont
 }
 
 TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte_carlo]") {
+  // With either normal generator the trial is simulate() with that option; with polar (the
+  // simulator's default) that is `balcal simulate`'s file.
+  const NormalMethod normals = GENERATE(NormalMethod::polar, NormalMethod::ziggurat);
+  INFO("normals " << to_string(normals));
   StudyConfig c;
   c.model = default_error_model();
   c.plan = default_simulation_plan();
   c.methods = all_methods();
   c.trials = 1;
   c.seed = 12345;
+  c.normals = normals;
   const StudyLayout layout = build_study_layout(c);
   // The session is the simulator's plan, position for position.
   const std::vector<NominalPosition> plan = plan_positions(c.plan);
@@ -112,7 +119,8 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
   }
   // Its readings are those of simulate() with the trial's seed, averaged per position.
   const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, 0);
-  const std::vector<SimulatedReading> rows = simulate(c.model, c.plan, trial_seed(c.seed, 0));
+  const std::vector<SimulatedReading> rows =
+      simulate(c.model, c.plan, trial_seed(c.seed, 0), {normals});
   const int n = c.plan.readings_per_position;
   for (std::size_t i = 0; i < session.size(); ++i) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -123,7 +131,15 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
 
   // And its statistics are the app's evaluation of that file.
   std::stringstream csv;
-  write_simulation_csv(csv, c.model, c.plan, trial_seed(c.seed, 0));
+  if (normals == NormalMethod::polar) {
+    write_simulation_csv(csv, c.model, c.plan, trial_seed(c.seed, 0));
+  } else {  // the same rows, shortest round-trip text
+    csv << "inclination_deg,toolface_deg,ax,ay,az\n";
+    for (const SimulatedReading& row : rows) {
+      csv << fmt::format("{},{},{},{},{}\n", row.nominal.inclination_deg, row.nominal.toolface_deg,
+                         row.reading_v.x(), row.reading_v.y(), row.reading_v.z());
+    }
+  }
   const Dataset dataset = build_dataset(read_turntable_csv(csv, "trial.csv"), {});
   EvaluationOptions options;
   options.methods = c.methods;
@@ -160,6 +176,33 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
     for (std::size_t i = 0; i < session.size(); ++i)
       REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
     REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
+    // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
+    // EABC-sector's through its EABC twin.
+    for (std::size_t k = 0; k < layout.calibrations.size(); ++k) {
+      const StudyCalibration& cal = layout.calibrations[k];
+      INFO("calibration " << k << ": " << method_name(cal.method));
+      CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
+      std::vector<Eigen::Vector3d> gathered;
+      for (const int p : cal.session_positions)
+        gathered.push_back(w.readings[static_cast<std::size_t>(p)]);
+      const auto r = balcal::calibrate<double>(cal.design, gathered);
+      REQUIRE(r.ok());
+      const balcal::Correction<double>& got = w.corrections[k];
+      const balcal::Correction<double>& want = *r.correction;
+      const auto same_matrix = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+        return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
+      };
+      CHECK(got.rule() == want.rule());
+      CHECK(got.group_count() == want.group_count());
+      CHECK(same_matrix(got.matrix(), want.matrix()));
+      CHECK(same_bits(got.condition(), want.condition()));
+      CHECK(same_bits(got.sector_origin_deg(), want.sector_origin_deg()));
+      for (int g = 0; g < want.group_count(); ++g) {
+        CHECK(same_matrix(got.group_matrix(g), want.group_matrix(g)));
+        CHECK(same_bits(got.group_condition(g), want.group_condition(g)));
+        CHECK(same_bits(got.group_relative_det(g), want.group_relative_det(g)));
+      }
+    }
     // Each instruction set this CPU runs (config.solver; nullptr = the widest).
     for (const BatchSolver* solver : available_batch_solvers()) {
       CAPTURE(solver->name);
@@ -243,7 +286,10 @@ TEST_CASE("session layout: fixed Ic sweeps, shared sweeps, TC once", "[monte_car
 }
 
 TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[monte_carlo]") {
+  const NormalMethod normals = GENERATE(NormalMethod::ziggurat, NormalMethod::polar);
+  INFO("normals " << to_string(normals));
   StudyConfig c;
+  c.normals = normals;
   c.model = default_error_model();
   c.plan.set_inclinations_deg = {1.206};
   c.methods = {Method::TC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS};
@@ -413,6 +459,8 @@ TEST_CASE("design reports and plot", "[monte_carlo][cli]") {
     return out.str();
   };
   const std::string text = render(ReportFormat::text);
+  CHECK(text.find("64 trials, seed 7, ziggurat normal deviates") != std::string::npos);
+  CHECK(render(ReportFormat::json).find("\"normals\": \"ziggurat\"") != std::string::npos);
   CHECK(text.find("σ_T pred (°)") != std::string::npos);
   CHECK(text.find("σ_T MC rms (°)") != std::string::npos);
   CHECK(text.find("dT_p-p MC (°)") != std::string::npos);

@@ -63,6 +63,32 @@ struct CalibrationLimits {
   Scalar min_relative_det = std::numeric_limits<Scalar>::epsilon();
 };
 
+/// A design with what calibrate() derives from its nominal positions alone computed once: the
+/// unit gravity vector g(p) of every position (paper eq. 1; the columns of each triplet's W, the
+/// rows of least squares' Wᵀ). For calibrating one design from many sets of readings (the Monte
+/// Carlo): calibrate(prepared, readings) is calibrate(design, readings) bit for bit, without the
+/// sines and cosines. Fixed size, no heap.
+template <class Scalar>
+class PreparedDesign {
+ public:
+  /// An empty design (no positions), which calibrate() rejects as invalid_design.
+  PreparedDesign() noexcept = default;
+  explicit PreparedDesign(const Design<Scalar>& design) noexcept : design_(design) {
+    const int n = std::clamp(design.position_count, 0, max_design_positions);
+    for (int i = 0; i < n; ++i) {
+      gravity_[i] =
+          gravity_vector_deg(design.positions[i].inclination_deg, design.positions[i].toolface_deg);
+    }
+  }
+  [[nodiscard]] const Design<Scalar>& design() const noexcept { return design_; }
+  /// g of position i, unit. Precondition: 0 ≤ i < min(design().position_count, max).
+  [[nodiscard]] const Vector3<Scalar>& gravity(int i) const noexcept { return gravity_[i]; }
+
+ private:
+  Design<Scalar> design_;
+  std::array<Vector3<Scalar>, max_design_positions> gravity_{};
+};
+
 namespace detail {
 template <class S>
 struct CorrectionBuilder;
@@ -98,6 +124,22 @@ class Correction {
   }
   /// Sector rule: toolface where sector 0 starts, degrees; sector width 360°/group_count().
   [[nodiscard]] Scalar sector_origin_deg() const noexcept { return sector_origin_deg_; }
+  /// The correction of `twin` from the same readings: a design with this correction's
+  /// positions and groups, whose rule may differ between mean and sector (EABC and
+  /// EABC-sector). Group matrices, figures and their mean do not depend on the rule, so this is
+  /// calibrate(twin, readings) bit for bit — without solving the triplets again. nullopt when
+  /// either rule is least squares or the group counts differ. Precondition (not checked): the
+  /// positions and groups are those of the design this came from.
+  [[nodiscard]] std::optional<Correction> with_rule_of(const Design<Scalar>& twin) const noexcept {
+    if (rule_ == CombineRule::least_squares || twin.rule == CombineRule::least_squares ||
+        twin.group_count != group_count_) {
+      return std::nullopt;
+    }
+    Correction c = *this;
+    c.rule_ = twin.rule;
+    c.sector_origin_deg_ = twin.sector_origin_deg;
+    return c;
+  }
 
  private:
   template <class S>
@@ -135,6 +177,13 @@ template <class Scalar>
     const Design<Scalar>& design, std::span<const Vector3<Scalar>> readings,
     const CalibrationLimits<Scalar>& limits = {}) noexcept;
 
+/// As above with the design's gravity vectors computed once (PreparedDesign): the same result,
+/// bit for bit.
+template <class Scalar>
+[[nodiscard]] CalibrationResult<Scalar> calibrate(
+    const PreparedDesign<Scalar>& design, std::span<const Vector3<Scalar>> readings,
+    const CalibrationLimits<Scalar>& limits = {}) noexcept;
+
 /// Averages repeated readings per design position (the paper averages 4 per position).
 template <class Scalar>
 class ReadingAverager {
@@ -162,13 +211,135 @@ class ReadingAverager {
 
 namespace detail {
 
-/// Condition number σ_max/σ_min of a 3×3 matrix (infinity when singular).
+/// Condition number σ_max/σ_min of a 3×3 matrix by the Jacobi SVD (infinity when singular).
 template <class Scalar>
-[[nodiscard]] Scalar condition_number(const Matrix3<Scalar>& m) noexcept {
+[[nodiscard]] Scalar condition_number_svd(const Matrix3<Scalar>& m) noexcept {
   const Eigen::JacobiSVD<Matrix3<Scalar>> svd(m);
   const Vector3<Scalar> s = svd.singularValues();
   if (!(s(2) > Scalar(0))) return std::numeric_limits<Scalar>::infinity();
   return s(0) / s(2);
+}
+
+/// Largest condition number condition_number_closed_form() answers; above it, the SVD.
+inline constexpr double closed_form_max_condition = 1e5;
+/// Largest estimated relative error of each of the two eigenvalues it computes.
+inline constexpr double closed_form_eigen_tolerance = 1e-10;
+
+/// The largest eigenvalue of the symmetric 3×3 matrix [[b00 b01 b02] [b01 b11 b12] [b02 b12 b22]]
+/// (positive semi-definite here) by the trigonometric closed form (Smith 1961), or NaN when its
+/// rounding error could exceed closed_form_eigen_tolerance relative.
+///
+/// λ₁ = q + 2p·cos(acos(r)/3), q = tr B/3, p = ‖B − qI‖_F/√6, r = det((B − qI)/p)/2. Every step
+/// but the formula for r is a backward-stable function of B (Weyl: an eigenvalue moves by at most
+/// ‖δB‖₂, i.e. a few ε·λ₁). The error δr ≲ 50ε committed in r is not; through the acos it moves
+/// λ₁ by 2p·sin φ·δr/(3·sin 3φ) = 2p·δr/(3·(4cos²φ − 1)), φ = acos(r)/3: at most 2p·δr/9 when
+/// λ₂ ≈ λ₃ (r → 1), unbounded when λ₁ ≈ λ₂ (r → −1: the half-precision loss of the closed form
+/// at a double eigenvalue). Declined when that bound exceeds the tolerance.
+[[nodiscard]] inline double symmetric3_largest_eigenvalue(double b00, double b11, double b22,
+                                                          double b01, double b02,
+                                                          double b12) noexcept {
+  const double q = (b00 + b11 + b22) / 3;
+  const double off = b01 * b01 + b02 * b02 + b12 * b12;
+  const double d0 = b00 - q;
+  const double d1 = b11 - q;
+  const double d2 = b22 - q;
+  const double p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2 * off) / 6;
+  if (!(p2 > 0)) return q;  // B = qI
+  const double p = std::sqrt(p2);
+  const double det =
+      d0 * (d1 * d2 - b12 * b12) - b01 * (b01 * d2 - b12 * b02) + b02 * (b01 * b12 - d1 * b02);
+  const double r = std::clamp(det / (2 * p2 * p), -1.0, 1.0);
+  const double c = std::cos(std::acos(r) / 3);  // cos φ in [½, 1]
+  const double lambda = q + 2 * p * c;
+  // dλ₁/dr = 2p·sin φ/(3·sin 3φ) = 2p/(3·(4cos²φ − 1)): 2p/9 at r = 1, unbounded at r = −1.
+  constexpr double r_error = 50 * std::numeric_limits<double>::epsilon();
+  if (!(2 * p * r_error <= closed_form_eigen_tolerance * lambda * 3 * (4 * c * c - 1)))
+    return std::numeric_limits<double>::quiet_NaN();
+  return lambda;
+}
+
+/// The inverse of a 3×3 matrix by Gaussian elimination with partial pivoting: backward stable,
+/// each column the exact solution for a matrix within a few ε·‖a‖ of a, so ‖δa⁻¹‖/‖a⁻¹‖ ≲
+/// c·ε·cond(a). (The cofactor formula adj a/det a is not: its triple product det a errs by
+/// ε·σ₁³, i.e. ε·cond² relative when σ₂ and σ₃ are both small.) false when a pivot is 0.
+[[nodiscard]] inline bool inverse_partial_pivoting(const Eigen::Matrix3d& a,
+                                                   Eigen::Matrix3d& inverse) noexcept {
+  // [a | I] reduced to [U | L⁻¹P], row by row.
+  std::array<std::array<double, 6>, 3> m{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i][j] = a(i, j);
+    m[i][3 + i] = 1;
+  }
+  for (int k = 0; k < 3; ++k) {
+    int pivot = k;
+    for (int i = k + 1; i < 3; ++i) {
+      if (std::abs(m[i][k]) > std::abs(m[pivot][k])) pivot = i;
+    }
+    if (!(m[pivot][k] != 0)) return false;
+    std::swap(m[k], m[pivot]);
+    for (int i = k + 1; i < 3; ++i) {
+      const double f = m[i][k] / m[k][k];
+      for (int j = k; j < 6; ++j) m[i][j] -= f * m[k][j];
+    }
+  }
+  for (int c = 0; c < 3; ++c) {  // back substitution, column c of the inverse
+    for (int i = 2; i >= 0; --i) {
+      double x = m[i][3 + c];
+      for (int j = i + 1; j < 3; ++j) x -= m[i][j] * inverse(j, c);
+      inverse(i, c) = x / m[i][i];
+    }
+  }
+  return true;
+}
+
+/// Condition number σ_max/σ_min of a 3×3 matrix without an SVD, in double whatever the scalar;
+/// NaN when it declines (the caller then takes the SVD): when m is zero, not finite or badly
+/// scaled beyond 2^±1000, singular, when the estimate exceeds closed_form_max_condition, or when
+/// the top two eigenvalues below are too close for the closed form.
+///
+/// cond = σ_max(m)·σ_max(m⁻¹) = √(λ_max(mᵀm)·λ_max(m⁻ᵀm⁻¹)): two largest eigenvalues, each
+/// accurate to a few ε relative (Weyl; symmetric3_largest_eigenvalue), and m⁻¹ by partial
+/// pivoting, whose relative error is c·ε·cond (inverse_partial_pivoting). σ_min from the
+/// smallest eigenvalue of mᵀm would lose relative accuracy like ε·cond² instead. Measured against
+/// the SVD on 3·10⁵ matrices of prescribed spectra (1, σ₂, σ₃ ≥ 1e-5): at most 1.4ε·cond, and up
+/// to 2e-10 where two eigenvalues nearly coincide (the closed form's own tolerance, 1e-10 each).
+/// At the bound 1e5 that is ≲ 3e-11 + 2e-10: within 1e-9 with a margin of 4, where the Jacobi
+/// SVD itself is exact to ~ε·cond (its σ_min errs by ~ε·σ_max). tests/test_correction.cpp
+/// asserts 1e-9 on random, near-singular, clustered and scaled matrices.
+/// Above 1e5 — the float default limit is 8.4e4; double's 4.5e13 matters only to reject — the
+/// SVD answers. m is scaled by a power of two first (exact), so readings of any magnitude
+/// neither overflow nor underflow.
+template <class Scalar>
+[[nodiscard]] double condition_number_closed_form(const Matrix3<Scalar>& m) noexcept {
+  constexpr double declined = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Matrix3d d = m.template cast<double>();
+  const double largest = d.cwiseAbs().maxCoeff();
+  if (!(largest > 0) || !(largest <= std::numeric_limits<double>::max())) return declined;
+  int exponent = 0;
+  (void)std::frexp(largest, &exponent);
+  if (exponent < -1000 || exponent > 1000) return declined;
+  const Eigen::Matrix3d a = d * std::ldexp(1.0, -exponent);  // exact: largest |a_ij| in [½, 1)
+  Eigen::Matrix3d x;
+  if (!inverse_partial_pivoting(a, x)) return declined;
+  const auto top_of_gram = [](const Eigen::Matrix3d& g) {
+    const Eigen::Vector3d c0 = g.col(0);
+    const Eigen::Vector3d c1 = g.col(1);
+    const Eigen::Vector3d c2 = g.col(2);
+    return symmetric3_largest_eigenvalue(c0.dot(c0), c1.dot(c1), c2.dot(c2), c0.dot(c1), c0.dot(c2),
+                                         c1.dot(c2));
+  };
+  const double cond = std::sqrt(top_of_gram(a) * top_of_gram(x));
+  if (!(cond <= closed_form_max_condition)) return declined;  // NaN included
+  return std::max(cond, 1.0);
+}
+
+/// Condition number σ_max/σ_min of a 3×3 matrix (infinity when singular):
+/// condition_number_closed_form() where it answers (within 1e-9 of the SVD's), else the SVD.
+template <class Scalar>
+[[nodiscard]] Scalar condition_number(const Matrix3<Scalar>& m) noexcept {
+  const double fast = condition_number_closed_form(m);
+  if (!std::isnan(fast)) return static_cast<Scalar>(fast);
+  return condition_number_svd(m);
 }
 
 /// |det m| / (‖m₀‖‖m₁‖‖m₂‖): Hadamard's ratio, scale-free, 0 for dependent columns.
@@ -195,8 +366,10 @@ template <class S>
 
 template <class S>
 struct CorrectionBuilder {
-  static CalibrationResult<S> build(const Design<S>& design, std::span<const Vector3<S>> readings,
+  static CalibrationResult<S> build(const PreparedDesign<S>& prepared,
+                                    std::span<const Vector3<S>> readings,
                                     const CalibrationLimits<S>& limits) noexcept {
+    const Design<S>& design = prepared.design();
     CalibrationResult<S> result;
     const auto fail = [&result](CalibrationStatus status, int group, int position, S figure) {
       result.status = status;
@@ -231,9 +404,7 @@ struct CorrectionBuilder {
       Tall wt(n, 3);
       for (int i = 0; i < n; ++i) {
         st.row(i) = readings[i].transpose();
-        wt.row(i) = gravity_vector_deg(design.positions[i].inclination_deg,
-                                       design.positions[i].toolface_deg)
-                        .transpose();
+        wt.row(i) = prepared.gravity(i).transpose();
       }
       const Eigen::HouseholderQR<Tall> qr(st);
       const Matrix3<S> r =
@@ -253,8 +424,7 @@ struct CorrectionBuilder {
         Matrix3<S> s;
         for (int k = 0; k < 3; ++k) {
           if (t[k] < 0 || t[k] >= n) return fail(CalibrationStatus::invalid_design, g, -1, 0);
-          const Position<S>& p = design.positions[t[k]];
-          w.col(k) = gravity_vector_deg(p.inclination_deg, p.toolface_deg);
+          w.col(k) = prepared.gravity(t[k]);
           s.col(k) = readings[t[k]];
         }
         const S rel_det = relative_determinant(s);
@@ -309,6 +479,13 @@ template <class Scalar>
 CalibrationResult<Scalar> calibrate(const Design<Scalar>& design,
                                     std::span<const Vector3<Scalar>> readings,
                                     const CalibrationLimits<Scalar>& limits) noexcept {
+  return detail::CorrectionBuilder<Scalar>::build(PreparedDesign<Scalar>(design), readings, limits);
+}
+
+template <class Scalar>
+CalibrationResult<Scalar> calibrate(const PreparedDesign<Scalar>& design,
+                                    std::span<const Vector3<Scalar>> readings,
+                                    const CalibrationLimits<Scalar>& limits) noexcept {
   return detail::CorrectionBuilder<Scalar>::build(design, readings, limits);
 }
 
@@ -349,6 +526,12 @@ extern template CalibrationResult<float> calibrate(const Design<float>&,
                                                    std::span<const Vector3<float>>,
                                                    const CalibrationLimits<float>&) noexcept;
 extern template CalibrationResult<double> calibrate(const Design<double>&,
+                                                    std::span<const Vector3<double>>,
+                                                    const CalibrationLimits<double>&) noexcept;
+extern template CalibrationResult<float> calibrate(const PreparedDesign<float>&,
+                                                   std::span<const Vector3<float>>,
+                                                   const CalibrationLimits<float>&) noexcept;
+extern template CalibrationResult<double> calibrate(const PreparedDesign<double>&,
                                                     std::span<const Vector3<double>>,
                                                     const CalibrationLimits<double>&) noexcept;
 }  // namespace balcal
