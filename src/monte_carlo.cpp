@@ -386,9 +386,9 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
       corrections(layout.calibrations.size()),
       calibrated(layout.calibrations.size(), 0),
       stats(layout.cells.size()),
-      solved_inclination_deg(layout.toolfaces_deg.size()),
-      solved_toolface_deg(layout.toolfaces_deg.size()),
-      solved_status(layout.toolfaces_deg.size()) {}
+      solved_inclination_deg(layout.cells.size() * layout.toolfaces_deg.size()),
+      solved_toolface_deg(layout.cells.size() * layout.toolfaces_deg.size()),
+      solved_status(layout.cells.size() * layout.toolfaces_deg.size()) {}
 
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept {
@@ -428,29 +428,64 @@ std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexce
   return ok;
 }
 
+namespace {
+
+/// The statistics of `count` cells (≤ cells.size()) from their solved sweeps in w, their
+/// ErrorAccumulators updated in turn point by point: each Welford update waits on a division,
+/// and the cells' chains are independent, so they overlap in the pipeline. Every accumulator
+/// sees its own cell's points in sweep order, as one at a time would: the same bits.
+template <std::size_t Group>
+void accumulate_cells(const StudyConfig& config, const StudyLayout& layout,
+                      const std::array<std::size_t, Group>& cells, std::size_t count,
+                      TrialWorkspace& w) noexcept {
+  const std::size_t sweep = layout.toolfaces_deg.size();
+  std::array<balcal::ErrorAccumulator<double>, Group> acc{};
+  std::array<double, Group> inclination{};
+  for (std::size_t k = 0; k < count; ++k)
+    inclination[k] = config.plan.set_inclinations_deg[layout.cells[cells[k]].set];
+  const auto add = [&](std::size_t k, std::size_t t) {
+    const std::size_t at = cells[k] * sweep + t;
+    acc[k].add(inclination[k], layout.toolfaces_deg[t],
+               {w.solved_inclination_deg[at], w.solved_toolface_deg[at], w.solved_status[at]});
+  };
+  if (count == Group) {
+    for (std::size_t t = 0; t < sweep; ++t) {
+      for (std::size_t k = 0; k < Group; ++k) add(k, t);
+    }
+  } else {
+    for (std::size_t k = 0; k < count; ++k) {
+      for (std::size_t t = 0; t < sweep; ++t) add(k, t);
+    }
+  }
+  for (std::size_t k = 0; k < count; ++k) w.stats[cells[k]] = acc[k].result();
+}
+
+}  // namespace
+
 void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
                     TrialWorkspace& w) noexcept {
-  const std::vector<double>& sets = config.plan.set_inclinations_deg;
   const std::size_t sweep = layout.toolfaces_deg.size();
   const BatchSolver& solver = config.solver != nullptr ? *config.solver : widest_batch_solver();
+  constexpr std::size_t group = 4;  // cells accumulated together (measured: 4 beats 1 and 8)
+  std::array<std::size_t, group> cells{};
+  std::size_t pending = 0;
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
     const StudyCell& cell = layout.cells[i];
     if (w.calibrated[cell.calibration] == 0) continue;
-    const balcal::Correction<double>& corr = w.corrections[cell.calibration];
-    const double inclination = sets[cell.set];
     // The batch solver: the scalar path's statuses, angles within 1e-12°
     // (include/balcal/batch.hpp), of the instruction set chosen for the run.
-    solver.solve(corr,
+    const auto out = [&](auto& v) { return std::span(v).subspan(i * sweep, sweep); };
+    solver.solve(w.corrections[cell.calibration],
                  std::span<const Eigen::Vector3d>(
                      w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
-                 {w.solved_inclination_deg, w.solved_toolface_deg, w.solved_status});
-    balcal::ErrorAccumulator<double> errors;
-    for (std::size_t t = 0; t < sweep; ++t) {
-      errors.add(inclination, layout.toolfaces_deg[t],
-                 {w.solved_inclination_deg[t], w.solved_toolface_deg[t], w.solved_status[t]});
+                 {out(w.solved_inclination_deg), out(w.solved_toolface_deg), out(w.solved_status)});
+    cells[pending++] = i;
+    if (pending == group) {
+      accumulate_cells(config, layout, cells, pending, w);
+      pending = 0;
     }
-    w.stats[i] = errors.result();
   }
+  accumulate_cells(config, layout, cells, pending, w);
 }
 
 namespace {

@@ -190,9 +190,10 @@ struct TrialWorkspace {
   std::vector<balcal::Correction<double>> corrections;  ///< per layout calibration
   std::vector<char> calibrated;                         ///< 1 when that calibration succeeded
   std::vector<balcal::ErrorStats<double>> stats;        ///< per layout cell (calibrated ones)
-  std::vector<double> solved_inclination_deg;           ///< one sweep's solve, degrees
-  std::vector<double> solved_toolface_deg;              ///< one sweep's solve, degrees
-  std::vector<balcal::AttitudeStatus> solved_status;    ///< one sweep's solve
+  /// Every cell's solved sweep, cell i at [i·sweep, (i + 1)·sweep): degrees and statuses.
+  std::vector<double> solved_inclination_deg;
+  std::vector<double> solved_toolface_deg;
+  std::vector<balcal::AttitudeStatus> solved_status;
 
   explicit TrialWorkspace(const StudyLayout& layout);
 };
