@@ -165,85 +165,95 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
 
 TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccumulator",
           "[monte_carlo]") {
-  StudyConfig c = small_config();
-  c.methods = all_methods();
-  const StudyLayout layout = build_study_layout(c);
-  TrialWorkspace w(layout);
-  for (std::uint64_t trial = 0; trial < 3; ++trial) {
-    simulate_trial(c, layout, trial, w);
-    const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, trial);
-    REQUIRE(session.size() == w.readings.size());
-    for (std::size_t i = 0; i < session.size(); ++i)
-      REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
-    REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
-    // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
-    // EABC-sector's through its EABC twin.
-    for (std::size_t k = 0; k < layout.calibrations.size(); ++k) {
-      const StudyCalibration& cal = layout.calibrations[k];
-      INFO("calibration " << k << ": " << method_name(cal.method));
-      CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
-      std::vector<Eigen::Vector3d> gathered;
-      for (const int p : cal.session_positions)
-        gathered.push_back(w.readings[static_cast<std::size_t>(p)]);
-      const auto r = balcal::calibrate<double>(cal.design, gathered);
-      REQUIRE(r.ok());
-      const balcal::Correction<double>& got = w.corrections[k];
-      const balcal::Correction<double>& want = *r.correction;
-      const auto same_matrix = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-        return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
-      };
-      CHECK(got.rule() == want.rule());
-      CHECK(got.group_count() == want.group_count());
-      CHECK(same_matrix(got.matrix(), want.matrix()));
-      CHECK(same_bits(got.condition(), want.condition()));
-      CHECK(same_bits(got.sector_origin_deg(), want.sector_origin_deg()));
-      for (int g = 0; g < want.group_count(); ++g) {
-        CHECK(same_matrix(got.group_matrix(g), want.group_matrix(g)));
-        CHECK(same_bits(got.group_condition(g), want.group_condition(g)));
-        CHECK(same_bits(got.group_relative_det(g), want.group_relative_det(g)));
-      }
+  // 24 cells, and 6 (the evaluation accumulates cells four at a time: a remainder of two).
+  for (const bool few : {false, true}) {
+    StudyConfig c = small_config();
+    c.methods = all_methods();
+    if (few) {
+      c.methods = {Method::TC, Method::ABC, Method::LS};
+      c.calibration_inclinations_deg = {std::nullopt};
     }
-    // Each instruction set this CPU runs (config.solver; nullptr = the widest).
-    for (const BatchSolver* solver : available_batch_solvers()) {
-      CAPTURE(solver->name);
-      c.solver = solver;
-      evaluate_trial(c, layout, w);
-      const std::size_t sweep = layout.toolfaces_deg.size();
-      for (std::size_t i = 0; i < layout.cells.size(); ++i) {
-        const StudyCell& cell = layout.cells[i];
-        const balcal::Correction<double>& corr = w.corrections[cell.calibration];
-        const double inclination = c.plan.set_inclinations_deg[cell.set];
-        std::vector<double> inc(sweep), tf(sweep);
-        std::vector<balcal::AttitudeStatus> st(sweep);
-        const std::span<const Eigen::Vector3d> m(w.readings.data() + cell.sweep_begin, sweep);
-        (void)solver->solve(corr, m, {inc, tf, st});
-        balcal::ErrorAccumulator<double> batch, scalar;
-        for (std::size_t t = 0; t < sweep; ++t) {
-          batch.add(inclination, layout.toolfaces_deg[t], {inc[t], tf[t], st[t]});
-          scalar.add(inclination, layout.toolfaces_deg[t],
-                     balcal::solve_attitude_deg<double>(corr.apply(m[t])));
+    CAPTURE(few);
+    const StudyLayout layout = build_study_layout(c);
+    REQUIRE(layout.cells.size() == (few ? 6u : 24u));
+    TrialWorkspace w(layout);
+    for (std::uint64_t trial = 0; trial < 3; ++trial) {
+      simulate_trial(c, layout, trial, w);
+      const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, trial);
+      REQUIRE(session.size() == w.readings.size());
+      for (std::size_t i = 0; i < session.size(); ++i)
+        REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
+      REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
+      // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
+      // EABC-sector's through its EABC twin.
+      for (std::size_t k = 0; k < layout.calibrations.size(); ++k) {
+        const StudyCalibration& cal = layout.calibrations[k];
+        INFO("calibration " << k << ": " << method_name(cal.method));
+        CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
+        std::vector<Eigen::Vector3d> gathered;
+        for (const int p : cal.session_positions)
+          gathered.push_back(w.readings[static_cast<std::size_t>(p)]);
+        const auto r = balcal::calibrate<double>(cal.design, gathered);
+        REQUIRE(r.ok());
+        const balcal::Correction<double>& got = w.corrections[k];
+        const balcal::Correction<double>& want = *r.correction;
+        const auto same_matrix = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+          return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
+        };
+        CHECK(got.rule() == want.rule());
+        CHECK(got.group_count() == want.group_count());
+        CHECK(same_matrix(got.matrix(), want.matrix()));
+        CHECK(same_bits(got.condition(), want.condition()));
+        CHECK(same_bits(got.sector_origin_deg(), want.sector_origin_deg()));
+        for (int g = 0; g < want.group_count(); ++g) {
+          CHECK(same_matrix(got.group_matrix(g), want.group_matrix(g)));
+          CHECK(same_bits(got.group_condition(g), want.group_condition(g)));
+          CHECK(same_bits(got.group_relative_det(g), want.group_relative_det(g)));
         }
-        // The engine's statistics are ErrorAccumulator's of the batch solve, bit for bit ...
-        const balcal::ErrorStats<double> e = batch.result();
-        const balcal::ErrorStats<double>& got = w.stats[i];
-        for (const auto& [a, b] : {std::pair{got.inclination_error_deg, e.inclination_error_deg},
-                                   std::pair{got.toolface_error_deg, e.toolface_error_deg}}) {
-          CHECK(a.count == b.count);
-          CHECK(same_bits(a.mean, b.mean));
-          CHECK(same_bits(a.peak_to_peak, b.peak_to_peak));
-          CHECK(same_bits(a.std_dev, b.std_dev));
-          CHECK(same_bits(a.rms, b.rms));
-          CHECK(same_bits(a.max_abs, b.max_abs));
+      }
+      // Each instruction set this CPU runs (config.solver; nullptr = the widest).
+      for (const BatchSolver* solver : available_batch_solvers()) {
+        CAPTURE(solver->name);
+        c.solver = solver;
+        evaluate_trial(c, layout, w);
+        const std::size_t sweep = layout.toolfaces_deg.size();
+        for (std::size_t i = 0; i < layout.cells.size(); ++i) {
+          const StudyCell& cell = layout.cells[i];
+          const balcal::Correction<double>& corr = w.corrections[cell.calibration];
+          const double inclination = c.plan.set_inclinations_deg[cell.set];
+          std::vector<double> inc(sweep), tf(sweep);
+          std::vector<balcal::AttitudeStatus> st(sweep);
+          const std::span<const Eigen::Vector3d> m(w.readings.data() + cell.sweep_begin, sweep);
+          (void)solver->solve(corr, m, {inc, tf, st});
+          balcal::ErrorAccumulator<double> batch, scalar;
+          for (std::size_t t = 0; t < sweep; ++t) {
+            batch.add(inclination, layout.toolfaces_deg[t], {inc[t], tf[t], st[t]});
+            scalar.add(inclination, layout.toolfaces_deg[t],
+                       balcal::solve_attitude_deg<double>(corr.apply(m[t])));
+          }
+          // The engine's statistics are ErrorAccumulator's of the batch solve, bit for bit ...
+          const balcal::ErrorStats<double> e = batch.result();
+          const balcal::ErrorStats<double>& got = w.stats[i];
+          for (const auto& [a, b] : {std::pair{got.inclination_error_deg, e.inclination_error_deg},
+                                     std::pair{got.toolface_error_deg, e.toolface_error_deg}}) {
+            CHECK(a.count == b.count);
+            CHECK(same_bits(a.mean, b.mean));
+            CHECK(same_bits(a.peak_to_peak, b.peak_to_peak));
+            CHECK(same_bits(a.std_dev, b.std_dev));
+            CHECK(same_bits(a.rms, b.rms));
+            CHECK(same_bits(a.max_abs, b.max_abs));
+          }
+          CHECK(got.point_count == e.point_count);
+          CHECK(got.toolface_undefined_count == e.toolface_undefined_count);
+          CHECK(got.rejected_count == e.rejected_count);
+          // ... and those of the scalar path within the batch solver's 1e-12°.
+          const balcal::ErrorStats<double> r = scalar.result();
+          CHECK(got.toolface_error_deg.std_dev ==
+                Approx(r.toolface_error_deg.std_dev).margin(1e-12));
+          CHECK(got.toolface_error_deg.mean == Approx(r.toolface_error_deg.mean).margin(1e-12));
+          CHECK(got.inclination_error_deg.peak_to_peak ==
+                Approx(r.inclination_error_deg.peak_to_peak).margin(1e-12));
         }
-        CHECK(got.point_count == e.point_count);
-        CHECK(got.toolface_undefined_count == e.toolface_undefined_count);
-        CHECK(got.rejected_count == e.rejected_count);
-        // ... and those of the scalar path within the batch solver's 1e-12°.
-        const balcal::ErrorStats<double> r = scalar.result();
-        CHECK(got.toolface_error_deg.std_dev == Approx(r.toolface_error_deg.std_dev).margin(1e-12));
-        CHECK(got.toolface_error_deg.mean == Approx(r.toolface_error_deg.mean).margin(1e-12));
-        CHECK(got.inclination_error_deg.peak_to_peak ==
-              Approx(r.inclination_error_deg.peak_to_peak).margin(1e-12));
       }
     }
   }
