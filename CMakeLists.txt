@@ -57,6 +57,10 @@ function(balcal_release_check test target)
   add_dependencies(balcal_release_checks ${target})
 endfunction()
 
+# The instruction sets the batch kernels are compiled for (app, benchmarks, per-ISA tests): set
+# here, once, so that every subdirectory sees the same variables.
+include(BalcalIsa)
+
 if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS)
   add_subdirectory(src)
 endif()

@@ -160,8 +160,9 @@ void add_isa_option(CLI::App& cmd, std::string& isa) {
   cmd.add_option("--isa", isa,
                  "Instruction set of the batch solver: auto (the widest this CPU runs) or one of " +
                      join_names(app::built_batch_solver_names()) +
-                     ". Every set solves within 1e-12 deg of the others; only the last bits "
-                     "differ (sse2 gives the same bits on every x86-64 CPU)")
+                     ". The sets agree to about 1e-12 deg (the rounding of C*M near vertical); "
+                     "only the last bits differ (sse2 has no FMA: the same bits on every x86-64 "
+                     "CPU tested)")
       ->capture_default_str();
 }
 

@@ -5,7 +5,6 @@
 # (kernels.hpp). bench_montecarlo comes with the Monte Carlo engine (bench/README.md).
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
-include(BalcalIsa)
 
 # --- Batch kernels, one translation unit per instruction set -------------------------------
 set(balcal_bench_kernel_sources kernels_scalar.cpp)

@@ -3,25 +3,39 @@ file(GLOB balcal_app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 if(balcal_app_sources)
   find_package(fmt REQUIRED)
   find_package(Threads REQUIRED)
-  include(BalcalIsa)
 
   # The batch solver once per instruction set, chosen at run time (batch_solver.hpp). Listed
   # after the glob's batch_solver.cpp: in the archive the baseline object comes first.
   set(balcal_isa_dir ${CMAKE_CURRENT_SOURCE_DIR}/batch_isa)
   set(balcal_isa_sources ${balcal_isa_dir}/solver_scalar.cpp)
   set(balcal_isa_defs "")
+  if(balcal_isa_kernels OR balcal_baseline_simd)
+    # The baseline SIMD set: SSE2 on x86-64, e.g. NEON elsewhere.
+    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_sse2.cpp)
+    list(APPEND balcal_isa_defs BALCAL_APP_HAVE_BASELINE_SIMD)
+    if(balcal_isa_kernels)
+      # Pinned to the x86-64 baseline whatever CMAKE_CXX_FLAGS asks (-march=native, -mavx2, ...):
+      # "sse2" promises the same bits on every x86-64 CPU.
+      set_source_files_properties(${balcal_isa_dir}/solver_sse2.cpp PROPERTIES COMPILE_OPTIONS
+        "${balcal_flags_baseline}")
+    endif()
+  endif()
   if(balcal_isa_kernels)
-    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_sse2.cpp ${balcal_isa_dir}/solver_avx2.cpp
-         ${balcal_isa_dir}/solver_avx512.cpp)
-    set(balcal_isa_defs BALCAL_APP_HAVE_SSE2 BALCAL_APP_HAVE_AVX2 BALCAL_APP_HAVE_AVX512)
+    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_avx2.cpp ${balcal_isa_dir}/solver_avx512.cpp)
+    list(APPEND balcal_isa_defs BALCAL_APP_HAVE_AVX2 BALCAL_APP_HAVE_AVX512)
     # -O3 (as Release) whatever the build type: at -O0/-Og the compiler leaves small inline
     # functions out of line in these objects, each one more copy the linker could keep for the
     # whole program (batch_solver.hpp); at -O3 they are inlined.
-    set_source_files_properties(${balcal_isa_dir}/solver_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2};-O3")
+    set_source_files_properties(${balcal_isa_dir}/solver_avx2.cpp PROPERTIES COMPILE_OPTIONS
+      "${balcal_flags_avx2};-O3")
     # GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet code of small matrices, and
     # (under the sanitizers) -Wuninitialized inside its own avx512fintrin.h.
+    set(balcal_avx512_quiet -Wno-uninitialized -Wno-array-bounds)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      list(APPEND balcal_avx512_quiet -Wno-maybe-uninitialized -Wno-stringop-overflow)
+    endif()
     set_source_files_properties(${balcal_isa_dir}/solver_avx512.cpp PROPERTIES COMPILE_OPTIONS
-      "${balcal_flags_avx512};-O3;-Wno-uninitialized;-Wno-maybe-uninitialized;-Wno-array-bounds;-Wno-stringop-overflow")
+      "${balcal_flags_avx512};-O3;${balcal_avx512_quiet}")
   endif()
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/batch_solver.cpp PROPERTIES
     COMPILE_DEFINITIONS "${balcal_isa_defs}")

@@ -36,15 +36,15 @@ const Table& table() noexcept {
   static const Table t = [] {
     Table r;
 #if defined(BALCAL_APP_HAVE_AVX512)
-    if (cpu_has_x86_64_v4()) r.list[r.count++] = &batch_solver_avx512();
+    if (cpu_has_x86_64_v4()) r.list[r.count++] = &detail::batch_solver_avx512();
 #endif
 #if defined(BALCAL_APP_HAVE_AVX2)
-    if (cpu_has_x86_64_v3()) r.list[r.count++] = &batch_solver_avx2();
+    if (cpu_has_x86_64_v3()) r.list[r.count++] = &detail::batch_solver_avx2();
 #endif
-#if defined(BALCAL_APP_HAVE_SSE2)
-    r.list[r.count++] = &batch_solver_sse2();
+#if defined(BALCAL_APP_HAVE_BASELINE_SIMD)
+    r.list[r.count++] = &detail::batch_solver_sse2();
 #endif
-    r.list[r.count++] = &batch_solver_scalar();
+    r.list[r.count++] = &detail::batch_solver_scalar();
     return r;
   }();
   return t;
@@ -70,6 +70,8 @@ const BatchSolver* find_batch_solver(std::string_view name) noexcept {
 std::span<const std::string_view> built_batch_solver_names() noexcept {
 #if defined(BALCAL_APP_HAVE_AVX512)
   static constexpr std::array<std::string_view, 4> names{"avx512", "avx2", "sse2", "scalar"};
+#elif defined(BALCAL_APP_HAVE_BASELINE_SIMD)
+  static constexpr std::array<std::string_view, 2> names{"baseline", "scalar"};
 #else
   static constexpr std::array<std::string_view, 1> names{"scalar"};
 #endif

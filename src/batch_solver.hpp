@@ -6,10 +6,11 @@
 /// program asks (cpu_features.hpp). One binary runs everywhere and uses what it finds; the
 /// exported library target still gets no flag.
 ///
-/// Results: every set solves within 1e-12° (double) of the scalar path, with its statuses exactly
-/// (tests/test_batch_solver.cpp). The last bits differ between sets (FMA, polynomial evaluation
-/// order), so an output that must be bit-identical on every x86-64 CPU names a set: "sse2"
-/// (docs/batch.md, "Run-time choice").
+/// Results: every set gives the scalar path's statuses exactly and its angles within 1e-12° plus
+/// the rounding of G = C·M, 8ε·|G|/hypot(gx, gy) rad (tests/test_batch_solver.cpp): ~1e-12° a
+/// little off vertical, more where the toolface itself is that ill-conditioned (1.5e-5° between
+/// sets at I ≈ 6e-11°). The last bits differ between sets (FMA, vector width); the "sse2" set's
+/// kernels give the same bits on every x86-64 CPU (docs/batch.md, "Run-time choice").
 ///
 /// One-definition rule: an inline function outside batch.hpp's per-ISA namespace that a kernel
 /// calls out of line is emitted by every per-ISA object, compiled with that object's flags, and
@@ -86,11 +87,14 @@ struct BatchSolver {
 /// The names of every set this build has, runnable here or not, widest first.
 [[nodiscard]] std::span<const std::string_view> built_batch_solver_names() noexcept;
 
-/// The per-ISA accessors (src/batch_isa/). Call only those available_batch_solvers() lists: the
-/// others may contain instructions this CPU lacks.
+namespace detail {
+/// The per-ISA accessors (src/batch_isa/), for batch_solver.cpp's table only: a set the CPU
+/// lacks may contain instructions it cannot run, and a call from elsewhere could also change
+/// which archive member the linker loads first (the one-definition rule above).
 const BatchSolver& batch_solver_scalar() noexcept;
 const BatchSolver& batch_solver_sse2() noexcept;
 const BatchSolver& batch_solver_avx2() noexcept;
 const BatchSolver& batch_solver_avx512() noexcept;
+}  // namespace detail
 
 }  // namespace balcal::app

@@ -77,8 +77,8 @@ struct StudyConfig {
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
   /// The evaluation's batch solver (src/batch_solver.hpp); nullptr: the widest instruction set
-  /// this CPU runs. The statistics' last bits depend on it (never on `threads`); "sse2" gives the
-  /// same bits on every x86-64 CPU.
+  /// this CPU runs. The statistics' last bits depend on it (never on `threads`); "sse2" has no
+  /// FMA and gives the same bits on every x86-64 CPU tested (docs/batch.md).
   const BatchSolver* solver = nullptr;
   /// Draw a progress bar on stderr when the run has taken more than a second and stderr is a
   /// terminal (isatty). Never on stdout; never changes the result.

@@ -55,10 +55,16 @@ if(TARGET balcal_app AND CMAKE_NM)
 endif()
 
 # One binary for every CPU: the app on emulated CPUs without AVX-512 and without AVX
-# (qemu-user, installed by scripts/bootstrap; tests/cmake/check_cpu_emulation.cmake). Not in a
-# sanitizer build: ASan's shadow memory does not run under qemu-user.
+# (qemu-user, installed by scripts/bootstrap; tests/cmake/check_cpu_emulation.cmake), compared
+# with the native run of the same set, so the host needs AVX2 and FMA. Not in a sanitizer build:
+# ASan's shadow memory does not run under qemu-user.
 find_program(BALCAL_QEMU_X86_64 qemu-x86_64)
-if(TARGET balcal_cli AND BALCAL_QEMU_X86_64 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
+set(balcal_host_cpuinfo "")
+if(EXISTS /proc/cpuinfo)
+  file(READ /proc/cpuinfo balcal_host_cpuinfo)
+endif()
+if(TARGET balcal_cli AND BALCAL_QEMU_X86_64 AND balcal_isa_kernels
+   AND balcal_host_cpuinfo MATCHES "[ \t]avx2[ \t\n]" AND balcal_host_cpuinfo MATCHES "[ \t]fma[ \t\n]"
    AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   add_test(NAME cpu_emulation
            COMMAND ${CMAKE_COMMAND} -DQEMU=${BALCAL_QEMU_X86_64} -DBALCAL=$<TARGET_FILE:balcal_cli>

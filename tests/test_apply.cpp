@@ -273,6 +273,10 @@ TEST_CASE("apply CLI: --isa names the batch solver; every set agrees within 1e-1
     }
     CHECK(bad == 0);
   }
+  // "auto" is the widest set, byte for byte.
+  const auto widest = run_balcal("apply '" + log.string() + "'" + kCal + " --isa " +
+                                 std::string(balcal::app::widest_batch_solver().name));
+  CHECK(widest.out == run_balcal("apply '" + log.string() + "'" + kCal).out);
   // A set this build does not know, and the message that lists what this CPU runs.
   const auto bogus = run_balcal("apply '" + log.string() + "'" + kCal + " --isa avx9");
   CHECK(bogus.exit_code == 2);

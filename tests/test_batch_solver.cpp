@@ -9,8 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <numbers>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -81,6 +85,19 @@ struct Columns {
   balcal::VectorColumns<S> cols() const { return {x, y, z}; }
 };
 
+/// The "flags" of /proc/cpuinfo's first processor (empty when there is none).
+std::set<std::string> cpuinfo_flags() {
+  std::ifstream in("/proc/cpuinfo");
+  std::set<std::string> flags;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("flags", 0) != 0) continue;
+    std::istringstream words(line.substr(line.find(':') + 1));
+    for (std::string w; words >> w;) flags.insert(w);
+    break;
+  }
+  return flags;
+}
+
 bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
 }
@@ -104,19 +121,30 @@ TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]"
     if (runs) expected.push_back(n);
   }
   CHECK(names == expected);
-#if defined(__x86_64__)
-  // This project's x86-64 builds carry every set (with xsimd, which the bootstrap installs).
+  // The CPU check against the kernel's own view of the CPU (/proc/cpuinfo's flags, which also
+  // drop what the OS does not enable), where there is one.
+  if (const std::set<std::string> flags = cpuinfo_flags(); !flags.empty()) {
+    const auto has = [&](std::initializer_list<const char*> want) {
+      return std::all_of(want.begin(), want.end(), [&](const char* f) { return flags.count(f); });
+    };
+    const bool v3 = has({"avx", "avx2", "fma", "bmi1", "bmi2", "f16c", "movbe", "abm"});
+    const bool v4 = v3 && has({"avx512f", "avx512cd", "avx512dq", "avx512bw", "avx512vl"});
+    CHECK(balcal::app::cpu_has_x86_64_v3() == v3);
+    CHECK(balcal::app::cpu_has_x86_64_v4() == v4);
+  }
+#if defined(__x86_64__) && __has_include(<xsimd/xsimd.hpp>)
+  // An x86-64 build with xsimd (which the bootstrap installs) carries every set.
   CHECK(built.size() == 4);
 #endif
   for (const BatchSolver* s : available_batch_solvers()) {
     CAPTURE(s->name, s->isa);
     CHECK(find_batch_solver(s->name) == s);
     // The translation unit really was built for the set it is named after.
-    const std::string_view isa_prefix = s->name == "avx512" ? "avx512_fma"
-                                        : s->name == "avx2" ? "avx2_fma"
-                                        : s->name == "sse2" ? "sse2_nofma"
-                                                            : "scalar_nofma";
-    CHECK(s->isa == isa_prefix);
+    const std::string_view isa_name = s->name == "avx512" ? "avx512_fma"
+                                      : s->name == "avx2" ? "avx2_fma"
+                                      : s->name == "sse2" ? "sse2_nofma"
+                                                          : "scalar_nofma";
+    CHECK(s->isa == isa_name);
     const std::size_t lanes = s->name == "avx512" ? 8
                               : s->name == "avx2" ? 4
                               : s->name == "sse2" ? 2

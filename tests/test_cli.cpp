@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "batch_solver.hpp"
 #include "cli_support.hpp"
 
 using balcal::test::run_balcal;
@@ -311,6 +312,9 @@ TEST_CASE("design --isa: the named batch solver runs the Monte Carlo; an unknown
   CHECK(scalar.err.find("threads (scalar batch solver)") != std::string::npos);
   const auto widest = run_balcal(run);
   REQUIRE(widest.exit_code == 0);
+  CHECK(widest.err.find(std::string("threads (") +
+                        std::string(balcal::app::widest_batch_solver().name) + " batch solver)") !=
+        std::string::npos);
   // The same table: the sets differ in the last bits only, far below the text format's digits
   // (the csv and json formats print every digit).
   CHECK(widest.out == scalar.out);

@@ -31,6 +31,6 @@ constexpr BatchSolver solver{
 
 }  // namespace
 
-const BatchSolver& BALCAL_APP_SOLVER_FN() noexcept { return solver; }
+const BatchSolver& detail::BALCAL_APP_SOLVER_FN() noexcept { return solver; }
 
 }  // namespace balcal::app

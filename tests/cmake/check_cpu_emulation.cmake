@@ -6,7 +6,9 @@
 # Under qemu-user's CPU models the dispatcher must pick the set the model has (Nehalem: sse2, no
 # AVX; Haswell: avx2, no AVX-512), the program must run there, and the results must be the bits
 # the same set gives natively: `apply` on the sample's readings, `design --isa sse2` (the
-# reproducible set) everywhere. A set the emulated CPU lacks is refused (exit 2).
+# reproducible set) everywhere. A Haswell without MOVBE gets sse2 (the avx2 set's flags allow
+# MOVBE). A set the emulated CPU lacks is refused (exit 2). qemu 7.2 emulates no AVX-512: the
+# avx512 set is tested natively only (test_batch_avx512, test_batch_solver).
 foreach(var QEMU BALCAL SAMPLE WORK)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "check_cpu_emulation: ${var} not set")
@@ -66,10 +68,15 @@ foreach(pair "Nehalem;sse2" "Haswell;avx2")
   expect_same(${cpu}_design native_design "design --isa sse2 on ${cpu} against native")
 endforeach()
 
+# A CPU with AVX2 and FMA but not the whole of x86-64-v3 (no MOVBE) must not get the avx2 set,
+# whose flags allow MOVBE.
+run(partial_timing Haswell,-movbe 0 ${design_args} --timing)
+expect_err(partial_timing "(sse2 batch solver)")
+
 run(Nehalem_refused Nehalem 2 ${apply_args} --isa avx2)
 expect_err(Nehalem_refused "--isa: this CPU cannot run 'avx2' (it runs: auto, sse2, scalar)")
 run(Haswell_refused Haswell 2 ${apply_args} --isa avx512)
 expect_err(Haswell_refused "--isa: this CPU cannot run 'avx512' (it runs: auto, avx2, sse2, scalar)")
 
 file(REMOVE_RECURSE ${WORK})
-message(STATUS "check_cpu_emulation: Nehalem ran sse2, Haswell ran avx2, both with the native bits")
+message(STATUS "check_cpu_emulation: Nehalem ran sse2, Haswell avx2, Haswell without MOVBE sse2; the native bits")

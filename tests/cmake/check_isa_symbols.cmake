@@ -52,13 +52,20 @@ symbols(${BASELINE} "[A-Za-z]" baseline)
 set(missing "")
 set(checked 0)
 foreach(object IN LISTS ISA_OBJECTS)
+  # What is unique to this object, so harmless: batch.hpp's per-ISA inline namespace
+  # ("batch_v1_avx512_fma") and xsimd's templates on this object's own top instruction set
+  # (fma3<avx2>, avx512bw). Anything else — xsimd templates on a lower set included — may also
+  # be emitted by another object and must have a baseline copy (and cannot, for a wider set's
+  # xsimd template: then the check fails, as it should).
+  get_filename_component(file ${object} NAME)
+  if(file MATCHES "avx512")
+    set(own "batch_v1_avx512_fma|8avx512bwE")
+  else()
+    set(own "batch_v1_avx2_fma|4fma3INS_4avx2E")
+  endif()
   symbols(${object} "W" weak)
   foreach(name IN LISTS weak)
-    # Unique to their object, so harmless: what lives in batch.hpp's per-ISA inline namespace
-    # (mangled e.g. "10avx512_fma") and xsimd's templates on an instruction-set type (e.g.
-    # "8avx512bwE", "4fma3I").
-    if(name MATCHES "(avx512|avx2|avx|sse4|sse2|neon|scalar)_(no)?fma" OR
-       name MATCHES "(3avx|4avx2|4fma3|7avx512f|8avx512cd|8avx512dq|8avx512bw|4sse2|4sse3|5ssse3|6sse4_1|6sse4_2)[EI]")
+    if(name MATCHES "${own}")
       continue()
     endif()
     math(EXPR checked "${checked} + 1")
