@@ -3,7 +3,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -303,4 +305,101 @@ TEMPLATE_TEST_CASE("degree and radian variants agree", "[attitude][angles]", flo
       balcal::solve_attitude_rad<S>(Vector3<S>(S(1), -std::numeric_limits<S>::denorm_min(), S(0)));
   CHECK(r.toolface_rad >= S(0));
   CHECK(r.toolface_rad < S(2) * std::numbers::pi_v<S>);
+}
+
+namespace {
+
+/// Distance in units in the last place: the difference of the doubles' positions on the line of
+/// representable numbers (±0 both at 0).
+std::int64_t ulp_distance(double a, double b) {
+  const auto ordered = [](double x) {
+    std::int64_t i = 0;
+    std::memcpy(&i, &x, sizeof i);
+    return i < 0 ? std::numeric_limits<std::int64_t>::min() - i : i;
+  };
+  const std::int64_t d = ordered(a) - ordered(b);
+  return d < 0 ? -d : d;
+}
+
+}  // namespace
+
+TEST_CASE("sincos_deg_poly: within 2 ulp of sincos_deg on [-360, 720] deg, exact at 90 deg",
+          "[angles]") {
+  std::int64_t max_sin = 0;
+  std::int64_t max_cos = 0;
+  long count = 0;
+  const auto check = [&](double deg) {
+    const balcal::SinCos<double> p = balcal::sincos_deg_poly(deg);
+    const balcal::SinCos<double> l = balcal::sincos_deg(deg);
+    const std::int64_t ds = ulp_distance(p.sin, l.sin);
+    const std::int64_t dc = ulp_distance(p.cos, l.cos);
+    if (ds > 2 || dc > 2) FAIL_CHECK(deg << "°: sin " << ds << " ulp, cos " << dc << " ulp");
+    max_sin = std::max(max_sin, ds);
+    max_cos = std::max(max_cos, dc);
+    ++count;
+  };
+  // A dense sweep (1.08 million angles, steps of 0.001° shifted off the round numbers) ...
+  for (long k = 0; k <= 1'080'000; ++k) check(-360.0 + 0.001 * static_cast<double>(k) + 1.7e-7);
+  // ... the quadrant edges (multiples of 45°) and their neighbours within 64 ulp ...
+  for (int k = -8; k <= 16; ++k) {
+    double deg = 45.0 * k;
+    double up = deg;
+    double down = deg;
+    check(deg);
+    for (int u = 0; u < 64; ++u) {
+      up = std::nextafter(up, 1e9);
+      down = std::nextafter(down, -1e9);
+      check(up);
+      check(down);
+    }
+  }
+  // ... and small angles, where sin is its argument.
+  for (double deg = 1e-300; deg < 1; deg *= 1.37) {
+    check(deg);
+    check(-deg);
+  }
+  INFO(count << " angles: max " << max_sin << " ulp (sin), " << max_cos << " ulp (cos)");
+  CHECK(max_sin <= 2);
+  CHECK(max_cos <= 2);
+  WARN("sincos_deg_poly vs sincos_deg over " << count << " angles: max " << max_sin
+                                             << " ulp (sin), " << max_cos << " ulp (cos)");
+
+  // The same exact values at multiples of 90°, signs of zero included; NaN for non-finite input.
+  for (int k = -12; k <= 12; ++k) {
+    const double deg = 90.0 * k;
+    const balcal::SinCos<double> p = balcal::sincos_deg_poly(deg);
+    const balcal::SinCos<double> l = balcal::sincos_deg(deg);
+    INFO(deg << "°");
+    CHECK(p.sin == l.sin);
+    CHECK(p.cos == l.cos);
+    CHECK(std::signbit(p.sin) == std::signbit(l.sin));
+    CHECK(std::signbit(p.cos) == std::signbit(l.cos));
+  }
+  CHECK(balcal::sincos_deg_poly(1e6 + 0.5).sin == balcal::sincos_deg(1e6 + 0.5).sin);
+  CHECK(std::isnan(balcal::sincos_deg_poly(std::numeric_limits<double>::infinity()).sin));
+  CHECK(std::isnan(balcal::sincos_deg_poly(std::numeric_limits<double>::quiet_NaN()).cos));
+}
+
+TEST_CASE("trig_kernel: sin and cos within 1 ulp of long double on [-pi/4, pi/4]", "[angles]") {
+  // The kernels against the x87 long double sinl/cosl (64-bit significand: its own error is
+  // far below a double's ulp), at the same double argument.
+  namespace k = balcal::trig_kernel;
+  double max_sin = 0;
+  double max_cos = 0;
+  const auto ulps = [](double got, long double want) {
+    const double w = static_cast<double>(want);
+    const double ulp = std::nextafter(std::abs(w), 1e9) - std::abs(w);
+    return static_cast<double>(std::abs(static_cast<long double>(got) - want) / ulp);
+  };
+  const int n = 1'000'000;
+  for (int i = -n; i <= n; ++i) {
+    const double x = std::numbers::pi / 4 * static_cast<double>(i) / n;
+    max_sin = std::max(max_sin, ulps(k::sin_kernel(x), std::sin(static_cast<long double>(x))));
+    max_cos = std::max(max_cos, ulps(k::cos_kernel(x), std::cos(static_cast<long double>(x))));
+  }
+  if constexpr (std::numeric_limits<long double>::digits >= 64) {
+    CHECK(max_sin < 1.0);
+    CHECK(max_cos < 1.0);
+  }
+  WARN("trig_kernel vs long double: max " << max_sin << " ulp (sin), " << max_cos << " ulp (cos)");
 }
