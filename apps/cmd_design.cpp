@@ -30,6 +30,7 @@ struct DesignOptions {
   std::string isa = "auto";
   std::string seed;  ///< empty: the model's seed
   std::string normals = "ziggurat";
+  std::string trig = "polynomial";
   std::string format = "text";
   std::string plot;
   bool timing = false;
@@ -77,6 +78,13 @@ void run_design(const DesignOptions& o) {
   } else {
     throw app::InputError("--normals", 0, "",
                           "unknown method '" + o.normals + "' (polar, ziggurat)");
+  }
+  if (o.trig == "libm") {
+    config.trig = app::TrigMethod::libm;
+  } else if (o.trig == "polynomial") {
+    config.trig = app::TrigMethod::polynomial;
+  } else {
+    throw app::InputError("--trig", 0, "", "unknown method '" + o.trig + "' (polynomial, libm)");
   }
   config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials);
   config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024));
@@ -158,6 +166,11 @@ void add_design_command(CLI::App& app) {
                   "Normal deviates of the Monte Carlo's simulator: ziggurat (fast) or polar (as "
                   "balcal simulate: each trial is then balcal simulate --seed <its seed>); the "
                   "same distribution, other numbers")
+      ->capture_default_str();
+  cmd->add_option("--trig", options->trig,
+                  "Sines and cosines of the Monte Carlo's turntable geometry: polynomial (fast; "
+                  "within 2 ulp) or libm (as balcal simulate; with --normals polar each trial "
+                  "is then balcal simulate --seed <its seed>)")
       ->capture_default_str();
   cmd->add_option("--format", options->format,
                   "Output format: text, md, csv or json (docs/design.md)")

@@ -184,7 +184,7 @@ void write_human(std::ostream& out, const DesignStudy& s, bool md) {
       << " readings averaged per position\n";
   if (mc) {
     out << bullet << "Monte Carlo (MC): " << c.trials << " trials, seed " << c.seed << ", "
-        << to_string(c.normals) << " normal deviates"
+        << to_string(c.normals) << " normal deviates, " << to_string(c.trig) << " trigonometry"
         << "; MC figures are the mean over the trials ± its standard error (rms: sqrt of the mean "
            "square)\n";
   } else {
@@ -432,6 +432,7 @@ void write_json(std::ostream& out, const DesignStudy& s) {
   j.key("trials").integer(static_cast<long long>(s.monte_carlo ? c.trials : 0));
   j.key("seed").string(std::to_string(c.seed));
   j.key("normals").string(to_string(c.normals));
+  j.key("trig").string(to_string(c.trig));
   j.key("methods").begin_array(true);
   for (const Method m : c.methods) j.string(method_name(m));
   j.end_array();

@@ -393,8 +393,8 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept {
   Rng rng(trial_seed(config.seed, trial), config.normals);
-  simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng,
-                w.readings);
+  simulate_into(PreparedModel(config.model, config.trig), layout, config.plan.readings_per_position,
+                rng, w.readings);
 }
 
 std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept {
@@ -529,7 +529,8 @@ std::vector<Eigen::Vector3d> simulate_session(const StudyConfig& config, const S
                                               std::uint64_t trial) {
   std::vector<Eigen::Vector3d> out(layout.positions.size());
   Rng rng(trial_seed(config.seed, trial), config.normals);
-  simulate_into(PreparedModel(config.model), layout, config.plan.readings_per_position, rng, out);
+  simulate_into(PreparedModel(config.model, config.trig), layout, config.plan.readings_per_position,
+                rng, out);
   return out;
 }
 

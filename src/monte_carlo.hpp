@@ -16,9 +16,9 @@
 /// trials is summarised by a TrialStatistic.
 ///
 /// With the per-set protocol and no extra positions, trial k's session is exactly
-/// simulate(model, plan, trial_seed(seed, k), {normals}); with normals = polar (not the default)
-/// the trial is `balcal simulate --seed <trial_seed> --sets-deg <inclinations>` followed by
-/// `balcal stats`.
+/// simulate(model, plan, trial_seed(seed, k), {normals, trig}); with normals = polar and
+/// trig = libm (not the defaults) the trial is `balcal simulate --seed <trial_seed> --sets-deg
+/// <inclinations>` followed by `balcal stats`.
 ///
 /// Reproducibility: trial k uses its own generator Rng(trial_seed(seed, k)); trials are grouped
 /// into fixed chunks of monte_carlo_chunk_trials whatever the thread count; each chunk
@@ -74,6 +74,10 @@ struct StudyConfig {
   /// the same normal distribution as `balcal simulate`'s polar method, other numbers, a third
   /// of the cost of a trial's simulation less. polar reproduces `balcal simulate` trial by trial.
   NormalMethod normals = NormalMethod::ziggurat;
+  /// The simulator's turntable geometry (SimulationOptions::trig). The polynomials by default:
+  /// g within a few 1e-16 of libm's, a rounded reading different about once in 10⁹, the
+  /// geometry 2× faster. libm (with normals = polar) reproduces `balcal simulate`.
+  TrigMethod trig = TrigMethod::polynomial;
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
   /// The evaluation's batch solver (src/batch_solver.hpp); nullptr: the widest instruction set

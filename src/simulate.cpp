@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <istream>
+#include <numbers>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -37,6 +38,10 @@ constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) 
 
 const char* to_string(NormalMethod method) noexcept {
   return method == NormalMethod::ziggurat ? "ziggurat" : "polar";
+}
+
+const char* to_string(TrigMethod method) noexcept {
+  return method == TrigMethod::polynomial ? "polynomial" : "libm";
 }
 
 Rng::Rng(std::uint64_t seed, NormalMethod normals) noexcept : normals_(normals) {
@@ -324,6 +329,45 @@ Eigen::Vector3d gravity_at(const ErrorModel& model, const Eigen::Vector3d& up_ba
   return rotation_z_deg(axis.toolface_deg) * tilt * rotation_y_deg(axis.inclination_deg) * up_base;
 }
 
+/// gravity_at() for TrigMethod::polynomial: the same rotations, their sines and cosines by
+/// sincos_deg_poly(), the tilt by Rodrigues' formula R = cos θ·I + (sin θ/θ)·[t]× +
+/// ((1 − cos θ)/θ²)·t·tᵀ with t = (t_x, t_y, 0) the tilt vector, radians, and θ² = t·t: the three
+/// factors are fdlibm's polynomials in θ² (trig_kernel), within an ulp or two for θ ≤ π/4, and
+/// exact 1, 1, ½ at θ = 0 (no branch). Eigen's AngleAxisd takes θ = √(θ²), u = t/θ and 1 − cos θ,
+/// whose cancellation (cos θ ≈ 1 − 5e-10 for the default model) costs it more than ours: the
+/// two agree to a few 1e-16 absolute. Beyond θ = π/4 (a tilt of 45°, not a turntable) the libm
+/// geometry. The products run right to left on the vector (three 3-vector rotations, not two
+/// 3×3 matrix products).
+Eigen::Vector3d gravity_at_polynomial(const ErrorModel& model, const Eigen::Vector3d& up_base,
+                                      const AxisAngles& axis,
+                                      const TurntableDeviation& deviation) noexcept {
+  const SinCos<double> w = sincos_deg_poly(
+      static_cast<double>(model.wobble_harmonic) * axis.toolface_deg + model.wobble_phase_deg);
+  const double tx = deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg);
+  const double ty = deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg);
+  const double z = tx * tx + ty * ty;
+  constexpr double max_z = 0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
+  if (!(z <= max_z)) [[unlikely]] {
+    return gravity_at(model, up_base, axis, deviation);
+  }
+  const double c = trig_kernel::cos_kernel_of_square(z);  // cos θ
+  const double s = 1.0 + z * trig_kernel::sin_poly(z);    // sin θ/θ
+  const double k = 0.5 - trig_kernel::cos_poly(z);        // (1 − cos θ)/θ²
+  // v = R_y(I_a)·up_base.
+  const SinCos<double> i = sincos_deg_poly(axis.inclination_deg);
+  const double vx = i.cos * up_base.x() + i.sin * up_base.z();
+  const double vy = up_base.y();
+  const double vz = i.cos * up_base.z() - i.sin * up_base.x();
+  // v ← tilt·v: c·v + s·(t × v) + k·(t·v)·t, t_z = 0.
+  const double tv = k * (tx * vx + ty * vy);
+  const double ux = c * vx + s * (ty * vz) + tv * tx;
+  const double uy = c * vy - s * (tx * vz) + tv * ty;
+  const double uz = c * vz + s * (tx * vy - ty * vx);
+  // g = R_z(T_a)·v.
+  const SinCos<double> t = sincos_deg_poly(axis.toolface_deg);
+  return {t.cos * ux - t.sin * uy, t.sin * ux + t.cos * uy, uz};
+}
+
 Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Matrix3d& axes,
                                         const Eigen::Vector3d& gravity_g) noexcept {
   const Eigen::Vector3d a = axes * gravity_g;
@@ -397,8 +441,9 @@ Eigen::Vector3d simulate_reading_v(const ErrorModel& model, const Eigen::Vector3
                        model.output_decimals, round_scale_of(model.output_decimals), rng);
 }
 
-PreparedModel::PreparedModel(const ErrorModel& m) noexcept
+PreparedModel::PreparedModel(const ErrorModel& m, TrigMethod trig_method) noexcept
     : model(m),
+      trig(trig_method),
       axes(sensitive_axes(m)),
       up_base(base_up(m)),
       noise_v(1e-6 * m.noise_uv_rms),
@@ -407,10 +452,11 @@ PreparedModel::PreparedModel(const ErrorModel& m) noexcept
 Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inclination_deg,
                                double nominal_toolface_deg,
                                const TurntableDeviation& deviation) noexcept {
-  return gravity_at(
-      prepared.model, prepared.up_base,
-      axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation),
-      deviation);
+  const AxisAngles axis =
+      axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation);
+  return prepared.trig == TrigMethod::polynomial
+             ? gravity_at_polynomial(prepared.model, prepared.up_base, axis, deviation)
+             : gravity_at(prepared.model, prepared.up_base, axis, deviation);
 }
 
 Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
@@ -456,7 +502,7 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
 std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
                                        std::uint64_t seed, const SimulationOptions& options) {
   validate(SimulationConfig{model, plan, seed}, "simulation");
-  const PreparedModel prepared(model);
+  const PreparedModel prepared(model, options.trig);
   Rng rng(seed, options.normals);
   std::vector<SimulatedReading> out;
   const std::vector<NominalPosition> positions = plan_positions(plan);

@@ -70,6 +70,25 @@ class Rng {
   NormalMethod normals_ = NormalMethod::polar;
 };
 
+// --- Turntable geometry -----------------------------------------------------------------------
+
+/// How the simulator computes the sines and cosines of the turntable's rotations.
+enum class TrigMethod {
+  /// balcal::sincos_deg() (the C library's sin and cos of the exactly reduced angle) and
+  /// Eigen::AngleAxisd for the toolface axis's tilt, matrices multiplied left to right: what
+  /// `balcal simulate` and the bundled sample data use.
+  libm,
+  /// balcal::sincos_deg_poly() (the same reduction, fdlibm's minimax polynomials: within 2 ulp
+  /// of sincos_deg), the tilt by Rodrigues' formula with sin θ/θ, (1 − cos θ)/θ² and cos θ as
+  /// polynomials in θ² (no square root, no division), the rotations applied to the vector right
+  /// to left. g differs from libm's by a few 1e-16; a reading rounded to 5 decimals about once in
+  /// 10⁹. About 2× faster geometry; the Monte Carlo's default (docs/design.md).
+  polynomial,
+};
+
+/// "libm" or "polynomial".
+[[nodiscard]] const char* to_string(TrigMethod method) noexcept;
+
 // --- The error model --------------------------------------------------------------------------
 
 /// Error model of the accelerometer triad and of the turntable (docs/simulator.md gives the
@@ -237,13 +256,14 @@ struct TrueAttitude {
 /// same operations in the same order, as true_attitude(), sensor_output_v() and
 /// simulate_reading_v() (simulate() itself runs on them, so the sample file checks it).
 struct PreparedModel {
-  explicit PreparedModel(const ErrorModel& model) noexcept;
+  explicit PreparedModel(const ErrorModel& model, TrigMethod trig = TrigMethod::libm) noexcept;
 
   ErrorModel model;
-  Eigen::Matrix3d axes;     ///< sensitive axes as rows, unit
-  Eigen::Vector3d up_base;  ///< up in the frame of the tilted base, unit
-  double noise_v = 0;       ///< 1e-6·noise_uv_rms, volts
-  double round_scale = 1;   ///< 10^output_decimals (unused when output_decimals < 0)
+  TrigMethod trig = TrigMethod::libm;  ///< the geometry of true_gravity_g() (libm: as above)
+  Eigen::Matrix3d axes;                ///< sensitive axes as rows, unit
+  Eigen::Vector3d up_base;             ///< up in the frame of the tilted base, unit
+  double noise_v = 0;                  ///< 1e-6·noise_uv_rms, volts
+  double round_scale = 1;              ///< 10^output_decimals (unused when output_decimals < 0)
 };
 
 /// true_attitude(...).gravity_g alone: the true g in the tool frame, unit, g (the attitude is
@@ -281,10 +301,14 @@ struct SimulatedReading {
 struct SimulationOptions {
   /// The normal deviates: polar (the default; defines the bundled sample data) or ziggurat.
   NormalMethod normals = NormalMethod::polar;
+  /// The turntable's sines and cosines: libm (the default; defines the bundled sample data) or
+  /// polynomial (TrigMethod).
+  TrigMethod trig = TrigMethod::libm;
 };
 
 /// Runs the plan: for each position of plan_positions() draw the turntable deviation, then
-/// readings_per_position readings, all from Rng(seed, options.normals). Throws InputError when
+/// readings_per_position readings, all from Rng(seed, options.normals), the geometry by
+/// options.trig. Throws InputError when
 /// the configuration is invalid.
 [[nodiscard]] std::vector<SimulatedReading> simulate(const ErrorModel& model,
                                                      const SimulationPlan& plan, std::uint64_t seed,

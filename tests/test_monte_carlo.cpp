@@ -98,10 +98,11 @@ TEST_CASE("Monte Carlo results are bit-identical for 1, 2 and 3 threads", "[mont
 }
 
 TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte_carlo]") {
-  // With either normal generator the trial is simulate() with that option; with polar (the
-  // simulator's default) that is `balcal simulate`'s file.
+  // With either normal generator and either trigonometry the trial is simulate() with those
+  // options; with polar and libm (the simulator's defaults) that is `balcal simulate`'s file.
   const NormalMethod normals = GENERATE(NormalMethod::polar, NormalMethod::ziggurat);
-  INFO("normals " << to_string(normals));
+  const TrigMethod trig = GENERATE(TrigMethod::libm, TrigMethod::polynomial);
+  INFO("normals " << to_string(normals) << ", trig " << to_string(trig));
   StudyConfig c;
   c.model = default_error_model();
   c.plan = default_simulation_plan();
@@ -109,6 +110,7 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
   c.trials = 1;
   c.seed = 12345;
   c.normals = normals;
+  c.trig = trig;
   const StudyLayout layout = build_study_layout(c);
   // The session is the simulator's plan, position for position.
   const std::vector<NominalPosition> plan = plan_positions(c.plan);
@@ -120,7 +122,7 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
   // Its readings are those of simulate() with the trial's seed, averaged per position.
   const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, 0);
   const std::vector<SimulatedReading> rows =
-      simulate(c.model, c.plan, trial_seed(c.seed, 0), {normals});
+      simulate(c.model, c.plan, trial_seed(c.seed, 0), {normals, trig});
   const int n = c.plan.readings_per_position;
   for (std::size_t i = 0; i < session.size(); ++i) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -131,7 +133,7 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
 
   // And its statistics are the app's evaluation of that file.
   std::stringstream csv;
-  if (normals == NormalMethod::polar) {
+  if (normals == NormalMethod::polar && trig == TrigMethod::libm) {
     write_simulation_csv(csv, c.model, c.plan, trial_seed(c.seed, 0));
   } else {  // the same rows, shortest round-trip text
     csv << "inclination_deg,toolface_deg,ax,ay,az\n";
@@ -459,8 +461,10 @@ TEST_CASE("design reports and plot", "[monte_carlo][cli]") {
     return out.str();
   };
   const std::string text = render(ReportFormat::text);
-  CHECK(text.find("64 trials, seed 7, ziggurat normal deviates") != std::string::npos);
+  CHECK(text.find("64 trials, seed 7, ziggurat normal deviates, polynomial trigonometry") !=
+        std::string::npos);
   CHECK(render(ReportFormat::json).find("\"normals\": \"ziggurat\"") != std::string::npos);
+  CHECK(render(ReportFormat::json).find("\"trig\": \"polynomial\"") != std::string::npos);
   CHECK(text.find("σ_T pred (°)") != std::string::npos);
   CHECK(text.find("σ_T MC rms (°)") != std::string::npos);
   CHECK(text.find("dT_p-p MC (°)") != std::string::npos);

@@ -17,8 +17,11 @@
 #include <fmt/format.h>
 
 #include "balcal/balcal.hpp"
+#include "dataset.hpp"
+#include "evaluate.hpp"
 #include "input_error.hpp"
 #include "simulate.hpp"
+#include "turntable_csv.hpp"
 
 // The command itself is compiled into this test (apps/*.cpp belong to the executable, not to a
 // library the tests link): the CLI is exercised in-process through CLI11.
@@ -278,6 +281,100 @@ TEST_CASE("simulate: polar by default; the ziggurat option changes only the rand
     differs = differs || zig[i].reading_v != polar[i].reading_v;
   }
   CHECK(differs);
+}
+
+TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g by 1e-16") {
+  using balcal::app::NormalMethod;
+  using balcal::app::TrigMethod;
+  SimulationConfig c;
+  // The default model (every turntable term on) and the plan's sets; several seeds.
+  const auto unrounded = [](ErrorModel m) {
+    m.output_decimals = -1;
+    return m;
+  };
+  double max_relative = 0;
+  long readings = 0;
+  long rounded_differ = 0;
+  for (std::uint64_t seed = c.seed; seed < c.seed + 8; ++seed) {
+    const auto libm = simulate(c.model, c.plan, seed);
+    const auto libm2 = simulate(c.model, c.plan, seed, {NormalMethod::polar, TrigMethod::libm});
+    const auto poly =
+        simulate(c.model, c.plan, seed, {NormalMethod::polar, TrigMethod::polynomial});
+    // Before the rounding: the same noise, g within a few 1e-16.
+    const auto libm_raw = simulate(unrounded(c.model), c.plan, seed);
+    const auto poly_raw =
+        simulate(unrounded(c.model), c.plan, seed, {NormalMethod::polar, TrigMethod::polynomial});
+    REQUIRE(poly.size() == libm.size());
+    REQUIRE(poly_raw.size() == libm.size());
+    for (std::size_t i = 0; i < libm.size(); ++i) {
+      REQUIRE(libm2[i].reading_v == libm[i].reading_v);
+      CHECK(poly[i].nominal.inclination_deg == libm[i].nominal.inclination_deg);
+      CHECK(poly[i].nominal.toolface_deg == libm[i].nominal.toolface_deg);
+      const double relative =
+          (poly_raw[i].reading_v - libm_raw[i].reading_v).norm() / libm_raw[i].reading_v.norm();
+      max_relative = std::max(max_relative, relative);
+      for (int k = 0; k < 3; ++k) rounded_differ += poly[i].reading_v(k) != libm[i].reading_v(k);
+      readings += 3;
+    }
+  }
+  // |Δv|/|v| below 1e-15 (measured 3.6e-16 over these seeds: see the warning); a value rounded to 5
+  // decimals moves only when the unrounded one is within 1e-15 V of a rounding boundary (10 µV
+  // apart): about once in 10⁹ values, so at most one of these 35 328.
+  CHECK(max_relative < 1e-15);
+  CHECK(rounded_differ <= 1);
+  WARN("polynomial vs libm trigonometry: max |dv|/|v| " << max_relative << " over " << readings / 3
+                                                        << " readings; " << rounded_differ << " of "
+                                                        << readings << " rounded values differ");
+
+  // A session's statistics, per method and set, equal within 1e-12°.
+  const auto evaluation = [&c](TrigMethod trig) {
+    const auto rows = simulate(c.model, c.plan, c.seed, {NormalMethod::polar, trig});
+    std::stringstream csv;
+    csv << "inclination_deg,toolface_deg,ax,ay,az\n";
+    for (const balcal::app::SimulatedReading& row : rows)
+      csv << fmt::format("{},{},{},{},{}\n", row.nominal.inclination_deg, row.nominal.toolface_deg,
+                         row.reading_v.x(), row.reading_v.y(), row.reading_v.z());
+    balcal::app::EvaluationOptions options;
+    return balcal::app::evaluate(
+        balcal::app::build_dataset(balcal::app::read_turntable_csv(csv, "session.csv"), {}),
+        options);
+  };
+  const balcal::app::Evaluation a = evaluation(TrigMethod::libm);
+  const balcal::app::Evaluation b = evaluation(TrigMethod::polynomial);
+  REQUIRE(a.results.size() == b.results.size());
+  for (std::size_t i = 0; i < a.results.size(); ++i) {
+    CHECK(a.results[i].available == b.results[i].available);
+    const auto& x = a.results[i].stats;
+    const auto& y = b.results[i].stats;
+    CHECK(std::abs(x.toolface_error_deg.mean - y.toolface_error_deg.mean) < 1e-12);
+    CHECK(std::abs(x.toolface_error_deg.std_dev - y.toolface_error_deg.std_dev) < 1e-12);
+    CHECK(std::abs(x.toolface_error_deg.peak_to_peak - y.toolface_error_deg.peak_to_peak) < 1e-12);
+    CHECK(std::abs(x.inclination_error_deg.mean - y.inclination_error_deg.mean) < 1e-12);
+    CHECK(std::abs(x.inclination_error_deg.std_dev - y.inclination_error_deg.std_dev) < 1e-12);
+    CHECK(std::abs(x.inclination_error_deg.peak_to_peak - y.inclination_error_deg.peak_to_peak) <
+          1e-12);
+  }
+  // Large tilts too (Rodrigues' polynomials up to θ = 45°, the libm geometry beyond): g within
+  // 1e-15 of libm's for wobbles of 10° and bearing play of σ = 20°.
+  ErrorModel big = c.model;
+  big.wobble_deg = 10;
+  big.axis_play_deg = 20;
+  const balcal::app::PreparedModel big_libm(big, TrigMethod::libm);
+  const balcal::app::PreparedModel big_poly(big, TrigMethod::polynomial);
+  balcal::app::Rng rng(5);
+  double max_big = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const double inclination = 180 * rng.uniform();
+    const double toolface = 720 * rng.uniform() - 360;
+    const auto d = balcal::app::draw_turntable_deviation(big, rng);
+    const Eigen::Vector3d a = true_gravity_g(big_libm, inclination, toolface, d);
+    const Eigen::Vector3d b = true_gravity_g(big_poly, inclination, toolface, d);
+    max_big = std::max(max_big, (a - b).norm());
+  }
+  CHECK(max_big < 1e-15);
+  WARN("large tilts: max |dg| " << max_big);
+  CHECK(std::string(to_string(TrigMethod::libm)) == "libm");
+  CHECK(std::string(to_string(TrigMethod::polynomial)) == "polynomial");
 }
 
 // --- Determinism and the bundled sample -------------------------------------------------------
