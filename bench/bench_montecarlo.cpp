@@ -1,7 +1,7 @@
 // bench_montecarlo: trials per second of the Monte Carlo engine (src/monte_carlo.hpp), i.e.
 // simulate → calibrate → evaluate of one turntable session per trial, and the three stages
 // separately so that the profile split shows in the output itself, with the floor of the first:
-// the normal deviates a session draws.
+// the normal deviates a session draws, and the simulate stage with the libm trigonometry.
 //
 // Configurations: "issue" = issue 5's target (6 methods, 10 inclinations 0.5°…5° in 0.5° steps,
 // per-set protocol, default model and plan: 73 toolfaces, 4 readings per position); "paper" =
@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,9 +75,12 @@ void whole_run(benchmark::State& state, const std::string& name) {
   state.counters["cells"] = static_cast<double>(layout.cells.size());
 }
 
-/// Stage 1: one session simulated (positions × readings per position).
-void stage_simulate(benchmark::State& state, const std::string& name) {
-  const StudyConfig c = config_named(name);
+/// Stage 1: one session simulated (positions × readings per position); with `trig`, that
+/// trigonometry instead of the configuration's (StudyConfig::trig, the polynomials).
+void stage_simulate(benchmark::State& state, const std::string& name,
+                    std::optional<TrigMethod> trig = std::nullopt) {
+  StudyConfig c = config_named(name);
+  if (trig) c.trig = *trig;
   const StudyLayout layout = build_study_layout(c);
   TrialWorkspace w(layout);
   std::uint64_t k = 0;
@@ -147,6 +151,10 @@ void register_all() {
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("montecarlo/" + name + "/simulate").c_str(),
                                  [name](benchmark::State& s) { stage_simulate(s, name); })
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(
+        ("montecarlo/" + name + "/simulate/libm").c_str(),
+        [name](benchmark::State& s) { stage_simulate(s, name, TrigMethod::libm); })
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(
         ("montecarlo/" + name + "/simulate/normals").c_str(),
