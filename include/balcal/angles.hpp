@@ -58,7 +58,7 @@ namespace trig_kernel {
 // |cos(x) − (1 − z/2 + C1·z² + ... + C6·z⁷)| ≤ 2^−58, z = x² (Remez, as their comments say).
 // scripts/trig-coefficients checks the literals against fdlibm's bit patterns and recomputes the
 // bounds with mpmath (2^−57.99 and 2^−59.83); tests/test_attitude.cpp measures the evaluation
-// below against long double (0.72 and 0.77 ulp at most) and sincos_deg (1 ulp at most).
+// below against long double (0.72 and 0.76 ulp at most) and sincos_deg (1 ulp at most).
 inline constexpr double S1 = -1.66666666666666324348e-01;
 inline constexpr double S2 = 8.33333333332248946124e-03;
 inline constexpr double S3 = -1.98412698298579493134e-04;
