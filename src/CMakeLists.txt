@@ -25,9 +25,12 @@ if(balcal_app_sources)
     list(APPEND balcal_isa_defs BALCAL_APP_HAVE_AVX2 BALCAL_APP_HAVE_AVX512)
     # -O3 (as Release) whatever the build type: at -O0/-Og the compiler leaves small inline
     # functions out of line in these objects, each one more copy the linker could keep for the
-    # whole program (batch_solver.hpp); at -O3 they are inlined.
+    # whole program (batch_solver.hpp); at -O3 they are inlined. Never instrumented by the
+    # sanitizers: under ASan at -O3 these two objects took 230 and 160 s to compile (half the
+    # CI run), and the same kernel source runs under ASan in test_batch (docs/reliability.md).
+    set(balcal_isa_common -O3 -fno-sanitize=all)
     set_source_files_properties(${balcal_isa_dir}/solver_avx2.cpp PROPERTIES COMPILE_OPTIONS
-      "${balcal_flags_avx2};-O3")
+      "${balcal_flags_avx2};${balcal_isa_common}")
     # GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet code of small matrices, and
     # (under the sanitizers) -Wuninitialized inside its own avx512fintrin.h.
     set(balcal_avx512_quiet -Wno-uninitialized -Wno-array-bounds)
@@ -35,7 +38,7 @@ if(balcal_app_sources)
       list(APPEND balcal_avx512_quiet -Wno-maybe-uninitialized -Wno-stringop-overflow)
     endif()
     set_source_files_properties(${balcal_isa_dir}/solver_avx512.cpp PROPERTIES COMPILE_OPTIONS
-      "${balcal_flags_avx512};-O3;${balcal_avx512_quiet}")
+      "${balcal_flags_avx512};${balcal_isa_common};${balcal_avx512_quiet}")
   endif()
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/batch_solver.cpp PROPERTIES
     COMPILE_DEFINITIONS "${balcal_isa_defs}")
