@@ -6,20 +6,8 @@
 #include <string_view>
 
 #include "balcal/correction.hpp"
+#include "batch_baseline_copies.hpp"  // the baseline copies: see that file
 #include "cpu_features.hpp"
-
-// Baseline copies of the inline functions the per-ISA kernels call on their scalar path (see
-// kernels.hpp): this object is linked before the per-ISA ones, so the linker keeps these.
-template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(
-    const balcal::Vector3<double>&) noexcept;
-template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(
-    const balcal::Vector3<float>&) noexcept;
-template balcal::AttitudeRad<double> balcal::detail::solve_attitude_unwrapped<double>(
-    const balcal::Vector3<double>&) noexcept;
-template balcal::AttitudeRad<float> balcal::detail::solve_attitude_unwrapped<float>(
-    const balcal::Vector3<float>&) noexcept;
-template class balcal::Correction<double>;
-template class balcal::Correction<float>;
 
 namespace balcal_bench {
 namespace {

@@ -4,28 +4,11 @@
 #include <array>
 
 #include "balcal/attitude.hpp"
+#include "batch_baseline_copies.hpp"  // the baseline copies: see that file
 #include "cpu_features.hpp"
-
-// Baseline copies of the inline functions outside batch.hpp's per-ISA namespace that the per-ISA
-// kernels call out of line (batch_solver.hpp): this object is linked before the per-ISA ones, so
-// the linker keeps these. The test batch_solver_symbols fails when one is missing here.
-template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(
-    const balcal::Vector3<double>&) noexcept;
-template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(
-    const balcal::Vector3<float>&) noexcept;
-template balcal::AttitudeRad<double> balcal::detail::solve_attitude_unwrapped<double>(
-    const balcal::Vector3<double>&) noexcept;
-template balcal::AttitudeRad<float> balcal::detail::solve_attitude_unwrapped<float>(
-    const balcal::Vector3<float>&) noexcept;
-template class balcal::Correction<double>;
-template class balcal::Correction<float>;
 
 namespace balcal::app {
 namespace {
-
-// BatchCounts::add is not a template: a kept pointer to it makes this object emit it.
-[[gnu::used]] void (BatchCounts::*const keep_batch_counts_add)(AttitudeStatus) noexcept =
-    &BatchCounts::add;
 
 struct Table {
   std::array<const BatchSolver*, 4> list{};
