@@ -8,20 +8,32 @@ if(balcal_app_sources)
   # after the glob's batch_solver.cpp: in the archive the baseline object comes first.
   set(balcal_isa_dir ${CMAKE_CURRENT_SOURCE_DIR}/batch_isa)
   set(balcal_isa_sources ${balcal_isa_dir}/solver_scalar.cpp)
+  # The session kernels (session_kernels.hpp) repeat the scalar simulator's roundings lane by
+  # lane: no multiply-add may be fused in them, nor in the simulator itself (whatever
+  # CMAKE_CXX_FLAGS enables).
+  set(balcal_no_contract -ffp-contract=off)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp PROPERTIES COMPILE_OPTIONS
+    "${balcal_no_contract}")
   set(balcal_isa_defs "")
   if(balcal_isa_kernels OR balcal_baseline_simd)
     # The baseline SIMD set: SSE2 on x86-64, e.g. NEON elsewhere.
-    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_sse2.cpp)
+    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_sse2.cpp ${balcal_isa_dir}/session_sse2.cpp)
     list(APPEND balcal_isa_defs BALCAL_APP_HAVE_BASELINE_SIMD)
     if(balcal_isa_kernels)
       # Pinned to the x86-64 baseline whatever CMAKE_CXX_FLAGS asks (-march=native, -mavx2, ...):
       # "sse2" promises the same bits on every x86-64 CPU.
       set_source_files_properties(${balcal_isa_dir}/solver_sse2.cpp PROPERTIES COMPILE_OPTIONS
         "${balcal_flags_baseline}")
+      set_source_files_properties(${balcal_isa_dir}/session_sse2.cpp PROPERTIES COMPILE_OPTIONS
+        "${balcal_flags_baseline};${balcal_no_contract}")
+    else()
+      set_source_files_properties(${balcal_isa_dir}/session_sse2.cpp PROPERTIES COMPILE_OPTIONS
+        "${balcal_no_contract}")
     endif()
   endif()
   if(balcal_isa_kernels)
-    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_avx2.cpp ${balcal_isa_dir}/solver_avx512.cpp)
+    list(APPEND balcal_isa_sources ${balcal_isa_dir}/solver_avx2.cpp ${balcal_isa_dir}/solver_avx512.cpp
+      ${balcal_isa_dir}/session_avx2.cpp ${balcal_isa_dir}/session_avx512.cpp)
     list(APPEND balcal_isa_defs BALCAL_APP_HAVE_AVX2 BALCAL_APP_HAVE_AVX512)
     # -O3 (as Release) whatever the build type: at -O0/-Og the compiler leaves small inline
     # functions out of line in these objects, each one more copy the linker could keep for the
@@ -39,6 +51,10 @@ if(balcal_app_sources)
     endif()
     set_source_files_properties(${balcal_isa_dir}/solver_avx512.cpp PROPERTIES COMPILE_OPTIONS
       "${balcal_flags_avx512};${balcal_isa_common};${balcal_avx512_quiet}")
+    set_source_files_properties(${balcal_isa_dir}/session_avx2.cpp PROPERTIES COMPILE_OPTIONS
+      "${balcal_flags_avx2};${balcal_isa_common};${balcal_no_contract}")
+    set_source_files_properties(${balcal_isa_dir}/session_avx512.cpp PROPERTIES COMPILE_OPTIONS
+      "${balcal_flags_avx512};${balcal_isa_common};${balcal_avx512_quiet};${balcal_no_contract}")
   endif()
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/batch_solver.cpp PROPERTIES
     COMPILE_DEFINITIONS "${balcal_isa_defs}")

@@ -24,6 +24,7 @@
 
 #include "balcal/batch.hpp"
 #include "balcal/correction.hpp"
+#include "session_kernels.hpp"
 
 namespace balcal::app {
 
@@ -44,6 +45,9 @@ struct BatchSolver {
   SoaFn<float> soa_float = nullptr;
   AosFn<double> aos_double = nullptr;
   AosFn<float> aos_float = nullptr;
+  /// The Monte Carlo's session simulation of this set (session_kernels.hpp): the scalar
+  /// simulator's means, bit for bit.
+  SimulateMeansFn simulate_means = nullptr;
 
   /// Corrects and solves m on one thread: out[i] = solve_attitude_deg(c.apply(m[i])).
   BatchCounts solve(const Correction<double>& c, VectorColumns<double> m,

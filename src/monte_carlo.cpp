@@ -247,6 +247,7 @@ StudyLayout build_study_layout(const StudyConfig& config) {
     }
   }
   for (const NominalPosition& e : extras) layout.positions.push_back(e);
+  layout.readings_per_position = config.plan.readings_per_position;
   return layout;
 }
 
@@ -388,13 +389,57 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
       stats(layout.cells.size()),
       solved_inclination_deg(layout.cells.size() * layout.toolfaces_deg.size()),
       solved_toolface_deg(layout.cells.size() * layout.toolfaces_deg.size()),
-      solved_status(layout.cells.size() * layout.toolfaces_deg.size()) {}
+      solved_status(layout.cells.size() * layout.toolfaces_deg.size()),
+      encoder_inclination_deg(layout.positions.size()),
+      encoder_toolface_deg(layout.positions.size()),
+      block_means(3 * session_block_positions) {
+  if (layout.readings_per_position <= session_kernel_max_readings) {
+    block_normals.resize(normals_per_position(layout.readings_per_position) *
+                         session_block_positions);
+  }
+}
 
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept {
   Rng rng(trial_seed(config.seed, trial), config.normals);
-  simulate_into(PreparedModel(config.model, config.trig), layout, config.plan.readings_per_position,
-                rng, w.readings);
+  const PreparedModel prepared(config.model, config.trig);
+  const int readings = layout.readings_per_position;
+  if (config.trig != TrigMethod::polynomial || readings > session_kernel_max_readings) {
+    simulate_into(prepared, layout, readings, rng, w.readings);
+    return;
+  }
+  // Blocks of positions: their deviates drawn in the scalar simulator's order, then the
+  // vectorised geometry, sensor model and rounding (the same bits).
+  const BatchSolver& kernels = config.solver != nullptr ? *config.solver : widest_batch_solver();
+  const auto resolution_bits = std::bit_cast<std::uint64_t>(config.model.encoder_resolution_deg);
+  if (w.encoder_resolution_bits != resolution_bits) {  // the first trial of this workspace
+    for (std::size_t i = 0; i < layout.positions.size(); ++i) {
+      const NominalPosition& p = layout.positions[i];
+      w.encoder_inclination_deg[i] = encoder_angle_deg(config.model, p.inclination_deg);
+      w.encoder_toolface_deg[i] = encoder_angle_deg(config.model, p.toolface_deg);
+    }
+    w.encoder_resolution_bits = resolution_bits;
+  }
+  const SessionModel model = session_model(prepared);
+  const std::size_t n = layout.positions.size();
+  double* const mean_x = w.block_means.data();
+  double* const mean_y = mean_x + session_block_positions;
+  double* const mean_z = mean_y + session_block_positions;
+  for (std::size_t first = 0; first < n; first += session_block_positions) {
+    const std::size_t count = std::min(session_block_positions, n - first);
+    draw_position_normals(rng, readings, count, w.block_normals.data());
+    kernels.simulate_means(model,
+                           {.count = count,
+                            .encoder_inclination_deg = w.encoder_inclination_deg.data() + first,
+                            .encoder_toolface_deg = w.encoder_toolface_deg.data() + first,
+                            .readings = readings,
+                            .normals = w.block_normals.data(),
+                            .mean_x = mean_x,
+                            .mean_y = mean_y,
+                            .mean_z = mean_z});
+    for (std::size_t j = 0; j < count; ++j)
+      w.readings[first + j] = Eigen::Vector3d(mean_x[j], mean_y[j], mean_z[j]);
+  }
 }
 
 std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept {
@@ -562,11 +607,9 @@ class ProgressBar {
 
 std::vector<Eigen::Vector3d> simulate_session(const StudyConfig& config, const StudyLayout& layout,
                                               std::uint64_t trial) {
-  std::vector<Eigen::Vector3d> out(layout.positions.size());
-  Rng rng(trial_seed(config.seed, trial), config.normals);
-  simulate_into(PreparedModel(config.model, config.trig), layout, config.plan.readings_per_position,
-                rng, out);
-  return out;
+  TrialWorkspace w(layout);
+  simulate_trial(config, layout, trial, w);
+  return std::move(w.readings);
 }
 
 MonteCarloResult run_monte_carlo(const StudyConfig& config) {

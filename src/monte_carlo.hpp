@@ -127,6 +127,7 @@ struct StudyLayout {
   std::vector<double> toolfaces_deg;           ///< the sweep of every set
   std::vector<StudyCalibration> calibrations;  ///< distinct (method, Ic), TC once
   std::vector<StudyCell> cells;                ///< protocol-major, then method, then set
+  int readings_per_position = 4;               ///< the plan's, averaged at every position
   std::size_t protocol_count = 0;
   std::size_t method_count = 0;
   std::size_t set_count = 0;
@@ -198,11 +199,26 @@ struct TrialWorkspace {
   std::vector<double> solved_inclination_deg;
   std::vector<double> solved_toolface_deg;
   std::vector<balcal::AttitudeStatus> solved_status;
+  /// The session kernel's blocks (session_kernels.hpp): the positions the encoders reach, as
+  /// columns, one block's deviates and its means.
+  std::vector<double> encoder_inclination_deg;  ///< encoder_angle_deg() of the nominal ones
+  std::vector<double> encoder_toolface_deg;
+  std::uint64_t encoder_resolution_bits = ~0ull;  ///< the resolution they were computed for
+  std::vector<double> block_normals;
+  std::vector<double> block_means;  ///< x, y, z columns of session_block_positions
 
   explicit TrialWorkspace(const StudyLayout& layout);
 };
 
-/// Stage 1: trial `trial`'s session into w.readings (as simulate_session()).
+/// Positions simulated per block by the session kernel.
+inline constexpr std::size_t session_block_positions = 64;
+/// Above this many readings per position the session is simulated by the scalar code alone
+/// (the block's deviates would leave the caches).
+inline constexpr int session_kernel_max_readings = 64;
+
+/// Stage 1: trial `trial`'s session into w.readings (as simulate_session()). With
+/// TrigMethod::polynomial by the session kernel of config.solver's instruction set (the scalar
+/// simulator's means, bit for bit), else by the scalar simulator.
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept;
 

@@ -18,6 +18,7 @@
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
 #include "input_error.hpp"
+#include "session_kernels.hpp"
 
 namespace balcal::app {
 
@@ -370,7 +371,15 @@ Eigen::Vector3d gravity_at_polynomial(const ErrorModel& model, const Eigen::Vect
 
 Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Matrix3d& axes,
                                         const Eigen::Vector3d& gravity_g) noexcept {
-  const Eigen::Vector3d a = axes * gravity_g;
+  // a = A·g written out: Eigen's product sums in an order that depends on its version and the
+  // SIMD flags, and the vectorised session kernels (session_kernels.hpp) must repeat these
+  // operations exactly. The order is the one Eigen 3.4 takes at the x86-64 baseline (rows 0 and
+  // 1 as two-lane packets, left to right; row 2 as p0 + (p1 + p2)), so that files and studies
+  // made before stay byte for byte the same.
+  const auto product = [&](int i, int j) { return axes(i, j) * gravity_g(j); };
+  const Eigen::Vector3d a((product(0, 0) + product(0, 1)) + product(0, 2),
+                          (product(1, 0) + product(1, 1)) + product(1, 2),
+                          product(2, 0) + (product(2, 1) + product(2, 2)));
   Eigen::Vector3d f;
   for (int i = 0; i < 3; ++i) {
     double cross = 0;
@@ -459,6 +468,10 @@ Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inc
              : gravity_at(prepared.model, prepared.up_base, axis, deviation);
 }
 
+double encoder_angle_deg(const ErrorModel& model, double nominal_deg) noexcept {
+  return quantise(nominal_deg, model.encoder_resolution_deg);
+}
+
 Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
                                 const Eigen::Vector3d& gravity_g) noexcept {
   return sensor_output_with_axes(prepared.model, prepared.axes, gravity_g);
@@ -545,6 +558,84 @@ void write_simulation_csv(std::ostream& out, const ErrorModel& model, const Simu
     }
   }
   out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+}
+
+// --- The session kernels' scalar side (session_kernels.hpp) -----------------------------------
+
+SessionModel session_model(const PreparedModel& prepared) noexcept {
+  const ErrorModel& m = prepared.model;
+  SessionModel s;
+  s.prepared = &prepared;
+  s.inclination_noise_deg = m.inclination_positioning_noise_deg;
+  s.toolface_noise_deg = m.toolface_positioning_noise_deg;
+  s.axis_play_deg = m.axis_play_deg;
+  s.wobble_harmonic = static_cast<double>(m.wobble_harmonic);
+  s.wobble_phase_deg = m.wobble_phase_deg;
+  s.wobble_deg = m.wobble_deg;
+  for (int i = 0; i < 3; ++i) {
+    s.up[i] = prepared.up_base(i);
+    for (int j = 0; j < 3; ++j) {
+      s.axes[i][j] = prepared.axes(i, j);
+      s.cross[i][j] = m.cross_axis_ug_per_g2[i][j];
+    }
+    // The same products sensor_output_with_axes() computes for every reading.
+    s.scale[i] = 1 + 1e-6 * m.scale_error_ppm[i];
+    s.bias[i] = 1e-3 * m.bias_mg[i];
+    s.quadratic[i] = m.quadratic_ug_per_g2[i];
+  }
+  s.sensitivity = m.sensitivity_v_per_g;
+  s.noise_v = prepared.noise_v;
+  s.round_scale = prepared.round_scale;
+  s.output_decimals = m.output_decimals;
+  return s;
+}
+
+void draw_position_normals(Rng& rng, int readings, std::size_t positions, double* out) noexcept {
+  const std::size_t per = normals_per_position(readings);
+  for (std::size_t p = 0; p < positions; ++p) {
+    for (std::size_t k = 0; k < per; ++k) out[k * positions + p] = normal_of(rng);
+  }
+}
+
+void detail::simulate_means_scalar(const SessionModel& session, const SessionBlock& block,
+                                   std::size_t begin, std::size_t end) noexcept {
+  // simulate_position_mean_v(), operation for operation, with the deviates read from the block.
+  const PreparedModel& prepared = *session.prepared;
+  const ErrorModel& m = prepared.model;
+  for (std::size_t p = begin; p < end; ++p) {
+    const auto z = [&](std::size_t k) { return block.normals[k * block.count + p]; };
+    TurntableDeviation d;
+    d.inclination_error_deg = m.inclination_positioning_noise_deg * z(0);
+    d.toolface_error_deg = m.toolface_positioning_noise_deg * z(1);
+    d.play_x_deg = m.axis_play_deg * z(2);
+    d.play_y_deg = m.axis_play_deg * z(3);
+    // axis_angles() with the encoder's angles given.
+    const AxisAngles axis{block.encoder_inclination_deg[p] + d.inclination_error_deg,
+                          block.encoder_toolface_deg[p] + d.toolface_error_deg};
+    const Eigen::Vector3d gravity =
+        prepared.trig == TrigMethod::polynomial
+            ? gravity_at_polynomial(prepared.model, prepared.up_base, axis, d)
+            : gravity_at(prepared.model, prepared.up_base, axis, d);
+    const Eigen::Vector3d out = sensor_output_v(prepared, gravity);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int r = 0; r < block.readings; ++r) {
+      Eigen::Vector3d v = out;
+      for (int i = 0; i < 3; ++i) {
+        const double noisy = v(i) + prepared.noise_v * z(static_cast<std::size_t>(4 + 3 * r + i));
+        v(i) = m.output_decimals < 0 ? noisy : round_to_scale(noisy, prepared.round_scale);
+      }
+      sum += v;
+    }
+    const Eigen::Vector3d mean = sum / static_cast<double>(block.readings);
+    block.mean_x[p] = mean(0);
+    block.mean_y[p] = mean(1);
+    block.mean_z[p] = mean(2);
+  }
+}
+
+void detail::simulate_means_scalar_set(const SessionModel& session,
+                                       const SessionBlock& block) noexcept {
+  simulate_means_scalar(session, block, 0, block.count);
 }
 
 // --- Model files ------------------------------------------------------------------------------

@@ -273,6 +273,11 @@ struct PreparedModel {
                                              double nominal_toolface_deg,
                                              const TurntableDeviation& deviation) noexcept;
 
+/// The angle an encoder axis reaches when commanded to `nominal_deg`: the nearest multiple of
+/// model.encoder_resolution_deg (halves away from zero), or nominal_deg when it is 0. The same
+/// for every trial, so the Monte Carlo computes it once (session_kernels.hpp).
+[[nodiscard]] double encoder_angle_deg(const ErrorModel& model, double nominal_deg) noexcept;
+
 /// sensor_output_v(prepared.model, gravity_g), volts.
 [[nodiscard]] Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
                                               const Eigen::Vector3d& gravity_g) noexcept;

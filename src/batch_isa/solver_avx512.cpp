@@ -5,4 +5,5 @@
 #endif
 #define BALCAL_APP_SOLVER_FN batch_solver_avx512
 #define BALCAL_APP_SOLVER_NAME "avx512"
+#define BALCAL_APP_SESSION_FN simulate_means_avx512
 #include "solver_impl.hpp"

@@ -10,4 +10,5 @@
 #else
 #define BALCAL_APP_SOLVER_NAME "baseline"
 #endif
+#define BALCAL_APP_SESSION_FN simulate_means_sse2
 #include "solver_impl.hpp"

@@ -3,7 +3,8 @@
 #   cmake -DNM=<nm> -DOBJECTS=<the app library's objects> -P check_isa_symbols.cmake
 #
 # BASELINE is batch_solver.cpp's object; the wider-ISA ones are batch_isa/solver_avx2.cpp's and
-# solver_avx512.cpp's (solver_sse2 and solver_scalar have the baseline flags).
+# solver_avx512.cpp's, and the session kernels' session_avx2.cpp and session_avx512.cpp
+# (solver_sse2, session_sse2 and solver_scalar have the baseline flags).
 #
 # Every weak function (nm type W) an object compiled for a wider instruction set defines outside
 # batch.hpp's per-ISA namespace is an inline function the linker may pick from that object for
@@ -20,7 +21,7 @@ foreach(object IN LISTS OBJECTS)
   get_filename_component(file ${object} NAME)
   if(file MATCHES "^batch_solver\\.cpp\\.o(bj)?$")
     set(BASELINE ${object})
-  elseif(file MATCHES "^solver_avx(2|512)\\.cpp\\.o(bj)?$")
+  elseif(file MATCHES "^(solver|session)_avx(2|512)\\.cpp\\.o(bj)?$")
     list(APPEND ISA_OBJECTS ${object})
   endif()
 endforeach()

@@ -1,0 +1,205 @@
+// Included once per instruction set by session_<isa>.cpp, which defines BALCAL_APP_SESSION_FN
+// (the kernel's name in balcal::app::detail) and is compiled with that set's flags and
+// -ffp-contract=off (src/CMakeLists.txt): no multiply-add may be fused, or the lanes would not
+// repeat the scalar simulator's roundings. Everything but the kernel itself has internal
+// linkage, so no inline function of this file can stand in for another object's
+// (batch_solver.hpp, "One-definition rule").
+#include <cstddef>
+#include <numbers>
+
+#include <xsimd/xsimd.hpp>
+
+#include "balcal/angles.hpp"
+#include "session_kernels.hpp"
+
+namespace balcal::app {
+namespace {
+
+using V = xsimd::batch<double>;
+using M = xsimd::batch_bool<double>;
+constexpr std::size_t lanes = V::size;
+
+[[gnu::always_inline]] inline V deg_to_rad_v(const V& deg) noexcept {
+  return deg * V(std::numbers::pi / 180.0);  // balcal::deg_to_rad: the same constant
+}
+
+/// trunc(x), exact for |x| < 2^52 (the caller checks): |x| rounded to an integer by adding and
+/// subtracting 2^52 (both exact there), one less where that rounded up, the sign of x back.
+[[gnu::always_inline]] inline V trunc_v(const V& x) noexcept {
+  const V ax = xsimd::abs(x);
+  const V big(0x1p52);
+  const V r = (ax + big) - big;
+  return xsimd::copysign(xsimd::select(r > ax, r - V(1.0), r), x);
+}
+
+/// round_half_away() of simulate.cpp for |x| < 2^52; `bad` gets the other lanes.
+[[gnu::always_inline]] inline V round_half_away_v(const V& x, M& bad) noexcept {
+  bad = bad || !(xsimd::abs(x) < V(0x1p52));
+  const V t = trunc_v(x);
+  const V fraction = x - t;
+  const V up = xsimd::select(fraction >= V(0.5), V(1.0), V(0.0));
+  const V down = xsimd::select(fraction <= V(-0.5), V(1.0), V(0.0));
+  return xsimd::copysign((t + up) - down, x);
+}
+
+/// fmod(deg, 360) for finite |deg| < 2^44 (the caller checks): deg − 360·k with k the truncated
+/// quotient, exact (a multiple of ulp(deg) below 720 in magnitude), then one step of ±360 where
+/// the rounded quotient was off by one (exact: the result is fmod's, which is representable),
+/// and fmod's sign of zero.
+[[gnu::always_inline]] inline V fmod_360_v(const V& deg) noexcept {
+  const V k = trunc_v(deg / V(360.0));
+  V r = deg - V(360.0) * k;
+  const M positive = deg > V(0.0);
+  r = xsimd::select(positive && r < V(0.0), r + V(360.0), r);
+  r = xsimd::select(positive && r >= V(360.0), r - V(360.0), r);
+  r = xsimd::select(!positive && r > V(0.0), r - V(360.0), r);
+  r = xsimd::select(!positive && r <= V(-360.0), r + V(360.0), r);
+  return xsimd::copysign(r, deg);
+}
+
+constexpr bool power_of_two(int n) noexcept { return n > 0 && (n & (n - 1)) == 0; }
+
+struct SinCosV {
+  V sin;
+  V cos;
+};
+
+/// balcal::sincos_deg_poly(), lane by lane; `bad` gets the lanes it does not cover (non-finite
+/// or |deg| ≥ 2^44).
+[[gnu::always_inline]] inline SinCosV sincos_deg_poly_v(const V& deg, M& bad) noexcept {
+  bad = bad || !(xsimd::abs(deg) < V(0x1p44));  // NaN too
+  // wrap_deg_360(): fmod only outside (−360, 360), then into [0, 360).
+  const M inside = deg > V(-360.0) && deg < V(360.0);
+  V a = xsimd::all(inside) ? deg : xsimd::select(inside, deg, fmod_360_v(deg));
+  a = xsimd::select(a < V(0.0), a + V(360.0), a);
+  a = xsimd::select(a >= V(360.0), V(0.0), a);
+  // q = (int)((a + 45)/90) in 0..4, kept as a double, without the division: with h = a + 45
+  // rounded, fl(h/90) ≥ k exactly when h ≥ 90·k, for k = 1..4 (h ≥ 90k gives h/90 ≥ k; the
+  // double below 90k divided by 90 is k − ulp(90k)/90, which rounds to the double below k:
+  // ulp(90k)/90 exceeds half the spacing below k but not 1.5 times it, for each k).
+  const V h = a + V(45.0);
+  const V q =
+      (xsimd::select(h >= V(90.0), V(1.0), V(0.0)) + xsimd::select(h >= V(180.0), V(1.0), V(0.0))) +
+      (xsimd::select(h >= V(270.0), V(1.0), V(0.0)) + xsimd::select(h >= V(360.0), V(1.0), V(0.0)));
+  const V x = deg_to_rad_v(a - V(90.0) * q);
+  const V z = x * x;
+  // trig_kernel::sin_kernel, sin_poly (musl's order).
+  const V w = z * z;
+  const V sr = V(trig_kernel::S2) + z * (V(trig_kernel::S3) + z * V(trig_kernel::S4)) +
+               z * w * (V(trig_kernel::S5) + z * V(trig_kernel::S6));
+  const V sp = V(trig_kernel::S1) + z * sr;
+  const V s = xsimd::copysign(x + (z * x) * sp, x);
+  // trig_kernel::cos_kernel_of_square, cos_poly.
+  const V cp = z * (V(trig_kernel::C1) + z * (V(trig_kernel::C2) + z * V(trig_kernel::C3))) +
+               w * w * (V(trig_kernel::C4) + z * (V(trig_kernel::C5) + z * V(trig_kernel::C6)));
+  const V hz = V(0.5) * z;
+  const V cw = V(1.0) - hz;
+  const V c = cw + (((V(1.0) - cw) - hz) + z * cp);
+  // The quadrant: q & 1, q & 2, (q + 1) & 2 of sincos_deg_poly (q = 4 acts as 0).
+  const M odd = (q == V(1.0)) || (q == V(3.0));
+  const V sign_sin = xsimd::select((q == V(2.0)) || (q == V(3.0)), V(-1.0), V(1.0));
+  const V sign_cos = xsimd::select((q == V(1.0)) || (q == V(2.0)), V(-1.0), V(1.0));
+  return {sign_sin * xsimd::select(odd, c, s), sign_cos * xsimd::select(odd, s, c)};
+}
+
+/// Positions [p, p + lanes) of the block; false (nothing written) when a lane needs the scalar
+/// code.
+[[gnu::always_inline]] inline bool simulate_lanes(const SessionModel& m, const SessionBlock& b,
+                                                  std::size_t p) noexcept {
+  const auto normal = [&](std::size_t k) { return V::load_unaligned(b.normals + k * b.count + p); };
+  M bad(false);
+  // draw_turntable_deviation() from the given deviates; axis_angles().
+  const V inclination_error = V(m.inclination_noise_deg) * normal(0);
+  const V toolface_error = V(m.toolface_noise_deg) * normal(1);
+  const V play_x = V(m.axis_play_deg) * normal(2);
+  const V play_y = V(m.axis_play_deg) * normal(3);
+  const V axis_i = V::load_unaligned(b.encoder_inclination_deg + p) + inclination_error;
+  const V axis_t = V::load_unaligned(b.encoder_toolface_deg + p) + toolface_error;
+
+  // gravity_at_polynomial().
+  const SinCosV wob = sincos_deg_poly_v(V(m.wobble_harmonic) * axis_t + V(m.wobble_phase_deg), bad);
+  const V tx = deg_to_rad_v(V(m.wobble_deg) * wob.cos + play_x);
+  const V ty = deg_to_rad_v(V(m.wobble_deg) * wob.sin + play_y);
+  const V zt = tx * tx + ty * ty;
+  constexpr double max_z = 0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
+  bad = bad || !(zt <= V(max_z));
+  const V wt = zt * zt;
+  // cos θ, sin θ/θ = 1 + z·sin_poly(z), (1 − cos θ)/θ² = 0.5 − cos_poly(z).
+  const V tsr = V(trig_kernel::S2) + zt * (V(trig_kernel::S3) + zt * V(trig_kernel::S4)) +
+                zt * wt * (V(trig_kernel::S5) + zt * V(trig_kernel::S6));
+  const V tsp = V(trig_kernel::S1) + zt * tsr;
+  const V tcp =
+      zt * (V(trig_kernel::C1) + zt * (V(trig_kernel::C2) + zt * V(trig_kernel::C3))) +
+      wt * wt * (V(trig_kernel::C4) + zt * (V(trig_kernel::C5) + zt * V(trig_kernel::C6)));
+  const V thz = V(0.5) * zt;
+  const V tw = V(1.0) - thz;
+  const V c = tw + (((V(1.0) - tw) - thz) + zt * tcp);
+  const V s = V(1.0) + zt * tsp;
+  const V k = V(0.5) - tcp;
+  const SinCosV inc = sincos_deg_poly_v(axis_i, bad);
+  const V up_x(m.up[0]);
+  const V up_y(m.up[1]);
+  const V up_z(m.up[2]);
+  const V vx = inc.cos * up_x + inc.sin * up_z;
+  const V vy = up_y;
+  const V vz = inc.cos * up_z - inc.sin * up_x;
+  const V tv = k * (tx * vx + ty * vy);
+  const V ux = c * vx + s * (ty * vz) + tv * tx;
+  const V uy = c * vy - s * (tx * vz) + tv * ty;
+  const V uz = c * vz + s * (tx * vy - ty * vx);
+  const SinCosV tf = sincos_deg_poly_v(axis_t, bad);
+  const V g[3] = {tf.cos * ux - tf.sin * uy, tf.sin * ux + tf.cos * uy, uz};
+
+  // sensor_output_with_axes().
+  // sensor_output_with_axes()'s order: rows 0 and 1 left to right, row 2 p0 + (p1 + p2).
+  const auto product = [&](int i, int j) { return V(m.axes[i][j]) * g[j]; };
+  const V a[3] = {(product(0, 0) + product(0, 1)) + product(0, 2),
+                  (product(1, 0) + product(1, 1)) + product(1, 2),
+                  product(2, 0) + (product(2, 1) + product(2, 2))};
+  V out[3];
+  for (int i = 0; i < 3; ++i) {
+    V cross(0.0);
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) cross = cross + V(m.cross[i][j]) * a[i] * a[j];
+    }
+    const V f =
+        V(m.scale[i]) * a[i] + V(m.bias[i]) + V(1e-6) * (V(m.quadratic[i]) * a[i] * a[i] + cross);
+    out[i] = V(m.sensitivity) * f;
+  }
+
+  // The readings: noise, rounding to the decimals, their mean.
+  V sum[3] = {V(0.0), V(0.0), V(0.0)};
+  const V noise(m.noise_v);
+  const V scale(m.round_scale);
+  for (int r = 0; r < b.readings; ++r) {
+    for (int i = 0; i < 3; ++i) {
+      const V noisy = out[i] + noise * normal(static_cast<std::size_t>(4 + 3 * r + i));
+      // round_to_scale(): + 0.0 turns −0 into +0.
+      const V v =
+          m.output_decimals < 0 ? noisy : round_half_away_v(noisy * scale, bad) / scale + V(0.0);
+      sum[i] = sum[i] + v;
+    }
+  }
+  if (xsimd::any(bad)) return false;
+  // sum/readings; a multiplication by 1/readings where that is a power of two (then both are
+  // the correctly rounded x/readings: the same double).
+  const V count(static_cast<double>(b.readings));
+  for (int i = 0; i < 3; ++i) {
+    double* const to = i == 0 ? b.mean_x : i == 1 ? b.mean_y : b.mean_z;
+    const V mean = power_of_two(b.readings) ? sum[i] * V(1.0 / b.readings) : sum[i] / count;
+    mean.store_unaligned(to + p);
+  }
+  return true;
+}
+
+}  // namespace
+
+void detail::BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept {
+  std::size_t p = 0;
+  for (; p + lanes <= block.count; p += lanes) {
+    if (!simulate_lanes(model, block, p)) detail::simulate_means_scalar(model, block, p, p + lanes);
+  }
+  if (p < block.count) detail::simulate_means_scalar(model, block, p, block.count);
+}
+
+}  // namespace balcal::app

@@ -1,0 +1,87 @@
+#pragma once
+/// \file session_kernels.hpp
+/// The Monte Carlo's simulation of a turntable session, vectorised across positions and compiled
+/// once per instruction set like the batch solver (batch_solver.hpp; src/batch_isa/session_*.cpp,
+/// built with -ffp-contract=off): every lane runs the operations of the scalar simulator
+/// (simulate.cpp, TrigMethod::polynomial) in the same order, so the means are the scalar ones
+/// bit for bit on every set (tests/test_session_kernels.cpp). Lanes the vector code does not
+/// cover (a non-finite value, an angle beyond 2^44°, a tilt beyond 45°, a rounding beyond 2^52)
+/// are handed to the scalar code, a vector at a time.
+///
+/// The normal deviates are drawn first, by the scalar generator in the scalar simulator's order
+/// (draw_position_normals()), and handed over as one row per deviate.
+
+#include <cstddef>
+
+#include "simulate.hpp"
+
+namespace balcal::app {
+
+/// The model's constants as plain doubles, as the scalar simulator computes them (each value by
+/// the same operation), for TrigMethod::polynomial.
+struct SessionModel {
+  const PreparedModel* prepared = nullptr;  ///< for the scalar fall-back
+  double inclination_noise_deg = 0;         ///< σ of the inclination positioning error
+  double toolface_noise_deg = 0;            ///< σ of the toolface positioning error
+  double axis_play_deg = 0;                 ///< σ of each bearing play component
+  double wobble_harmonic = 0;               ///< as a double, as the scalar code converts it
+  double wobble_phase_deg = 0;
+  double wobble_deg = 0;
+  double up[3]{};           ///< PreparedModel::up_base
+  double axes[3][3]{};      ///< PreparedModel::axes, [row][column]
+  double scale[3]{};        ///< 1 + 1e-6·scale_error_ppm
+  double bias[3]{};         ///< 1e-3·bias_mg
+  double quadratic[3]{};    ///< quadratic_ug_per_g2
+  double cross[3][3]{};     ///< cross_axis_ug_per_g2
+  double sensitivity = 5;   ///< V/g
+  double noise_v = 0;       ///< PreparedModel::noise_v
+  double round_scale = 1;   ///< PreparedModel::round_scale
+  int output_decimals = 5;  ///< < 0: no rounding
+};
+
+/// The SessionModel of `prepared` (which must outlive it).
+[[nodiscard]] SessionModel session_model(const PreparedModel& prepared) noexcept;
+
+/// Deviates of one position: 4 for the turntable (inclination, toolface, play x, play y), then 3
+/// per reading (x, y, z).
+[[nodiscard]] constexpr std::size_t normals_per_position(int readings) noexcept {
+  return 4 + 3 * static_cast<std::size_t>(readings);
+}
+
+/// A block of positions for SimulateMeansFn: inputs and outputs, `count` each.
+struct SessionBlock {
+  std::size_t count = 0;
+  /// The nominal positions as the encoders reach them, encoder_angle_deg() of each (the same
+  /// for every trial: computed once).
+  const double* encoder_inclination_deg = nullptr;
+  const double* encoder_toolface_deg = nullptr;
+  int readings = 1;  ///< readings per position, ≥ 1
+  /// normals_per_position(readings) rows of `count`: deviate k of position p at [k·count + p].
+  const double* normals = nullptr;
+  double* mean_x = nullptr;  ///< the mean reading, volts
+  double* mean_y = nullptr;
+  double* mean_z = nullptr;
+};
+
+/// Draws the deviates of `positions` positions, position after position, each
+/// normals_per_position(readings) in the order the scalar simulator draws them, into
+/// out[k·positions + p].
+void draw_position_normals(Rng& rng, int readings, std::size_t positions, double* out) noexcept;
+
+/// The mean reading of every position of a block: simulate_position_mean_v() with the deviates
+/// given instead of drawn (TrigMethod::polynomial).
+using SimulateMeansFn = void (*)(const SessionModel&, const SessionBlock&) noexcept;
+
+namespace detail {
+/// The scalar reference, positions [begin, end) of the block (simulate.cpp, baseline flags).
+void simulate_means_scalar(const SessionModel& model, const SessionBlock& block, std::size_t begin,
+                           std::size_t end) noexcept;
+/// The whole block by the scalar reference: the "scalar" set's kernel.
+void simulate_means_scalar_set(const SessionModel& model, const SessionBlock& block) noexcept;
+/// The per-ISA kernels (src/batch_isa/session_<isa>.cpp).
+void simulate_means_sse2(const SessionModel& model, const SessionBlock& block) noexcept;
+void simulate_means_avx2(const SessionModel& model, const SessionBlock& block) noexcept;
+void simulate_means_avx512(const SessionModel& model, const SessionBlock& block) noexcept;
+}  // namespace detail
+
+}  // namespace balcal::app

@@ -1,0 +1,237 @@
+// The Monte Carlo's vectorised session simulation (src/session_kernels.hpp): every instruction
+// set this CPU runs gives the scalar simulator's means bit for bit, on the default model and on
+// models that reach the kernels' corners (angles beyond ±360°, no encoder, no rounding, a tilt
+// beyond the polynomial geometry, non-finite positions), and the deviates are drawn in the
+// scalar simulator's order.
+
+#include <catch2/catch.hpp>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "batch_solver.hpp"
+#include "monte_carlo.hpp"
+#include "session_kernels.hpp"
+#include "simulate.hpp"
+
+using balcal::app::BatchSolver;
+using balcal::app::ErrorModel;
+using balcal::app::PreparedModel;
+using balcal::app::Rng;
+using balcal::app::SessionBlock;
+using balcal::app::TrigMethod;
+
+namespace {
+
+/// Nominal positions: the paper's sweeps and the awkward ones.
+struct Positions {
+  std::vector<double> inclination_deg;
+  std::vector<double> toolface_deg;
+};
+
+Positions positions(bool with_non_finite) {
+  Positions p;
+  const auto add = [&](double i, double t) {
+    p.inclination_deg.push_back(i);
+    p.toolface_deg.push_back(t);
+  };
+  add(90, 0);
+  add(90, 90);
+  add(0, 0);
+  for (const double i : {5.004, 1.206, 0.612, 0.0, 45.0, 179.5})
+    for (int k = 0; k <= 72; ++k) add(i, 5.0 * k);
+  // Beyond ±360°, negative, a multiple of 360° (fmod's signed zero), half-steps of the encoder.
+  for (const double t : {-725.0, -720.0, -360.0, -359.991, -0.009, 359.991, 360.0, 720.0, 1234.567,
+                         0.009, 0.027, -0.027, 1e5})
+    add(3.0, t);
+  add(-2.0, 10);
+  add(400.0, 10);
+  if (with_non_finite) {
+    add(std::numeric_limits<double>::quiet_NaN(), 10);
+    add(3.0, std::numeric_limits<double>::infinity());
+  }
+  // Around the quadrant boundaries of sincos_deg_poly's reduction (45°, 135°, ...: exact with
+  // the encoder and positioning noise switched off) and around ±360°.
+  for (const double edge : {45.0, 135.0, 225.0, 315.0, 360.0, -45.0, -315.0, 405.0}) {
+    double below = edge;
+    double above = edge;
+    for (int k = 0; k < 3; ++k) {
+      below = std::nextafter(below, -1e9);
+      above = std::nextafter(above, 1e9);
+      add(below, below);
+      add(above, above);
+    }
+    add(edge, edge);
+  }
+  // An odd count: the last vector is partial.
+  add(2.0, 1.0);
+  return p;
+}
+
+std::vector<double> normals(std::size_t count, int readings, std::uint64_t seed) {
+  std::vector<double> z(balcal::app::normals_per_position(readings) * count);
+  Rng rng(seed, balcal::app::NormalMethod::ziggurat);
+  balcal::app::draw_position_normals(rng, readings, count, z.data());
+  return z;
+}
+
+struct Means {
+  std::vector<double> x, y, z;
+  explicit Means(std::size_t n) : x(n), y(n), z(n) {}
+};
+
+Means run(balcal::app::SimulateMeansFn kernel, const balcal::app::SessionModel& model,
+          const Positions& nominal, int readings, const std::vector<double>& z) {
+  Positions p;
+  for (std::size_t i = 0; i < nominal.inclination_deg.size(); ++i) {
+    p.inclination_deg.push_back(
+        balcal::app::encoder_angle_deg(model.prepared->model, nominal.inclination_deg[i]));
+    p.toolface_deg.push_back(
+        balcal::app::encoder_angle_deg(model.prepared->model, nominal.toolface_deg[i]));
+  }
+  Means out(p.inclination_deg.size());
+  const SessionBlock block{.count = p.inclination_deg.size(),
+                           .encoder_inclination_deg = p.inclination_deg.data(),
+                           .encoder_toolface_deg = p.toolface_deg.data(),
+                           .readings = readings,
+                           .normals = z.data(),
+                           .mean_x = out.x.data(),
+                           .mean_y = out.y.data(),
+                           .mean_z = out.z.data()};
+  kernel(model, block);
+  return out;
+}
+
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b) ||
+         (std::isnan(a) && std::isnan(b));
+}
+
+/// Positions whose means differ from the scalar reference in any bit.
+int mismatches(const Means& a, const Means& b) {
+  int n = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    if (!same_bits(a.x[i], b.x[i]) || !same_bits(a.y[i], b.y[i]) || !same_bits(a.z[i], b.z[i])) {
+      if (n < 5) {
+        UNSCOPED_INFO("position " << i << ": " << a.x[i] << " " << a.y[i] << " " << a.z[i] << " vs "
+                                  << b.x[i] << " " << b.y[i] << " " << b.z[i]);
+      }
+      ++n;
+    }
+  }
+  return n;
+}
+
+void check_every_set(const ErrorModel& model, int readings, bool with_non_finite,
+                     std::uint64_t seed) {
+  const PreparedModel prepared(model, TrigMethod::polynomial);
+  const balcal::app::SessionModel session = balcal::app::session_model(prepared);
+  const Positions p = positions(with_non_finite);
+  const std::vector<double> z = normals(p.inclination_deg.size(), readings, seed);
+  const Means reference =
+      run(&balcal::app::detail::simulate_means_scalar_set, session, p, readings, z);
+  for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+    INFO("set " << s->name << ", readings " << readings);
+    CHECK(mismatches(run(s->simulate_means, session, p, readings, z), reference) == 0);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every set") {
+  SECTION("default model, 4 readings") {
+    check_every_set(balcal::app::default_error_model(), 4, false, 1);
+  }
+  SECTION("default model, 1 and 7 readings") {
+    check_every_set(balcal::app::default_error_model(), 1, false, 2);
+    check_every_set(balcal::app::default_error_model(), 7, false, 3);
+  }
+  SECTION("no encoder quantisation, no rounding, a negative harmonic") {
+    ErrorModel m = balcal::app::default_error_model();
+    m.encoder_resolution_deg = 0;
+    m.output_decimals = -1;
+    m.wobble_harmonic = -3;
+    m.wobble_phase_deg = -400;
+    check_every_set(m, 4, false, 4);
+  }
+  SECTION("no encoder, no positioning noise: the reduction's quadrant edges exactly") {
+    ErrorModel m = balcal::app::default_error_model();
+    m.encoder_resolution_deg = 0;
+    m.inclination_positioning_noise_deg = 0;
+    m.toolface_positioning_noise_deg = 0;
+    m.wobble_harmonic = 1;
+    m.wobble_phase_deg = 0;
+    check_every_set(m, 4, false, 9);
+  }
+  SECTION("ideal model") { check_every_set(balcal::app::ideal_error_model(), 4, false, 5); }
+  SECTION("large noise, coarse encoder, 2 decimals") {
+    ErrorModel m = balcal::app::default_error_model();
+    m.noise_uv_rms = 5e5;
+    m.encoder_resolution_deg = 0.5;
+    m.output_decimals = 2;
+    m.toolface_positioning_noise_deg = 3;
+    check_every_set(m, 4, false, 6);
+  }
+  SECTION("a tilt beyond 45°: the libm geometry, through the scalar fall-back") {
+    ErrorModel m = balcal::app::default_error_model();
+    m.wobble_deg = 50;
+    check_every_set(m, 4, false, 7);
+  }
+  SECTION("non-finite positions: the scalar fall-back's NaN") {
+    check_every_set(balcal::app::default_error_model(), 4, true, 8);
+  }
+}
+
+TEST_CASE(
+    "session kernels: the scalar reference is simulate_position_mean_v(), deviates in its order") {
+  const ErrorModel model = balcal::app::default_error_model();
+  const PreparedModel prepared(model, TrigMethod::polynomial);
+  const balcal::app::SessionModel session = balcal::app::session_model(prepared);
+  const Positions p = positions(false);
+  for (const int readings : {1, 4, 9}) {
+    const std::vector<double> z = normals(p.inclination_deg.size(), readings, 11);
+    const Means kernel =
+        run(&balcal::app::detail::simulate_means_scalar_set, session, p, readings, z);
+    Rng rng(11, balcal::app::NormalMethod::ziggurat);
+    int different = 0;
+    for (std::size_t i = 0; i < p.inclination_deg.size(); ++i) {
+      const Eigen::Vector3d m = balcal::app::simulate_position_mean_v(
+          prepared, p.inclination_deg[i], p.toolface_deg[i], readings, rng);
+      if (!same_bits(m(0), kernel.x[i]) || !same_bits(m(1), kernel.y[i]) ||
+          !same_bits(m(2), kernel.z[i]))
+        ++different;
+    }
+    INFO("readings " << readings);
+    CHECK(different == 0);
+  }
+}
+
+TEST_CASE("session kernels: the Monte Carlo's session is simulate()'s, on every set") {
+  balcal::app::StudyConfig c;
+  c.plan.set_inclinations_deg = {0.5, 1.5, 3.0};
+  c.trials = 1;
+  const balcal::app::StudyLayout layout = balcal::app::build_study_layout(c);
+  balcal::app::SimulationPlan plan = c.plan;
+  plan.tc_positions = true;
+  const auto rows = balcal::app::simulate(c.model, plan, balcal::app::trial_seed(c.seed, 2),
+                                          {.normals = c.normals, .trig = c.trig});
+  const auto readings = static_cast<std::size_t>(plan.readings_per_position);
+  REQUIRE(rows.size() == layout.positions.size() * readings);
+  for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+    c.solver = s;
+    const std::vector<Eigen::Vector3d> session = balcal::app::simulate_session(c, layout, 2);
+    int different = 0;
+    for (std::size_t i = 0; i < session.size(); ++i) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::size_t r = 0; r < readings; ++r) sum += rows[i * readings + r].reading_v;
+      const Eigen::Vector3d mean = sum / static_cast<double>(readings);
+      for (int k = 0; k < 3; ++k) different += same_bits(mean(k), session[i](k)) ? 0 : 1;
+    }
+    INFO("set " << s->name);
+    CHECK(different == 0);
+  }
+}
