@@ -12,8 +12,8 @@ if(balcal_app_sources)
   # lane: no multiply-add may be fused in them, nor in the simulator itself (whatever
   # CMAKE_CXX_FLAGS enables).
   set(balcal_no_contract -ffp-contract=off)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp PROPERTIES COMPILE_OPTIONS
-    "${balcal_no_contract}")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/session_kernels.cpp PROPERTIES COMPILE_OPTIONS "${balcal_no_contract}")
   set(balcal_isa_defs "")
   if(balcal_isa_kernels OR balcal_baseline_simd)
     # The baseline SIMD set: SSE2 on x86-64, e.g. NEON elsewhere.

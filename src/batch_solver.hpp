@@ -48,6 +48,9 @@ struct BatchSolver {
   /// The Monte Carlo's session simulation of this set (session_kernels.hpp): the scalar
   /// simulator's means, bit for bit.
   SimulateMeansFn simulate_means = nullptr;
+  /// The Monte Carlo's sweep statistics of this set (session_kernels.hpp): ErrorAccumulator's,
+  /// bit for bit.
+  AccumulateSweepsFn accumulate_sweeps = nullptr;
 
   /// Corrects and solves m on one thread: out[i] = solve_attitude_deg(c.apply(m[i])).
   BatchCounts solve(const Correction<double>& c, VectorColumns<double> m,

@@ -384,12 +384,19 @@ void simulate_into(const PreparedModel& model, const StudyLayout& layout, int re
 
 TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
     : readings(layout.positions.size()),
+      readings_x(layout.positions.size()),
+      readings_y(layout.positions.size()),
+      readings_z(layout.positions.size()),
       corrections(layout.calibrations.size()),
       calibrated(layout.calibrations.size(), 0),
       stats(layout.cells.size()),
       solved_inclination_deg(layout.cells.size() * layout.toolfaces_deg.size()),
       solved_toolface_deg(layout.cells.size() * layout.toolfaces_deg.size()),
       solved_status(layout.cells.size() * layout.toolfaces_deg.size()),
+      sweep_cell(layout.cells.size()),
+      sweep_first(layout.cells.size()),
+      sweep_inclination_ref_deg(layout.cells.size()),
+      sweep_stats(layout.cells.size()),
       encoder_inclination_deg(layout.positions.size()),
       encoder_toolface_deg(layout.positions.size()),
       block_means(3 * session_block_positions) {
@@ -406,6 +413,11 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   const int readings = layout.readings_per_position;
   if (config.trig != TrigMethod::polynomial || readings > session_kernel_max_readings) {
     simulate_into(prepared, layout, readings, rng, w.readings);
+    for (std::size_t i = 0; i < w.readings.size(); ++i) {
+      w.readings_x[i] = w.readings[i](0);
+      w.readings_y[i] = w.readings[i](1);
+      w.readings_z[i] = w.readings[i](2);
+    }
     return;
   }
   // Blocks of positions: their deviates drawn in the scalar simulator's order, then the
@@ -437,8 +449,12 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
                             .mean_x = mean_x,
                             .mean_y = mean_y,
                             .mean_z = mean_z});
-    for (std::size_t j = 0; j < count; ++j)
+    for (std::size_t j = 0; j < count; ++j) {
       w.readings[first + j] = Eigen::Vector3d(mean_x[j], mean_y[j], mean_z[j]);
+      w.readings_x[first + j] = mean_x[j];
+      w.readings_y[first + j] = mean_y[j];
+      w.readings_z[first + j] = mean_z[j];
+    }
   }
 }
 
@@ -473,64 +489,41 @@ std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexce
   return ok;
 }
 
-namespace {
-
-/// The statistics of `count` cells (≤ cells.size()) from their solved sweeps in w, their
-/// ErrorAccumulators updated in turn point by point: each Welford update waits on a division,
-/// and the cells' chains are independent, so they overlap in the pipeline. Every accumulator
-/// sees its own cell's points in sweep order, as one at a time would: the same bits.
-template <std::size_t Group>
-void accumulate_cells(const StudyConfig& config, const StudyLayout& layout,
-                      const std::array<std::size_t, Group>& cells, std::size_t count,
-                      TrialWorkspace& w) noexcept {
-  const std::size_t sweep = layout.toolfaces_deg.size();
-  std::array<balcal::ErrorAccumulator<double>, Group> acc{};
-  std::array<double, Group> inclination{};
-  for (std::size_t k = 0; k < count; ++k)
-    inclination[k] = config.plan.set_inclinations_deg[layout.cells[cells[k]].set];
-  const auto add = [&](std::size_t k, std::size_t t) {
-    const std::size_t at = cells[k] * sweep + t;
-    acc[k].add(inclination[k], layout.toolfaces_deg[t],
-               {w.solved_inclination_deg[at], w.solved_toolface_deg[at], w.solved_status[at]});
-  };
-  if (count == Group) {
-    for (std::size_t t = 0; t < sweep; ++t) {
-      for (std::size_t k = 0; k < Group; ++k) add(k, t);
-    }
-  } else {
-    for (std::size_t k = 0; k < count; ++k) {
-      for (std::size_t t = 0; t < sweep; ++t) add(k, t);
-    }
-  }
-  for (std::size_t k = 0; k < count; ++k) w.stats[cells[k]] = acc[k].result();
-}
-
-}  // namespace
-
 void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
                     TrialWorkspace& w) noexcept {
   const std::size_t sweep = layout.toolfaces_deg.size();
   const BatchSolver& solver = config.solver != nullptr ? *config.solver : widest_batch_solver();
-  constexpr std::size_t group = 4;  // cells accumulated together (measured: 4 beats 1 and 8)
-  std::array<std::size_t, group> cells{};
-  std::size_t pending = 0;
+  std::size_t solved = 0;
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
     const StudyCell& cell = layout.cells[i];
     if (w.calibrated[cell.calibration] == 0) continue;
     // The batch solver: the scalar path's statuses, angles within 1e-12°
     // (include/balcal/batch.hpp), of the instruction set chosen for the run.
     const auto out = [&](auto& v) { return std::span(v).subspan(i * sweep, sweep); };
-    solver.solve(w.corrections[cell.calibration],
-                 std::span<const Eigen::Vector3d>(
-                     w.readings.data() + static_cast<std::ptrdiff_t>(cell.sweep_begin), sweep),
-                 {out(w.solved_inclination_deg), out(w.solved_toolface_deg), out(w.solved_status)});
-    cells[pending++] = i;
-    if (pending == group) {
-      accumulate_cells(config, layout, cells, pending, w);
-      pending = 0;
-    }
+    const auto in = [&](const std::vector<double>& v) {
+      return std::span<const double>(v).subspan(static_cast<std::size_t>(cell.sweep_begin), sweep);
+    };
+    solver.solve(
+        w.corrections[cell.calibration],
+        balcal::VectorColumns<double>{in(w.readings_x), in(w.readings_y), in(w.readings_z)},
+        {out(w.solved_inclination_deg), out(w.solved_toolface_deg), out(w.solved_status)});
+    w.sweep_cell[solved] = i;
+    w.sweep_first[solved] = i * sweep;
+    w.sweep_inclination_ref_deg[solved] = config.plan.set_inclinations_deg[cell.set];
+    ++solved;
   }
-  accumulate_cells(config, layout, cells, pending, w);
+  // The sweeps' statistics, several cells at a time in the lanes of the same instruction set:
+  // ErrorAccumulator's, bit for bit.
+  solver.accumulate_sweeps({.cells = solved,
+                            .sweep = sweep,
+                            .first = w.sweep_first.data(),
+                            .inclination_ref_deg = w.sweep_inclination_ref_deg.data(),
+                            .toolface_ref_deg = layout.toolfaces_deg.data(),
+                            .solved_inclination_deg = w.solved_inclination_deg.data(),
+                            .solved_toolface_deg = w.solved_toolface_deg.data(),
+                            .solved_status = w.solved_status.data(),
+                            .out = w.sweep_stats.data()});
+  for (std::size_t k = 0; k < solved; ++k) w.stats[w.sweep_cell[k]] = w.sweep_stats[k];
 }
 
 namespace {

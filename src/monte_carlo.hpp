@@ -191,7 +191,11 @@ struct MonteCarloResult {
 
 /// One worker's working storage: allocated once by the constructor, reused by every trial.
 struct TrialWorkspace {
-  std::vector<Eigen::Vector3d> readings;                ///< the session, averaged, volts
+  std::vector<Eigen::Vector3d> readings;  ///< the session, averaged, volts
+  /// The same as columns, for the batch solver's structure-of-arrays input.
+  std::vector<double> readings_x;
+  std::vector<double> readings_y;
+  std::vector<double> readings_z;
   std::vector<balcal::Correction<double>> corrections;  ///< per layout calibration
   std::vector<char> calibrated;                         ///< 1 when that calibration succeeded
   std::vector<balcal::ErrorStats<double>> stats;        ///< per layout cell (calibrated ones)
@@ -199,6 +203,12 @@ struct TrialWorkspace {
   std::vector<double> solved_inclination_deg;
   std::vector<double> solved_toolface_deg;
   std::vector<balcal::AttitudeStatus> solved_status;
+  /// The calibrated cells of a trial as one SweepBlock (session_kernels.hpp): their layout
+  /// index, first point in the solved columns, reference inclination and statistics.
+  std::vector<std::size_t> sweep_cell;
+  std::vector<std::size_t> sweep_first;
+  std::vector<double> sweep_inclination_ref_deg;
+  std::vector<balcal::ErrorStats<double>> sweep_stats;
   /// The session kernel's blocks (session_kernels.hpp): the positions the encoders reach, as
   /// columns, one block's deviates and its means.
   std::vector<double> encoder_inclination_deg;  ///< encoder_angle_deg() of the nominal ones

@@ -1,18 +1,21 @@
 #pragma once
 /// \file session_kernels.hpp
-/// The Monte Carlo's simulation of a turntable session, vectorised across positions and compiled
-/// once per instruction set like the batch solver (batch_solver.hpp; src/batch_isa/session_*.cpp,
-/// built with -ffp-contract=off): every lane runs the operations of the scalar simulator
-/// (simulate.cpp, TrigMethod::polynomial) in the same order, so the means are the scalar ones
-/// bit for bit on every set (tests/test_session_kernels.cpp). Lanes the vector code does not
-/// cover (a non-finite value, an angle beyond 2^44°, a tilt beyond 45°, a rounding beyond 2^52)
-/// are handed to the scalar code, a vector at a time.
+/// Two stages of a Monte Carlo trial, vectorised and compiled once per instruction set like the
+/// batch solver (batch_solver.hpp; src/batch_isa/session_*.cpp, built with -ffp-contract=off).
+/// Every lane runs the scalar code's operations in the same order, so the results are the scalar
+/// ones bit for bit on every set (tests/test_session_kernels.cpp):
 ///
-/// The normal deviates are drawn first, by the scalar generator in the scalar simulator's order
-/// (draw_position_normals()), and handed over as one row per deviate.
+/// - the simulation of a turntable session, lanes across positions: the scalar simulator's means
+///   (simulate.cpp, TrigMethod::polynomial). Lanes the vector code does not cover (a non-finite
+///   value, an angle beyond 2^44°, a tilt beyond 45°, a rounding beyond 2^52) are handed to the
+///   scalar code, a vector at a time. The normal deviates are drawn first, by the scalar
+///   generator in the scalar simulator's order (draw_position_normals()), one row per deviate;
+/// - the error statistics of the sweeps, lanes across cells: balcal::ErrorAccumulator's.
 
 #include <cstddef>
 
+#include "balcal/attitude.hpp"
+#include "balcal/stats.hpp"
 #include "simulate.hpp"
 
 namespace balcal::app {
@@ -72,7 +75,55 @@ void draw_position_normals(Rng& rng, int readings, std::size_t positions, double
 /// given instead of drawn (TrigMethod::polynomial).
 using SimulateMeansFn = void (*)(const SessionModel&, const SessionBlock&) noexcept;
 
+// --- The error statistics of many sweeps ------------------------------------------------------
+
+/// One SeriesAccumulator's state (balcal::SeriesAccumulator::from_state()).
+struct SeriesMoments {
+  double count = 0;
+  double mean = 0;
+  double m2 = 0;
+  double sum_squares = 0;
+  double min = 0;
+  double max = 0;
+};
+
+/// One ErrorAccumulator's state.
+struct SweepMoments {
+  SeriesMoments inclination;
+  SeriesMoments toolface;
+  double points = 0;
+  double toolface_undefined = 0;
+  double rejected = 0;
+};
+
+/// The ErrorStats of an accumulator in that state.
+[[nodiscard]] balcal::ErrorStats<double> sweep_stats(const SweepMoments& m) noexcept;
+
+/// Sweeps (cells) for AccumulateSweepsFn: each cell's solved points against the references.
+struct SweepBlock {
+  std::size_t cells = 0;
+  std::size_t sweep = 0;                        ///< points per cell
+  const std::size_t* first = nullptr;           ///< [cells]: the index of cell c's point 0 below
+  const double* inclination_ref_deg = nullptr;  ///< [cells]: cell c's reference inclination
+  const double* toolface_ref_deg = nullptr;     ///< [sweep]: the reference toolfaces
+  const double* solved_inclination_deg = nullptr;
+  const double* solved_toolface_deg = nullptr;
+  const balcal::AttitudeStatus* solved_status = nullptr;
+  balcal::ErrorStats<double>* out = nullptr;  ///< [cells]
+};
+
+/// For each cell c: ErrorAccumulator::add(inclination_ref_deg[c], toolface_ref_deg[t], solved
+/// point first[c] + t) for t = 0, 1, ... in turn, then result(), into out[c]: the same bits, the
+/// vector kernels running several cells' accumulators in their lanes.
+using AccumulateSweepsFn = void (*)(const SweepBlock&) noexcept;
+
 namespace detail {
+/// The "scalar" set's AccumulateSweepsFn: ErrorAccumulator itself (session_kernels.cpp).
+void accumulate_sweeps_scalar_set(const SweepBlock& block) noexcept;
+void accumulate_sweeps_sse2(const SweepBlock& block) noexcept;
+void accumulate_sweeps_avx2(const SweepBlock& block) noexcept;
+void accumulate_sweeps_avx512(const SweepBlock& block) noexcept;
+
 /// The scalar reference, positions [begin, end) of the block (simulate.cpp, baseline flags).
 void simulate_means_scalar(const SessionModel& model, const SessionBlock& block, std::size_t begin,
                            std::size_t end) noexcept;

@@ -235,3 +235,110 @@ TEST_CASE("session kernels: the Monte Carlo's session is simulate()'s, on every 
     CHECK(different == 0);
   }
 }
+
+namespace {
+
+bool same_series(const balcal::SeriesStats<double>& a, const balcal::SeriesStats<double>& b) {
+  return a.count == b.count && same_bits(a.mean, b.mean) &&
+         same_bits(a.peak_to_peak, b.peak_to_peak) && same_bits(a.std_dev, b.std_dev) &&
+         same_bits(a.rms, b.rms) && same_bits(a.max_abs, b.max_abs) && same_bits(a.min, b.min) &&
+         same_bits(a.max, b.max);
+}
+
+bool same_stats(const balcal::ErrorStats<double>& a, const balcal::ErrorStats<double>& b) {
+  return same_series(a.inclination_error_deg, b.inclination_error_deg) &&
+         same_series(a.toolface_error_deg, b.toolface_error_deg) &&
+         a.point_count == b.point_count &&
+         a.toolface_undefined_count == b.toolface_undefined_count &&
+         a.rejected_count == b.rejected_count;
+}
+
+}  // namespace
+
+TEST_CASE("session kernels: the sweeps' statistics are ErrorAccumulator's, bit for bit") {
+  using balcal::AttitudeStatus;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const std::size_t cells :
+       {std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{9}, std::size_t{60}}) {
+    const std::size_t sweep = 73;
+    // The references: toolfaces 0..360 and a few awkward ones (beyond ±360°: the fmod path,
+    // non-finite: left out of dT).
+    std::vector<double> toolface_ref(sweep);
+    for (std::size_t t = 0; t < sweep; ++t) toolface_ref[t] = 5.0 * static_cast<double>(t);
+    toolface_ref[3] = 1000.5;
+    toolface_ref[4] = -5000.25;
+    toolface_ref[5] = 1e50;
+    toolface_ref[6] = nan;
+    std::vector<double> inclination_ref(cells);
+    for (std::size_t c = 0; c < cells; ++c) inclination_ref[c] = 0.5 * static_cast<double>(c + 1);
+    if (cells > 3) {
+      inclination_ref[1] = 0.0;   // toolface undefined at the reference
+      inclination_ref[2] = nan;   // every point rejected
+      inclination_ref[3] = -1.0;  // toolface undefined at the reference
+    }
+    // Solved points: cells laid out with gaps (first[] not c·sweep), a status mix.
+    const std::size_t stride = sweep + 5;
+    std::vector<double> solved_i(cells * stride);
+    std::vector<double> solved_t(cells * stride);
+    std::vector<AttitudeStatus> status(cells * stride, AttitudeStatus::ok);
+    std::vector<std::size_t> first(cells);
+    Rng rng(99, balcal::app::NormalMethod::ziggurat);
+    for (std::size_t c = 0; c < cells; ++c) {
+      first[c] = c * stride + 2;
+      for (std::size_t t = 0; t < sweep; ++t) {
+        const std::size_t at = first[c] + t;
+        solved_i[at] = inclination_ref[c] + 0.01 * rng.normal();
+        solved_t[at] = std::fmod(toolface_ref[t] + 3 * rng.normal() + 720.0, 360.0);
+        if (!std::isfinite(solved_t[at])) solved_t[at] = 359.9;
+        const double u = rng.uniform();
+        if (u < 0.05) {
+          status[at] = AttitudeStatus::toolface_undefined;
+          solved_t[at] = 0;
+        } else if (u < 0.08) {
+          status[at] = AttitudeStatus::non_finite_input;
+          solved_i[at] = solved_t[at] = nan;
+        } else if (u < 0.10) {
+          status[at] = AttitudeStatus::zero_vector;
+          solved_i[at] = solved_t[at] = 0;
+        } else if (u < 0.11) {
+          solved_t[at] = 359.99999999999994;  // just below 360: wraps to −0.00…
+        }
+      }
+    }
+    if (cells > 5) solved_t[first[5] + 10] = inf;  // an ok status with a non-finite toolface
+    std::vector<balcal::ErrorStats<double>> reference(cells);
+    for (std::size_t c = 0; c < cells; ++c) {
+      balcal::ErrorAccumulator<double> acc;
+      for (std::size_t t = 0; t < sweep; ++t) {
+        const std::size_t at = first[c] + t;
+        acc.add(inclination_ref[c], toolface_ref[t], {solved_i[at], solved_t[at], status[at]});
+      }
+      reference[c] = acc.result();
+    }
+    for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+      std::vector<balcal::ErrorStats<double>> out(cells);
+      s->accumulate_sweeps({.cells = cells,
+                            .sweep = sweep,
+                            .first = first.data(),
+                            .inclination_ref_deg = inclination_ref.data(),
+                            .toolface_ref_deg = toolface_ref.data(),
+                            .solved_inclination_deg = solved_i.data(),
+                            .solved_toolface_deg = solved_t.data(),
+                            .solved_status = status.data(),
+                            .out = out.data()});
+      int different = 0;
+      for (std::size_t c = 0; c < cells; ++c) different += same_stats(out[c], reference[c]) ? 0 : 1;
+      INFO("set " << s->name << ", " << cells << " cells");
+      CHECK(different == 0);
+    }
+    // The test data reach every branch: rejected points, undefined toolfaces, counted ones.
+    if (cells == 60) {
+      CHECK(reference[2].rejected_count == static_cast<int>(sweep));
+      CHECK(reference[1].toolface_error_deg.count == 0);
+      CHECK(reference[10].toolface_undefined_count > 0);
+      CHECK(reference[10].rejected_count > 0);
+      CHECK(reference[10].toolface_error_deg.count > 50);
+    }
+  }
+}

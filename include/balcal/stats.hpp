@@ -36,6 +36,23 @@ class SeriesAccumulator {
   [[nodiscard]] int count() const noexcept { return count_; }
   [[nodiscard]] SeriesStats<Scalar> result() const noexcept;
 
+  /// The accumulator that add() calls leave in this state: the count, the running mean, the sum
+  /// of squared deviations from it, the sum of squares, the minimum and maximum (+∞ and −∞ before
+  /// the first value). For code that runs the same updates elsewhere, e.g. several series at
+  /// once in SIMD lanes (the app's Monte Carlo).
+  [[nodiscard]] static SeriesAccumulator from_state(int count, Scalar mean, Scalar m2,
+                                                    Scalar sum_squares, Scalar min,
+                                                    Scalar max) noexcept {
+    SeriesAccumulator a;
+    a.count_ = count;
+    a.mean_ = mean;
+    a.m2_ = m2;
+    a.sum_squares_ = sum_squares;
+    a.min_ = min;
+    a.max_ = max;
+    return a;
+  }
+
  private:
   int count_ = 0;
   Scalar mean_ = 0;

@@ -5,4 +5,5 @@
     "session_avx2.cpp must be built with AVX2 and FMA and without AVX-512 (cmake/BalcalIsa.cmake)"
 #endif
 #define BALCAL_APP_SESSION_FN simulate_means_avx2
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_avx2
 #include "session_impl.hpp"

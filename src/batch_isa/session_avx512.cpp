@@ -5,4 +5,5 @@
 #error "session_avx512.cpp must be built with AVX-512 F/CD/DQ/BW/VL (cmake/BalcalIsa.cmake)"
 #endif
 #define BALCAL_APP_SESSION_FN simulate_means_avx512
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_avx512
 #include "session_impl.hpp"

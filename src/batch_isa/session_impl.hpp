@@ -1,10 +1,14 @@
-// Included once per instruction set by session_<isa>.cpp, which defines BALCAL_APP_SESSION_FN
-// (the kernel's name in balcal::app::detail) and is compiled with that set's flags and
-// -ffp-contract=off (src/CMakeLists.txt): no multiply-add may be fused, or the lanes would not
-// repeat the scalar simulator's roundings. Everything but the kernel itself has internal
+// Included once per instruction set by session_<isa>.cpp, which defines BALCAL_APP_SESSION_FN and
+// BALCAL_APP_SWEEPS_FN (the kernels' names in balcal::app::detail) and is compiled with that set's
+// flags and -ffp-contract=off (src/CMakeLists.txt): no multiply-add may be fused, or the lanes
+// would not repeat the scalar simulator's roundings. Everything but the kernel itself has internal
 // linkage, so no inline function of this file can stand in for another object's
 // (batch_solver.hpp, "One-definition rule").
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <numbers>
 
 #include <xsimd/xsimd.hpp>
@@ -192,7 +196,133 @@ struct SinCosV {
   return true;
 }
 
+// --- The sweeps' error statistics ----------------------------------------------------------
+
+/// SeriesAccumulator<double>'s state in the lanes; add() where `m` is set.
+struct SeriesLanes {
+  // V(x) broadcasts; V{x} would be xsimd's initializer-list constructor.
+  V count = V(0.0);
+  V mean = V(0.0);
+  V m2 = V(0.0);
+  V sum_squares = V(0.0);
+  V min = V(std::numeric_limits<double>::infinity());
+  V max = V(-std::numeric_limits<double>::infinity());
+
+  /// SeriesAccumulator::add(x), operation for operation.
+  [[gnu::always_inline]] void add(const M& m, const V& x) noexcept {
+    const V n = count + V(1.0);
+    const V delta = x - mean;
+    const V new_mean = mean + delta / n;
+    count = xsimd::select(m, n, count);
+    m2 = xsimd::select(m, m2 + delta * (x - new_mean), m2);
+    mean = xsimd::select(m, new_mean, mean);
+    sum_squares = xsimd::select(m, sum_squares + x * x, sum_squares);
+    min = xsimd::select(m && x < min, x, min);  // std::min(min, x)
+    max = xsimd::select(m && max < x, x, max);  // std::max(max, x)
+  }
+
+  /// The state of every lane.
+  void store(SeriesMoments* out) const noexcept {
+    alignas(64) double v[6][lanes];
+    count.store_aligned(v[0]);
+    mean.store_aligned(v[1]);
+    m2.store_aligned(v[2]);
+    sum_squares.store_aligned(v[3]);
+    min.store_aligned(v[4]);
+    max.store_aligned(v[5]);
+    for (std::size_t i = 0; i < lanes; ++i)
+      out[i] = {v[0][i], v[1][i], v[2][i], v[3][i], v[4][i], v[5][i]};
+  }
+};
+
+/// wrap_deg_180() of every lane where `m` is set (the others: anything).
+[[gnu::always_inline]] inline V wrap_deg_180_v(const V& deg, const M& m) noexcept {
+  const M inside = deg > V(-360.0) && deg < V(360.0);
+  V r = deg;
+  if (!xsimd::all(inside || !m)) {
+    // Outside (−360, 360), which a difference of two angles in [0°, 360°] never is: fmod lane
+    // by lane, as the scalar function (non-finite lanes stay as they are).
+    alignas(64) double lane[lanes];
+    deg.store_aligned(lane);
+    for (double& x : lane) {
+      if (!(x > -360.0 && x < 360.0) && std::isfinite(x)) x = std::fmod(x, 360.0);
+    }
+    r = V::load_aligned(lane);
+  }
+  r = xsimd::select(r > V(180.0), r - V(360.0), r);
+  return xsimd::select(r <= V(-180.0), r + V(360.0), r);
+}
+
+/// Cells [first_cell, first_cell + lanes) of the block, lane i the cell first_cell + i while
+/// it is below `end` (the others repeat the last cell and are not written).
+[[gnu::always_inline]] inline void accumulate_lanes(const SweepBlock& b, std::size_t first_cell,
+                                                    std::size_t end) noexcept {
+  std::size_t cell[lanes];
+  alignas(64) double reference_inclination[lanes];
+  for (std::size_t i = 0; i < lanes; ++i) {
+    cell[i] = std::min(first_cell + i, end - 1);
+    reference_inclination[i] = b.inclination_ref_deg[cell[i]];
+  }
+  const V inclination_ref = V::load_aligned(reference_inclination);
+  // ErrorAccumulator::add()'s tests that do not depend on the point.
+  const M inclination_ref_finite = xsimd::abs(inclination_ref) <= V(DBL_MAX);
+  const M inclination_ref_positive = inclination_ref > V(0.0);
+  SeriesLanes dI;
+  SeriesLanes dT;
+  V rejected(0.0);
+  V toolface_undefined(0.0);
+  // The lanes' points, a chunk at a time, transposed first (lane i of row t: cell i's point t):
+  // the vector loop then loads whole rows, instead of waiting on rows just stored lane by lane.
+  constexpr std::size_t chunk = 64;
+  alignas(64) double solved_i[chunk][lanes];
+  alignas(64) double solved_t[chunk][lanes];
+  alignas(64) double inclination_valid[chunk][lanes];
+  alignas(64) double toolface_valid[chunk][lanes];
+  for (std::size_t t0 = 0; t0 < b.sweep; t0 += chunk) {
+    const std::size_t n = std::min(chunk, b.sweep - t0);
+    for (std::size_t i = 0; i < lanes; ++i) {
+      const std::size_t at = b.first[cell[i]] + t0;
+      for (std::size_t t = 0; t < n; ++t) {
+        solved_i[t][i] = b.solved_inclination_deg[at + t];
+        solved_t[t][i] = b.solved_toolface_deg[at + t];
+        const balcal::AttitudeStatus status = b.solved_status[at + t];
+        inclination_valid[t][i] = status == balcal::AttitudeStatus::ok ||
+                                          status == balcal::AttitudeStatus::toolface_undefined
+                                      ? 1.0
+                                      : 0.0;
+        toolface_valid[t][i] = status == balcal::AttitudeStatus::ok ? 1.0 : 0.0;
+      }
+    }
+    for (std::size_t t = 0; t < n; ++t) {
+      const double toolface_ref = b.toolface_ref_deg[t0 + t];
+      const M counted = (V::load_aligned(inclination_valid[t]) != V(0.0)) && inclination_ref_finite;
+      const M toolface = counted && (V::load_aligned(toolface_valid[t]) != V(0.0)) &&
+                         inclination_ref_positive && M(std::isfinite(toolface_ref));
+      rejected = rejected + xsimd::select(counted, V(0.0), V(1.0));
+      toolface_undefined = toolface_undefined + xsimd::select(counted && !toolface, V(1.0), V(0.0));
+      dI.add(counted, V::load_aligned(solved_i[t]) - inclination_ref);
+      dT.add(toolface, wrap_deg_180_v(V::load_aligned(solved_t[t]) - V(toolface_ref), toolface));
+    }
+  }
+  SeriesMoments inclination[lanes];
+  SeriesMoments toolface[lanes];
+  alignas(64) double rejected_count[lanes];
+  alignas(64) double undefined_count[lanes];
+  dI.store(inclination);
+  dT.store(toolface);
+  rejected.store_aligned(rejected_count);
+  toolface_undefined.store_aligned(undefined_count);
+  for (std::size_t i = 0; i < lanes && first_cell + i < end; ++i) {
+    b.out[first_cell + i] = sweep_stats({inclination[i], toolface[i], static_cast<double>(b.sweep),
+                                         undefined_count[i], rejected_count[i]});
+  }
+}
+
 }  // namespace
+
+void detail::BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept {
+  for (std::size_t c = 0; c < block.cells; c += lanes) accumulate_lanes(block, c, block.cells);
+}
 
 void detail::BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept {
   std::size_t p = 0;

@@ -4,4 +4,5 @@
 #error "session_sse2.cpp must be built for the x86-64 baseline (balcal_flags_baseline)"
 #endif
 #define BALCAL_APP_SESSION_FN simulate_means_sse2
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_sse2
 #include "session_impl.hpp"

@@ -5,4 +5,5 @@
 #define BALCAL_APP_SOLVER_FN batch_solver_avx2
 #define BALCAL_APP_SOLVER_NAME "avx2"
 #define BALCAL_APP_SESSION_FN simulate_means_avx2
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_avx2
 #include "solver_impl.hpp"

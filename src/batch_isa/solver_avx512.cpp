@@ -6,4 +6,5 @@
 #define BALCAL_APP_SOLVER_FN batch_solver_avx512
 #define BALCAL_APP_SOLVER_NAME "avx512"
 #define BALCAL_APP_SESSION_FN simulate_means_avx512
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_avx512
 #include "solver_impl.hpp"

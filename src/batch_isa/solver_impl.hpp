@@ -1,7 +1,7 @@
 // Included once per instruction set by solver_<isa>.cpp, which defines BALCAL_APP_SOLVER_FN (the
-// accessor's name), BALCAL_APP_SOLVER_NAME and BALCAL_APP_SESSION_FN (its session kernel,
-// session_kernels.hpp) and is compiled with that set's flags (src/CMakeLists.txt). Everything
-// batch.hpp defines here lands in its per-ISA namespace.
+// accessor's name), BALCAL_APP_SOLVER_NAME and BALCAL_APP_SESSION_FN and BALCAL_APP_SWEEPS_FN
+// (its session kernels, session_kernels.hpp) and is compiled with that set's flags
+// (src/CMakeLists.txt). Everything batch.hpp defines here lands in its per-ISA namespace.
 #include "balcal/batch.hpp"
 #include "batch_solver.hpp"
 
@@ -29,6 +29,7 @@ constexpr BatchSolver solver{
     .aos_double = &aos<double>,
     .aos_float = &aos<float>,
     .simulate_means = &detail::BALCAL_APP_SESSION_FN,
+    .accumulate_sweeps = &detail::BALCAL_APP_SWEEPS_FN,
 };
 
 }  // namespace

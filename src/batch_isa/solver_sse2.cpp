@@ -11,4 +11,5 @@
 #define BALCAL_APP_SOLVER_NAME "baseline"
 #endif
 #define BALCAL_APP_SESSION_FN simulate_means_sse2
+#define BALCAL_APP_SWEEPS_FN accumulate_sweeps_sse2
 #include "solver_impl.hpp"
