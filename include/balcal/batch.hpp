@@ -68,9 +68,11 @@
 #endif
 #endif
 
-/// Software prefetch distance of the inputs, in samples (0: none).
+/// Software prefetch distance of the inputs, in samples (0: none). Into L1 (prefetcht0): on the
+/// machine of bench/README.md a batch beyond the caches then runs 1.3–1.7× faster on one thread;
+/// the non-temporal hint (prefetchnta) was slower than none.
 #ifndef BALCAL_BATCH_PREFETCH
-#define BALCAL_BATCH_PREFETCH 0
+#define BALCAL_BATCH_PREFETCH 1024
 #endif
 
 /// Batches of at least this many samples (per thread) write I and T with streaming stores
@@ -1025,10 +1027,16 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     for (; i + W <= n; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
       // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
-      // falls behind on large batches. Prefetching past the end is harmless (a hint, no fault).
-      __builtin_prefetch(x + i + BALCAL_BATCH_PREFETCH, 0, 0);
-      __builtin_prefetch(y + i + BALCAL_BATCH_PREFETCH, 0, 0);
-      __builtin_prefetch(z + i + BALCAL_BATCH_PREFETCH, 0, 0);
+      // falls behind on large batches (measured: computing and loading then hardly overlap).
+      // Past the end a prefetch is harmless (a hint, no fault); the address is computed as an
+      // integer, since a pointer beyond the array would not be valid C++.
+      const auto ahead = [](const S* q) {
+        return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
+                                             BALCAL_BATCH_PREFETCH * sizeof(S));
+      };
+      __builtin_prefetch(ahead(x + i), 0, 3);
+      __builtin_prefetch(ahead(y + i), 0, 3);
+      __builtin_prefetch(ahead(z + i), 0, 3);
 #endif
       if constexpr (kOut == Outs::runtime) {
         solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
