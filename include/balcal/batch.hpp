@@ -975,7 +975,8 @@ BALCAL_DETAIL_BATCH_INLINE bool wants_stream(std::size_t n) noexcept {
 /// sits in a batch (hence identical results for any split over threads).
 template <class S, Mode mode>
 inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S* z, S* inc, S* tf,
-                             AttitudeStatus* st, std::size_t n, bool want_stream) noexcept {
+                             AttitudeStatus* st, std::size_t n, bool want_stream,
+                             bool prefetch = true) noexcept {
   constexpr std::size_t W = width<S>;
   const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
   // Sector rule: the group matrices, broadcast once.
@@ -1026,17 +1027,19 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     constexpr int kStream = decltype(stream_tag)::value;
     for (; i + W <= n; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
-      // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
-      // falls behind on large batches (measured: computing and loading then hardly overlap).
-      // Past the end a prefetch is harmless (a hint, no fault); the address is computed as an
-      // integer, since a pointer beyond the array would not be valid C++.
-      const auto ahead = [](const S* q) {
-        return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
-                                             BALCAL_BATCH_PREFETCH * sizeof(S));
-      };
-      __builtin_prefetch(ahead(x + i), 0, 3);
-      __builtin_prefetch(ahead(y + i), 0, 3);
-      __builtin_prefetch(ahead(z + i), 0, 3);
+      if (prefetch) {
+        // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
+        // falls behind on large batches (measured: computing and loading then hardly overlap).
+        // Past the end a prefetch is harmless (a hint, no fault); the address is computed as an
+        // integer, since a pointer beyond the array would not be valid C++.
+        const auto ahead = [](const S* q) {
+          return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
+                                               BALCAL_BATCH_PREFETCH * sizeof(S));
+        };
+        __builtin_prefetch(ahead(x + i), 0, 3);
+        __builtin_prefetch(ahead(y + i), 0, 3);
+        __builtin_prefetch(ahead(z + i), 0, 3);
+      }
 #endif
       if constexpr (kOut == Outs::runtime) {
         solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
@@ -1094,8 +1097,10 @@ inline BatchCounts solve_aos(const Params<S>& p, const S* xyz, S* inc, S* tf, At
       by[j] = src[3 * j + 1];
       bz[j] = src[3 * j + 2];
     }
+    // No prefetch inside: the stack buffers are in L1 (measured: ahead of them it cost ~8 %).
     counts += solve_soa<S, mode>(p, bx.data(), by.data(), bz.data(), inc ? inc + i : nullptr,
-                                 tf ? tf + i : nullptr, st ? st + i : nullptr, k, stream);
+                                 tf ? tf + i : nullptr, st ? st + i : nullptr, k, stream,
+                                 /*prefetch=*/false);
   }
   return counts;
 }
