@@ -8,8 +8,9 @@
 // the paper's plan (default_simulation_plan(): 5 sets). Whole runs at 1 and 2 engine threads,
 // real time. Counter: trials/s.
 //
-// --trials=N sets the trials of one iteration of the whole runs (default 256 = 4 chunks); the
-// smoke test passes a few.
+// --trials=N sets the trials of one iteration of the whole runs (default 2048 = 32 chunks, about
+// a 10⁵-trial run's steady state: with 256 trials, 4 chunks, two threads cost 1.45× as much per
+// trial and measured 1.3× one thread instead of 2×); the smoke test passes a few.
 
 #include <benchmark/benchmark.h>
 
@@ -27,7 +28,7 @@ namespace {
 
 using namespace balcal::app;
 
-std::uint64_t trials_per_iteration = 256;
+std::uint64_t trials_per_iteration = 2048;
 /// The evaluation's batch solver (--isa=NAME; default the widest this CPU runs).
 const BatchSolver* batch_solver = nullptr;
 

@@ -30,9 +30,9 @@ foreach(src IN LISTS balcal_test_sources)
 endforeach()
 
 # In the Release half of scripts/test as well: operator new is counted only without ASan, the
-# 10⁶-row file's memory bound is the Release one, and the golden outputs are checked on the
-# Release app users run.
-foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli)
+# 10⁶-row file's memory bound is the Release one, the golden outputs are checked on the
+# Release app users run, and the session kernels' bits against the optimised scalar code.
+foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_session_kernels)
   if(TARGET ${t})
     balcal_release_check(${t} ${t})
   endif()

@@ -74,6 +74,10 @@
 #ifndef BALCAL_BATCH_PREFETCH
 #define BALCAL_BATCH_PREFETCH 1024
 #endif
+/// The prefetch's locality hint (__builtin_prefetch: 3 = L1 ... 0 = non-temporal).
+#ifndef BALCAL_BATCH_PREFETCH_LOCALITY
+#define BALCAL_BATCH_PREFETCH_LOCALITY 3
+#endif
 
 /// Batches of at least this many samples (per thread) write I and T with streaming stores
 /// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
@@ -1036,9 +1040,9 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
           return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
                                                BALCAL_BATCH_PREFETCH * sizeof(S));
         };
-        __builtin_prefetch(ahead(x + i), 0, 3);
-        __builtin_prefetch(ahead(y + i), 0, 3);
-        __builtin_prefetch(ahead(z + i), 0, 3);
+        __builtin_prefetch(ahead(x + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
+        __builtin_prefetch(ahead(y + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
+        __builtin_prefetch(ahead(z + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
       }
 #endif
       if constexpr (kOut == Outs::runtime) {
