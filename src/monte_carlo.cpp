@@ -410,8 +410,13 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
                     TrialWorkspace& w) noexcept {
   Rng rng(trial_seed(config.seed, trial), config.normals);
   const PreparedModel prepared(config.model, config.trig);
-  const int readings = layout.readings_per_position;
-  if (config.trig != TrigMethod::polynomial || readings > session_kernel_max_readings) {
+  const int readings = config.plan.readings_per_position;
+  // The kernel needs the workspace's deviate buffer for this many readings (sized from the
+  // layout, which build_study_layout() made from the same plan).
+  const bool kernel =
+      config.trig == TrigMethod::polynomial && readings <= session_kernel_max_readings &&
+      normals_per_position(readings) * session_block_positions <= w.block_normals.size();
+  if (!kernel) {
     simulate_into(prepared, layout, readings, rng, w.readings);
     for (std::size_t i = 0; i < w.readings.size(); ++i) {
       w.readings_x[i] = w.readings[i](0);
@@ -424,13 +429,14 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   // vectorised geometry, sensor model and rounding (the same bits).
   const BatchSolver& kernels = config.solver != nullptr ? *config.solver : widest_batch_solver();
   const auto resolution_bits = std::bit_cast<std::uint64_t>(config.model.encoder_resolution_deg);
-  if (w.encoder_resolution_bits != resolution_bits) {  // the first trial of this workspace
+  if (w.encoder_resolution_bits != resolution_bits || w.encoder_layout != &layout) {
     for (std::size_t i = 0; i < layout.positions.size(); ++i) {
       const NominalPosition& p = layout.positions[i];
       w.encoder_inclination_deg[i] = encoder_angle_deg(config.model, p.inclination_deg);
       w.encoder_toolface_deg[i] = encoder_angle_deg(config.model, p.toolface_deg);
     }
     w.encoder_resolution_bits = resolution_bits;
+    w.encoder_layout = &layout;
   }
   const SessionModel model = session_model(prepared);
   const std::size_t n = layout.positions.size();

@@ -213,7 +213,9 @@ struct TrialWorkspace {
   /// columns, one block's deviates and its means.
   std::vector<double> encoder_inclination_deg;  ///< encoder_angle_deg() of the nominal ones
   std::vector<double> encoder_toolface_deg;
-  std::uint64_t encoder_resolution_bits = ~0ull;  ///< the resolution they were computed for
+  /// The resolution and the layout they were computed for (the first trial computes them).
+  std::uint64_t encoder_resolution_bits = ~0ull;
+  const StudyLayout* encoder_layout = nullptr;
   std::vector<double> block_normals;
   std::vector<double> block_means;  ///< x, y, z columns of session_block_positions
 

@@ -72,8 +72,9 @@ struct SessionBlock {
 void draw_position_normals(Rng& rng, int readings, std::size_t positions, double* out) noexcept;
 
 /// The mean reading of every position of a block: simulate_position_mean_v() with the deviates
-/// given instead of drawn (TrigMethod::polynomial).
-using SimulateMeansFn = void (*)(const SessionModel&, const SessionBlock&) noexcept;
+/// given instead of drawn (TrigMethod::polynomial). Returns how many positions the scalar code
+/// computed (a partial last vector, and the vectors with a lane the vector code does not cover).
+using SimulateMeansFn = std::size_t (*)(const SessionModel&, const SessionBlock&) noexcept;
 
 // --- The error statistics of many sweeps ------------------------------------------------------
 
@@ -124,15 +125,17 @@ void accumulate_sweeps_sse2(const SweepBlock& block) noexcept;
 void accumulate_sweeps_avx2(const SweepBlock& block) noexcept;
 void accumulate_sweeps_avx512(const SweepBlock& block) noexcept;
 
-/// The scalar reference, positions [begin, end) of the block (simulate.cpp, baseline flags).
+/// The scalar reference, positions [begin, end) of the block (simulate.cpp: the app's own flags
+/// with -ffp-contract=off, never those of a wider instruction set).
 void simulate_means_scalar(const SessionModel& model, const SessionBlock& block, std::size_t begin,
                            std::size_t end) noexcept;
 /// The whole block by the scalar reference: the "scalar" set's kernel.
-void simulate_means_scalar_set(const SessionModel& model, const SessionBlock& block) noexcept;
+std::size_t simulate_means_scalar_set(const SessionModel& model,
+                                      const SessionBlock& block) noexcept;
 /// The per-ISA kernels (src/batch_isa/session_<isa>.cpp).
-void simulate_means_sse2(const SessionModel& model, const SessionBlock& block) noexcept;
-void simulate_means_avx2(const SessionModel& model, const SessionBlock& block) noexcept;
-void simulate_means_avx512(const SessionModel& model, const SessionBlock& block) noexcept;
+std::size_t simulate_means_sse2(const SessionModel& model, const SessionBlock& block) noexcept;
+std::size_t simulate_means_avx2(const SessionModel& model, const SessionBlock& block) noexcept;
+std::size_t simulate_means_avx512(const SessionModel& model, const SessionBlock& block) noexcept;
 }  // namespace detail
 
 }  // namespace balcal::app

@@ -633,9 +633,10 @@ void detail::simulate_means_scalar(const SessionModel& session, const SessionBlo
   }
 }
 
-void detail::simulate_means_scalar_set(const SessionModel& session,
-                                       const SessionBlock& block) noexcept {
+std::size_t detail::simulate_means_scalar_set(const SessionModel& session,
+                                              const SessionBlock& block) noexcept {
   simulate_means_scalar(session, block, 0, block.count);
+  return block.count;
 }
 
 // --- Model files ------------------------------------------------------------------------------

@@ -33,7 +33,10 @@ struct Positions {
   std::vector<double> toolface_deg;
 };
 
-Positions positions(bool with_non_finite) {
+/// Positions that are not on the vector path: non-finite, an angle beyond 2^44°.
+enum class Extra { none, fall_backs };
+
+Positions positions(Extra extra) {
   Positions p;
   const auto add = [&](double i, double t) {
     p.inclination_deg.push_back(i);
@@ -46,13 +49,14 @@ Positions positions(bool with_non_finite) {
     for (int k = 0; k <= 72; ++k) add(i, 5.0 * k);
   // Beyond ±360°, negative, a multiple of 360° (fmod's signed zero), half-steps of the encoder.
   for (const double t : {-725.0, -720.0, -360.0, -359.991, -0.009, 359.991, 360.0, 720.0, 1234.567,
-                         0.009, 0.027, -0.027, 1e5})
+                         0.009, 0.027, -0.027, 1e5, 5e12})
     add(3.0, t);
   add(-2.0, 10);
   add(400.0, 10);
-  if (with_non_finite) {
+  if (extra == Extra::fall_backs) {
     add(std::numeric_limits<double>::quiet_NaN(), 10);
     add(3.0, std::numeric_limits<double>::infinity());
+    add(3.0, 3e13);  // beyond 2^44: fmod by the scalar code
   }
   // Around the quadrant boundaries of sincos_deg_poly's reduction (45°, 135°, ...: exact with
   // the encoder and positioning noise switched off) and around ±360°.
@@ -85,7 +89,8 @@ struct Means {
 };
 
 Means run(balcal::app::SimulateMeansFn kernel, const balcal::app::SessionModel& model,
-          const Positions& nominal, int readings, const std::vector<double>& z) {
+          const Positions& nominal, int readings, const std::vector<double>& z,
+          std::size_t* scalar_positions = nullptr) {
   Positions p;
   for (std::size_t i = 0; i < nominal.inclination_deg.size(); ++i) {
     p.inclination_deg.push_back(
@@ -102,7 +107,8 @@ Means run(balcal::app::SimulateMeansFn kernel, const balcal::app::SessionModel& 
                            .mean_x = out.x.data(),
                            .mean_y = out.y.data(),
                            .mean_z = out.z.data()};
-  kernel(model, block);
+  const std::size_t scalar = kernel(model, block);
+  if (scalar_positions != nullptr) *scalar_positions = scalar;
   return out;
 }
 
@@ -126,17 +132,35 @@ int mismatches(const Means& a, const Means& b) {
   return n;
 }
 
-void check_every_set(const ErrorModel& model, int readings, bool with_non_finite,
-                     std::uint64_t seed) {
+/// Which positions the vector sets should hand to the scalar code: only the partial last vector
+/// (vector), some whole vectors too (some_scalar), or every one (all_scalar). A kernel that fell
+/// back everywhere would give the reference's bits too: this checks that it did not.
+enum class Path { vector, some_scalar, all_scalar };
+
+void check_every_set(const ErrorModel& model, int readings, Extra extra, std::uint64_t seed,
+                     Path path) {
   const PreparedModel prepared(model, TrigMethod::polynomial);
   const balcal::app::SessionModel session = balcal::app::session_model(prepared);
-  const Positions p = positions(with_non_finite);
-  const std::vector<double> z = normals(p.inclination_deg.size(), readings, seed);
+  const Positions p = positions(extra);
+  const std::size_t n = p.inclination_deg.size();
+  const std::vector<double> z = normals(n, readings, seed);
   const Means reference =
       run(&balcal::app::detail::simulate_means_scalar_set, session, p, readings, z);
   for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
     INFO("set " << s->name << ", readings " << readings);
-    CHECK(mismatches(run(s->simulate_means, session, p, readings, z), reference) == 0);
+    std::size_t scalar = 0;
+    CHECK(mismatches(run(s->simulate_means, session, p, readings, z, &scalar), reference) == 0);
+    const std::size_t lanes = s->width_double;
+    if (s->name == "scalar" || lanes == 1) {
+      CHECK(scalar == n);
+    } else if (path == Path::vector) {
+      CHECK(scalar == n % lanes);
+    } else if (path == Path::some_scalar) {
+      CHECK(scalar > n % lanes);
+      CHECK(scalar < n / 2);
+    } else {
+      CHECK(scalar == n);
+    }
   }
 }
 
@@ -144,11 +168,11 @@ void check_every_set(const ErrorModel& model, int readings, bool with_non_finite
 
 TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every set") {
   SECTION("default model, 4 readings") {
-    check_every_set(balcal::app::default_error_model(), 4, false, 1);
+    check_every_set(balcal::app::default_error_model(), 4, Extra::none, 1, Path::vector);
   }
   SECTION("default model, 1 and 7 readings") {
-    check_every_set(balcal::app::default_error_model(), 1, false, 2);
-    check_every_set(balcal::app::default_error_model(), 7, false, 3);
+    check_every_set(balcal::app::default_error_model(), 1, Extra::none, 2, Path::vector);
+    check_every_set(balcal::app::default_error_model(), 7, Extra::none, 3, Path::vector);
   }
   SECTION("no encoder quantisation, no rounding, a negative harmonic") {
     ErrorModel m = balcal::app::default_error_model();
@@ -156,7 +180,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     m.output_decimals = -1;
     m.wobble_harmonic = -3;
     m.wobble_phase_deg = -400;
-    check_every_set(m, 4, false, 4);
+    check_every_set(m, 4, Extra::none, 4, Path::vector);
   }
   SECTION("no encoder, no positioning noise: the reduction's quadrant edges exactly") {
     ErrorModel m = balcal::app::default_error_model();
@@ -165,24 +189,32 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     m.toolface_positioning_noise_deg = 0;
     m.wobble_harmonic = 1;
     m.wobble_phase_deg = 0;
-    check_every_set(m, 4, false, 9);
+    check_every_set(m, 4, Extra::none, 9, Path::vector);
   }
-  SECTION("ideal model") { check_every_set(balcal::app::ideal_error_model(), 4, false, 5); }
+  SECTION("ideal model") {
+    check_every_set(balcal::app::ideal_error_model(), 4, Extra::none, 5, Path::vector);
+  }
   SECTION("large noise, coarse encoder, 2 decimals") {
     ErrorModel m = balcal::app::default_error_model();
     m.noise_uv_rms = 5e5;
     m.encoder_resolution_deg = 0.5;
     m.output_decimals = 2;
     m.toolface_positioning_noise_deg = 3;
-    check_every_set(m, 4, false, 6);
+    check_every_set(m, 4, Extra::none, 6, Path::vector);
   }
   SECTION("a tilt beyond 45°: the libm geometry, through the scalar fall-back") {
     ErrorModel m = balcal::app::default_error_model();
     m.wobble_deg = 50;
-    check_every_set(m, 4, false, 7);
+    check_every_set(m, 4, Extra::none, 7, Path::all_scalar);
   }
-  SECTION("non-finite positions: the scalar fall-back's NaN") {
-    check_every_set(balcal::app::default_error_model(), 4, true, 8);
+  SECTION("non-finite positions and an angle beyond 2^44°: the scalar fall-back") {
+    check_every_set(balcal::app::default_error_model(), 4, Extra::fall_backs, 8, Path::some_scalar);
+  }
+  SECTION("readings beyond 2^52 at the rounding scale: the scalar fall-back") {
+    ErrorModel m = balcal::app::default_error_model();
+    m.sensitivity_v_per_g = 1e9;
+    m.output_decimals = 12;
+    check_every_set(m, 4, Extra::none, 10, Path::all_scalar);
   }
 }
 
@@ -191,7 +223,7 @@ TEST_CASE(
   const ErrorModel model = balcal::app::default_error_model();
   const PreparedModel prepared(model, TrigMethod::polynomial);
   const balcal::app::SessionModel session = balcal::app::session_model(prepared);
-  const Positions p = positions(false);
+  const Positions p = positions(Extra::none);
   for (const int readings : {1, 4, 9}) {
     const std::vector<double> z = normals(p.inclination_deg.size(), readings, 11);
     const Means kernel =
@@ -236,6 +268,47 @@ TEST_CASE("session kernels: the Monte Carlo's session is simulate()'s, on every 
   }
 }
 
+TEST_CASE("session kernels: a workspace reused across trials and models, and the scalar path") {
+  const auto session_of = [](const balcal::app::StudyConfig& c,
+                             const balcal::app::StudyLayout& layout, balcal::app::TrialWorkspace& w,
+                             std::uint64_t trial) {
+    balcal::app::simulate_trial(c, layout, trial, w);
+    return w.readings;
+  };
+  balcal::app::StudyConfig a;
+  a.plan.set_inclinations_deg = {0.5, 2.0};
+  balcal::app::StudyConfig b = a;
+  b.model.encoder_resolution_deg = 0.5;  // the cached encoder angles must follow
+  const balcal::app::StudyLayout layout = balcal::app::build_study_layout(a);
+  balcal::app::TrialWorkspace w(layout);
+  const auto a1 = session_of(a, layout, w, 1);
+  const auto b1 = session_of(b, layout, w, 1);
+  const auto a2 = session_of(a, layout, w, 2);
+  CHECK(a1 == balcal::app::simulate_session(a, layout, 1));
+  CHECK(b1 == balcal::app::simulate_session(b, layout, 1));
+  CHECK(a2 == balcal::app::simulate_session(a, layout, 2));
+  CHECK(a1 != b1);
+  // Above session_kernel_max_readings the scalar simulator alone: still simulate()'s means.
+  balcal::app::StudyConfig many = a;
+  many.plan.readings_per_position = balcal::app::session_kernel_max_readings + 1;
+  const balcal::app::StudyLayout many_layout = balcal::app::build_study_layout(many);
+  balcal::app::SimulationPlan plan = many.plan;
+  plan.tc_positions = true;
+  const auto rows = balcal::app::simulate(many.model, plan, balcal::app::trial_seed(many.seed, 0),
+                                          {.normals = many.normals, .trig = many.trig});
+  const std::vector<Eigen::Vector3d> session = balcal::app::simulate_session(many, many_layout, 0);
+  const auto readings = static_cast<std::size_t>(plan.readings_per_position);
+  REQUIRE(rows.size() == session.size() * readings);
+  int different = 0;
+  for (std::size_t i = 0; i < session.size(); ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::size_t r = 0; r < readings; ++r) sum += rows[i * readings + r].reading_v;
+    const Eigen::Vector3d mean = sum / static_cast<double>(readings);
+    for (int k = 0; k < 3; ++k) different += same_bits(mean(k), session[i](k)) ? 0 : 1;
+  }
+  CHECK(different == 0);
+}
+
 namespace {
 
 bool same_series(const balcal::SeriesStats<double>& a, const balcal::SeriesStats<double>& b) {
@@ -270,6 +343,8 @@ TEST_CASE("session kernels: the sweeps' statistics are ErrorAccumulator's, bit f
     toolface_ref[4] = -5000.25;
     toolface_ref[5] = 1e50;
     toolface_ref[6] = nan;
+    toolface_ref[7] = inf;
+    toolface_ref[8] = -inf;
     std::vector<double> inclination_ref(cells);
     for (std::size_t c = 0; c < cells; ++c) inclination_ref[c] = 0.5 * static_cast<double>(c + 1);
     if (cells > 3) {
@@ -277,6 +352,7 @@ TEST_CASE("session kernels: the sweeps' statistics are ErrorAccumulator's, bit f
       inclination_ref[2] = nan;   // every point rejected
       inclination_ref[3] = -1.0;  // toolface undefined at the reference
     }
+    if (cells > 4) inclination_ref[4] = inf;  // every point rejected
     // Solved points: cells laid out with gaps (first[] not c·sweep), a status mix.
     const std::size_t stride = sweep + 5;
     std::vector<double> solved_i(cells * stride);
@@ -306,7 +382,12 @@ TEST_CASE("session kernels: the sweeps' statistics are ErrorAccumulator's, bit f
         }
       }
     }
-    if (cells > 5) solved_t[first[5] + 10] = inf;  // an ok status with a non-finite toolface
+    if (cells > 5) {
+      // An ok status with non-finite angles: counted, as ErrorAccumulator counts them.
+      solved_t[first[5] + 10] = inf;
+      solved_i[first[5] + 11] = nan;
+      solved_t[first[5] + 12] = nan;
+    }
     std::vector<balcal::ErrorStats<double>> reference(cells);
     for (std::size_t c = 0; c < cells; ++c) {
       balcal::ErrorAccumulator<double> acc;

@@ -980,7 +980,7 @@ BALCAL_DETAIL_BATCH_INLINE bool wants_stream(std::size_t n) noexcept {
 template <class S, Mode mode>
 inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S* z, S* inc, S* tf,
                              AttitudeStatus* st, std::size_t n, bool want_stream,
-                             bool prefetch = true) noexcept {
+                             [[maybe_unused]] bool prefetch = true) noexcept {
   constexpr std::size_t W = width<S>;
   const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
   // Sector rule: the group matrices, broadcast once.
@@ -1031,7 +1031,7 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     constexpr int kStream = decltype(stream_tag)::value;
     for (; i + W <= n; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
-      if (prefetch) {
+      if (prefetch && n > BALCAL_BATCH_PREFETCH) {  // a small batch: nothing ahead to fetch
         // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
         // falls behind on large batches (measured: computing and loading then hardly overlap).
         // Past the end a prefetch is harmless (a hint, no fault); the address is computed as an

@@ -47,18 +47,13 @@ constexpr std::size_t lanes = V::size;
 }
 
 /// fmod(deg, 360) for finite |deg| < 2^44 (the caller checks): deg − 360·k with k the truncated
-/// quotient, exact (a multiple of ulp(deg) below 720 in magnitude), then one step of ±360 where
-/// the rounded quotient was off by one (exact: the result is fmod's, which is representable),
-/// and fmod's sign of zero.
+/// quotient, exact (360·k is an integer below 2^53, a multiple of ulp(deg), and so is the
+/// difference, below 360 in magnitude), with fmod's sign of zero. k is never off by one: the
+/// quotient is at least n when deg ≥ 360n (rounding is monotonic and n representable), and the
+/// double below 360n divided by 360 is at least 0.7 spacings below n, so it rounds below n.
 [[gnu::always_inline]] inline V fmod_360_v(const V& deg) noexcept {
   const V k = trunc_v(deg / V(360.0));
-  V r = deg - V(360.0) * k;
-  const M positive = deg > V(0.0);
-  r = xsimd::select(positive && r < V(0.0), r + V(360.0), r);
-  r = xsimd::select(positive && r >= V(360.0), r - V(360.0), r);
-  r = xsimd::select(!positive && r > V(0.0), r - V(360.0), r);
-  r = xsimd::select(!positive && r <= V(-360.0), r + V(360.0), r);
-  return xsimd::copysign(r, deg);
+  return xsimd::copysign(deg - V(360.0) * k, deg);
 }
 
 constexpr bool power_of_two(int n) noexcept { return n > 0 && (n & (n - 1)) == 0; }
@@ -324,12 +319,21 @@ void detail::BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept {
   for (std::size_t c = 0; c < block.cells; c += lanes) accumulate_lanes(block, c, block.cells);
 }
 
-void detail::BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept {
+std::size_t detail::BALCAL_APP_SESSION_FN(const SessionModel& model,
+                                          const SessionBlock& block) noexcept {
+  std::size_t scalar = 0;
   std::size_t p = 0;
   for (; p + lanes <= block.count; p += lanes) {
-    if (!simulate_lanes(model, block, p)) detail::simulate_means_scalar(model, block, p, p + lanes);
+    if (!simulate_lanes(model, block, p)) {
+      detail::simulate_means_scalar(model, block, p, p + lanes);
+      scalar += lanes;
+    }
   }
-  if (p < block.count) detail::simulate_means_scalar(model, block, p, block.count);
+  if (p < block.count) {
+    detail::simulate_means_scalar(model, block, p, block.count);
+    scalar += block.count - p;
+  }
+  return scalar;
 }
 
 }  // namespace balcal::app

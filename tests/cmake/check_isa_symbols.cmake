@@ -65,6 +65,14 @@ foreach(object IN LISTS ISA_OBJECTS)
     set(own "batch_v1_avx2_fma|4fma3INS_4avx2E")
   endif()
   symbols(${object} "W" weak)
+  # The session kernels (-ffp-contract=off) must inline everything: an inline function they
+  # called out of line would be emitted here too, and the linker could keep the solver object's
+  # copy of it, compiled with contraction (src/session_kernels.hpp promises the scalar bits).
+  if(file MATCHES "^session_" AND weak)
+    list(JOIN weak "\n  " text)
+    message(FATAL_ERROR "${object} defines weak (inline) functions; the session kernels must "
+                        "inline everything:\n  ${text}")
+  endif()
   foreach(name IN LISTS weak)
     if(name MATCHES "${own}")
       continue()
