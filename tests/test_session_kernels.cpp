@@ -132,6 +132,21 @@ int mismatches(const Means& a, const Means& b) {
   return n;
 }
 
+/// Components of `session` (mean readings, positions in order) that differ in any bit from the
+/// means of simulate()'s rows, `readings` consecutive rows per position.
+int differences_from_rows(const std::vector<Eigen::Vector3d>& session,
+                          const std::vector<balcal::app::SimulatedReading>& rows,
+                          std::size_t readings) {
+  int different = 0;
+  for (std::size_t i = 0; i < session.size(); ++i) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::size_t r = 0; r < readings; ++r) sum += rows[i * readings + r].reading_v;
+    const Eigen::Vector3d mean = sum / static_cast<double>(readings);
+    for (int k = 0; k < 3; ++k) different += same_bits(mean(k), session[i](k)) ? 0 : 1;
+  }
+  return different;
+}
+
 /// Which positions the vector sets should hand to the scalar code: only the partial last vector
 /// (vector), some whole vectors too (some_scalar), or every one (all_scalar). A kernel that fell
 /// back everywhere would give the reference's bits too: this checks that it did not.
@@ -255,16 +270,8 @@ TEST_CASE("session kernels: the Monte Carlo's session is simulate()'s, on every 
   REQUIRE(rows.size() == layout.positions.size() * readings);
   for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
     c.solver = s;
-    const std::vector<Eigen::Vector3d> session = balcal::app::simulate_session(c, layout, 2);
-    int different = 0;
-    for (std::size_t i = 0; i < session.size(); ++i) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (std::size_t r = 0; r < readings; ++r) sum += rows[i * readings + r].reading_v;
-      const Eigen::Vector3d mean = sum / static_cast<double>(readings);
-      for (int k = 0; k < 3; ++k) different += same_bits(mean(k), session[i](k)) ? 0 : 1;
-    }
     INFO("set " << s->name);
-    CHECK(different == 0);
+    CHECK(differences_from_rows(balcal::app::simulate_session(c, layout, 2), rows, readings) == 0);
   }
 }
 
@@ -299,14 +306,7 @@ TEST_CASE("session kernels: a workspace reused across trials and models, and the
   const std::vector<Eigen::Vector3d> session = balcal::app::simulate_session(many, many_layout, 0);
   const auto readings = static_cast<std::size_t>(plan.readings_per_position);
   REQUIRE(rows.size() == session.size() * readings);
-  int different = 0;
-  for (std::size_t i = 0; i < session.size(); ++i) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (std::size_t r = 0; r < readings; ++r) sum += rows[i * readings + r].reading_v;
-    const Eigen::Vector3d mean = sum / static_cast<double>(readings);
-    for (int k = 0; k < 3; ++k) different += same_bits(mean(k), session[i](k)) ? 0 : 1;
-  }
-  CHECK(different == 0);
+  CHECK(differences_from_rows(session, rows, readings) == 0);
 }
 
 namespace {
