@@ -87,7 +87,7 @@ void stage_simulate(benchmark::State& state, const std::string& name,
   std::uint64_t k = 0;
   for (auto _ : state) {
     simulate_trial(c, layout, k++, w);
-    benchmark::DoNotOptimize(w.readings.data());
+    benchmark::DoNotOptimize(w.readings_x.data());
   }
   set_trials_rate(state, 1.0);
   state.counters["positions"] = static_cast<double>(layout.positions.size());

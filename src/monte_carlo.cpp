@@ -372,19 +372,21 @@ struct CellAccumulator {
 // --- One trial ---------------------------------------------------------------------------------
 
 void simulate_into(const PreparedModel& model, const StudyLayout& layout, int readings_per_position,
-                   Rng& rng, std::span<Eigen::Vector3d> out) noexcept {
+                   Rng& rng, TrialWorkspace& w) noexcept {
   for (std::size_t i = 0; i < layout.positions.size(); ++i) {
     const NominalPosition& p = layout.positions[i];
-    out[i] = simulate_position_mean_v(model, p.inclination_deg, p.toolface_deg,
-                                      readings_per_position, rng);
+    const Eigen::Vector3d mean = simulate_position_mean_v(model, p.inclination_deg, p.toolface_deg,
+                                                          readings_per_position, rng);
+    w.readings_x[i] = mean(0);
+    w.readings_y[i] = mean(1);
+    w.readings_z[i] = mean(2);
   }
 }
 
 }  // namespace
 
 TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
-    : readings(layout.positions.size()),
-      readings_x(layout.positions.size()),
+    : readings_x(layout.positions.size()),
       readings_y(layout.positions.size()),
       readings_z(layout.positions.size()),
       corrections(layout.calibrations.size()),
@@ -398,12 +400,17 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
       sweep_inclination_ref_deg(layout.cells.size()),
       sweep_stats(layout.cells.size()),
       encoder_inclination_deg(layout.positions.size()),
-      encoder_toolface_deg(layout.positions.size()),
-      block_means(3 * session_block_positions) {
+      encoder_toolface_deg(layout.positions.size()) {
   if (layout.readings_per_position <= session_kernel_max_readings) {
     block_normals.resize(normals_per_position(layout.readings_per_position) *
                          session_block_positions);
   }
+}
+
+std::vector<Eigen::Vector3d> TrialWorkspace::session() const {
+  std::vector<Eigen::Vector3d> out(readings_x.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = reading(i);
+  return out;
 }
 
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
@@ -417,12 +424,7 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
       config.trig == TrigMethod::polynomial && readings <= session_kernel_max_readings &&
       normals_per_position(readings) * session_block_positions <= w.block_normals.size();
   if (!kernel) {
-    simulate_into(prepared, layout, readings, rng, w.readings);
-    for (std::size_t i = 0; i < w.readings.size(); ++i) {
-      w.readings_x[i] = w.readings[i](0);
-      w.readings_y[i] = w.readings[i](1);
-      w.readings_z[i] = w.readings[i](2);
-    }
+    simulate_into(prepared, layout, readings, rng, w);
     return;
   }
   // Blocks of positions: their deviates drawn in the scalar simulator's order, then the
@@ -440,9 +442,6 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   }
   const SessionModel model = session_model(prepared);
   const std::size_t n = layout.positions.size();
-  double* const mean_x = w.block_means.data();
-  double* const mean_y = mean_x + session_block_positions;
-  double* const mean_z = mean_y + session_block_positions;
   for (std::size_t first = 0; first < n; first += session_block_positions) {
     const std::size_t count = std::min(session_block_positions, n - first);
     draw_position_normals(rng, readings, count, w.block_normals.data());
@@ -452,15 +451,9 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
                             .encoder_toolface_deg = w.encoder_toolface_deg.data() + first,
                             .readings = readings,
                             .normals = w.block_normals.data(),
-                            .mean_x = mean_x,
-                            .mean_y = mean_y,
-                            .mean_z = mean_z});
-    for (std::size_t j = 0; j < count; ++j) {
-      w.readings[first + j] = Eigen::Vector3d(mean_x[j], mean_y[j], mean_z[j]);
-      w.readings_x[first + j] = mean_x[j];
-      w.readings_y[first + j] = mean_y[j];
-      w.readings_z[first + j] = mean_z[j];
-    }
+                            .mean_x = w.readings_x.data() + first,
+                            .mean_y = w.readings_y.data() + first,
+                            .mean_z = w.readings_z.data() + first});
   }
 }
 
@@ -483,7 +476,7 @@ std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexce
     }
     const std::size_t n = k.session_positions.size();
     for (std::size_t j = 0; j < n; ++j)
-      gathered[j] = w.readings[static_cast<std::size_t>(k.session_positions[j])];
+      gathered[j] = w.reading(static_cast<std::size_t>(k.session_positions[j]));
     const auto r =
         balcal::calibrate<double>(k.prepared, std::span<const Eigen::Vector3d>(gathered.data(), n));
     w.calibrated[c] = r.ok() ? 1 : 0;
@@ -608,7 +601,7 @@ std::vector<Eigen::Vector3d> simulate_session(const StudyConfig& config, const S
                                               std::uint64_t trial) {
   TrialWorkspace w(layout);
   simulate_trial(config, layout, trial, w);
-  return std::move(w.readings);
+  return w.session();
 }
 
 MonteCarloResult run_monte_carlo(const StudyConfig& config) {

@@ -191,8 +191,8 @@ struct MonteCarloResult {
 
 /// One worker's working storage: allocated once by the constructor, reused by every trial.
 struct TrialWorkspace {
-  std::vector<Eigen::Vector3d> readings;  ///< the session, averaged, volts
-  /// The same as columns, for the batch solver's structure-of-arrays input.
+  /// The session, averaged, volts, as columns (layout.positions order): what the session
+  /// kernel writes and the batch solver's structure-of-arrays input reads.
   std::vector<double> readings_x;
   std::vector<double> readings_y;
   std::vector<double> readings_z;
@@ -210,16 +210,22 @@ struct TrialWorkspace {
   std::vector<double> sweep_inclination_ref_deg;
   std::vector<balcal::ErrorStats<double>> sweep_stats;
   /// The session kernel's blocks (session_kernels.hpp): the positions the encoders reach, as
-  /// columns, one block's deviates and its means.
+  /// columns, and one block's deviates.
   std::vector<double> encoder_inclination_deg;  ///< encoder_angle_deg() of the nominal ones
   std::vector<double> encoder_toolface_deg;
   /// The resolution and the layout they were computed for (the first trial computes them).
   std::uint64_t encoder_resolution_bits = ~0ull;
   const StudyLayout* encoder_layout = nullptr;
   std::vector<double> block_normals;
-  std::vector<double> block_means;  ///< x, y, z columns of session_block_positions
 
   explicit TrialWorkspace(const StudyLayout& layout);
+
+  /// Reading i of the session, volts.
+  [[nodiscard]] Eigen::Vector3d reading(std::size_t i) const noexcept {
+    return {readings_x[i], readings_y[i], readings_z[i]};
+  }
+  /// The whole session as vectors (layout.positions order).
+  [[nodiscard]] std::vector<Eigen::Vector3d> session() const;
 };
 
 /// Positions simulated per block by the session kernel.
@@ -228,13 +234,13 @@ inline constexpr std::size_t session_block_positions = 64;
 /// (the block's deviates would leave the caches).
 inline constexpr int session_kernel_max_readings = 64;
 
-/// Stage 1: trial `trial`'s session into w.readings (as simulate_session()). With
+/// Stage 1: trial `trial`'s session into w.readings_x/y/z (as simulate_session()). With
 /// TrigMethod::polynomial by the session kernel of config.solver's instruction set (the scalar
 /// simulator's means, bit for bit), else by the scalar simulator.
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept;
 
-/// Stage 2: every calibration of the layout from w.readings; returns how many succeeded.
+/// Stage 2: every calibration of the layout from the session in w; returns how many succeeded.
 std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept;
 
 /// Stage 3: the error statistics of every cell whose calibration succeeded into w.stats.

@@ -272,13 +272,27 @@ Eigen::Matrix3d rotation_y_deg(double deg) noexcept {
 
 }  // namespace
 
-TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept {
+namespace {
+
+/// The turntable deviation of one position from its four standard normal deviates.
+TurntableDeviation deviation_from(const ErrorModel& model, double z0, double z1, double z2,
+                                  double z3) noexcept {
   TurntableDeviation d;
-  d.inclination_error_deg = model.inclination_positioning_noise_deg * normal_of(rng);
-  d.toolface_error_deg = model.toolface_positioning_noise_deg * normal_of(rng);
-  d.play_x_deg = model.axis_play_deg * normal_of(rng);
-  d.play_y_deg = model.axis_play_deg * normal_of(rng);
+  d.inclination_error_deg = model.inclination_positioning_noise_deg * z0;
+  d.toolface_error_deg = model.toolface_positioning_noise_deg * z1;
+  d.play_x_deg = model.axis_play_deg * z2;
+  d.play_y_deg = model.axis_play_deg * z3;
   return d;
+}
+
+}  // namespace
+
+TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept {
+  const double z0 = normal_of(rng);  // drawn in this order
+  const double z1 = normal_of(rng);
+  const double z2 = normal_of(rng);
+  const double z3 = normal_of(rng);
+  return deviation_from(model, z0, z1, z2, z3);
 }
 
 namespace {
@@ -397,6 +411,14 @@ double round_to_scale(double v, double scale) noexcept {
   return round_half_away(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
 }
 
+/// One axis of one reading: the noise-free output plus noise_v·z, rounded to the decimals of
+/// `scale` (not rounded when decimals < 0).
+double reading_axis_v(double output_v, double noise_v, double z, int decimals,
+                      double scale) noexcept {
+  const double noisy = output_v + noise_v * z;
+  return decimals < 0 ? noisy : round_to_scale(noisy, scale);
+}
+
 }  // namespace
 
 TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
@@ -434,11 +456,7 @@ double round_scale_of(int decimals) noexcept {
 /// The noise (noise_v·N(0, 1) per axis) and the rounding of one reading.
 Eigen::Vector3d noisy_rounded(Eigen::Vector3d v, double noise_v, int decimals, double scale,
                               Rng& rng) noexcept {
-  if (decimals < 0) {
-    for (int i = 0; i < 3; ++i) v(i) = v(i) + noise_v * normal_of(rng);
-  } else {
-    for (int i = 0; i < 3; ++i) v(i) = round_to_scale(v(i) + noise_v * normal_of(rng), scale);
-  }
+  for (int i = 0; i < 3; ++i) v(i) = reading_axis_v(v(i), noise_v, normal_of(rng), decimals, scale);
   return v;
 }
 
@@ -458,14 +476,25 @@ PreparedModel::PreparedModel(const ErrorModel& m, TrigMethod trig_method) noexce
       noise_v(1e-6 * m.noise_uv_rms),
       round_scale(round_scale_of(m.output_decimals)) {}
 
-Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inclination_deg,
-                               double nominal_toolface_deg,
-                               const TurntableDeviation& deviation) noexcept {
-  const AxisAngles axis =
-      axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation);
+namespace {
+
+/// The true g at the axis angles reached, by the prepared model's trigonometry.
+Eigen::Vector3d gravity_at_axes(const PreparedModel& prepared, const AxisAngles& axis,
+                                const TurntableDeviation& deviation) noexcept {
   return prepared.trig == TrigMethod::polynomial
              ? gravity_at_polynomial(prepared.model, prepared.up_base, axis, deviation)
              : gravity_at(prepared.model, prepared.up_base, axis, deviation);
+}
+
+}  // namespace
+
+Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inclination_deg,
+                               double nominal_toolface_deg,
+                               const TurntableDeviation& deviation) noexcept {
+  return gravity_at_axes(
+      prepared,
+      axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation),
+      deviation);
 }
 
 double encoder_angle_deg(const ErrorModel& model, double nominal_deg) noexcept {
@@ -501,10 +530,10 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
     const int n = std::min(block, readings - first);
     for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = normal_of(rng);
     for (int r = 0; r < n; ++r) {
-      Eigen::Vector3d v = out;
+      Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) {
-        const double noisy = v(i) + prepared.noise_v * z[static_cast<std::size_t>(3 * r + i)];
-        v(i) = m.output_decimals < 0 ? noisy : round_to_scale(noisy, prepared.round_scale);
+        v(i) = reading_axis_v(out(i), prepared.noise_v, z[static_cast<std::size_t>(3 * r + i)],
+                              m.output_decimals, prepared.round_scale);
       }
       sum += v;
     }
@@ -604,25 +633,17 @@ void detail::simulate_means_scalar(const SessionModel& session, const SessionBlo
   const ErrorModel& m = prepared.model;
   for (std::size_t p = begin; p < end; ++p) {
     const auto z = [&](std::size_t k) { return block.normals[k * block.count + p]; };
-    TurntableDeviation d;
-    d.inclination_error_deg = m.inclination_positioning_noise_deg * z(0);
-    d.toolface_error_deg = m.toolface_positioning_noise_deg * z(1);
-    d.play_x_deg = m.axis_play_deg * z(2);
-    d.play_y_deg = m.axis_play_deg * z(3);
+    const TurntableDeviation d = deviation_from(m, z(0), z(1), z(2), z(3));
     // axis_angles() with the encoder's angles given.
     const AxisAngles axis{block.encoder_inclination_deg[p] + d.inclination_error_deg,
                           block.encoder_toolface_deg[p] + d.toolface_error_deg};
-    const Eigen::Vector3d gravity =
-        prepared.trig == TrigMethod::polynomial
-            ? gravity_at_polynomial(prepared.model, prepared.up_base, axis, d)
-            : gravity_at(prepared.model, prepared.up_base, axis, d);
-    const Eigen::Vector3d out = sensor_output_v(prepared, gravity);
+    const Eigen::Vector3d out = sensor_output_v(prepared, gravity_at_axes(prepared, axis, d));
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int r = 0; r < block.readings; ++r) {
-      Eigen::Vector3d v = out;
+      Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) {
-        const double noisy = v(i) + prepared.noise_v * z(static_cast<std::size_t>(4 + 3 * r + i));
-        v(i) = m.output_decimals < 0 ? noisy : round_to_scale(noisy, prepared.round_scale);
+        v(i) = reading_axis_v(out(i), prepared.noise_v, z(static_cast<std::size_t>(4 + 3 * r + i)),
+                              m.output_decimals, prepared.round_scale);
       }
       sum += v;
     }

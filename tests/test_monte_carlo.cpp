@@ -182,9 +182,9 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
     for (std::uint64_t trial = 0; trial < 3; ++trial) {
       simulate_trial(c, layout, trial, w);
       const std::vector<Eigen::Vector3d> session = simulate_session(c, layout, trial);
-      REQUIRE(session.size() == w.readings.size());
+      REQUIRE(session.size() == w.readings_x.size());
       for (std::size_t i = 0; i < session.size(); ++i)
-        REQUIRE((session[i] - w.readings[i]).norm() == 0.0);
+        REQUIRE((session[i] - w.reading(i)).norm() == 0.0);
       REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
       // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
       // EABC-sector's through its EABC twin.
@@ -194,7 +194,7 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
         CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
         std::vector<Eigen::Vector3d> gathered;
         for (const int p : cal.session_positions)
-          gathered.push_back(w.readings[static_cast<std::size_t>(p)]);
+          gathered.push_back(w.reading(static_cast<std::size_t>(p)));
         const auto r = balcal::calibrate<double>(cal.design, gathered);
         REQUIRE(r.ok());
         const balcal::Correction<double>& got = w.corrections[k];
@@ -225,7 +225,8 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
           const double inclination = c.plan.set_inclinations_deg[cell.set];
           std::vector<double> inc(sweep), tf(sweep);
           std::vector<balcal::AttitudeStatus> st(sweep);
-          const std::span<const Eigen::Vector3d> m(w.readings.data() + cell.sweep_begin, sweep);
+          // The session's readings, equal to w's (checked above).
+          const std::span<const Eigen::Vector3d> m(session.data() + cell.sweep_begin, sweep);
           (void)solver->solve(corr, m, {inc, tf, st});
           balcal::ErrorAccumulator<double> batch, scalar;
           for (std::size_t t = 0; t < sweep; ++t) {

@@ -280,7 +280,7 @@ TEST_CASE("session kernels: a workspace reused across trials and models, and the
                              const balcal::app::StudyLayout& layout, balcal::app::TrialWorkspace& w,
                              std::uint64_t trial) {
     balcal::app::simulate_trial(c, layout, trial, w);
-    return w.readings;
+    return w.session();
   };
   balcal::app::StudyConfig a;
   a.plan.set_inclinations_deg = {0.5, 2.0};
