@@ -143,3 +143,7 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
     balcal_release_check(${name}_noexcept ${name}_noexcept)
   endforeach()
 endif()
+
+# The core built for a Cortex-M4F and run under QEMU (tests/target/firmware_tests.cmake,
+# docs/firmware.md).
+include(target/firmware_tests.cmake)

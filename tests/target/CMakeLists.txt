@@ -1,0 +1,130 @@
+# The Cortex-M4F firmware build (docs/firmware.md): a project of its own, configured with the
+# cross toolchain by tests/target/run_firmware_test.cmake (ctest firmware_*) and by
+# scripts/firmware-size:
+#
+#   cmake -S tests/target -B DIR -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake
+#         -DBALCAL_TARGET_CASES_DIR=<dir of firmware_cases_data.hpp> [-DBALCAL_TARGET_OPT=-Os]
+#         [-DBALCAL_TARGET_GENERATED_CPP=<header of calibrate --format cpp>]
+#         [-DBALCAL_TARGET_GENERATED_C=<header of calibrate --format c>]
+#
+# Targets: firmware_test.elf (the QEMU test program, target_main.cpp), the negative controls
+# firmware_negative_double.elf and firmware_negative_heap.elf (which the image check must
+# reject), and, with `--target firmware_sizes`, one image per entry point plus a baseline.
+cmake_minimum_required(VERSION 3.25)
+project(balcal_firmware LANGUAGES C CXX)
+
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR NOT CMAKE_SYSTEM_PROCESSOR STREQUAL "arm")
+  message(FATAL_ERROR "tests/target is the Cortex-M4F build: configure it with "
+                      "-DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake")
+endif()
+set(BALCAL_TARGET_CASES_DIR "" CACHE PATH "Directory of firmware_cases_data.hpp (firmware_host_cases data)")
+if(NOT EXISTS "${BALCAL_TARGET_CASES_DIR}/firmware_cases_data.hpp")
+  message(FATAL_ERROR "BALCAL_TARGET_CASES_DIR must hold firmware_cases_data.hpp "
+                      "(written by `firmware_host_cases data FILE`)")
+endif()
+set(BALCAL_TARGET_OPT "-O2" CACHE STRING "Optimisation of the firmware build: -Os or -O2")
+set(BALCAL_TARGET_GENERATED_CPP "" CACHE FILEPATH "Header written by balcal calibrate --format cpp")
+set(BALCAL_TARGET_GENERATED_C "" CACHE FILEPATH "Header written by balcal calibrate --format c")
+# Eigen as Debian ships it, header-only, used as-is. EIGEN_NO_IO leaves out Eigen's stream
+# output (<iostream> machinery the firmware never calls); EIGEN_DONT_VECTORIZE changes nothing on
+# a Cortex-M4 (Eigen has no M-profile SIMD: the images are the same bytes with and without it,
+# docs/firmware.md) and states it; EIGEN_NO_MALLOC turns any heap allocation by Eigen into an
+# assertion in a build with asserts (this one has NDEBUG: the image check is the guard).
+set(BALCAL_TARGET_EIGEN_DEFINITIONS "EIGEN_NO_IO;EIGEN_DONT_VECTORIZE;EIGEN_NO_MALLOC" CACHE STRING
+    "Eigen settings of the firmware build")
+find_path(BALCAL_EIGEN_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 NO_CMAKE_FIND_ROOT_PATH
+          REQUIRED)
+
+get_filename_component(balcal_root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXECUTABLE_SUFFIX .elf)
+
+# Every firmware object: the scalar is float and no double may be promoted; -ffp-contract=off so
+# that C·M rounds as on the host (bit-identical; the host has no FMA in its baseline), which
+# fused multiply-adds (VFMA) would not give.
+set(balcal_target_flags ${BALCAL_TARGET_OPT} -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion
+    -ffunction-sections -fdata-sections -fstack-usage -ffp-contract=off)
+set(balcal_target_link_flags -nostartfiles -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+    -Wl,--gc-sections)
+
+# The -Wdouble-promotion check itself must fire: a stray double promotion must fail the build.
+try_compile(balcal_promotion_compiles ${CMAKE_CURRENT_BINARY_DIR}/negative_promotion
+            SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_promotion.cpp
+            COMPILE_DEFINITIONS ${balcal_target_flags} OUTPUT_VARIABLE balcal_promotion_output)
+if(balcal_promotion_compiles)
+  message(FATAL_ERROR "negative control: negative_promotion.cpp compiled with -Wdouble-promotion "
+                      "-Werror; the firmware build would not catch a promoted double")
+endif()
+if(NOT balcal_promotion_output MATCHES "Wdouble-promotion")
+  message(FATAL_ERROR "negative control: negative_promotion.cpp failed, but not on "
+                      "-Wdouble-promotion:\n${balcal_promotion_output}")
+endif()
+message(STATUS "negative control: an implicit double promotion fails the build (-Wdouble-promotion)")
+
+function(balcal_firmware_image name)
+  cmake_parse_arguments(ARG "EXCLUDE_FROM_ALL" "" "SOURCES;DEFINITIONS" ${ARGN})
+  if(ARG_EXCLUDE_FROM_ALL)
+    add_executable(${name} EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/startup.cpp ${ARG_SOURCES})
+  else()
+    add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/startup.cpp ${ARG_SOURCES})
+  endif()
+  target_include_directories(${name} PRIVATE ${balcal_root}/include ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${BALCAL_TARGET_CASES_DIR})
+  target_include_directories(${name} SYSTEM PRIVATE ${BALCAL_EIGEN_INCLUDE_DIR})
+  target_compile_definitions(${name} PRIVATE NDEBUG ${BALCAL_TARGET_EIGEN_DEFINITIONS}
+                             ${ARG_DEFINITIONS})
+  target_compile_options(${name} PRIVATE ${balcal_target_flags})
+  target_link_options(${name} PRIVATE ${balcal_target_link_flags}
+                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
+endfunction()
+
+# The QEMU test program, with the generated firmware headers that were given. A format is one
+# line here: its source (generated_<format>.<ext>) includes the header named by the definition.
+set(balcal_test_sources ${CMAKE_CURRENT_SOURCE_DIR}/target_main.cpp)
+set(balcal_test_definitions "")
+foreach(format_source IN ITEMS "CPP=generated_cpp.cpp" "C=generated_c.c")
+  string(REPLACE "=" ";" pair ${format_source})
+  list(GET pair 0 format)
+  list(GET pair 1 source)
+  if(BALCAL_TARGET_GENERATED_${format})
+    list(APPEND balcal_test_sources ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+    list(APPEND balcal_test_definitions
+         "BALCAL_TARGET_GENERATED_${format}=\"${BALCAL_TARGET_GENERATED_${format}}\"")
+  endif()
+endforeach()
+balcal_firmware_image(firmware_test SOURCES ${balcal_test_sources}
+                      DEFINITIONS ${balcal_test_definitions})
+
+# Negative controls: the image check must reject these (tests/target/check_image.cmake).
+balcal_firmware_image(firmware_negative_double
+                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_control.cpp
+                      DEFINITIONS BALCAL_NEGATIVE_CONTROL_DOUBLE=1)
+balcal_firmware_image(firmware_negative_heap
+                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_control.cpp
+                      DEFINITIONS BALCAL_NEGATIVE_CONTROL_HEAP=1)
+
+# One image per entry point (the names of firmware_path.hpp's Entry, read from it) and the
+# baseline: scripts/firmware-size.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/firmware_path.hpp balcal_path_text)
+string(REGEX MATCHALL "\n  X\\(([a-z_0-9]+)," balcal_entry_lines "${balcal_path_text}")
+set(balcal_entries attitude)
+foreach(line IN LISTS balcal_entry_lines)
+  string(REGEX REPLACE "\n  X\\(([a-z_0-9]+)," "\\1" entry "${line}")
+  list(APPEND balcal_entries ${entry})
+endforeach()
+add_custom_target(firmware_sizes)
+balcal_firmware_image(firmware_size_baseline EXCLUDE_FROM_ALL
+                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp)
+add_dependencies(firmware_sizes firmware_size_baseline)
+foreach(entry IN LISTS balcal_entries)
+  balcal_firmware_image(firmware_size_${entry} EXCLUDE_FROM_ALL
+                        SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp
+                        DEFINITIONS BALCAL_FIRMWARE_SIZE_ENTRY=${entry})
+  add_dependencies(firmware_sizes firmware_size_${entry})
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/entries.txt "${balcal_entries}\n")

@@ -1,0 +1,409 @@
+/// \file host_cases.cpp
+/// The host side of the firmware test (docs/firmware.md): makes the fixed cases, checks the
+/// Cortex-M4F's results against the host's float results of the same code, and measures float
+/// against double over the near-vertical range.
+///
+///   firmware_host_cases data FILE      writes the cases' header for the target build: the stored
+///                                      corrections (float bits) and the readings
+///   firmware_host_cases print          the host's results, in the target's line format
+///   firmware_host_cases compare FILE   compares FILE (the target's output) with the host's
+///                                      results; exit 0 when they agree, 1 when not
+///   firmware_host_cases precision      float against double over the near-vertical range
+///                                      (Markdown table, for scripts/firmware-size)
+///
+/// The corrections are calibrated in double on a sensor with scale, misalignment, bias and a
+/// small quadratic term (so that the rules give different matrices), at Ic = 1°, and rounded
+/// to float as a firmware stores them.
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "balcal/angles.hpp"
+#include "firmware_cases.hpp"
+
+namespace {
+
+using balcal::firmware::correction_count;
+using balcal::firmware::Entry;
+using balcal::firmware::EntryResult;
+using balcal::firmware::ReadingBits;
+using balcal::firmware::StoredCorrection;
+
+constexpr double ic = 1.0;  // calibration inclination of every correction, degrees
+
+/// The test sensor, volts: 5 V/g with scale and misalignment errors, a bias and a quadratic term.
+balcal::Vector3<double> sensor(const balcal::Vector3<double>& g) {
+  balcal::Matrix3<double> a;
+  a << 1.002, 0.003, -0.002, -0.001, 0.997, 0.004, 0.002, -0.003, 1.001;
+  const balcal::Vector3<double> bias(4e-4, -3e-4, 2e-4);
+  const balcal::Vector3<double> quadratic(g.x() * g.y(), g.y() * g.z() - g.x() * g.x(),
+                                          g.x() * g.z());
+  return 5.0 * (a * g + bias + 2e-3 * quadratic);
+}
+
+balcal::Correction<double> calibrated(const balcal::Design<double>& design) {
+  std::vector<balcal::Vector3<double>> readings;
+  for (const balcal::Position<double>& p : design.position_span()) {
+    readings.push_back(sensor(balcal::gravity_vector_deg(p.inclination_deg, p.toolface_deg)));
+  }
+  const balcal::CalibrationResult<double> r = balcal::calibrate<double>(design, readings);
+  if (!r.ok()) {
+    std::fprintf(stderr, "firmware_host_cases: calibration of %s failed: %s\n", design.name,
+                 balcal::to_string(r.status));
+    std::exit(1);
+  }
+  return *r.correction;
+}
+
+std::array<float, 9> row_major(const balcal::Matrix3<double>& m) {
+  std::array<float, 9> a{};
+  for (int i = 0; i < 9; ++i) a[static_cast<std::size_t>(i)] = static_cast<float>(m(i / 3, i % 3));
+  return a;
+}
+
+/// A correction as the firmware stores it: in float.
+StoredCorrection<float> stored_of(const balcal::Correction<double>& c) {
+  StoredCorrection<float> s;
+  s.rule = c.rule();
+  s.group_count = c.group_count();
+  s.sector_origin_deg = static_cast<float>(c.sector_origin_deg());
+  s.matrix = row_major(c.matrix());
+  for (int g = 0; g < c.group_count(); ++g) {
+    s.group_matrices[static_cast<std::size_t>(g)] = row_major(c.group_matrix(g));
+  }
+  return s;
+}
+
+/// The double corrections, in BALCAL_FIRMWARE_CORRECTIONS order.
+std::vector<balcal::Correction<double>> double_corrections() {
+  std::vector<balcal::Correction<double>> c;
+#define BALCAL_FIRMWARE_CALIBRATE(name, design) c.push_back(calibrated(design));
+  BALCAL_FIRMWARE_CORRECTIONS(BALCAL_FIRMWARE_CALIBRATE)
+#undef BALCAL_FIRMWARE_CALIBRATE
+  return c;
+}
+
+std::array<StoredCorrection<float>, correction_count> stored_corrections() {
+  const std::vector<balcal::Correction<double>> d = double_corrections();
+  std::array<StoredCorrection<float>, correction_count> s{};
+  for (std::size_t k = 0; k < s.size(); ++k) s[k] = stored_of(d[k]);
+  return s;
+}
+
+ReadingBits bits_of(const balcal::Vector3<float>& v) {
+  return {std::bit_cast<std::uint32_t>(v.x()), std::bit_cast<std::uint32_t>(v.y()),
+          std::bit_cast<std::uint32_t>(v.z())};
+}
+
+/// The readings: the sensor at inclinations from 0.05° to 120° and toolfaces at and beside the
+/// quadrant boundaries, then the special cases (zero, exactly vertical, non-finite, extreme
+/// magnitudes).
+std::vector<ReadingBits> readings() {
+  std::vector<ReadingBits> r;
+  for (double i : {0.05, 0.1, 0.3, 0.612, 1.0, 2.0, 3.0, 5.0, 10.0, 45.0, 90.0, 120.0}) {
+    for (double t : {0.0,   1.0,   14.9,   15.0,  30.0,  44.99,  45.0,  45.01, 89.99, 90.0,
+                     90.01, 135.0, 179.99, 180.0, 225.0, 269.99, 270.0, 315.0, 345.0, 359.99}) {
+      r.push_back(bits_of(sensor(balcal::gravity_vector_deg(i, t)).cast<float>()));
+    }
+  }
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const balcal::Vector3<float>& v :
+       {balcal::Vector3<float>(0, 0, 0), balcal::Vector3<float>(0, 0, 5),
+        balcal::Vector3<float>(0, 0, -5), balcal::Vector3<float>(nan, 0, 5),
+        balcal::Vector3<float>(0, inf, 5), balcal::Vector3<float>(3e37f, -2e37f, 1e37f),
+        balcal::Vector3<float>(3e-38f, 2e-38f, 1e-37f)}) {
+    r.push_back(bits_of(v));
+  }
+  return r;
+}
+
+std::string hex(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%08" PRIx32, v);
+  return b;
+}
+
+std::string hex(float v) { return hex(std::bit_cast<std::uint32_t>(v)); }
+
+/// One result line, as target_main.cpp writes it.
+std::string result_line(Entry e, int i, const EntryResult<float>& r) {
+  std::ostringstream s;
+  s << "R " << static_cast<int>(e) << ' ' << i << ' ' << hex(r.corrected.x()) << ' '
+    << hex(r.corrected.y()) << ' ' << hex(r.corrected.z()) << ' ' << r.sector << ' '
+    << hex(r.attitude.inclination_deg) << ' ' << hex(r.attitude.toolface_deg) << ' '
+    << static_cast<int>(r.attitude.status);
+  return s.str();
+}
+
+std::vector<std::string> host_lines() {
+  const auto stored = stored_corrections();
+  const std::vector<ReadingBits> rs = readings();
+  std::vector<std::string> lines;
+  balcal::firmware::run_cases(
+      std::span<const StoredCorrection<float>, correction_count>(stored), rs,
+      [&](Entry e, int i, const EntryResult<float>& r) { lines.push_back(result_line(e, i, r)); },
+      [&](Entry e) {
+        lines.push_back("R " + std::to_string(static_cast<int>(e)) + " -1 invalid");
+      });
+  return lines;
+}
+
+// --- data -----------------------------------------------------------------------------------
+
+void write_matrix(std::ostream& out, const std::array<float, 9>& m) {
+  out << "{";
+  for (std::size_t i = 0; i < 9; ++i) {
+    out << (i == 0 ? "" : ", ") << "std::bit_cast<float>(0x" << hex(m[i]) << "u)";
+  }
+  out << "}";
+}
+
+int write_data(const char* path) {
+  std::ostringstream out;
+  out << "// The firmware test's cases, written by firmware_host_cases "
+         "(tests/target/host_cases.cpp).\n"
+         "#pragma once\n\n#include <array>\n#include <bit>\n\n#include \"firmware_cases.hpp\"\n\n"
+         "namespace balcal::firmware::cases {\n\n";
+  out << "inline constexpr std::array<StoredCorrection<float>, correction_count> stored = {{\n";
+  for (const StoredCorrection<float>& s : stored_corrections()) {
+    out << "    {static_cast<CombineRule>(" << static_cast<int>(s.rule) << "), " << s.group_count
+        << ", std::bit_cast<float>(0x" << hex(s.sector_origin_deg) << "u),\n     ";
+    write_matrix(out, s.matrix);
+    out << ",\n     {{";
+    for (int g = 0; g < s.group_count; ++g) {
+      out << (g == 0 ? "" : ",\n       ");
+      write_matrix(out, s.group_matrices[static_cast<std::size_t>(g)]);
+    }
+    out << "}}},\n";
+  }
+  out << "}};\n\n";
+  const std::vector<ReadingBits> rs = readings();
+  out << "inline constexpr std::array<ReadingBits, " << rs.size() << "> readings = {{\n";
+  for (const ReadingBits& r : rs) {
+    out << "    {0x" << hex(r[0]) << "u, 0x" << hex(r[1]) << "u, 0x" << hex(r[2]) << "u},\n";
+  }
+  out << "}};\n\n}  // namespace balcal::firmware::cases\n";
+  std::ofstream file(path);
+  file << out.str();
+  file.close();
+  if (!file) {
+    std::fprintf(stderr, "firmware_host_cases: cannot write %s\n", path);
+    return 1;
+  }
+  return 0;
+}
+
+// --- compare --------------------------------------------------------------------------------
+
+struct Fields {
+  std::vector<std::string> f;
+};
+
+Fields split(const std::string& line) {
+  Fields r;
+  std::istringstream s(line);
+  std::string w;
+  while (s >> w) r.f.push_back(w);
+  return r;
+}
+
+float float_of(const std::string& h) {
+  return std::bit_cast<float>(static_cast<std::uint32_t>(std::stoul(h, nullptr, 16)));
+}
+
+bool same_float(const std::string& a, const std::string& b) {
+  const float x = float_of(a);
+  const float y = float_of(b);
+  return a == b || (std::isnan(x) && std::isnan(y));
+}
+
+/// |a − b| in degrees, NaN-aware (both NaN: 0; one NaN: infinity); toolfaces wrapped.
+double angle_difference(const std::string& a, const std::string& b, bool toolface) {
+  const double x = float_of(a);
+  const double y = float_of(b);
+  if (std::isnan(x) || std::isnan(y)) {
+    return std::isnan(x) && std::isnan(y) ? 0.0 : std::numeric_limits<double>::infinity();
+  }
+  return std::abs(toolface ? balcal::wrap_deg_180(x - y) : x - y);
+}
+
+/// The spacing of floats at angle `a` (degrees).
+double ulp_deg(const std::string& a) {
+  const float x = std::abs(float_of(a));
+  return std::isfinite(x) ? double(std::nextafter(x, std::numeric_limits<float>::infinity()) - x)
+                          : 0.0;
+}
+
+int compare(const char* path) {
+  // The angles come from each side's C library (glibc's atan2f and hypotf on the host, newlib's
+  // on the target), each within about an ulp of the true value: they agree within 1e-5°, or
+  // 2 ulp of the angle where float's spacing is coarser than 5e-6° (I ≥ 64°, T ≥ 64°).
+  constexpr double tolerance_deg = 1e-5;
+  constexpr double tolerance_ulp = 2;
+  std::ifstream file(path);
+  if (!file) {
+    std::fprintf(stderr, "firmware_host_cases: cannot read %s\n", path);
+    return 1;
+  }
+  std::vector<std::string> target;
+  bool ended = false;
+  for (std::string line; std::getline(file, line);) {
+    if (line.rfind("R ", 0) == 0) target.push_back(line);
+    if (line.rfind("END", 0) == 0) ended = true;
+  }
+  const std::vector<std::string> host = host_lines();
+  int failures = 0;
+  const auto fail = [&](const std::string& what, const std::string& h, const std::string& t) {
+    if (++failures <= 20) {
+      std::fprintf(stderr, "%s:\n  host:   %s\n  target: %s\n", what.c_str(), h.c_str(), t.c_str());
+    }
+  };
+  if (!ended) fail("the target's output has no END line (it stopped early)", "", "");
+  if (target.size() != host.size()) {
+    fail("the target wrote " + std::to_string(target.size()) + " results, the host " +
+             std::to_string(host.size()),
+         "", "");
+  }
+  std::array<int, balcal::firmware::entry_count> compared{}, same_i{}, same_t{};
+  std::array<double, balcal::firmware::entry_count> worst_i{}, worst_t{}, worst_i_ulp{},
+      worst_t_ulp{};
+  const std::size_t n = std::min(target.size(), host.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const Fields h = split(host[k]);
+    const Fields t = split(target[k]);
+    if (h.f.size() != t.f.size() || h.f.size() < 3 || h.f[1] != t.f[1] || h.f[2] != t.f[2]) {
+      fail("result " + std::to_string(k) + ": different case", host[k], target[k]);
+      continue;
+    }
+    if (h.f.size() != 10) {
+      if (host[k] != target[k]) fail("result " + std::to_string(k), host[k], target[k]);
+      continue;
+    }
+    // Same operations on both sides (the product C·M, the sector choice, the status): the same
+    // bits.
+    const bool same_vector =
+        same_float(h.f[3], t.f[3]) && same_float(h.f[4], t.f[4]) && same_float(h.f[5], t.f[5]);
+    if (!same_vector) fail("corrected vector not bit-identical", host[k], target[k]);
+    if (h.f[6] != t.f[6]) fail("different sector", host[k], target[k]);
+    if (h.f[9] != t.f[9]) fail("different status", host[k], target[k]);
+    const auto e = static_cast<std::size_t>(std::stoi(h.f[1]));
+    if (e >= compared.size()) {
+      fail("unknown entry", host[k], target[k]);
+      continue;
+    }
+    const double di = angle_difference(h.f[7], t.f[7], false);
+    const double dt = h.f[9] == "0" ? angle_difference(h.f[8], t.f[8], true) : 0.0;
+    if (!(di <= std::max(tolerance_deg, tolerance_ulp * ulp_deg(h.f[7])))) {
+      fail("inclination differs by more than max(1e-5 deg, 2 ulp)", host[k], target[k]);
+    }
+    if (!(dt <= std::max(tolerance_deg, tolerance_ulp * ulp_deg(h.f[8])))) {
+      fail("toolface differs by more than max(1e-5 deg, 2 ulp)", host[k], target[k]);
+    }
+    const double di_ulp = di / std::max(ulp_deg(h.f[7]), 1e-30);
+    const double dt_ulp = dt / std::max(ulp_deg(h.f[8]), 1e-30);
+    ++compared[e];
+    same_i[e] += same_float(h.f[7], t.f[7]) ? 1 : 0;
+    same_t[e] += same_float(h.f[8], t.f[8]) ? 1 : 0;
+    worst_i[e] = std::max(worst_i[e], di);
+    worst_t[e] = std::max(worst_t[e], dt);
+    worst_i_ulp[e] = std::max(worst_i_ulp[e], di_ulp);
+    worst_t_ulp[e] = std::max(worst_t_ulp[e], dt_ulp);
+  }
+  std::printf(
+      "entry          results  I bit-identical  T bit-identical  max |dI| (deg, ulp)  "
+      "max |dT| (deg, ulp)\n");
+  for (std::size_t e = 0; e < compared.size(); ++e) {
+    std::printf("%-14s %7d  %15d  %15d  %10.3g %8.2g  %10.3g %8.2g\n",
+                balcal::firmware::entry_names[e], compared[e], same_i[e], same_t[e], worst_i[e],
+                worst_i_ulp[e], worst_t[e], worst_t_ulp[e]);
+  }
+  if (failures > 0) {
+    std::fprintf(stderr, "firmware_host_cases: the target disagrees with the host (%d failures)\n",
+                 failures);
+    return 1;
+  }
+  std::printf(
+      "the target agrees with the host: %zu results, corrected vectors, sectors and "
+      "statuses bit-identical\n",
+      n);
+  return 0;
+}
+
+// --- precision ------------------------------------------------------------------------------
+
+int precision() {
+  // The near-vertical range: I from 0.05° to 5° in steps of 0.05°, T from 0° to 359.9° in steps
+  // of 0.1°: 360 000 readings per entry point, made in double and rounded to float.
+  const std::vector<balcal::Correction<double>> d = double_corrections();
+  const auto stored = stored_corrections();
+  std::printf(
+      "| entry point | max \\|dI\\| (°) | max \\|dT\\| (°) | at I (°) | sector differs |\n");
+  std::printf("|---|---|---|---|---|\n");
+  for (int e = 0; e < balcal::firmware::entry_count; ++e) {
+    std::optional<balcal::Correction<float>> cf;
+    if (e > 0) cf = balcal::firmware::make_correction(stored[static_cast<std::size_t>(e - 1)]);
+    double worst_i = 0;
+    double worst_t = 0;
+    double worst_t_at = 0;
+    long flips = 0;
+    for (int ii = 1; ii <= 100; ++ii) {
+      const double inc = 0.05 * ii;
+      for (int tt = 0; tt < 3600; ++tt) {
+        const balcal::Vector3<double> m = sensor(balcal::gravity_vector_deg(inc, 0.1 * tt));
+        const balcal::Vector3<float> mf = m.cast<float>();
+        balcal::AttitudeDeg<double> ad{};
+        balcal::AttitudeDeg<float> af{};
+        if (e == 0) {
+          ad = balcal::solve_attitude_deg(m);
+          af = balcal::solve_attitude_deg(mf);
+        } else {
+          const balcal::Correction<double>& c = d[static_cast<std::size_t>(e - 1)];
+          if (c.sector_of(m) != cf->sector_of(mf)) ++flips;
+          ad = balcal::solve_attitude_deg(c.apply(m));
+          af = balcal::solve_attitude_deg(cf->apply(mf));
+        }
+        if (!ad.toolface_valid() || !af.toolface_valid()) {
+          std::fprintf(stderr, "firmware_host_cases: toolface undefined at I = %g\n", inc);
+          return 1;
+        }
+        worst_i = std::max(worst_i, std::abs(double(af.inclination_deg) - ad.inclination_deg));
+        const double dt = std::abs(balcal::wrap_deg_180(double(af.toolface_deg) - ad.toolface_deg));
+        if (dt > worst_t) {
+          worst_t = dt;
+          worst_t_at = inc;
+        }
+      }
+    }
+    std::printf("| %s | %.2g | %.2g | %.2f | %ld of 360000 |\n", balcal::firmware::entry_names[e],
+                worst_i, worst_t, worst_t_at, flips);
+  }
+  return 0;
+}
+
+int usage() {
+  std::fprintf(stderr, "usage: firmware_host_cases data FILE | print | compare FILE | precision\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage();
+  const std::string command = argv[1];
+  if (command == "data" && argc == 3) return write_data(argv[2]);
+  if (command == "compare" && argc == 3) return compare(argv[2]);
+  if (command == "print" && argc == 2) {
+    for (const std::string& line : host_lines()) std::printf("%s\n", line.c_str());
+    return 0;
+  }
+  if (command == "precision" && argc == 2) return precision();
+  return usage();
+}

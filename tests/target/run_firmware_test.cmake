@@ -1,0 +1,116 @@
+# The Cortex-M4F firmware tests (docs/firmware.md), one step per ctest test:
+#
+#   cmake -DSTEP=build|images|qemu -DSOURCE_DIR=<repo> -DWORK=<dir> -DHOST_CASES=<firmware_host_cases>
+#         -DBALCAL=<balcal> -DSAMPLE=<data/sample_turntable.csv> [-DOPT=-O2] -P run_firmware_test.cmake
+#
+#   build   the cases (firmware_host_cases data), the generated firmware headers (balcal
+#           calibrate --format F, every F in `formats` below), then the cross build of
+#           tests/target/ (arm-none-eabi-g++, -Wdouble-promotion -Werror; its configure step
+#           proves that a promoted double fails the build)
+#   images  the image check (check_image.cmake) on the test program: no soft double, no heap,
+#           no exception tables; and on the negative controls, which it must reject
+#   qemu    the test program on QEMU's MPS2 AN386 (Cortex-M4), semihosting, with a timeout; its
+#           output compared with the host's float results (firmware_host_cases compare)
+foreach(var STEP SOURCE_DIR WORK)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run_firmware_test: ${var} not set")
+  endif()
+endforeach()
+if(NOT DEFINED OPT)
+  set(OPT -O2)
+endif()
+
+# The generated firmware headers compiled into the test program: one line per format (the
+# target build has a source per format, tests/target/generated_<format>.<ext>).
+set(formats cpp)
+
+set(build_dir ${WORK}/build)
+set(generated_dir ${WORK}/generated)
+
+function(require_program var name)
+  find_program(${var} ${name})
+  if(NOT ${var})
+    message(FATAL_ERROR "${name} not found: the firmware tests need Debian's gcc-arm-none-eabi, "
+                        "libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib and "
+                        "qemu-system-arm; scripts/bootstrap installs them")
+  endif()
+  set(${var} ${${var}} PARENT_SCOPE)
+endfunction()
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    list(JOIN ARGN " " text)
+    message(FATAL_ERROR "${what} failed (${rc}): ${text}\n${out}\n${err}")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+if(STEP STREQUAL "build")
+  foreach(var HOST_CASES BALCAL SAMPLE)
+    if(NOT DEFINED ${var})
+      message(FATAL_ERROR "run_firmware_test: ${var} not set")
+    endif()
+  endforeach()
+  require_program(arm_gxx arm-none-eabi-g++)
+  file(REMOVE_RECURSE ${WORK})
+  file(MAKE_DIRECTORY ${WORK}/cases ${generated_dir})
+  run("the cases" ${HOST_CASES} data ${WORK}/cases/firmware_cases_data.hpp)
+  set(generated_args "")
+  foreach(format IN LISTS formats)
+    string(TOUPPER ${format} upper)
+    set(header ${generated_dir}/calibration_${format}.h)
+    run("balcal calibrate --format ${format}" ${BALCAL} calibrate ${SAMPLE} --method LS
+        --format ${format})
+    file(WRITE ${header} "${run_output}")
+    list(APPEND generated_args -DBALCAL_TARGET_GENERATED_${upper}=${header})
+  endforeach()
+  run("configure of the firmware build" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/target
+      -B ${build_dir} -G Ninja -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/cmake/arm-none-eabi.cmake
+      -DBALCAL_TARGET_CASES_DIR=${WORK}/cases -DBALCAL_TARGET_OPT=${OPT} ${generated_args})
+  message(STATUS "${run_output}")
+  run("the firmware build" ${CMAKE_COMMAND} --build ${build_dir})
+  message(STATUS "firmware build done: ${build_dir}")
+elseif(STEP STREQUAL "images")
+  require_program(arm_nm arm-none-eabi-nm)
+  require_program(arm_readelf arm-none-eabi-readelf)
+  foreach(check IN ITEMS "firmware_test:clean" "firmware_negative_double:double"
+                         "firmware_negative_heap:heap")
+    string(REPLACE ":" ";" check ${check})
+    list(GET check 0 image)
+    list(GET check 1 expect)
+    run("the image check of ${image}" ${CMAKE_COMMAND} -DNM=${arm_nm} -DREADELF=${arm_readelf}
+        -DIMAGE=${build_dir}/${image}.elf -DEXPECT=${expect} -P ${SOURCE_DIR}/tests/target/check_image.cmake)
+    message(STATUS "${run_output}")
+  endforeach()
+elseif(STEP STREQUAL "qemu")
+  require_program(qemu qemu-system-arm)
+  if(NOT DEFINED HOST_CASES)
+    message(FATAL_ERROR "run_firmware_test: HOST_CASES not set")
+  endif()
+  # Semihosting output arrives on QEMU's stderr; a hang (a fault loop, an endless wait) ends at
+  # the timeout with a failure.
+  execute_process(COMMAND ${qemu} -M mps2-an386 -cpu cortex-m4 -nographic -monitor none
+                          -serial none -semihosting-config enable=on,target=native
+                          -kernel ${build_dir}/firmware_test.elf
+                  OUTPUT_VARIABLE out ERROR_FILE ${WORK}/target_output.txt RESULT_VARIABLE rc
+                  TIMEOUT 120)
+  file(READ ${WORK}/target_output.txt target_output)
+  if(NOT rc EQUAL 0)
+    string(SUBSTRING "${target_output}" 0 2000 head)
+    message(FATAL_ERROR "the firmware test program failed under QEMU (${rc}):\n${out}\n${head}")
+  endif()
+  foreach(format IN LISTS formats)
+    if(NOT target_output MATCHES "GENERATED ${format} ([0-9]+) inclinations")
+      message(FATAL_ERROR "the target did not run the correction of the generated ${format} header")
+    endif()
+    message(STATUS "generated ${format} header: ${CMAKE_MATCH_1} readings solved on the target")
+  endforeach()
+  string(REGEX MATCHALL "STACK [a-z_0-9]+ [0-9]+" stacks "${target_output}")
+  list(JOIN stacks "; " stacks)
+  message(STATUS "deepest stack per entry point on the target, bytes: ${stacks}")
+  run("the comparison with the host" ${HOST_CASES} compare ${WORK}/target_output.txt)
+  message(STATUS "${run_output}")
+else()
+  message(FATAL_ERROR "run_firmware_test: STEP must be build, images or qemu")
+endif()
