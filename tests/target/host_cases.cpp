@@ -345,14 +345,16 @@ int precision() {
   const std::vector<balcal::Correction<double>> d = double_corrections();
   const auto stored = stored_corrections();
   std::printf(
-      "| entry point | max \\|dI\\| (°) | max \\|dT\\| (°) | at I (°) | sector differs |\n");
-  std::printf("|---|---|---|---|---|\n");
+      "| entry point | max \\|dI\\| (°) | max \\|dT\\| (°) | at I (°) | float picks another "
+      "sector | max \\|dT\\| there (°) |\n");
+  std::printf("|---|---|---|---|---|---|\n");
   for (int e = 0; e < balcal::firmware::entry_count; ++e) {
     std::optional<balcal::Correction<float>> cf;
     if (e > 0) cf = balcal::firmware::make_correction(stored[static_cast<std::size_t>(e - 1)]);
     double worst_i = 0;
     double worst_t = 0;
     double worst_t_at = 0;
+    double worst_t_flipped = 0;
     long flips = 0;
     for (int ii = 1; ii <= 100; ++ii) {
       const double inc = 0.05 * ii;
@@ -361,12 +363,14 @@ int precision() {
         const balcal::Vector3<float> mf = m.cast<float>();
         balcal::AttitudeDeg<double> ad{};
         balcal::AttitudeDeg<float> af{};
+        bool flipped = false;
         if (e == 0) {
           ad = balcal::solve_attitude_deg(m);
           af = balcal::solve_attitude_deg(mf);
         } else {
           const balcal::Correction<double>& c = d[static_cast<std::size_t>(e - 1)];
-          if (c.sector_of(m) != cf->sector_of(mf)) ++flips;
+          flipped = c.sector_of(m) != cf->sector_of(mf);
+          flips += flipped ? 1 : 0;
           ad = balcal::solve_attitude_deg(c.apply(m));
           af = balcal::solve_attitude_deg(cf->apply(mf));
         }
@@ -376,14 +380,19 @@ int precision() {
         }
         worst_i = std::max(worst_i, std::abs(double(af.inclination_deg) - ad.inclination_deg));
         const double dt = std::abs(balcal::wrap_deg_180(double(af.toolface_deg) - ad.toolface_deg));
-        if (dt > worst_t) {
+        if (flipped) {
+          worst_t_flipped = std::max(worst_t_flipped, dt);
+        } else if (dt > worst_t) {
           worst_t = dt;
           worst_t_at = inc;
         }
       }
     }
-    std::printf("| %s | %.2g | %.2g | %.2f | %ld of 360000 |\n", balcal::firmware::entry_names[e],
-                worst_i, worst_t, worst_t_at, flips);
+    char flipped_text[32] = "";
+    if (flips > 0) std::snprintf(flipped_text, sizeof flipped_text, "%.2g", worst_t_flipped);
+    std::printf("| %s | %.2g | %.2g | %.2f | %ld of 360000 | %s |\n",
+                balcal::firmware::entry_names[e], worst_i, worst_t, worst_t_at, flips,
+                flipped_text);
   }
   return 0;
 }

@@ -21,7 +21,10 @@ volatile int status;
 }  // namespace
 
 extern "C" int firmware_main() {
-  const balcal::Vector3<float> m(input[0], input[1], input[2]);
+  const float x = input[0];
+  const float y = input[1];
+  const float z = input[2];
+  const balcal::Vector3<float> m(x, y, z);
   balcal::Correction<float> correction;
   if constexpr (entry != Entry::attitude) {
     const auto c = balcal::firmware::make_correction(
