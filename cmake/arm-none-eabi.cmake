@@ -21,7 +21,12 @@ set(CMAKE_SIZE ${balcal_arm_bin}/arm-none-eabi-size)
 # No host libraries, no test executables at configure time (they could not run).
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
-set(balcal_arm_cpu "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard")
+# The CPU flags, also as a list for projects that add them to their targets themselves (a
+# CMAKE_CXX_FLAGS given on the command line replaces the *_INIT values: tests/target/ does not
+# rely on them).
+set(BALCAL_ARM_CPU_FLAGS -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard)
+set(BALCAL_ARM_CXX_FLAGS ${BALCAL_ARM_CPU_FLAGS} -fno-exceptions -fno-rtti)
+list(JOIN BALCAL_ARM_CPU_FLAGS " " balcal_arm_cpu)
 set(CMAKE_C_FLAGS_INIT "${balcal_arm_cpu}")
 set(CMAKE_CXX_FLAGS_INIT "${balcal_arm_cpu} -fno-exceptions -fno-rtti")
 set(CMAKE_ASM_FLAGS_INIT "${balcal_arm_cpu}")

@@ -8,12 +8,12 @@
 #         [-DBALCAL_TARGET_GENERATED_C=<header of calibrate --format c>]
 #
 # Targets: firmware_test.elf (the QEMU test program, target_main.cpp), the negative controls
-# firmware_negative_double.elf and firmware_negative_heap.elf (which the image check must
-# reject), and, with `--target firmware_sizes`, one image per entry point plus a baseline.
+# firmware_negative_{double,heap,exceptions}.elf (which the image check must reject), and, with `--target firmware_sizes`, one image per entry point plus a baseline.
 cmake_minimum_required(VERSION 3.25)
 project(balcal_firmware LANGUAGES C CXX)
 
-if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR NOT CMAKE_SYSTEM_PROCESSOR STREQUAL "arm")
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR NOT CMAKE_SYSTEM_PROCESSOR STREQUAL "arm"
+   OR NOT BALCAL_ARM_CXX_FLAGS)
   message(FATAL_ERROR "tests/target is the Cortex-M4F build: configure it with "
                       "-DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake")
 endif()
@@ -47,10 +47,13 @@ set(CMAKE_EXECUTABLE_SUFFIX .elf)
 # Every firmware object: the scalar is float and no double may be promoted; -ffp-contract=off so
 # that C·M rounds as on the host (bit-identical; the host has no FMA in its baseline), which
 # fused multiply-adds (VFMA) would not give.
-set(balcal_target_flags ${BALCAL_TARGET_OPT} -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion
-    -ffunction-sections -fdata-sections -fstack-usage -ffp-contract=off)
-set(balcal_target_link_flags -nostartfiles -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
-    -Wl,--gc-sections)
+# (Measured: with -ffp-contract=fast the test image is 468 B smaller and most corrected vectors
+# differ from the host's in the last bit.) The CPU flags come from the toolchain's list, whatever
+# CMAKE_CXX_FLAGS says.
+set(balcal_target_flags ${BALCAL_ARM_CXX_FLAGS} ${BALCAL_TARGET_OPT} -Wall -Wextra -Wpedantic
+    -Werror -Wdouble-promotion -ffunction-sections -fdata-sections -fstack-usage -ffp-contract=off)
+set(balcal_target_link_flags ${BALCAL_ARM_CPU_FLAGS} -nostartfiles
+    -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld -Wl,--gc-sections)
 
 # The -Wdouble-promotion check itself must fire: a stray double promotion must fail the build.
 try_compile(balcal_promotion_compiles ${CMAKE_CURRENT_BINARY_DIR}/negative_promotion
@@ -67,7 +70,7 @@ endif()
 message(STATUS "negative control: an implicit double promotion fails the build (-Wdouble-promotion)")
 
 function(balcal_firmware_image name)
-  cmake_parse_arguments(ARG "EXCLUDE_FROM_ALL" "" "SOURCES;DEFINITIONS" ${ARGN})
+  cmake_parse_arguments(ARG "EXCLUDE_FROM_ALL" "" "SOURCES;DEFINITIONS;OPTIONS;LINK_OPTIONS" ${ARGN})
   if(ARG_EXCLUDE_FROM_ALL)
     add_executable(${name} EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/startup.cpp ${ARG_SOURCES})
   else()
@@ -78,8 +81,8 @@ function(balcal_firmware_image name)
   target_include_directories(${name} SYSTEM PRIVATE ${BALCAL_EIGEN_INCLUDE_DIR})
   target_compile_definitions(${name} PRIVATE NDEBUG ${BALCAL_TARGET_EIGEN_DEFINITIONS}
                              ${ARG_DEFINITIONS})
-  target_compile_options(${name} PRIVATE ${balcal_target_flags})
-  target_link_options(${name} PRIVATE ${balcal_target_link_flags}
+  target_compile_options(${name} PRIVATE ${balcal_target_flags} ${ARG_OPTIONS})
+  target_link_options(${name} PRIVATE ${balcal_target_link_flags} ${ARG_LINK_OPTIONS}
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
 
@@ -107,6 +110,12 @@ balcal_firmware_image(firmware_negative_double
 balcal_firmware_image(firmware_negative_heap
                       SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_control.cpp
                       DEFINITIONS BALCAL_NEGATIVE_CONTROL_HEAP=1)
+# With exceptions on (this image alone) and newlib's system-call stubs (libnosys), which a throw's
+# abort path needs to link.
+balcal_firmware_image(firmware_negative_exceptions
+                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_control.cpp
+                      DEFINITIONS BALCAL_NEGATIVE_CONTROL_EXCEPTIONS=1 OPTIONS -fexceptions
+                      LINK_OPTIONS --specs=nosys.specs)
 
 # One image per entry point (the names of firmware_path.hpp's Entry, read from it) and the
 # baseline: scripts/firmware-size.
@@ -121,6 +130,10 @@ add_custom_target(firmware_sizes)
 balcal_firmware_image(firmware_size_baseline EXCLUDE_FROM_ALL
                       SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp)
 add_dependencies(firmware_sizes firmware_size_baseline)
+balcal_firmware_image(firmware_size_make_correction EXCLUDE_FROM_ALL
+                      SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp
+                      DEFINITIONS BALCAL_FIRMWARE_SIZE_MAKE_CORRECTION=1)
+add_dependencies(firmware_sizes firmware_size_make_correction)
 foreach(entry IN LISTS balcal_entries)
   balcal_firmware_image(firmware_size_${entry} EXCLUDE_FROM_ALL
                         SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp

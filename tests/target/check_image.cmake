@@ -5,10 +5,11 @@
 #     .ARM.extab section, or an .ARM.exidx entry other than EXIDX_CANTUNWIND).
 #
 #   cmake -DNM=<arm-none-eabi-nm> -DREADELF=<arm-none-eabi-readelf> -DIMAGE=<file.elf>
-#         [-DEXPECT=clean|double|heap] -P check_image.cmake
+#         [-DEXPECT=clean|double|heap|exceptions] -P check_image.cmake
 #
-# EXPECT=clean (the default) fails on any finding; EXPECT=double or heap is a negative control:
-# it fails unless that kind of finding is made (the check would catch such code).
+# EXPECT=clean (the default) fails on any finding; EXPECT=double, heap or exceptions is a
+# negative control: it fails unless that kind of finding is made (the check would catch such
+# code).
 foreach(var NM READELF IMAGE)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "check_image: ${var} not set")
@@ -54,8 +55,8 @@ endif()
 execute_process(COMMAND ${READELF} -u ${IMAGE} OUTPUT_VARIABLE unwind)
 string(REPLACE "\n" ";" unwind "${unwind}")
 foreach(line IN LISTS unwind)
-  if(line MATCHES "^0x[0-9a-f]+ <([^>]*)>: (.*)$" AND NOT CMAKE_MATCH_2 MATCHES "cantunwind")
-    list(APPEND findings_exceptions "unwind entry for ${CMAKE_MATCH_1}")
+  if(line MATCHES "^(0x[0-9a-f]+ <[^>]*>): (.*)$" AND NOT CMAKE_MATCH_2 MATCHES "cantunwind")
+    list(APPEND findings_exceptions "unwind entry ${CMAKE_MATCH_1}")
   endif()
 endforeach()
 
@@ -75,7 +76,7 @@ if(EXPECT STREQUAL "clean")
                         "exception code, it has:${report}")
   endif()
   message(STATUS "${image_name}: no soft double, no heap, no exception tables")
-elseif(EXPECT STREQUAL "double" OR EXPECT STREQUAL "heap")
+elseif(EXPECT MATCHES "^(double|heap|exceptions)$")
   if(NOT findings_${EXPECT})
     message(FATAL_ERROR "${image_name}: negative control: the check found no ${EXPECT} code in an "
                         "image built to contain it (the check would miss it)")
@@ -83,5 +84,5 @@ elseif(EXPECT STREQUAL "double" OR EXPECT STREQUAL "heap")
   list(JOIN findings_${EXPECT} ", " text)
   message(STATUS "${image_name}: negative control caught, as it must: ${EXPECT}: ${text}")
 else()
-  message(FATAL_ERROR "check_image: EXPECT must be clean, double or heap")
+  message(FATAL_ERROR "check_image: EXPECT must be clean, double, heap or exceptions")
 endif()

@@ -75,7 +75,7 @@ elseif(STEP STREQUAL "images")
   require_program(arm_nm arm-none-eabi-nm)
   require_program(arm_readelf arm-none-eabi-readelf)
   foreach(check IN ITEMS "firmware_test:clean" "firmware_negative_double:double"
-                         "firmware_negative_heap:heap")
+                         "firmware_negative_heap:heap" "firmware_negative_exceptions:exceptions")
     string(REPLACE ":" ";" check ${check})
     list(GET check 0 image)
     list(GET check 1 expect)

@@ -81,6 +81,17 @@ extern "C" int firmware_main() {
       cases::readings, emit,
       [](Entry e) { Line().text("R ").integer(static_cast<int>(e)).text(" -1 invalid").write(); },
       MeasuredCall{});
+  // Rebuilding a correction from its stored matrices, on its own.
+  int make_correction_stack = 0;
+  for (const auto& stored : cases::stored) {
+    auto rebuild = [&] {
+      volatile bool made = balcal::firmware::make_correction(stored).has_value();
+      (void)made;
+    };
+    const int bytes = stack_bytes_of(rebuild);
+    if (bytes > make_correction_stack) make_correction_stack = bytes;
+  }
+  Line().text("STACK make_correction ").integer(make_correction_stack).write();
   for (int e = 0; e < balcal::firmware::entry_count; ++e) {
     Line()
         .text("STACK ")
