@@ -50,15 +50,21 @@ set(CMAKE_EXECUTABLE_SUFFIX .elf)
 # (Measured: with -ffp-contract=fast the test image is 468 B smaller and most corrected vectors
 # differ from the host's in the last bit.) The CPU flags come from the toolchain's list, whatever
 # CMAKE_CXX_FLAGS says.
-set(balcal_target_flags ${BALCAL_ARM_CXX_FLAGS} ${BALCAL_TARGET_OPT} -Wall -Wextra -Wpedantic
+set(balcal_target_flags ${BALCAL_ARM_CPU_FLAGS} ${BALCAL_TARGET_OPT} -Wall -Wextra -Wpedantic
     -Werror -Wdouble-promotion -ffunction-sections -fdata-sections -fstack-usage -ffp-contract=off)
-set(balcal_target_link_flags ${BALCAL_ARM_CPU_FLAGS} -nostartfiles
+list(REMOVE_ITEM BALCAL_ARM_CXX_FLAGS ${BALCAL_ARM_CPU_FLAGS})  # -fno-exceptions -fno-rtti
+set(balcal_target_cxx_flags ${BALCAL_ARM_CXX_FLAGS})
+# newlib-nano (--specs=nano.specs): its reentrancy structure, which libm's errno brings, is
+# 136 B of RAM instead of full newlib's 1104 B (measured on the attitude image); nothing else of
+# the C library is linked.
+set(balcal_target_link_flags ${BALCAL_ARM_CPU_FLAGS} -nostartfiles --specs=nano.specs
     -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld -Wl,--gc-sections)
 
 # The -Wdouble-promotion check itself must fire: a stray double promotion must fail the build.
 try_compile(balcal_promotion_compiles ${CMAKE_CURRENT_BINARY_DIR}/negative_promotion
             SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/negative_promotion.cpp
-            COMPILE_DEFINITIONS ${balcal_target_flags} OUTPUT_VARIABLE balcal_promotion_output)
+            COMPILE_DEFINITIONS ${balcal_target_flags} ${balcal_target_cxx_flags}
+            OUTPUT_VARIABLE balcal_promotion_output)
 if(balcal_promotion_compiles)
   message(FATAL_ERROR "negative control: negative_promotion.cpp compiled with -Wdouble-promotion "
                       "-Werror; the firmware build would not catch a promoted double")
@@ -81,7 +87,8 @@ function(balcal_firmware_image name)
   target_include_directories(${name} SYSTEM PRIVATE ${BALCAL_EIGEN_INCLUDE_DIR})
   target_compile_definitions(${name} PRIVATE NDEBUG ${BALCAL_TARGET_EIGEN_DEFINITIONS}
                              ${ARG_DEFINITIONS})
-  target_compile_options(${name} PRIVATE ${balcal_target_flags} ${ARG_OPTIONS})
+  target_compile_options(${name} PRIVATE ${balcal_target_flags}
+                         $<$<COMPILE_LANGUAGE:CXX>:${balcal_target_cxx_flags}> ${ARG_OPTIONS})
   target_link_options(${name} PRIVATE ${balcal_target_link_flags} ${ARG_LINK_OPTIONS}
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
@@ -96,6 +103,9 @@ foreach(format_source IN ITEMS "CPP=generated_cpp.cpp" "C=generated_c.c")
   list(GET pair 1 source)
   if(BALCAL_TARGET_GENERATED_${format})
     list(APPEND balcal_test_sources ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+    # A header of constants alone: C warns of unused static const data, C++ does not.
+    set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/${source} PROPERTIES COMPILE_OPTIONS
+                                -Wno-unused-const-variable)
     list(APPEND balcal_test_definitions
          "BALCAL_TARGET_GENERATED_${format}=\"${BALCAL_TARGET_GENERATED_${format}}\"")
   endif()

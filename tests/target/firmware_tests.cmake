@@ -21,7 +21,10 @@ target_include_directories(firmware_host_cases PRIVATE ${CMAKE_CURRENT_LIST_DIR}
 target_link_libraries(firmware_host_cases PRIVATE balcal::balcal balcal_core_instances
                       balcal_warnings)
 
-set(balcal_firmware_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+# The firmware build uses the main build's Eigen headers.
+get_target_property(balcal_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET balcal_eigen_include 0 balcal_eigen_include)
+set(balcal_firmware_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DEIGEN_INCLUDE=${balcal_eigen_include}
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/firmware -DHOST_CASES=$<TARGET_FILE:firmware_host_cases>
     -DBALCAL=$<TARGET_FILE:balcal_cli> -DSAMPLE=${PROJECT_SOURCE_DIR}/data/sample_turntable.csv)
 foreach(step IN ITEMS build images qemu)

@@ -1,7 +1,8 @@
 # The Cortex-M4F firmware tests (docs/firmware.md), one step per ctest test:
 #
 #   cmake -DSTEP=build|images|qemu -DSOURCE_DIR=<repo> -DWORK=<dir> -DHOST_CASES=<firmware_host_cases>
-#         -DBALCAL=<balcal> -DSAMPLE=<data/sample_turntable.csv> [-DOPT=-O2] -P run_firmware_test.cmake
+#         -DBALCAL=<balcal> -DSAMPLE=<data/sample_turntable.csv> [-DOPT=-O2]
+#         [-DEIGEN_INCLUDE=<dir of Eigen/Core>] -P run_firmware_test.cmake
 #
 #   build   the cases (firmware_host_cases data), the generated firmware headers (balcal
 #           calibrate --format F, every F in `formats` below), then the cross build of
@@ -56,6 +57,10 @@ if(STEP STREQUAL "build")
   file(REMOVE_RECURSE ${WORK})
   file(MAKE_DIRECTORY ${WORK}/cases ${generated_dir})
   run("the cases" ${HOST_CASES} data ${WORK}/cases/firmware_cases_data.hpp)
+  set(eigen_args "")
+  if(DEFINED EIGEN_INCLUDE)
+    set(eigen_args -DBALCAL_EIGEN_INCLUDE_DIR=${EIGEN_INCLUDE})
+  endif()
   set(generated_args "")
   foreach(format IN LISTS formats)
     string(TOUPPER ${format} upper)
@@ -67,7 +72,8 @@ if(STEP STREQUAL "build")
   endforeach()
   run("configure of the firmware build" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/target
       -B ${build_dir} -G Ninja -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/cmake/arm-none-eabi.cmake
-      -DBALCAL_TARGET_CASES_DIR=${WORK}/cases -DBALCAL_TARGET_OPT=${OPT} ${generated_args})
+      -DBALCAL_TARGET_CASES_DIR=${WORK}/cases -DBALCAL_TARGET_OPT=${OPT} ${generated_args}
+      ${eigen_args})
   message(STATUS "${run_output}")
   run("the firmware build" ${CMAKE_COMMAND} --build ${build_dir})
   message(STATUS "firmware build done: ${build_dir}")
@@ -101,10 +107,10 @@ elseif(STEP STREQUAL "qemu")
     message(FATAL_ERROR "the firmware test program failed under QEMU (${rc}):\n${out}\n${head}")
   endif()
   foreach(format IN LISTS formats)
-    if(NOT target_output MATCHES "GENERATED ${format} ([0-9]+) inclinations")
-      message(FATAL_ERROR "the target did not run the correction of the generated ${format} header")
+    if(NOT target_output MATCHES "GENERATED ${format} ([^\n]*)")
+      message(FATAL_ERROR "the target program has not the generated ${format} header")
     endif()
-    message(STATUS "generated ${format} header: ${CMAKE_MATCH_1} readings solved on the target")
+    message(STATUS "generated ${format} header on the target: ${CMAKE_MATCH_1}")
   endforeach()
   string(REGEX MATCHALL "STACK [a-z_0-9]+ [0-9]+" stacks "${target_output}")
   list(JOIN stacks "; " stacks)

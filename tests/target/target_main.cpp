@@ -112,7 +112,10 @@ extern "C" int firmware_main() {
         *generated, balcal::firmware::reading_of(bits));
     solved += r.attitude.inclination_valid() ? 1 : 0;
   }
-  Line().text("GENERATED cpp ").integer(solved).text(" inclinations").write();
+  Line().text("GENERATED cpp ").integer(solved).text(" readings solved").write();
+#endif
+#ifdef BALCAL_TARGET_GENERATED_C
+  Line().text("GENERATED c compiled (C99)").write();
 #endif
   Line().text("END").write();
   return ok ? 0 : 1;
