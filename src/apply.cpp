@@ -1,24 +1,27 @@
 /// \file apply.cpp
-/// `balcal apply`: block-wise reader of survey logs, the batch solve and the output CSV
-/// (docs/apply.md).
+/// `balcal apply`: the survey-log reader, the batch solve and the output CSV, in pieces of the
+/// log parsed, solved and formatted in parallel (csv_pieces.hpp; docs/apply.md).
 
 #include "apply.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <exception>
 #include <istream>
-#include <iterator>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string_view>
-#include <thread>
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include "balcal/batch.hpp"
 #include "csv_fields.hpp"
+#include "csv_pieces.hpp"
 #include "input_error.hpp"
 
 namespace balcal::app {
@@ -31,79 +34,59 @@ using csv::parse_number;
 using csv::quote;
 using csv::split;
 
-/// One block of rows: readings and, per row, the kept fields joined as "k1,k2,...,".
-struct Block {
-  std::vector<double> ax, ay, az;
-  std::string kept;
-  std::vector<std::size_t> kept_end;  ///< end offset of each row's kept text in `kept`
-
-  void clear() {
-    ax.clear();
-    ay.clear();
-    az.clear();
-    kept.clear();
-    kept_end.clear();
-  }
-  [[nodiscard]] std::size_t size() const noexcept { return ax.size(); }
+/// Where the log's columns are: the header's fields, ax/ay/az and the --keep columns.
+struct Layout {
+  std::vector<std::string> names;             ///< the header's fields, trimmed
+  std::array<std::size_t, 3> required{};      ///< field index of ax, ay, az
+  std::array<std::size_t, 3> order{0, 1, 2};  ///< ax, ay, az (indices into required) in file order
+  std::vector<std::size_t> keep;  ///< field index of each --keep column, in --keep order
 };
 
-/// Streams a log: the header on construction, then blocks of rows. Throws InputError.
-class LogReader {
+/// Reads the header (the first line that is not a comment or blank) with std::getline, leaving
+/// `in` at the first data line. Throws InputError.
+class LogHeader {
  public:
-  LogReader(std::istream& in, const std::string& source, const std::vector<std::string>& keep)
-      : in_(in), source_(source) {
-    if (!next_content_line())
-      throw InputError(source_, 0, "",
-                       "no header row (the file is empty or holds only comments and blank lines)");
-    header_line_ = line_no_;
-    split(line_, fields_);
-    names_.assign(fields_.begin(), fields_.end());
-    map_header(keep);
+  LogHeader(std::istream& in, const std::string& source, const std::vector<std::string>& keep)
+      : source_(source) {
+    std::string raw;
+    for (;;) {
+      if (!std::getline(in, raw)) {
+        if (in.bad())
+          throw InputError(source_, 0, "", "read error after line " + std::to_string(line_));
+        throw InputError(
+            source_, 0, "",
+            "no header row (the file is empty or holds only comments and blank lines)");
+      }
+      ++line_;
+      const csv::Line classified = csv::classify_line(raw, line_, source_);
+      if (classified.kind != csv::Line::Kind::content) continue;
+      std::vector<std::string_view> fields;
+      split(classified.text, fields);
+      layout_.names.assign(fields.begin(), fields.end());
+      map_header(fields, keep);
+      return;
+    }
   }
 
-  /// Appends up to `max_rows` rows to `b` (cleared first), fewer once their kept text passes
-  /// max_block_kept_bytes (wide kept columns must not grow a block without bound); returns false
-  /// at the end of the file.
-  bool read_block(Block& b, std::size_t max_rows) {
-    b.clear();
-    while (b.size() < max_rows && b.kept.size() < max_block_kept_bytes && next_content_line())
-      parse_row(b);
-    if (b.size() == 0 && rows_ == 0)
-      throw InputError(source_, header_line_, "",
-                       "no data rows (the header is the last line that is not a comment or blank)");
-    return b.size() > 0;
-  }
-
-  [[nodiscard]] std::size_t rows() const noexcept { return rows_; }
+  [[nodiscard]] const Layout& layout() const noexcept { return layout_; }
+  /// 1-based line of the header: the lines before the first data line.
+  [[nodiscard]] long line() const noexcept { return line_; }
 
  private:
-  /// Advances to the next line that is neither blank nor a comment; false at the end.
-  bool next_content_line() {
-    while (std::getline(in_, raw_)) {
-      ++line_no_;
-      const csv::Line classified = csv::classify_line(raw_, line_no_, source_);
-      if (classified.kind != csv::Line::Kind::content) continue;
-      line_ = classified.text;
-      return true;
-    }
-    if (in_.bad())
-      throw InputError(source_, 0, "", "read error after line " + std::to_string(line_no_));
-    return false;
-  }
-
   [[nodiscard]] std::string header_list() const {
     std::string s;
-    for (std::size_t i = 0; i < names_.size(); ++i) s += (i ? ", " : "") + quote(names_[i]);
+    for (std::size_t i = 0; i < layout_.names.size(); ++i)
+      s += (i ? ", " : "") + quote(layout_.names[i]);
     return s;
   }
 
   [[nodiscard]] std::size_t find_unique(const std::string& name) const {
     constexpr auto kNone = static_cast<std::size_t>(-1);
     std::size_t found = kNone;
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      if (names_[i] != name) continue;
+    for (std::size_t i = 0; i < layout_.names.size(); ++i) {
+      if (layout_.names[i] != name) continue;
       if (found != kNone)
-        throw InputError(source_, header_line_, name,
+        throw InputError(source_, line_, name,
                          "duplicated column (fields " + std::to_string(found + 1) + " and " +
                              std::to_string(i + 1) + " of the header)");
       found = i;
@@ -111,90 +94,97 @@ class LogReader {
     return found;
   }
 
-  void map_header(const std::vector<std::string>& keep) {
+  void map_header(const std::vector<std::string_view>& fields,
+                  const std::vector<std::string>& keep) {
     constexpr auto kNone = static_cast<std::size_t>(-1);
+    const std::vector<std::string>& names = layout_.names;
     for (std::size_t r = 0; r < kRequired.size(); ++r) {
       const std::string name(kRequired[r]);
-      required_[r] = find_unique(name);
-      if (required_[r] != kNone) continue;
+      layout_.required[r] = find_unique(name);
+      if (layout_.required[r] != kNone) continue;
       bool numeric = true;
-      for (const auto f : fields_) {
+      for (const auto f : fields) {
         double v = 0;
         if (parse_number(f, v) != csv::NumberStatus::ok) numeric = false;
       }
       if (numeric)
-        throw InputError(source_, header_line_, "",
+        throw InputError(source_, line_, "",
                          "no header row: the first line that is not a comment or blank holds "
                          "numbers; it must name the columns ax, ay, az");
       std::string message =
           "missing required column (required: ax, ay, az; the header has " + header_list() + ")";
-      if (names_.size() == 1 &&
-          (names_[0].find(';') != std::string::npos || names_[0].find('\t') != std::string::npos))
+      if (names.size() == 1 &&
+          (names[0].find(';') != std::string::npos || names[0].find('\t') != std::string::npos))
         message += "; the field separator must be a comma, not a semicolon or tab";
-      throw InputError(source_, header_line_, name, message);
+      throw InputError(source_, line_, name, message);
     }
+    std::sort(layout_.order.begin(), layout_.order.end(), [this](std::size_t a, std::size_t c) {
+      return layout_.required[a] < layout_.required[c];
+    });
     for (const std::string& k : keep) {
       const std::size_t i = find_unique(k);
       if (i == kNone)
-        throw InputError(source_, header_line_, k,
+        throw InputError(source_, line_, k,
                          "--keep names a column the header does not have (the header has " +
                              header_list() + ")");
-      keep_.push_back(i);
+      layout_.keep.push_back(i);
     }
   }
 
-  void parse_row(Block& b) {
-    split(line_, fields_);
-    if (fields_.size() != names_.size()) {
-      const std::string column = fields_.size() < names_.size() ? names_[fields_.size()] : "";
-      throw InputError(source_, line_no_, column,
-                       std::string(fields_.size() < names_.size() ? "too few" : "too many") +
-                           " fields: expected " + std::to_string(names_.size()) +
-                           " (as in the header), found " + std::to_string(fields_.size()));
-    }
-    // Required fields in file order, so the first bad one of the row is reported.
-    std::array<double, 3> v{};
-    std::array<std::size_t, 3> order{0, 1, 2};
-    std::sort(order.begin(), order.end(),
-              [this](std::size_t a, std::size_t c) { return required_[a] < required_[c]; });
-    for (const std::size_t r : order) {
-      const std::string_view f = fields_[required_[r]];
-      const auto fail = [&](const std::string& message) {
-        throw InputError(source_, line_no_, std::string(kRequired[r]),
-                         "field " + std::to_string(required_[r] + 1) + ": " + message);
-      };
-      if (const std::string error = csv::number_error(parse_number(f, v[r]), f); !error.empty())
-        fail(error);
-    }
-    b.ax.push_back(v[0]);
-    b.ay.push_back(v[1]);
-    b.az.push_back(v[2]);
-    for (const std::size_t k : keep_) {
-      b.kept.append(fields_[k]);
-      b.kept.push_back(',');
-    }
-    b.kept_end.push_back(b.kept.size());
-    ++rows_;
-  }
-
-  std::istream& in_;
   const std::string& source_;
-  std::string raw_;
-  std::string_view line_;
-  std::vector<std::string_view> fields_;
-  std::vector<std::string> names_;
-  std::array<std::size_t, 3> required_{};
-  std::vector<std::size_t> keep_;
-  long line_no_ = 0;
-  long header_line_ = 0;
-  std::size_t rows_ = 0;
+  Layout layout_;
+  long line_ = 0;
 };
 
-[[nodiscard]] unsigned thread_count(unsigned requested) noexcept {
-  if (requested != 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : hw;
+/// Parses one data line (a content line after the header): ax, ay, az into `v`, the --keep
+/// fields appended to `kept` (views into `line`). Throws InputError naming line `line_no`.
+void parse_row(std::string_view line, long line_no, const Layout& layout, const std::string& source,
+               std::vector<std::string_view>& fields, std::array<double, 3>& v,
+               std::vector<std::string_view>& kept) {
+  split(line, fields);
+  const std::vector<std::string>& names = layout.names;
+  if (fields.size() != names.size()) {
+    const std::string column = fields.size() < names.size() ? names[fields.size()] : "";
+    throw InputError(source, line_no, column,
+                     std::string(fields.size() < names.size() ? "too few" : "too many") +
+                         " fields: expected " + std::to_string(names.size()) +
+                         " (as in the header), found " + std::to_string(fields.size()));
+  }
+  // Required fields in file order, so the first bad one of the row is reported.
+  for (const std::size_t r : layout.order) {
+    const std::string_view f = fields[layout.required[r]];
+    const csv::NumberStatus status = parse_number(f, v[r]);
+    if (status == csv::NumberStatus::ok) continue;
+    throw InputError(
+        source, line_no, std::string(kRequired[r]),
+        "field " + std::to_string(layout.required[r] + 1) + ": " + csv::number_error(status, f));
+  }
+  for (const std::size_t k : layout.keep) kept.push_back(fields[k]);
 }
+
+/// A growing byte buffer written through raw pointers (no back-insert iterator, no zero fill).
+class TextBuffer {
+ public:
+  /// Where to write up to `n` more bytes; commit() then says where the writing ended.
+  [[nodiscard]] char* room(std::size_t n) {
+    if (size_ + n > capacity_) {
+      const std::size_t capacity = std::max(size_ + n, 2 * capacity_);
+      auto grown = std::make_unique_for_overwrite<char[]>(capacity);
+      if (size_ > 0) std::memcpy(grown.get(), data_.get(), size_);
+      data_ = std::move(grown);
+      capacity_ = capacity;
+    }
+    return data_.get() + size_;
+  }
+  void commit(const char* end) noexcept { size_ = static_cast<std::size_t>(end - data_.get()); }
+  void clear() noexcept { size_ = 0; }
+  [[nodiscard]] std::string_view view() const noexcept { return {data_.get(), size_}; }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  std::size_t size_ = 0;
+  std::size_t capacity_ = 0;
+};
 
 /// A finite reading in Scalar: beyond float's range it becomes ±∞ (reported non_finite_input)
 /// instead of an out-of-range conversion, which is undefined behaviour.
@@ -206,46 +196,182 @@ template <class Scalar>
   return static_cast<Scalar>(v);
 }
 
-/// Solves one block in Scalar and appends its output rows to `text`.
+/// Most bytes the shortest form of a double or float takes ("-2.2250738585072014e-308": 24).
+constexpr std::size_t kMaxNumberChars = 32;
+
+/// Writes the shortest text that reads back to `v` at `p` (fmt's "{}", Dragonbox, as
+/// format_shortest() in report.hpp: fixed notation from 10⁻⁴ to 10¹⁶, else an exponent); returns
+/// its end.
 template <class Scalar>
-void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
-                      const BatchSolver& solver, const balcal::ParallelOptions& parallel,
-                      std::vector<Scalar>& work, std::vector<balcal::AttitudeStatus>& status,
-                      std::string& text) {
-  const std::size_t n = b.size();
-  work.resize(5 * n);
-  status.resize(n);
-  Scalar* const x = work.data();
-  Scalar* const y = x + n;
-  Scalar* const z = y + n;
-  Scalar* const inc = z + n;
-  Scalar* const tf = inc + n;
+[[nodiscard]] char* put_shortest(char* p, Scalar v) {
+  return fmt::format_to(p, FMT_COMPILE("{}"), v);
+}
+
+/// What a piece's thread keeps between pieces: the rows of one solve and their results.
+template <class Scalar>
+struct Workspace {
+  std::vector<std::string_view> fields;
+  std::vector<std::string_view> kept;  ///< the --keep fields of the rows, row after row
+  std::vector<Scalar> x, y, z, inc, tf;
+  std::vector<balcal::AttitudeStatus> status;
+};
+
+/// One piece's results, taken in file order by the calling thread.
+struct PieceResult {
+  long lines = 0;             ///< lines of the piece (all kinds)
+  std::size_t rows = 0;       ///< data rows
+  long bad_line = -1;         ///< 0-based line of the piece that failed to parse; −1: none
+  std::string_view bad_text;  ///< that line
+  std::exception_ptr error;   ///< what parsing it threw
+  TextBuffer text;            ///< the output rows
+};
+
+/// What the pieces share: the header's layout, the solver and the correction (null: only
+/// validate).
+template <class Scalar>
+struct Job {
+  const std::string& source;
+  const Layout& layout;
+  const BatchSolver& solver;
+  const balcal::Correction<Scalar>* correction;
+  std::size_t batch_rows;
+};
+
+/// Solves the rows gathered in `w` and appends their output lines to `text`; empties `w`.
+template <class Scalar>
+void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& text) {
+  const std::size_t n = w.x.size();
+  if (n == 0) return;
+  w.inc.resize(n);
+  w.tf.resize(n);
+  w.status.resize(n);
+  (void)job.solver.solve(
+      *job.correction,
+      balcal::VectorColumns<Scalar>{{w.x.data(), n}, {w.y.data(), n}, {w.z.data(), n}},
+      balcal::AttitudeColumns<Scalar>{{w.inc.data(), n}, {w.tf.data(), n}, {w.status.data(), n}});
+  const std::size_t keep = job.layout.keep.size();
+  std::size_t bound = 0;
+  for (const std::string_view k : w.kept) bound += k.size() + 1;
+  bound += n * (2 * kMaxNumberChars + 2 + std::string_view("toolface_undefined\n").size());
+  char* p = text.room(bound);
+  const std::string_view* kept = w.kept.data();
   for (std::size_t i = 0; i < n; ++i) {
-    x[i] = to_scalar<Scalar>(b.ax[i]);
-    y[i] = to_scalar<Scalar>(b.ay[i]);
-    z[i] = to_scalar<Scalar>(b.az[i]);
-  }
-  (void)solver.solve_parallel<Scalar>(
-      parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},
-      balcal::AttitudeColumns<Scalar>{{inc, n}, {tf, n}, {status.data(), n}});
-  // max_digits10: 17 for double, 9 for float (reads back to the same value).
-  constexpr int digits = std::numeric_limits<Scalar>::max_digits10;
-  auto it = std::back_inserter(text);
-  std::size_t begin = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    text.append(b.kept, begin, b.kept_end[i] - begin);
-    begin = b.kept_end[i];
-    const balcal::AttitudeStatus s = status[i];
+    for (std::size_t k = 0; k < keep; ++k, ++kept) {
+      std::memcpy(p, kept->data(), kept->size());
+      p += kept->size();
+      *p++ = ',';
+    }
+    const balcal::AttitudeStatus s = w.status[i];
     // Angles that mean nothing are empty fields, never "nan" or a placeholder 0.
-    const bool inc_valid =
-        s == balcal::AttitudeStatus::ok || s == balcal::AttitudeStatus::toolface_undefined;
-    if (inc_valid) fmt::format_to(it, "{:.{}g}", inc[i], digits);
-    text.push_back(',');
-    if (s == balcal::AttitudeStatus::ok) fmt::format_to(it, "{:.{}g}", tf[i], digits);
-    text.push_back(',');
-    text.append(status_name(s));
-    text.push_back('\n');
+    if (s == balcal::AttitudeStatus::ok || s == balcal::AttitudeStatus::toolface_undefined)
+      p = put_shortest(p, w.inc[i]);
+    *p++ = ',';
+    if (s == balcal::AttitudeStatus::ok) p = put_shortest(p, w.tf[i]);
+    *p++ = ',';
+    const std::string_view name = status_name(s);
+    std::memcpy(p, name.data(), name.size());
+    p += name.size();
+    *p++ = '\n';
   }
+  text.commit(p);
+  w.x.clear();
+  w.y.clear();
+  w.z.clear();
+  w.kept.clear();
+}
+
+/// Parses, solves and formats one piece. A line that fails to parse stops the piece: the line
+/// and the exception are kept for the calling thread, which knows the line's number.
+template <class Scalar>
+void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view text,
+               PieceResult& result) noexcept {
+  result.lines = 0;
+  result.rows = 0;
+  result.bad_line = -1;
+  result.error = nullptr;
+  result.text.clear();
+  // Any line number but 1 (only line 1 may hold a byte-order mark; data lines come after the
+  // header): the real number is put into a message only on the calling thread.
+  constexpr long kDataLine = 2;
+  std::array<double, 3> v{};
+  try {
+    w.x.clear();
+    w.y.clear();
+    w.z.clear();
+    w.kept.clear();
+    while (!text.empty()) {
+      const std::size_t end = text.find('\n');
+      const std::string_view raw = text.substr(0, end);
+      text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+      ++result.lines;
+      try {
+        const csv::Line line = csv::classify_line(raw, kDataLine, job.source);
+        if (line.kind != csv::Line::Kind::content) continue;
+        parse_row(line.text, kDataLine, job.layout, job.source, w.fields, v, w.kept);
+      } catch (...) {
+        result.bad_line = result.lines - 1;
+        result.bad_text = raw;
+        result.error = std::current_exception();
+        return;
+      }
+      ++result.rows;
+      if (job.correction == nullptr) {
+        w.kept.clear();
+        continue;
+      }
+      w.x.push_back(to_scalar<Scalar>(v[0]));
+      w.y.push_back(to_scalar<Scalar>(v[1]));
+      w.z.push_back(to_scalar<Scalar>(v[2]));
+      if (w.x.size() >= job.batch_rows) solve_and_format(job, w, result.text);
+    }
+    if (job.correction != nullptr) solve_and_format(job, w, result.text);
+  } catch (...) {  // out of memory
+    result.bad_line = result.lines;
+    result.bad_text = {};
+    result.error = std::current_exception();
+  }
+}
+
+/// The whole log after its header: pieces in parallel, their output written in file order.
+/// Returns the number of data rows. Throws InputError at the first bad line of the file.
+template <class Scalar>
+std::size_t run_log(std::istream& in, const LogHeader& header, const Job<Scalar>& job,
+                    unsigned threads, std::ostream* out) {
+  csv::PieceOptions options;
+  options.threads = csv::reader_threads(threads);
+  std::vector<Workspace<Scalar>> workspaces(options.threads);
+  std::vector<PieceResult> results(2 * options.pieces_per_chunk);
+  long lines = header.line();  // lines before the current chunk
+  std::size_t rows = 0;
+  const auto work = [&](unsigned worker, std::size_t slot, std::string_view text) {
+    run_piece(job, workspaces[worker], text, results[slot]);
+  };
+  const auto commit = [&](std::size_t first, std::size_t count) {
+    for (std::size_t k = first; k < first + count; ++k) {
+      PieceResult& r = results[k];
+      if (r.error) {
+        // The same parse again with the line's number, for the message; an error that does not
+        // come back (out of memory) is thrown as it was.
+        const long line_no = lines + r.bad_line + 1;
+        std::vector<std::string_view> fields, kept;
+        std::array<double, 3> v{};
+        const csv::Line line = csv::classify_line(r.bad_text, line_no, job.source);
+        if (line.kind == csv::Line::Kind::content)
+          parse_row(line.text, line_no, job.layout, job.source, fields, v, kept);
+        std::rethrow_exception(r.error);
+      }
+      lines += r.lines;
+      rows += r.rows;
+      if (out != nullptr)
+        out->write(r.text.view().data(), static_cast<std::streamsize>(r.text.view().size()));
+    }
+  };
+  if (!csv::read_pieces(in, options, work, commit))
+    throw InputError(job.source, 0, "", "read error after line " + std::to_string(lines));
+  if (rows == 0)
+    throw InputError(job.source, header.line(), "",
+                     "no data rows (the header is the last line that is not a comment or blank)");
+  return rows;
 }
 
 }  // namespace
@@ -261,18 +387,16 @@ const char* status_name(balcal::AttitudeStatus s) noexcept {
 }
 
 std::size_t validate_log(std::istream& in, const std::string& source, const ApplyOptions& options) {
-  LogReader reader(in, source, options.keep);
-  Block block;
-  while (reader.read_block(block, options.block_rows)) {
-  }
-  return reader.rows();
+  const LogHeader header(in, source, options.keep);
+  const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
+  const Job<double> job{source, header.layout(), solver, nullptr, 1};
+  return run_log(in, header, job, options.threads, nullptr);
 }
 
 std::size_t apply_log(std::istream& in, const std::string& source,
                       const balcal::Correction<double>& correction, const ApplyOptions& options,
                       std::ostream& out) {
-  LogReader reader(in, source, options.keep);
-  const balcal::ParallelOptions parallel{thread_count(options.threads)};
+  const LogHeader header(in, source, options.keep);
   const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
   std::optional<balcal::Correction<float>> correction_f;
   if (options.scalar == ApplyScalar::f32) correction_f = to_float_correction(correction);
@@ -282,20 +406,12 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   text.append("inclination_deg,toolface_deg,status\n");
   out << text;
 
-  Block block;
-  std::vector<double> work_d;
-  std::vector<float> work_f;
-  std::vector<balcal::AttitudeStatus> status;
-  while (reader.read_block(block, options.block_rows == 0 ? 1 : options.block_rows)) {
-    text.clear();
-    if (correction_f) {
-      solve_and_format(block, *correction_f, solver, parallel, work_f, status, text);
-    } else {
-      solve_and_format(block, correction, solver, parallel, work_d, status, text);
-    }
-    out << text;
-  }
-  return reader.rows();
+  const std::size_t batch = std::max<std::size_t>(options.block_rows, 1);
+  if (correction_f)
+    return run_log(in, header, Job<float>{source, header.layout(), solver, &*correction_f, batch},
+                   options.threads, &out);
+  return run_log(in, header, Job<double>{source, header.layout(), solver, &correction, batch},
+                 options.threads, &out);
 }
 
 balcal::Correction<float> to_float_correction(const balcal::Correction<double>& c) {

@@ -2,8 +2,10 @@
 /// \file apply.hpp
 /// `balcal apply` (docs/apply.md): replays a survey log of raw readings (columns ax, ay, az in
 /// the calibration's unit) through a Correction and writes inclination, toolface (degrees) and
-/// the solve status per row. The log is read in blocks, so memory is bounded by the block size,
-/// not by the file.
+/// the solve status per row. The log is read in chunks of whole lines cut into pieces that threads
+/// parse, solve and format independently (csv_pieces.hpp); the output is written in file order,
+/// so memory is bounded by the chunk size, not by the file, and the bytes do not depend on the
+/// thread count.
 
 #include <cstddef>
 #include <iosfwd>
@@ -15,21 +17,17 @@
 
 namespace balcal::app {
 
-/// A block ends early once its kept columns hold this many bytes: memory stays bounded
-/// (about 2·8 MiB for the kept text in and out) whatever the width of the kept columns.
-inline constexpr std::size_t max_block_kept_bytes = std::size_t{8} << 20;
-
 /// Scalar type of the correction and the solve.
 enum class ApplyScalar { f64, f32 };
 
 struct ApplyOptions {
   std::vector<std::string> keep;  ///< log columns copied to the output, in this order
   ApplyScalar scalar = ApplyScalar::f64;
-  unsigned threads = 0;  ///< 0: std::thread::hardware_concurrency()
+  unsigned threads = 0;  ///< threads parsing, solving and formatting; 0: the hardware's concurrency
   /// The batch solver's instruction set; nullptr: the widest this CPU runs. The output's last
   /// digits may depend on it (never on `threads`).
   const BatchSolver* solver = nullptr;
-  std::size_t block_rows = 1u << 16;  ///< rows read, solved and written at a time
+  std::size_t block_rows = 4096;  ///< rows a thread solves and formats at a time (0 counts as 1)
 };
 
 /// Reads the whole log without solving (the first pass before writing to a stream that cannot be

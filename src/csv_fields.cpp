@@ -1,7 +1,9 @@
 #include "csv_fields.hpp"
 
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <system_error>
 
 #include "input_error.hpp"
@@ -10,6 +12,40 @@ namespace balcal::app::csv {
 namespace {
 
 [[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+/// The whole of `s` as a plain decimal, [-]digits[.digits] without an exponent, when its digits
+/// as an integer w are at most 2⁵³ and it has at most 22 decimals: then w and 10^decimals are
+/// exact doubles and w / 10^decimals, one IEEE division, is the correctly rounded value, the
+/// one std::from_chars gives (Clinger's fast path). False for anything else (the caller then
+/// asks std::from_chars).
+[[nodiscard]] bool parse_plain_decimal(std::string_view s, double& value) noexcept {
+  static constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = s.data();
+  const char* const end = p + s.size();
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  std::uint64_t w = 0;
+  int digits = 0;    // significant-digit budget: 19 decimal digits never overflow 64 bits
+  int decimals = 0;  // digits after the point
+  bool any = false;
+  for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, any = true) {
+    w = 10 * w + static_cast<std::uint64_t>(*p - '0');
+    if (w != 0 && ++digits > 19) return false;
+  }
+  if (p != end && *p == '.') {
+    for (++p; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, any = true) {
+      w = 10 * w + static_cast<std::uint64_t>(*p - '0');
+      if (w != 0 && ++digits > 19) return false;
+      ++decimals;
+    }
+  }
+  if (!any || p != end || decimals > 22 || w > (std::uint64_t{1} << 53)) return false;
+  const double magnitude = static_cast<double>(w) / kPow10[static_cast<std::size_t>(decimals)];
+  value = negative ? -magnitude : magnitude;
+  return true;
+}
 
 }  // namespace
 
@@ -65,6 +101,7 @@ Line classify_line(std::string_view raw, long line_no, const std::string& source
 
 NumberStatus parse_number(std::string_view s, double& value) noexcept {
   if (s.empty()) return NumberStatus::empty;
+  if (parse_plain_decimal(s, value)) return NumberStatus::ok;
   std::string_view body = s;
   if (body.front() == '+') {
     body.remove_prefix(1);

@@ -161,8 +161,13 @@ TEST_CASE("apply: float results within the documented bound of the double scalar
     const auto ref = balcal::solve_attitude_deg(c.apply(readings[i]));
     const Row& r = rows[i + 1];
     REQUIRE(r.fields[2] == "ok");
-    // 9 significant digits: the field reads back to a float that prints as the same text.
-    CHECK(fmt::format("{:.9g}", static_cast<float>(to_double(r.fields[0]))) == r.fields[0]);
+    // The shortest text of a float (fmt's "{}"): it reads back, as a float, to a value that
+    // prints as the same text.
+    float f = 0;
+    const std::string& field = r.fields[0];
+    REQUIRE(std::from_chars(field.data(), field.data() + field.size(), f).ptr ==
+            field.data() + field.size());
+    CHECK(fmt::format("{}", f) == field);
     worst_i = std::max(worst_i, std::abs(to_double(r.fields[0]) - ref.inclination_deg));
     // Toolface error in float grows as 1/I near vertical (docs/batch.md): bound dT·I.
     const double dt = std::abs(balcal::wrap_deg_180(to_double(r.fields[1]) - ref.toolface_deg));

@@ -1,11 +1,16 @@
 // Tests of the turntable CSV reader (src/turntable_csv.cpp, docs/csv.md).
 #include <catch2/catch.hpp>
 
+#include <bit>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <sstream>
 #include <streambuf>
 #include <string>
 
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
 
@@ -380,4 +385,48 @@ TEST_CASE("csv: a generated stream of 100000 rows is read position by position")
   CHECK(d.positions[364].inclination_deg == 0.612);
   CHECK(d.positions[364].first_line == 366);
   CHECK(d.positions[0].mean_reading.y() == 0.25);
+}
+
+TEST_CASE("csv: parse_number gives std::from_chars' double for every plain decimal") {
+  // parse_number reads plain decimals itself (Clinger's fast path) and hands everything else to
+  // std::from_chars: both must give the same bits. Digits and decimals around the fast path's
+  // limits (2^53, 19 digits, 22 decimals), signs, leading zeros.
+  std::mt19937_64 rng(20261217);
+  std::uniform_int_distribution<int> digit(0, 9);
+  std::uniform_int_distribution<int> length(1, 24);
+  long checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    std::string s = (i % 3 == 0) ? "-" : "";
+    const int int_digits = length(rng) % 12;
+    const int frac_digits = (i % 5 == 0) ? -1 : length(rng);  // -1: no point
+    for (int k = 0; k < int_digits; ++k) s += static_cast<char>('0' + digit(rng));
+    if (frac_digits >= 0) {
+      s += '.';
+      for (int k = 0; k < frac_digits; ++k) s += static_cast<char>('0' + digit(rng));
+    }
+    double want = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), want);
+    double got = 0;
+    const auto status = balcal::app::csv::parse_number(s, got);
+    if (ec != std::errc() || ptr != s.data() + s.size()) {
+      CHECK(status != balcal::app::csv::NumberStatus::ok);
+      continue;
+    }
+    INFO(s);
+    REQUIRE(status == balcal::app::csv::NumberStatus::ok);
+    REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+    ++checked;
+  }
+  CHECK(checked > 150000);
+  for (const char* s : {"9007199254740992", "9007199254740993", "0.1", "-0", "-0.0", "5.", ".5",
+                        "-.5", "1234567890123456789", "12345678901234567890",
+                        "0.0000000000000000000001", "0.00000000000000000000001"}) {
+    INFO(s);
+    const std::string_view text(s);
+    double want = 0;
+    REQUIRE(std::from_chars(text.data(), text.data() + text.size(), want).ec == std::errc());
+    double got = 0;
+    REQUIRE(balcal::app::csv::parse_number(text, got) == balcal::app::csv::NumberStatus::ok);
+    CHECK(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+  }
 }

@@ -1,0 +1,46 @@
+#pragma once
+/// \file csv_pieces.hpp
+/// The app's CSV readers' front end for large files: the rest of a stream read in chunks of whole
+/// lines, each chunk cut at line ends into pieces of about piece_bytes that threads parse
+/// independently; the caller then takes the pieces' results in file order. The cuts depend on
+/// the bytes only, never on the thread count, so a reader whose result depends on how the rows
+/// are grouped (a sum) still gives the same bits for any thread count. Memory: one chunk (about
+/// pieces_per_chunk · piece_bytes, two of them, more only to hold one longer line whole) plus what
+/// the callbacks keep (two chunks' results).
+
+#include <cstddef>
+#include <functional>
+#include <iosfwd>
+#include <string_view>
+
+namespace balcal::app::csv {
+
+struct PieceOptions {
+  unsigned threads = 1;  ///< threads parsing a chunk, the calling one included
+  std::size_t piece_bytes = std::size_t{1}
+                            << 18;    ///< a piece ends at the first line end after this
+  std::size_t pieces_per_chunk = 16;  ///< most pieces read at a time
+};
+
+/// Parses the piece in result slot `slot` (0 ≤ slot < 2·pieces_per_chunk: two chunks are in
+/// flight) on worker `worker` (0 ≤ worker < threads): `text` is whole lines, each ending in '\n'
+/// except possibly the stream's last line. Runs on any thread, concurrently with the other
+/// pieces; must not throw.
+using PieceWork = std::function<void(unsigned worker, std::size_t slot, std::string_view text)>;
+
+/// Takes the results of slots [first, first + count), one chunk, in file order, on the calling
+/// thread after their work is done. May throw (the read stops).
+using PieceCommit = std::function<void(std::size_t first, std::size_t count)>;
+
+/// Reads `in` from its position to the end, calling work() for every piece of each chunk on up
+/// to options.threads threads, then commit() once per chunk, in order. The calling thread commits
+/// one chunk and reads the next while the threads parse the one between (a stream of one chunk
+/// is parsed with the calling thread's help). Returns false when the stream failed (in.bad())
+/// before its end: the lines read whole before the failure were committed, the rest is lost.
+[[nodiscard]] bool read_pieces(std::istream& in, const PieceOptions& options, const PieceWork& work,
+                               const PieceCommit& commit);
+
+/// The number of threads worth starting for `requested` (0: the hardware's concurrency).
+[[nodiscard]] unsigned reader_threads(unsigned requested) noexcept;
+
+}  // namespace balcal::app::csv
