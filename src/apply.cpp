@@ -16,13 +16,11 @@
 #include <ostream>
 #include <string_view>
 
-#include <fmt/compile.h>
-#include <fmt/format.h>
-
 #include "balcal/batch.hpp"
 #include "csv_fields.hpp"
 #include "csv_pieces.hpp"
 #include "input_error.hpp"
+#include "shortest_text.hpp"
 
 namespace balcal::app {
 namespace {
@@ -196,17 +194,6 @@ template <class Scalar>
   return static_cast<Scalar>(v);
 }
 
-/// Most bytes the shortest form of a double or float takes ("-2.2250738585072014e-308": 24).
-constexpr std::size_t kMaxNumberChars = 32;
-
-/// Writes the shortest text that reads back to `v` at `p` (fmt's "{}", Dragonbox, as
-/// format_shortest() in report.hpp: fixed notation from 10⁻⁴ to 10¹⁶, else an exponent); returns
-/// its end.
-template <class Scalar>
-[[nodiscard]] char* put_shortest(char* p, Scalar v) {
-  return fmt::format_to(p, FMT_COMPILE("{}"), v);
-}
-
 /// What a piece's thread keeps between pieces: the rows of one solve and their results.
 template <class Scalar>
 struct Workspace {
@@ -252,7 +239,7 @@ void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& 
   const std::size_t keep = job.layout.keep.size();
   std::size_t bound = 0;
   for (const std::string_view k : w.kept) bound += k.size() + 1;
-  bound += n * (2 * kMaxNumberChars + 2 + std::string_view("toolface_undefined\n").size());
+  bound += n * (2 * max_shortest_chars + 2 + std::string_view("toolface_undefined\n").size());
   char* p = text.room(bound);
   const std::string_view* kept = w.kept.data();
   for (std::size_t i = 0; i < n; ++i) {
@@ -264,9 +251,9 @@ void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& 
     const balcal::AttitudeStatus s = w.status[i];
     // Angles that mean nothing are empty fields, never "nan" or a placeholder 0.
     if (s == balcal::AttitudeStatus::ok || s == balcal::AttitudeStatus::toolface_undefined)
-      p = put_shortest(p, w.inc[i]);
+      p = write_shortest(p, w.inc[i]);
     *p++ = ',';
-    if (s == balcal::AttitudeStatus::ok) p = put_shortest(p, w.tf[i]);
+    if (s == balcal::AttitudeStatus::ok) p = write_shortest(p, w.tf[i]);
     *p++ = ',';
     const std::string_view name = status_name(s);
     std::memcpy(p, name.data(), name.size());

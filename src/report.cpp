@@ -4,6 +4,7 @@
 #include "report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cctype>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "input_error.hpp"
+#include "shortest_text.hpp"
 
 namespace balcal::app {
 
@@ -443,7 +445,8 @@ std::string format_fixed(double value, int decimals) {
 
 std::string format_shortest(double value, std::string_view non_finite) {
   if (!std::isfinite(value)) return std::string(non_finite);
-  return fmt::format("{}", value);
+  std::array<char, max_shortest_chars> text{};
+  return std::string(text.data(), write_shortest(text.data(), value));
 }
 
 // --- JSON ---------------------------------------------------------------------------------------

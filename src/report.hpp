@@ -78,8 +78,8 @@ inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_p
 
 /// `value` with `decimals` fixed decimals; "n/a" when not finite; "-0.00000" printed as "0.00000".
 [[nodiscard]] std::string format_fixed(double value, int decimals);
-/// Shortest representation that reads back to the same double (fmt "{}"); `non_finite` when
-/// the value is NaN or infinite.
+/// Shortest representation that reads back to the same double (write_shortest(), fmt's "{}");
+/// `non_finite` when the value is NaN or infinite.
 [[nodiscard]] std::string format_shortest(double value, std::string_view non_finite = "");
 
 // --- JSON writer --------------------------------------------------------------------------------

@@ -1,8 +1,12 @@
 // Stats reports: text, markdown, CSV and JSON (src/report.hpp, docs/output.md).
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +23,7 @@
 #include "evaluate.hpp"
 #include "input_error.hpp"
 #include "report.hpp"
+#include "shortest_text.hpp"
 
 using balcal::app::Evaluation;
 using balcal::app::Figure;
@@ -395,6 +400,31 @@ TEST_CASE("number formatting never prints nan or inf") {
   CHECK(std::strtod(format_shortest(1.0 / 3.0).c_str(), nullptr) == 1.0 / 3.0);
   CHECK(format_shortest(nan_value, "null") == "null");
   CHECK(format_shortest(nan_value).empty());
+}
+
+TEST_CASE("write_shortest writes fmt's \"{}\" text, which reads back to the same number") {
+  // Random bit patterns cover every exponent (subnormals included) and both notations; the
+  // values near the notation thresholds (1e-4, 1e16) and round numbers cover the edges.
+  std::mt19937_64 rng(17);
+  const auto check = [](auto v) {
+    std::array<char, balcal::app::max_shortest_chars> text{};
+    const std::string got(text.data(), balcal::app::write_shortest(text.data(), v));
+    INFO(got);
+    CHECK(got == fmt::format("{}", v));
+  };
+  for (int i = 0; i < 100000; ++i) {
+    const std::uint64_t bits = rng();
+    check(std::bit_cast<double>(bits));
+    check(std::bit_cast<float>(static_cast<std::uint32_t>(bits >> 32)));
+    check(std::uniform_real_distribution<double>(0, 360)(rng));
+    check(static_cast<float>(std::uniform_real_distribution<double>(0, 360)(rng)));
+  }
+  for (const double v : {0.0, -0.0, 1.0, 10.0, 1e-4, 9.999999999999999e-5, 1e-5, 1e15, 1e16,
+                         9999999999999998.0, 123456789012345680.0, 5e-324, 1.7976931348623157e308,
+                         -2.2250738585072014e-308, 0.1, 359.99999999999994, 90.0}) {
+    check(v);
+    check(static_cast<float>(v));
+  }
 }
 
 TEST_CASE("csv report: exact header, golden rows, empty figures when unavailable") {
