@@ -14,10 +14,10 @@ namespace {
 [[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
 
 /// The whole of `s` as a plain decimal, [-]digits[.digits] without an exponent, when its digits
-/// as an integer w are at most 2⁵³ and it has at most 22 decimals: then w and 10^decimals are
+/// as an integer w are at most 2⁵³ and it has at most 19 digits: then w and 10^decimals are
 /// exact doubles and w / 10^decimals, one IEEE division, is the correctly rounded value, the
-/// one std::from_chars gives (Clinger's fast path). False for anything else (the caller then
-/// asks std::from_chars).
+/// one std::from_chars gives (Clinger's fast path; leading zeros count as digits, so that w
+/// cannot overflow). False for anything else (the caller then asks std::from_chars).
 [[nodiscard]] bool parse_plain_decimal(std::string_view s, double& value) noexcept {
   static constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -27,21 +27,18 @@ namespace {
   const bool negative = p != end && *p == '-';
   if (negative) ++p;
   std::uint64_t w = 0;
-  int digits = 0;    // significant-digit budget: 19 decimal digits never overflow 64 bits
+  int digits = 0;    // at most 19: 19 decimal digits never overflow 64 bits
   int decimals = 0;  // digits after the point
-  bool any = false;
-  for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, any = true) {
+  for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, ++digits)
     w = 10 * w + static_cast<std::uint64_t>(*p - '0');
-    if (w != 0 && ++digits > 19) return false;
-  }
   if (p != end && *p == '.') {
-    for (++p; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, any = true) {
+    const char* const point = ++p;
+    for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p)
       w = 10 * w + static_cast<std::uint64_t>(*p - '0');
-      if (w != 0 && ++digits > 19) return false;
-      ++decimals;
-    }
+    decimals = static_cast<int>(p - point);
+    digits += decimals;
   }
-  if (!any || p != end || decimals > 22 || w > (std::uint64_t{1} << 53)) return false;
+  if (digits == 0 || digits > 19 || p != end || w > (std::uint64_t{1} << 53)) return false;
   const double magnitude = static_cast<double>(w) / kPow10[static_cast<std::size_t>(decimals)];
   value = negative ? -magnitude : magnitude;
   return true;
@@ -57,12 +54,15 @@ std::string_view trim(std::string_view s) noexcept {
 
 void split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
-  for (;;) {
-    const auto comma = line.find(',');
-    out.push_back(trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) return;
-    line.remove_prefix(comma + 1);
+  // A plain scan: fields are short, a memchr call per field costs more than it finds.
+  const char* field = line.data();
+  const char* const end = field + line.size();
+  for (const char* p = field; p != end; ++p) {
+    if (*p != ',') continue;
+    out.push_back(trim(std::string_view(field, static_cast<std::size_t>(p - field))));
+    field = p + 1;
   }
+  out.push_back(trim(std::string_view(field, static_cast<std::size_t>(end - field))));
 }
 
 std::string quote(std::string_view s) {

@@ -16,10 +16,12 @@
 namespace balcal::app::csv {
 
 struct PieceOptions {
-  unsigned threads = 1;  ///< threads parsing a chunk, the calling one included
-  std::size_t piece_bytes = std::size_t{1}
-                            << 18;    ///< a piece ends at the first line end after this
-  std::size_t pieces_per_chunk = 16;  ///< most pieces read at a time
+  /// Threads parsing a chunk.
+  unsigned threads = 1;
+  /// A piece ends at the first line end after this many bytes.
+  std::size_t piece_bytes = std::size_t{1} << 16;
+  /// Most pieces read at a time.
+  std::size_t pieces_per_chunk = 16;
 };
 
 /// Parses the piece in result slot `slot` (0 ≤ slot < 2·pieces_per_chunk: two chunks are in

@@ -7,12 +7,14 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <fstream>
 #include <istream>
 #include <string_view>
 #include <unordered_map>
 
 #include "csv_fields.hpp"
+#include "csv_pieces.hpp"
 #include "input_error.hpp"
 
 namespace balcal::app {
@@ -154,67 +156,136 @@ struct PositionKeyHash {
   return message;
 }
 
+/// The header's columns.
+struct Header {
+  std::vector<std::string> names;  // owned copies of the header's fields
+  std::vector<int> role;  // per header field: the index in kRequired, or −1 for an extra column
+};
+
+/// Parses one data line (a content line after the header) into the required values `v`
+/// (indexed as kRequired; −0 stored as +0). Throws InputError naming line `line_no`.
+void parse_row(std::string_view line, long line_no, const Header& header, const std::string& source,
+               std::vector<std::string_view>& fields, std::array<double, kRequired.size()>& v) {
+  split(line, fields);
+  const std::vector<std::string>& header_names = header.names;
+  if (fields.size() != header_names.size()) {
+    const std::string column =
+        fields.size() < header_names.size() ? header_names[fields.size()] : "";
+    throw InputError(source, line_no, column, field_count_message(fields, header_names.size()));
+  }
+
+  // Parse the required fields left to right, so the first bad one in the row is reported.
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (header.role[i] < 0) continue;  // an extra column: ignored
+    const auto r = static_cast<std::size_t>(header.role[i]);
+    const std::string_view f = fields[i];
+    const auto fail = [&](const std::string& message) {
+      throw InputError(source, line_no, std::string(kRequired[r]), message);
+    };
+    if (const csv::NumberStatus status = parse_number(f, v[r]); status != csv::NumberStatus::ok)
+      fail(csv::number_error(status, f));
+    if (v[r] == 0) v[r] = 0;  // −0 → +0: equal keys must hash equally
+    if (r == kIncl && (v[r] < 0 || v[r] > 180))
+      fail("inclination " + quote(f) + " is out of range (0 to 180 degrees)");
+  }
+}
+
+/// One piece's rows, parsed on a worker thread and averaged in file order on the calling one.
+struct PieceRows {
+  struct Row {
+    std::array<double, kRequired.size()> v;
+    long line;  // 0-based line within the piece
+  };
+  std::vector<Row> rows;
+  std::vector<std::string_view> comments;  // views into the chunk, copied at the commit
+  long lines = 0;                          // lines of the piece (all kinds)
+  long bad_line = -1;                      // 0-based line that failed to parse; −1: none
+  std::string_view bad_text;
+  std::exception_ptr error;
+};
+
+/// Parses the lines of one piece. A line that fails stops the piece: its text and exception are
+/// kept for the calling thread, which knows the line's number.
+void parse_piece(std::string_view text, const Header& header, const std::string& source,
+                 std::vector<std::string_view>& fields, PieceRows& piece) noexcept {
+  piece.rows.clear();
+  piece.comments.clear();
+  piece.lines = 0;
+  piece.bad_line = -1;
+  piece.error = nullptr;
+  // Any line number but 1 (only line 1 may hold a byte-order mark; data lines come after the
+  // header): the real number is put into a message only on the calling thread.
+  constexpr long kDataLine = 2;
+  try {
+    while (!text.empty()) {
+      const std::size_t end = text.find('\n');
+      const std::string_view raw = text.substr(0, end);
+      text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+      ++piece.lines;
+      try {
+        const csv::Line classified = csv::classify_line(raw, kDataLine, source);
+        if (classified.kind == csv::Line::Kind::blank) continue;
+        if (classified.kind == csv::Line::Kind::comment) {
+          piece.comments.push_back(classified.text);
+          continue;
+        }
+        PieceRows::Row row{{}, piece.lines - 1};
+        parse_row(classified.text, kDataLine, header, source, fields, row.v);
+        piece.rows.push_back(row);
+      } catch (...) {
+        piece.bad_line = piece.lines - 1;
+        piece.bad_text = raw;
+        piece.error = std::current_exception();
+        return;
+      }
+    }
+  } catch (...) {  // out of memory
+    piece.bad_line = piece.lines;
+    piece.bad_text = {};
+    piece.error = std::current_exception();
+  }
+}
+
 }  // namespace
 
 TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
   TurntableData data;
   data.source = source;
 
+  // The header: the first line that is neither a comment nor blank (comments before it kept).
+  Header header;
+  std::vector<std::string_view> fields;
+  long line_no = 0;
+  {
+    std::string raw;
+    bool have_header = false;
+    while (!have_header && std::getline(in, raw)) {
+      ++line_no;
+      const csv::Line classified = csv::classify_line(raw, line_no, source);
+      if (classified.kind == csv::Line::Kind::blank) continue;
+      if (classified.kind == csv::Line::Kind::comment) {
+        data.comments.emplace_back(classified.text);
+        continue;
+      }
+      split(classified.text, fields);
+      const auto col = map_header(fields, source, line_no);
+      header.names.assign(fields.begin(), fields.end());
+      header.role.assign(fields.size(), -1);
+      for (std::size_t r = 0; r < kRequired.size(); ++r) header.role[col[r]] = static_cast<int>(r);
+      have_header = true;
+    }
+    if (in.bad())
+      throw InputError(source, 0, "", "read error after line " + std::to_string(line_no));
+    if (!have_header)
+      throw InputError(source, 0, "",
+                       "no header row (the file is empty or holds only comments and blank lines)");
+  }
+  const long header_line = line_no;
+
   // Accumulated sums while reading; turned into means at the end.
   std::unordered_map<PositionKey, int, PositionKeyHash> index_of;
   std::vector<Eigen::Vector3d> sums;
-
-  std::string raw;
-  std::vector<std::string_view> fields;
-  std::vector<std::string> header_names;  // owned copies: `raw` is overwritten line by line
-  std::vector<int> role;  // per header field: the index in kRequired, or −1 for an extra column
-  bool have_header = false;
-  long header_line = 0;
-  long line_no = 0;
-
-  while (std::getline(in, raw)) {
-    ++line_no;
-    const csv::Line classified = csv::classify_line(raw, line_no, source);
-    if (classified.kind == csv::Line::Kind::blank) continue;
-    if (classified.kind == csv::Line::Kind::comment) {
-      data.comments.emplace_back(classified.text);
-      continue;
-    }
-    const std::string_view line = classified.text;
-
-    split(line, fields);
-    if (!have_header) {
-      const auto col = map_header(fields, source, line_no);
-      header_names.assign(fields.begin(), fields.end());
-      role.assign(fields.size(), -1);
-      for (std::size_t r = 0; r < kRequired.size(); ++r) role[col[r]] = static_cast<int>(r);
-      have_header = true;
-      header_line = line_no;
-      continue;
-    }
-
-    if (fields.size() != header_names.size()) {
-      const std::string column =
-          fields.size() < header_names.size() ? header_names[fields.size()] : "";
-      throw InputError(source, line_no, column, field_count_message(fields, header_names.size()));
-    }
-
-    // Parse the required fields left to right, so the first bad one in the row is reported.
-    std::array<double, kRequired.size()> v{};
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      if (role[i] < 0) continue;  // an extra column: ignored
-      const auto r = static_cast<std::size_t>(role[i]);
-      const std::string_view f = fields[i];
-      const auto fail = [&](const std::string& message) {
-        throw InputError(source, line_no, std::string(kRequired[r]), message);
-      };
-      if (const std::string error = csv::number_error(parse_number(f, v[r]), f); !error.empty())
-        fail(error);
-      if (v[r] == 0) v[r] = 0;  // −0 → +0: equal keys must hash equally
-      if (r == kIncl && (v[r] < 0 || v[r] > 180))
-        fail("inclination " + quote(f) + " is out of range (0 to 180 degrees)");
-    }
-
+  const auto add_row = [&](const std::array<double, kRequired.size()>& v, long row_line) {
     ++data.row_count;
     const Eigen::Vector3d reading(v[kAx], v[kAy], v[kAz]);
     const auto [it, inserted] = index_of.try_emplace(PositionKey{v[kIncl], v[kTool]},
@@ -224,11 +295,11 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
       p.inclination_deg = v[kIncl];
       p.toolface_deg = v[kTool];
       p.reading_count = 1;
-      p.first_line = line_no;
+      p.first_line = row_line;
       p.min_reading = reading;
       p.max_reading = reading;
-      p.min_line.fill(line_no);
-      p.max_line.fill(line_no);
+      p.min_line.fill(row_line);
+      p.max_line.fill(row_line);
       data.positions.push_back(p);
       sums.push_back(reading);
     } else {
@@ -239,20 +310,46 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
         const auto ku = static_cast<std::size_t>(k);
         if (reading[k] < p.min_reading[k]) {
           p.min_reading[k] = reading[k];
-          p.min_line[ku] = line_no;
+          p.min_line[ku] = row_line;
         }
         if (reading[k] > p.max_reading[k]) {
           p.max_reading[k] = reading[k];
-          p.max_line[ku] = line_no;
+          p.max_line[ku] = row_line;
         }
       }
     }
-  }
-  if (in.bad()) throw InputError(source, 0, "", "read error after line " + std::to_string(line_no));
+  };
 
-  if (!have_header)
-    throw InputError(source, 0, "",
-                     "no header row (the file is empty or holds only comments and blank lines)");
+  // The data lines: parsed in pieces on several threads, averaged here in file order (the sums
+  // are the serial ones, bit for bit, for any thread count).
+  csv::PieceOptions options;
+  options.threads = csv::reader_threads(0);
+  std::vector<std::vector<std::string_view>> worker_fields(options.threads);
+  std::vector<PieceRows> pieces(2 * options.pieces_per_chunk);
+  const auto work = [&](unsigned worker, std::size_t slot, std::string_view text) {
+    parse_piece(text, header, source, worker_fields[worker], pieces[slot]);
+  };
+  const auto commit = [&](std::size_t first, std::size_t count) {
+    for (std::size_t k = first; k < first + count; ++k) {
+      const PieceRows& piece = pieces[k];
+      for (const std::string_view c : piece.comments) data.comments.emplace_back(c);
+      for (const PieceRows::Row& row : piece.rows) add_row(row.v, line_no + row.line + 1);
+      if (piece.error) {
+        // The same parse again with the line's number, for the message; an error that does not
+        // come back (out of memory) is thrown as it was.
+        const long bad_line_no = line_no + piece.bad_line + 1;
+        std::array<double, kRequired.size()> v{};
+        const csv::Line classified = csv::classify_line(piece.bad_text, bad_line_no, source);
+        if (classified.kind == csv::Line::Kind::content)
+          parse_row(classified.text, bad_line_no, header, source, fields, v);
+        std::rethrow_exception(piece.error);
+      }
+      line_no += piece.lines;
+    }
+  };
+  if (!csv::read_pieces(in, options, work, commit))
+    throw InputError(source, 0, "", "read error after line " + std::to_string(line_no));
+
   if (data.row_count == 0)
     throw InputError(source, header_line, "",
                      "no data rows (the header is the last line that is "

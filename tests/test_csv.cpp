@@ -1,4 +1,5 @@
 // Tests of the turntable CSV reader (src/turntable_csv.cpp, docs/csv.md).
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include <bit>
@@ -429,4 +430,26 @@ TEST_CASE("csv: parse_number gives std::from_chars' double for every plain decim
     REQUIRE(balcal::app::csv::parse_number(text, got) == balcal::app::csv::NumberStatus::ok);
     CHECK(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
   }
+}
+
+TEST_CASE("csv: a file of many chunks reports its first bad row by line; means as read in order") {
+  // 80000 rows (about 2.5 MB: more than one chunk of the parallel reader, csv_pieces.hpp), a
+  // comment in the middle, then two bad rows: the first one is reported, with its line.
+  std::string text = "# start\n" + kHeader;
+  double sum = 0;
+  for (int i = 0; i < 80000; ++i) {
+    const double ax = 0.001 * (i % 1000) + 1.0 / 3.0;
+    if (i % 4 == 0) sum += ax;
+    text += fmt::format("{},{},{},0.5,5\n", 5.004, 90 * (i % 4), ax);
+    if (i == 40000) text += "# middle\n";
+  }
+  const auto d = read(text);
+  REQUIRE(d.positions.size() == 4);
+  CHECK(d.row_count == 80000);
+  CHECK(d.comments == std::vector<std::string>{" start", " middle"});
+  CHECK(d.positions[0].mean_reading.x() == sum / 20000);  // the serial sum, bit for bit
+  CHECK(d.positions[3].first_line == 6);
+  CHECK(d.positions[0].max_line[0] == 3 + 996);  // the largest ax of position 0: row 996
+  CHECK(std::string(error_of(text + "1,2,3,4,x\n1,2,3,y,5\n").what()) ==
+        "t.csv:80004: column 'az': not a number: 'x'");
 }
