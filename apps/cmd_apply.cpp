@@ -232,8 +232,8 @@ void add_apply_command(CLI::App& app) {
       "CRLF and a UTF-8 BOM are accepted as in turntable files (docs/csv.md).\n"
       "Output: the --keep columns, then inclination_deg (0 to 180), toolface_deg ([0, 360); an "
       "empty field unless the status is ok), status (ok, toolface_undefined, zero_vector, "
-      "non_finite_input; both angles empty for the last two); 17 significant digits in double, 9 "
-      "in float.\n"
+      "non_finite_input; both angles empty for the last two); each angle the shortest text that "
+      "reads back to the computed double (or float).\n"
       "The correction is the one `balcal calibrate --method M --cal-inclination X` prints for "
       "the --cal file. Bad input: exit 2 and no output (docs/apply.md).\n"
       "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC-sector "
@@ -257,9 +257,8 @@ void add_apply_command(CLI::App& app) {
                   "Scalar type of the correction and the solve: double or float")
       ->capture_default_str();
   cmd->add_option("--threads", options->threads,
-                  "Threads for the solve (0 to 64); 0: the hardware's concurrency. A block of "
-                  "rows uses at most one thread per 10⁴ rows. The output is identical for any "
-                  "count")
+                  "Threads parsing, solving and formatting the log (0 to 64); 0: the hardware's "
+                  "concurrency. The output is identical for any count")
       ->check(CLI::Range(0u, balcal::max_batch_threads))
       ->capture_default_str();
   add_isa_option(*cmd, options->isa);

@@ -196,7 +196,7 @@ template <class Scalar>
 
 /// What a piece's thread keeps between pieces: the rows of one solve and their results.
 template <class Scalar>
-struct Workspace {
+struct alignas(64) Workspace {  // one cache line apart: each is written by its own thread
   std::vector<std::string_view> fields;
   std::vector<std::string_view> kept;  ///< the --keep fields of the rows, row after row
   std::vector<Scalar> x, y, z, inc, tf;
@@ -204,13 +204,13 @@ struct Workspace {
 };
 
 /// One piece's results, taken in file order by the calling thread.
-struct PieceResult {
-  long lines = 0;             ///< lines of the piece (all kinds)
-  std::size_t rows = 0;       ///< data rows
-  long bad_line = -1;         ///< 0-based line of the piece that failed to parse; −1: none
-  std::string_view bad_text;  ///< that line
-  std::exception_ptr error;   ///< what parsing it threw
-  TextBuffer text;            ///< the output rows
+struct alignas(64) PieceResult {  // one cache line apart: written by different threads
+  long lines = 0;                 ///< lines of the piece (all kinds)
+  std::size_t rows = 0;           ///< data rows
+  long bad_line = -1;             ///< 0-based line of the piece that failed to parse; −1: none
+  std::string_view bad_text;      ///< that line
+  std::exception_ptr error;       ///< what parsing it threw
+  TextBuffer text;                ///< the output rows
 };
 
 /// What the pieces share: the header's layout, the solver and the correction (null: only

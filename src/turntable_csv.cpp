@@ -191,7 +191,7 @@ void parse_row(std::string_view line, long line_no, const Header& header, const 
 }
 
 /// One piece's rows, parsed on a worker thread and averaged in file order on the calling one.
-struct PieceRows {
+struct alignas(64) PieceRows {  // one cache line apart: written by different threads
   struct Row {
     std::array<double, kRequired.size()> v;
     long line;  // 0-based line within the piece
@@ -324,10 +324,13 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
   // are the serial ones, bit for bit, for any thread count).
   csv::PieceOptions options;
   options.threads = csv::reader_threads(0);
-  std::vector<std::vector<std::string_view>> worker_fields(options.threads);
+  struct alignas(64) WorkerFields {  // one cache line apart: each is written by its own thread
+    std::vector<std::string_view> fields;
+  };
+  std::vector<WorkerFields> worker_fields(options.threads);
   std::vector<PieceRows> pieces(2 * options.pieces_per_chunk);
   const auto work = [&](unsigned worker, std::size_t slot, std::string_view text) {
-    parse_piece(text, header, source, worker_fields[worker], pieces[slot]);
+    parse_piece(text, header, source, worker_fields[worker].fields, pieces[slot]);
   };
   const auto commit = [&](std::size_t first, std::size_t count) {
     for (std::size_t k = first; k < first + count; ++k) {
