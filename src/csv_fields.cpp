@@ -1,12 +1,17 @@
 #include "csv_fields.hpp"
 
 #include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <system_error>
 
 #include "input_error.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace balcal::app::csv {
 namespace {
@@ -54,15 +59,28 @@ std::string_view trim(std::string_view s) noexcept {
 
 void split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
-  // A plain scan: fields are short, a memchr call per field costs more than it finds.
-  const char* field = line.data();
-  const char* const end = field + line.size();
-  for (const char* p = field; p != end; ++p) {
-    if (*p != ',') continue;
-    out.push_back(trim(std::string_view(field, static_cast<std::size_t>(p - field))));
-    field = p + 1;
+  const char* const begin = line.data();
+  const std::size_t n = line.size();
+  const char* field = begin;
+  const auto cut = [&](const char* comma) {
+    out.push_back(trim(std::string_view(field, static_cast<std::size_t>(comma - field))));
+    field = comma + 1;
+  };
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // 16 bytes at a time: the commas of a block as a bit mask (fields are short: a memchr call
+  // per field, or a branch per byte, costs more).
+  const __m128i comma = _mm_set1_epi8(',');
+  for (; i + 16 <= n; i += 16) {
+    const __m128i block = _mm_loadu_si128(reinterpret_cast<const __m128i*>(begin + i));
+    auto mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(block, comma)));
+    for (; mask != 0; mask &= mask - 1)
+      cut(begin + i + static_cast<std::size_t>(std::countr_zero(mask)));
   }
-  out.push_back(trim(std::string_view(field, static_cast<std::size_t>(end - field))));
+#endif
+  for (; i < n; ++i)
+    if (begin[i] == ',') cut(begin + i);
+  out.push_back(trim(std::string_view(field, static_cast<std::size_t>(begin + n - field))));
 }
 
 std::string quote(std::string_view s) {
