@@ -51,14 +51,31 @@ void put_8_digits(char* out, std::uint64_t v) noexcept {
   put_pair(out + 6, low % 100);
 }
 
-/// The 20 digits of v, zero-padded, at [out, out + 20).
-void put_20_digits(char* out, std::uint64_t v) noexcept {
-  const std::uint64_t top = v / 10000000000000000u;  // < 1845
-  const std::uint64_t rest = v % 10000000000000000u;
-  put_pair(out, top / 100);
-  put_pair(out + 2, top % 100);
-  put_8_digits(out + 4, rest / 100000000);
-  put_8_digits(out + 12, rest % 100000000);
+/// The m ≤ 8 digits of x < 10^m, zero-padded, at [out, out + m).
+void put_short(char* out, std::uint64_t x, int m) noexcept {
+  char* end = out + m;
+  for (; m >= 2; m -= 2, x /= 100) {
+    end -= 2;
+    put_pair(end, x % 100);
+  }
+  if (m == 1) end[-1] = static_cast<char>('0' + x);
+}
+
+/// The n digits of v (n = digit_count(v)) at [out, out + n), written where they belong: a
+/// digit read back soon after from a wider store would stall on store forwarding.
+void put_digits(char* out, std::uint64_t v, int n) noexcept {
+  if (n > 16) {
+    put_short(out, v / 10000000000000000u, n - 16);
+    v %= 10000000000000000u;
+    out += n - 16;
+    n = 16;
+  }
+  if (n > 8) {
+    put_short(out, v / 100000000, n - 8);
+    put_8_digits(out + (n - 8), v % 100000000);
+    return;
+  }
+  put_short(out, v, n);
 }
 
 template <class Scalar>
@@ -77,43 +94,35 @@ char* write_shortest_of(char* out, Scalar value) {
   const int n = digit_count(significand);
   const int exponent = decimal.exponent;  // value = significand · 10^exponent
   const int leading = exponent + n - 1;   // decimal exponent of the leading digit
-  std::array<char, 20> padded;
-  put_20_digits(padded.data(), significand);
-  const char* const digits = padded.data() + (20 - n);
-  if (leading < -4 || leading >= 16) {
-    *out++ = digits[0];
-    if (n > 1) {
-      *out++ = '.';
-      std::memcpy(out, digits + 1, static_cast<std::size_t>(n - 1));
-      out += n - 1;
-    }
+  if (leading < -4 || leading >= 16) {    // d.ddde±XX
+    put_digits(out + 1, significand, n);
+    out[0] = out[1];
+    if (n > 1) out[1] = '.';
+    out += n > 1 ? n + 1 : 1;
     *out++ = 'e';
     *out++ = leading < 0 ? '-' : '+';
     const int e = leading < 0 ? -leading : leading;
     const int e_digits = e >= 100 ? digit_count(static_cast<std::uint64_t>(e)) : 2;  // "e-05"
-    std::array<char, 20> e_padded;
-    put_20_digits(e_padded.data(), static_cast<std::uint64_t>(e));
-    std::memcpy(out, e_padded.data() + (20 - e_digits), static_cast<std::size_t>(e_digits));
+    put_short(out, static_cast<std::uint64_t>(e), e_digits);
     return out + e_digits;
   }
   if (exponent >= 0) {  // 1234e5 -> 123400000
-    std::memcpy(out, digits, static_cast<std::size_t>(n));
+    put_digits(out, significand, n);
     std::memset(out + n, '0', static_cast<std::size_t>(exponent));
     return out + n + exponent;
   }
   const int integral = n + exponent;
-  if (integral > 0) {  // 1234e-2 -> 12.34
-    std::memcpy(out, digits, static_cast<std::size_t>(integral));
-    out += integral;
-    *out++ = '.';
-    std::memcpy(out, digits + integral, static_cast<std::size_t>(n - integral));
-    return out + (n - integral);
+  if (integral > 0) {  // 1234e-2 -> 12.34: the digits one place on, the integral ones moved back
+    put_digits(out + 1, significand, n);
+    for (int i = 0; i < integral; ++i) out[i] = out[i + 1];
+    out[integral] = '.';
+    return out + n + 1;
   }
   *out++ = '0';  // 1234e-6 -> 0.001234
   *out++ = '.';
   std::memset(out, '0', static_cast<std::size_t>(-integral));
   out += -integral;
-  std::memcpy(out, digits, static_cast<std::size_t>(n));
+  put_digits(out, significand, n);
   return out + n;
 }
 
