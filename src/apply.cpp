@@ -277,9 +277,6 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
   result.bad_line = -1;
   result.error = nullptr;
   result.text.clear();
-  // Any line number but 1 (only line 1 may hold a byte-order mark; data lines come after the
-  // header): the real number is put into a message only on the calling thread.
-  constexpr long kDataLine = 2;
   std::array<double, 3> v{};
   try {
     w.x.clear();
@@ -287,14 +284,12 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
     w.z.clear();
     w.kept.clear();
     while (!text.empty()) {
-      const std::size_t end = text.find('\n');
-      const std::string_view raw = text.substr(0, end);
-      text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+      const std::string_view raw = csv::take_line(text);
       ++result.lines;
       try {
-        const csv::Line line = csv::classify_line(raw, kDataLine, job.source);
+        const csv::Line line = csv::classify_line(raw, csv::worker_line_no, job.source);
         if (line.kind != csv::Line::Kind::content) continue;
-        parse_row(line.text, kDataLine, job.layout, job.source, w.fields, v, w.kept);
+        parse_row(line.text, csv::worker_line_no, job.layout, job.source, w.fields, v, w.kept);
       } catch (...) {
         result.bad_line = result.lines - 1;
         result.bad_text = raw;

@@ -42,6 +42,19 @@ using PieceCommit = std::function<void(std::size_t first, std::size_t count)>;
 [[nodiscard]] bool read_pieces(std::istream& in, const PieceOptions& options, const PieceWork& work,
                                const PieceCommit& commit);
 
+/// Takes the first line of `text` off it and returns it, without its '\n'.
+[[nodiscard]] inline std::string_view take_line(std::string_view& text) noexcept {
+  const std::size_t end = text.find('\n');
+  const std::string_view line = text.substr(0, end);
+  text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+  return line;
+}
+
+/// The line number a worker gives classify_line() and the row parsers: any but 1 (only line 1
+/// may hold a byte-order mark; data lines come after the header). The real number goes into a
+/// message only on the calling thread, which parses a bad line again with it.
+inline constexpr long worker_line_no = 2;
+
 /// The number of threads worth starting for `requested` (0: the hardware's concurrency).
 [[nodiscard]] unsigned reader_threads(unsigned requested) noexcept;
 

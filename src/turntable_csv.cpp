@@ -213,24 +213,19 @@ void parse_piece(std::string_view text, const Header& header, const std::string&
   piece.lines = 0;
   piece.bad_line = -1;
   piece.error = nullptr;
-  // Any line number but 1 (only line 1 may hold a byte-order mark; data lines come after the
-  // header): the real number is put into a message only on the calling thread.
-  constexpr long kDataLine = 2;
   try {
     while (!text.empty()) {
-      const std::size_t end = text.find('\n');
-      const std::string_view raw = text.substr(0, end);
-      text.remove_prefix(end == std::string_view::npos ? text.size() : end + 1);
+      const std::string_view raw = csv::take_line(text);
       ++piece.lines;
       try {
-        const csv::Line classified = csv::classify_line(raw, kDataLine, source);
+        const csv::Line classified = csv::classify_line(raw, csv::worker_line_no, source);
         if (classified.kind == csv::Line::Kind::blank) continue;
         if (classified.kind == csv::Line::Kind::comment) {
           piece.comments.push_back(classified.text);
           continue;
         }
         PieceRows::Row row{{}, piece.lines - 1};
-        parse_row(classified.text, kDataLine, header, source, fields, row.v);
+        parse_row(classified.text, csv::worker_line_no, header, source, fields, row.v);
         piece.rows.push_back(row);
       } catch (...) {
         piece.bad_line = piece.lines - 1;
