@@ -321,6 +321,10 @@ std::size_t run_log(std::istream& in, const LogHeader& header, const Job<Scalar>
                     unsigned threads, std::ostream* out) {
   csv::PieceOptions options;
   options.threads = csv::reader_threads(threads);
+  // 4 MiB chunks: each chunk ends in a wait for the slowest thread, which on a busy machine
+  // is a wait for the scheduler (measured: 64 pieces 10-15 % faster than 16 in wall time, at
+  // 36 MB peak for two chunks and their output).
+  options.pieces_per_chunk = 64;
   std::vector<Workspace<Scalar>> workspaces(options.threads);
   std::vector<PieceResult> results(2 * options.pieces_per_chunk);
   long lines = header.line();  // lines before the current chunk
