@@ -1,15 +1,53 @@
 #include "csv_fields.hpp"
 
+#include <array>
+#include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <system_error>
 
 #include "input_error.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace balcal::app::csv {
 namespace {
 
 [[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+/// The whole of `s` as a plain decimal, [-]digits[.digits] without an exponent, when its digits
+/// as an integer w are at most 2⁵³ and it has at most 19 digits: then w and 10^decimals are
+/// exact doubles and w / 10^decimals, one IEEE division, is the correctly rounded value, the
+/// one std::from_chars gives (Clinger's fast path; leading zeros count as digits, so that w
+/// cannot overflow). False for anything else (the caller then asks std::from_chars).
+[[nodiscard]] bool parse_plain_decimal(std::string_view s, double& value) noexcept {
+  static constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = s.data();
+  const char* const end = p + s.size();
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  std::uint64_t w = 0;
+  int digits = 0;    // at most 19: 19 decimal digits never overflow 64 bits
+  int decimals = 0;  // digits after the point
+  for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p, ++digits)
+    w = 10 * w + static_cast<std::uint64_t>(*p - '0');
+  if (p != end && *p == '.') {
+    const char* const point = ++p;
+    for (; p != end && static_cast<unsigned char>(*p - '0') <= 9; ++p)
+      w = 10 * w + static_cast<std::uint64_t>(*p - '0');
+    decimals = static_cast<int>(p - point);
+    digits += decimals;
+  }
+  if (digits == 0 || digits > 19 || p != end || w > (std::uint64_t{1} << 53)) return false;
+  const double magnitude = static_cast<double>(w) / kPow10[static_cast<std::size_t>(decimals)];
+  value = negative ? -magnitude : magnitude;
+  return true;
+}
 
 }  // namespace
 
@@ -21,12 +59,28 @@ std::string_view trim(std::string_view s) noexcept {
 
 void split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
-  for (;;) {
-    const auto comma = line.find(',');
-    out.push_back(trim(line.substr(0, comma)));
-    if (comma == std::string_view::npos) return;
-    line.remove_prefix(comma + 1);
+  const char* const begin = line.data();
+  const std::size_t n = line.size();
+  const char* field = begin;
+  const auto cut = [&](const char* comma) {
+    out.push_back(trim(std::string_view(field, static_cast<std::size_t>(comma - field))));
+    field = comma + 1;
+  };
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // 16 bytes at a time: the commas of a block as a bit mask (fields are short: a memchr call
+  // per field, or a branch per byte, costs more).
+  const __m128i comma = _mm_set1_epi8(',');
+  for (; i + 16 <= n; i += 16) {
+    const __m128i block = _mm_loadu_si128(reinterpret_cast<const __m128i*>(begin + i));
+    auto mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(block, comma)));
+    for (; mask != 0; mask &= mask - 1)
+      cut(begin + i + static_cast<std::size_t>(std::countr_zero(mask)));
   }
+#endif
+  for (; i < n; ++i)
+    if (begin[i] == ',') cut(begin + i);
+  out.push_back(trim(std::string_view(field, static_cast<std::size_t>(begin + n - field))));
 }
 
 std::string quote(std::string_view s) {
@@ -65,6 +119,7 @@ Line classify_line(std::string_view raw, long line_no, const std::string& source
 
 NumberStatus parse_number(std::string_view s, double& value) noexcept {
   if (s.empty()) return NumberStatus::empty;
+  if (parse_plain_decimal(s, value)) return NumberStatus::ok;
   std::string_view body = s;
   if (body.front() == '+') {
     body.remove_prefix(1);

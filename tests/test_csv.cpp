@@ -1,11 +1,17 @@
 // Tests of the turntable CSV reader (src/turntable_csv.cpp, docs/csv.md).
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include <bit>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <sstream>
 #include <streambuf>
 #include <string>
 
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
 
@@ -380,4 +386,70 @@ TEST_CASE("csv: a generated stream of 100000 rows is read position by position")
   CHECK(d.positions[364].inclination_deg == 0.612);
   CHECK(d.positions[364].first_line == 366);
   CHECK(d.positions[0].mean_reading.y() == 0.25);
+}
+
+TEST_CASE("csv: parse_number gives std::from_chars' double for every plain decimal") {
+  // parse_number reads plain decimals itself (Clinger's fast path) and hands everything else to
+  // std::from_chars: both must give the same bits. Digits and decimals around the fast path's
+  // limits (2^53, 19 digits, 22 decimals), signs, leading zeros.
+  std::mt19937_64 rng(20261217);
+  std::uniform_int_distribution<int> digit(0, 9);
+  std::uniform_int_distribution<int> length(1, 24);
+  long checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    std::string s = (i % 3 == 0) ? "-" : "";
+    const int int_digits = length(rng) % 12;
+    const int frac_digits = (i % 5 == 0) ? -1 : length(rng);  // -1: no point
+    for (int k = 0; k < int_digits; ++k) s += static_cast<char>('0' + digit(rng));
+    if (frac_digits >= 0) {
+      s += '.';
+      for (int k = 0; k < frac_digits; ++k) s += static_cast<char>('0' + digit(rng));
+    }
+    double want = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), want);
+    double got = 0;
+    const auto status = balcal::app::csv::parse_number(s, got);
+    if (ec != std::errc() || ptr != s.data() + s.size()) {
+      CHECK(status != balcal::app::csv::NumberStatus::ok);
+      continue;
+    }
+    INFO(s);
+    REQUIRE(status == balcal::app::csv::NumberStatus::ok);
+    REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+    ++checked;
+  }
+  CHECK(checked > 150000);
+  for (const char* s : {"9007199254740992", "9007199254740993", "0.1", "-0", "-0.0", "5.", ".5",
+                        "-.5", "1234567890123456789", "12345678901234567890",
+                        "0.0000000000000000000001", "0.00000000000000000000001"}) {
+    INFO(s);
+    const std::string_view text(s);
+    double want = 0;
+    REQUIRE(std::from_chars(text.data(), text.data() + text.size(), want).ec == std::errc());
+    double got = 0;
+    REQUIRE(balcal::app::csv::parse_number(text, got) == balcal::app::csv::NumberStatus::ok);
+    CHECK(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+  }
+}
+
+TEST_CASE("csv: a file of many chunks reports its first bad row by line; means as read in order") {
+  // 80000 rows (about 2.5 MB: more than one chunk of the parallel reader, csv_pieces.hpp), a
+  // comment in the middle, then two bad rows: the first one is reported, with its line.
+  std::string text = "# start\n" + kHeader;
+  double sum = 0;
+  for (int i = 0; i < 80000; ++i) {
+    const double ax = 0.001 * (i % 1000) + 1.0 / 3.0;
+    if (i % 4 == 0) sum += ax;
+    text += fmt::format("{},{},{},0.5,5\n", 5.004, 90 * (i % 4), ax);
+    if (i == 40000) text += "# middle\n";
+  }
+  const auto d = read(text);
+  REQUIRE(d.positions.size() == 4);
+  CHECK(d.row_count == 80000);
+  CHECK(d.comments == std::vector<std::string>{" start", " middle"});
+  CHECK(d.positions[0].mean_reading.x() == sum / 20000);  // the serial sum, bit for bit
+  CHECK(d.positions[3].first_line == 6);
+  CHECK(d.positions[0].max_line[0] == 3 + 996);  // the largest ax of position 0: row 996
+  CHECK(std::string(error_of(text + "1,2,3,4,x\n1,2,3,y,5\n").what()) ==
+        "t.csv:80004: column 'az': not a number: 'x'");
 }

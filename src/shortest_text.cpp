@@ -1,0 +1,134 @@
+/// \file shortest_text.cpp
+/// Shortest round-trip text of a number (shortest_text.hpp).
+
+#include "shortest_text.hpp"
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include <fmt/format.h>
+
+namespace balcal::app {
+namespace {
+
+/// "00" "01" ... "99": two digits at a time.
+constexpr std::array<char, 200> kDigitPairs = [] {
+  std::array<char, 200> t{};
+  for (int i = 0; i < 100; ++i) {
+    t[static_cast<std::size_t>(2 * i)] = static_cast<char>('0' + i / 10);
+    t[static_cast<std::size_t>(2 * i + 1)] = static_cast<char>('0' + i % 10);
+  }
+  return t;
+}();
+
+constexpr std::array<std::uint64_t, 20> kPow10 = [] {
+  std::array<std::uint64_t, 20> t{};
+  t[0] = 1;
+  for (std::size_t i = 1; i < t.size(); ++i) t[i] = 10 * t[i - 1];
+  return t;
+}();
+
+/// Decimal digits of v ≥ 1 (log10 from the bit width, then one comparison).
+[[nodiscard]] int digit_count(std::uint64_t v) noexcept {
+  const int guess = (static_cast<int>(std::bit_width(v)) * 1233) >> 12;  // ≈ log10(2)·bits
+  return guess + (v >= kPow10[static_cast<std::size_t>(guess)] ? 1 : 0);
+}
+
+void put_pair(char* out, std::uint64_t v) noexcept {
+  std::memcpy(out, &kDigitPairs[static_cast<std::size_t>(2 * v)], 2);
+}
+
+/// The 8 digits of v < 10⁸, zero-padded, at [out, out + 8): four independent pairs.
+void put_8_digits(char* out, std::uint64_t v) noexcept {
+  const std::uint64_t high = v / 10000;
+  const std::uint64_t low = v % 10000;
+  put_pair(out, high / 100);
+  put_pair(out + 2, high % 100);
+  put_pair(out + 4, low / 100);
+  put_pair(out + 6, low % 100);
+}
+
+/// The m ≤ 8 digits of x < 10^m, zero-padded, at [out, out + m).
+void put_short(char* out, std::uint64_t x, int m) noexcept {
+  char* end = out + m;
+  for (; m >= 2; m -= 2, x /= 100) {
+    end -= 2;
+    put_pair(end, x % 100);
+  }
+  if (m == 1) end[-1] = static_cast<char>('0' + x);
+}
+
+/// The n digits of v (n = digit_count(v)) at [out, out + n), written where they belong: a
+/// digit read back soon after from a wider store would stall on store forwarding.
+void put_digits(char* out, std::uint64_t v, int n) noexcept {
+  if (n > 16) {
+    put_short(out, v / 10000000000000000u, n - 16);
+    v %= 10000000000000000u;
+    out += n - 16;
+    n = 16;
+  }
+  if (n > 8) {
+    put_short(out, v / 100000000, n - 8);
+    put_8_digits(out + (n - 8), v % 100000000);
+    return;
+  }
+  put_short(out, v, n);
+}
+
+template <class Scalar>
+char* write_shortest_of(char* out, Scalar value) {
+  if (!std::isfinite(value)) return fmt::format_to(out, "{}", value);
+  if (std::signbit(value)) {
+    *out++ = '-';
+    value = -value;
+  }
+  if (value == 0) {
+    *out++ = '0';
+    return out;
+  }
+  const auto decimal = fmt::detail::dragonbox::to_decimal(value);
+  const auto significand = static_cast<std::uint64_t>(decimal.significand);
+  const int n = digit_count(significand);
+  const int exponent = decimal.exponent;  // value = significand · 10^exponent
+  const int leading = exponent + n - 1;   // decimal exponent of the leading digit
+  if (leading < -4 || leading >= 16) {    // d.ddde±XX
+    put_digits(out + 1, significand, n);
+    out[0] = out[1];
+    if (n > 1) out[1] = '.';
+    out += n > 1 ? n + 1 : 1;
+    *out++ = 'e';
+    *out++ = leading < 0 ? '-' : '+';
+    const int e = leading < 0 ? -leading : leading;
+    const int e_digits = e >= 100 ? digit_count(static_cast<std::uint64_t>(e)) : 2;  // "e-05"
+    put_short(out, static_cast<std::uint64_t>(e), e_digits);
+    return out + e_digits;
+  }
+  if (exponent >= 0) {  // 1234e5 -> 123400000
+    put_digits(out, significand, n);
+    std::memset(out + n, '0', static_cast<std::size_t>(exponent));
+    return out + n + exponent;
+  }
+  const int integral = n + exponent;
+  if (integral > 0) {  // 1234e-2 -> 12.34: the digits one place on, the integral ones moved back
+    put_digits(out + 1, significand, n);
+    for (int i = 0; i < integral; ++i) out[i] = out[i + 1];
+    out[integral] = '.';
+    return out + n + 1;
+  }
+  *out++ = '0';  // 1234e-6 -> 0.001234
+  *out++ = '.';
+  std::memset(out, '0', static_cast<std::size_t>(-integral));
+  out += -integral;
+  put_digits(out, significand, n);
+  return out + n;
+}
+
+}  // namespace
+
+char* write_shortest(char* out, double value) { return write_shortest_of(out, value); }
+char* write_shortest(char* out, float value) { return write_shortest_of(out, value); }
+
+}  // namespace balcal::app
