@@ -8,13 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <initializer_list>
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <stdexcept>
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -25,6 +21,7 @@
 #include "common.hpp"
 #include "csv_fields.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 
 namespace balcal::cli {
 
@@ -37,7 +34,7 @@ struct ApplyCommandOptions {
   std::string scalar = "double";
   std::string keep;
   std::string cal_file;
-  unsigned threads = 0;
+  std::string threads = "0";
   std::string isa = "auto";
   DataOptions data;
 };
@@ -72,6 +69,11 @@ bool is_inclination(const std::string& text) {
 /// of the calibration file, where a method's near-vertical behaviour matters most.
 balcal::Correction<double> resolve_correction(DataOptions data, const std::string& method_name) {
   const app::Method method = parse_one_method(method_name);
+  // TC is calibrated from x-up, y-up and z-up alone: no set, and --cal-inclination is ignored.
+  if (method == app::Method::TC) {
+    data.cal_inclination = "per-set";
+    return calibrate_method(data, method).entries.front().correction;
+  }
   if (data.cal_inclination == "per-set") {
     throw app::InputError("--cal-inclination", 0, "",
                           "apply needs one correction for the whole log: give an inclination X "
@@ -99,25 +101,6 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
 
 std::string errno_text() { return errno != 0 ? std::strerror(errno) : "unknown error"; }
 
-/// -o replaces OUT atomically (rename), which only makes sense for a regular file, and never one
-/// of the inputs.
-void check_output_path(const std::filesystem::path& target,
-                       std::initializer_list<std::string> inputs) {
-  std::error_code ec;
-  const auto status = std::filesystem::symlink_status(target, ec);
-  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw app::InputError(target.string(), 0, "",
-                          "not a regular file: -o writes a new file and renames it over OUT; "
-                          "omit -o to write to stdout");
-  }
-  for (const std::string& input : inputs) {
-    if (!input.empty() && std::filesystem::equivalent(target, input, ec)) {
-      throw app::InputError(target.string(), 0, "",
-                            "is also an input (" + input + "): give another output file");
-    }
-  }
-}
-
 /// A std::streambuf writing into a C FILE (the unnamed temporary file of std::tmpfile()).
 class SpoolBuffer : public std::streambuf {
  public:
@@ -136,14 +119,10 @@ class SpoolBuffer : public std::streambuf {
   std::FILE* f_;
 };
 
-void remove_quietly(const std::filesystem::path& p) {
-  std::error_code ignored;
-  std::filesystem::remove(p, ignored);
-}
-
 void run_apply(const ApplyCommandOptions& o) {
   app::ApplyOptions options;
-  options.threads = o.threads;
+  options.threads = static_cast<unsigned>(
+      parse_count(o.threads, "--threads", balcal::max_batch_threads, "threads"));
   options.solver = &parse_isa(o.isa);
   options.keep = split_keep(o.keep);
   if (o.scalar == "double") {
@@ -154,67 +133,48 @@ void run_apply(const ApplyCommandOptions& o) {
     throw app::InputError("--scalar", 0, "",
                           "expected 'double' or 'float', got '" + o.scalar + "'");
   }
-  if (o.log == "-")
-    throw app::InputError("-", 0, "", "reading the log from stdin is not supported; give a file");
+  if (o.data.cal_inclination == "lowest" && o.method != "TC")
+    app::refuse_stdin(o.cal_file, "--cal",
+                      "with --cal-inclination lowest the file is read twice (for its lowest set, "
+                      "then to calibrate)");
   // Calibrate first: a bad calibration file fails before any output exists.
   DataOptions data = o.data;
   data.files = {o.cal_file};
   const balcal::Correction<double> correction = resolve_correction(data, o.method);
 
-  const auto open_log = [&o] {
-    std::ifstream in(o.log, std::ios::binary);
-    if (!in) throw app::InputError(o.log, 0, "", "cannot open the file for reading");
-    return in;
-  };
-
+  app::InputFile log(o.log);
   if (!o.output.empty()) {
-    const std::filesystem::path target(o.output);
-    check_output_path(target, {o.log, o.cal_file, o.data.cal_file});
     // A temporary file next to OUT, renamed only on success: a failed run leaves OUT as it was.
-    std::filesystem::path temp = target;
-    temp += ".tmp." + std::to_string(::getpid());
-    try {
-      std::ifstream in = open_log();
-      std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-      if (!out) throw app::InputError(o.output, 0, "", "cannot open for writing: " + errno_text());
-      (void)app::apply_log(in, o.log, correction, options, out);
-      out.close();
-      if (!out) throw std::runtime_error(o.output + ": write failed: " + errno_text());
-      std::error_code ec;
-      std::filesystem::rename(temp, target, ec);
-      if (ec) throw std::runtime_error(o.output + ": cannot replace: " + ec.message());
-    } catch (...) {
-      remove_quietly(temp);
-      throw;
-    }
+    app::OutputFile out(o.output);
+    (void)app::apply_log(log.stream(), log.name(), correction, options, out.stream());
+    out.commit();
     return;
   }
 
   // stdout cannot be taken back: the output goes to an unnamed temporary file first and is
   // copied to stdout only when the whole log has been read and solved (one pass, so a log that
   // changes while it is read cannot leave half an output).
-  std::ifstream in = open_log();
   std::FILE* spool = std::tmpfile();
-  if (spool == nullptr) throw std::runtime_error("cannot create a temporary file: " + errno_text());
+  if (spool == nullptr) throw app::OutputError("cannot create a temporary file: " + errno_text());
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> spool_owner(spool, &std::fclose);
   {
     SpoolBuffer buffer(spool);
     std::ostream out(&buffer);
-    (void)app::apply_log(in, o.log, correction, options, out);
+    (void)app::apply_log(log.stream(), log.name(), correction, options, out);
     out.flush();
     if (!out || std::fflush(spool) != 0)
-      throw std::runtime_error("temporary file: write failed: " + errno_text());
+      throw app::OutputError("temporary file: write failed: " + errno_text());
   }
   std::rewind(spool);
   std::array<char, 1 << 16> chunk{};
   std::size_t n = 0;
+  std::ostream& stdout_stream = app::standard_output();
   while ((n = std::fread(chunk.data(), 1, chunk.size(), spool)) > 0) {
-    std::cout.write(chunk.data(), static_cast<std::streamsize>(n));
-    if (!std::cout) break;
+    stdout_stream.write(chunk.data(), static_cast<std::streamsize>(n));
+    if (!stdout_stream) break;
   }
-  std::cout.flush();
-  if (std::ferror(spool) != 0) throw std::runtime_error("temporary file: read failed");
-  if (!std::cout) throw std::runtime_error("write to stdout failed: " + errno_text());
+  if (std::ferror(spool) != 0) throw app::OutputError("temporary file: read failed");
+  app::finish_stdout();
 }
 
 }  // namespace
@@ -238,7 +198,7 @@ void add_apply_command(CLI::App& app) {
       "the --cal file. Bad input: exit 2 and no output (docs/apply.md).\n"
       "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC-sector "
       "--cal-inclination 1.2 --keep time -o attitudes.csv");
-  cmd->add_option("log", options->log, "Survey log CSV (a file or a pipe; '-' is not accepted)")
+  cmd->add_option("log", options->log, "Survey log CSV (a file, a pipe, or '-': standard input)")
       ->required();
   cmd->add_option("--cal", options->cal_file,
                   "Turntable calibration CSV (docs/csv.md), as `balcal calibrate FILE`")
@@ -260,15 +220,16 @@ void add_apply_command(CLI::App& app) {
                   "Threads for the solve (0 to 64); 0: the hardware's concurrency. A block of "
                   "rows uses at most one thread per 10⁴ rows. The output is identical for any "
                   "count")
-      ->check(CLI::Range(0u, balcal::max_batch_threads))
+      ->type_name("N")
       ->capture_default_str();
   add_isa_option(*cmd, options->isa);
   cmd->add_option("--keep", options->keep,
                   "Comma-separated log columns copied verbatim (spaces around a field trimmed) "
                   "before the computed columns, in this order");
   cmd->add_option("-o,--output", options->output,
-                  "Output CSV (a regular file, not an input); written to a temporary file next "
-                  "to it and renamed on success. Default: stdout, after the whole log is solved");
+                  "Output CSV (a regular file, never an input, a link or a device); written to a "
+                  "temporary file next to it and renamed on success. Default: stdout, after the "
+                  "whole log is solved");
   cmd->callback([options] { run_apply(*options); });
 }
 

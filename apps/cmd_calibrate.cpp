@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 
 namespace balcal::cli {
 
@@ -27,7 +28,7 @@ void run_calibrate(const CalibrateOptions& o) {
   const app::CalibrationExport calibration = calibrate_method(o.data, method);
   std::ostringstream text;
   app::write_calibration(text, calibration, *format);
-  std::cout << text.str() << std::flush;
+  app::standard_output() << text.str();
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 // `balcal design`: which calibration design gives the smallest attitude errors for this sensor
 // and this turntable — the analytic prediction and a Monte Carlo side by side (docs/design.md).
 
-#include <charconv>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -15,6 +14,7 @@
 #include "design_plot.hpp"
 #include "design_report.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 
 namespace balcal::cli {
 
@@ -36,17 +36,6 @@ struct DesignOptions {
   bool timing = false;
 };
 
-std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max) {
-  std::uint64_t v = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || ptr != end || v > max) {
-    throw app::InputError(option, 0, "",
-                          fmt::format("expected an integer from 0 to {}, got '{}'", max, text));
-  }
-  return v;
-}
-
 void run_design(const DesignOptions& o) {
   const auto format = app::parse_report_format(o.format);
   if (!format)
@@ -57,15 +46,16 @@ void run_design(const DesignOptions& o) {
   std::string source = "default model (docs/simulator.md)";
   if (!o.model_file.empty()) {
     model = app::read_model_file(o.model_file, model);
-    source = o.model_file;
+    source = o.model_file == "-" ? "stdin" : o.model_file;
   }
+  if (!o.plot.empty()) app::check_output_target(o.plot);  // before the Monte Carlo runs
 
   app::StudyConfig config;
   config.model = model.model;
   config.plan = model.plan;
-  config.seed = o.seed.empty()
-                    ? model.seed
-                    : parse_count(o.seed, "--seed", std::numeric_limits<std::uint64_t>::max());
+  config.seed = o.seed.empty() ? model.seed
+                               : parse_count(o.seed, "--seed",
+                                             std::numeric_limits<std::uint64_t>::max(), "seeds");
   config.methods = parse_methods(o.methods);
   config.calibration_inclinations_deg = app::parse_calibration_protocols(o.ic);
   if (!o.inclinations.empty())
@@ -86,8 +76,8 @@ void run_design(const DesignOptions& o) {
   } else {
     throw app::InputError("--trig", 0, "", "unknown method '" + o.trig + "' (polynomial, libm)");
   }
-  config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials);
-  config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024));
+  config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials, "trials");
+  config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024, "threads"));
   config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
@@ -97,7 +87,7 @@ void run_design(const DesignOptions& o) {
   std::ostringstream text;
   app::write_design_report(text, study, *format);
   if (!o.plot.empty()) app::write_design_plot(study, o.plot);
-  std::cout << text.str() << std::flush;
+  app::standard_output() << text.str();
   if (o.timing && study.monte_carlo) {
     const app::MonteCarloResult& r = *study.monte_carlo;
     std::cerr << fmt::format(

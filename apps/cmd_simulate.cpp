@@ -1,18 +1,15 @@
 // `balcal simulate`: synthetic turntable data from a documented error model (docs/simulator.md).
 
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
-
 #include "commands.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 #include "simulate.hpp"
 
 namespace balcal::cli {
@@ -35,41 +32,13 @@ std::string option_name(const std::string& key) {
   return name;
 }
 
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
-/// failed run never leaves a partial file.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw app::InputError(path, 0, "", "cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw app::InputError(path, 0, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw app::InputError(path, 0, "", "cannot write: " + ec.message());
-  }
-}
-
 void run_simulate(const SimulateOptions& o) {
   app::SimulationConfig config;  // defaults: default_error_model(), default plan, sample_seed
   std::string source = "balcal simulate";
   if (!o.from_csv.empty()) {
-    std::ifstream in(o.from_csv, std::ios::binary);
-    if (!in) throw app::InputError(o.from_csv, 0, "", "cannot open");
-    config = app::read_model_from_csv_header(in, o.from_csv);
-    source = o.from_csv;
+    app::InputFile in(o.from_csv);
+    config = app::read_model_from_csv_header(in.stream(), in.name());
+    source = in.name();
   } else if (!o.model_file.empty()) {
     config = app::read_model_file(o.model_file, config);
     source = o.model_file;
@@ -81,8 +50,12 @@ void run_simulate(const SimulateOptions& o) {
   }
   app::validate(config, source);
 
-  // Build everything in memory first: bad input leaves no output at all.
-  std::ostringstream text;
+  // Every input was read and validated above: nothing below can fail on bad input, so the
+  // output is streamed (bounded memory), to -o's temporary file or to stdout.
+  const bool to_file = !o.output.empty() && o.output != "-";
+  std::optional<app::OutputFile> file;
+  if (to_file) file.emplace(o.output);
+  std::ostream& text = to_file ? file->stream() : app::standard_output();
   if (o.print_model) {
     text << "# balcal simulate model file (docs/simulator.md): 'key = value' lines, '#' comments.\n"
          << "# Use: balcal simulate --model THIS_FILE [-o FILE]; keys left out keep their "
@@ -99,11 +72,7 @@ void run_simulate(const SimulateOptions& o) {
   } else {
     app::write_simulation_csv(text, config.model, config.plan, config.seed);
   }
-  if (o.output.empty() || o.output == "-") {
-    std::cout << text.str() << std::flush;
-  } else {
-    write_atomically(o.output, text.str());
-  }
+  if (file) file->commit();
 }
 
 }  // namespace
@@ -125,7 +94,8 @@ void add_simulate_command(CLI::App& app) {
       "  balcal simulate --print-model > my_model.txt; balcal simulate --model my_model.txt\n"
       "  balcal simulate --from data/sample_turntable.csv       (regenerates the sample)");
   cmd->add_option("-o,--output", options->output,
-                  "Output file (written whole or not at all); default: stdout")
+                  "Output file (written whole or not at all; never an input, a link or a "
+                  "device); default: stdout")
       ->type_name("FILE");
   cmd->add_option("--model", options->model_file,
                   "Model file: 'key = value' lines with the keys below (option names without '--', "

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 #include "plot_svg.hpp"
 #include "report.hpp"
 
@@ -57,7 +58,7 @@ void run_stats(const StatsOptions& o) {
   std::ostringstream text;
   app::write_stats_report(text, evaluation, report);
   if (!o.plot_dir.empty()) app::write_plots(evaluation, o.plot_dir);
-  std::cout << text.str() << std::flush;
+  app::standard_output() << text.str();
 }
 
 }  // namespace

@@ -7,6 +7,9 @@
 #include <map>
 #include <sstream>
 
+#include <fmt/format.h>
+
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
 
@@ -24,16 +27,50 @@ void add_data_options(CLI::App& cmd, DataOptions& options) {
 }
 
 void add_tolerance_options(CLI::App& cmd, DataOptions& options) {
-  cmd.add_option("--set-tolerance", options.set_tolerance_deg,
-                 "Positions whose reference inclinations agree within this many degrees form one "
-                 "inclination set (degrees)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd.add_option("--position-tolerance", options.position_tolerance_deg,
-                 "A method's calibration position matches a data position when inclination and "
-                 "toolface agree within this many degrees (degrees)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  add_nonnegative_option(cmd, "--set-tolerance", options.set_tolerance_deg, "degrees",
+                         "Positions whose reference inclinations agree within this many degrees "
+                         "form one inclination set; z-up is every position within it of 0° "
+                         "(degrees, >= 0)");
+  add_nonnegative_option(cmd, "--position-tolerance", options.position_tolerance_deg, "degrees",
+                         "A method's calibration position matches a data position when "
+                         "inclination and toolface agree within this many degrees (degrees, >= 0)");
+  cmd.add_flag("--strict", options.strict,
+               "Treat the data's plausibility warnings (docs/csv.md) as errors: exit 2, no output");
+}
+
+CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, double& target,
+                                    const std::string& unit, const std::string& help) {
+  return cmd
+      .add_option_function<std::string>(
+          name,
+          [&target, name, unit](const std::string& text) {
+            double value = 0;
+            const char* end = text.data() + text.size();
+            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+            if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) ||
+                value < 0) {
+              throw app::InputError(
+                  name, 0, "",
+                  "expected a number of " + unit + " >= 0, got " + app::csv::quote(text));
+            }
+            target = value;
+          },
+          help)
+      ->type_name("NUMBER")
+      ->default_str(fmt::format("{}", target));
+}
+
+std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
+                          const std::string& unit) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v > max) {
+    throw app::InputError(option, 0, "",
+                          fmt::format("expected a whole number of {} from 0 to {}, got {}", unit,
+                                      max, app::csv::quote(text)));
+  }
+  return v;
 }
 
 std::string sample_data_path() {
@@ -42,31 +79,6 @@ std::string sample_data_path() {
 
 namespace {
 
-/// Merges several files: positions at the same exact (I, T) are averaged over all their rows.
-app::TurntableData merge(std::vector<app::TurntableData> parts) {
-  if (parts.size() == 1) return std::move(parts.front());
-  app::TurntableData out;
-  std::map<std::pair<double, double>, std::size_t> index;
-  for (app::TurntableData& part : parts) {
-    out.source += (out.source.empty() ? "" : ", ") + part.source;
-    out.row_count += part.row_count;
-    for (std::string& c : part.comments) out.comments.push_back(std::move(c));
-    for (const app::TurntablePosition& p : part.positions) {
-      const auto [it, inserted] =
-          index.try_emplace({p.inclination_deg, p.toolface_deg}, out.positions.size());
-      if (inserted) {
-        out.positions.push_back(p);
-        continue;
-      }
-      app::TurntablePosition& q = out.positions[it->second];
-      const int n = q.reading_count + p.reading_count;
-      q.mean_reading = (q.mean_reading * q.reading_count + p.mean_reading * p.reading_count) / n;
-      q.reading_count = n;
-    }
-  }
-  return out;
-}
-
 app::Dataset read_all(const std::vector<std::string>& files, const DataOptions& options) {
   std::vector<app::TurntableData> parts;
   for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f));
@@ -74,7 +86,25 @@ app::Dataset read_all(const std::vector<std::string>& files, const DataOptions& 
   dataset_options.set_tolerance_deg = options.set_tolerance_deg;
   dataset_options.position_tolerance_deg = options.position_tolerance_deg;
   dataset_options.print_warnings = options.print_warnings;
-  return app::build_dataset(merge(std::move(parts)), dataset_options);
+  app::Dataset dataset = app::build_dataset(std::move(parts), dataset_options);
+  if (options.strict && !dataset.warnings.empty()) {
+    throw app::InputError(
+        dataset.data.source, 0, "",
+        fmt::format("--strict: {} plausibility warning{} (the first: {})", dataset.warnings.size(),
+                    dataset.warnings.size() == 1 ? "" : "s", dataset.warnings.front()));
+  }
+  return dataset;
+}
+
+app::Evaluation evaluate_loaded(const DataOptions& options, const std::vector<app::Method>& methods,
+                                const app::Dataset& dataset,
+                                const std::optional<app::Dataset>& tc_source) {
+  app::EvaluationOptions eval;
+  eval.methods = methods;
+  eval.cal_inclination_deg = parse_cal_inclination(options.cal_inclination);
+  eval.position_tolerance_deg = options.position_tolerance_deg;
+  if (tc_source) eval.tc_source = &*tc_source;
+  return app::evaluate(dataset, eval);
 }
 
 }  // namespace
@@ -105,14 +135,10 @@ std::optional<double> parse_cal_inclination(const std::string& text) {
 
 app::Evaluation load_and_evaluate(const DataOptions& options,
                                   const std::vector<app::Method>& methods) {
-  app::EvaluationOptions eval;
-  eval.methods = methods;
-  eval.cal_inclination_deg = parse_cal_inclination(options.cal_inclination);
-  eval.position_tolerance_deg = options.position_tolerance_deg;
+  (void)parse_cal_inclination(options.cal_inclination);  // a bad option fails before any read
   const app::Dataset dataset = load_dataset(options);
   const std::optional<app::Dataset> tc_source = load_tc_source(options);
-  if (tc_source) eval.tc_source = &*tc_source;
-  return app::evaluate(dataset, eval);
+  return evaluate_loaded(options, methods, dataset, tc_source);
 }
 
 std::vector<app::Method> parse_methods(const std::string& text) {
@@ -179,7 +205,23 @@ const app::BatchSolver& parse_isa(const std::string& name) {
 }
 
 app::CalibrationExport calibrate_method(const DataOptions& options, app::Method method) {
-  const app::Evaluation evaluation = load_and_evaluate(options, {method});
+  (void)parse_cal_inclination(options.cal_inclination);
+  const app::Dataset dataset = load_dataset(options);
+  const std::optional<app::Dataset> tc_source = load_tc_source(options);
+  if (method == app::Method::TC && dataset.sets.empty()) {
+    // TC needs only x-up, y-up and z-up: a file of those alone calibrates it (one correction,
+    // listed at I = 0°, TC's calibration inclination).
+    const app::Dataset& source = tc_source ? *tc_source : dataset;
+    app::CalibrationExport calibration;
+    calibration.method = method;
+    calibration.source = dataset.data.source;
+    calibration.entries.push_back({0.0, 0.0, app::calibrate_tc_positions(source)});
+    calibration.warnings = dataset.warnings;
+    if (tc_source)
+      for (const std::string& w : tc_source->warnings) calibration.warnings.push_back(w);
+    return calibration;
+  }
+  const app::Evaluation evaluation = evaluate_loaded(options, {method}, dataset, tc_source);
   app::CalibrationExport calibration = app::make_calibration_export(evaluation, method);
   if (calibration.entries.empty()) {
     std::string reason =

@@ -2,6 +2,7 @@
 /// \file common.hpp
 /// Options and input loading shared by `balcal stats` and `balcal calibrate`.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,13 +24,26 @@ struct DataOptions {
   std::string cal_inclination = "per-set";  ///< "per-set" or a number, degrees
   std::string cal_file;                     ///< TC positions from this file; empty: from the data
   bool print_warnings = true;               ///< the data set's warnings on stderr
+  bool strict = false;  ///< --strict: a plausibility warning is an InputError (exit 2)
 };
 
 /// Registers --set-tolerance, --position-tolerance, --cal-inclination and --cal on `cmd`.
 void add_data_options(CLI::App& cmd, DataOptions& options);
 
-/// Registers only --set-tolerance and --position-tolerance (degrees), as add_data_options does.
+/// Registers only --set-tolerance and --position-tolerance (degrees) and --strict, as
+/// add_data_options does.
 void add_tolerance_options(CLI::App& cmd, DataOptions& options);
+
+/// Registers option `name` taking a finite number >= 0 in `unit` (plural, e.g. "degrees") into
+/// `target` (its current value is the default shown). Anything else throws InputError while
+/// parsing: "NAME: expected a number of UNIT >= 0, got 'TEXT'".
+CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, double& target,
+                                    const std::string& unit, const std::string& help);
+
+/// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
+/// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").
+[[nodiscard]] std::uint64_t parse_count(const std::string& text, const std::string& option,
+                                        std::uint64_t max, const std::string& unit);
 
 /// The bundled sample, data/sample_turntable.csv.
 [[nodiscard]] std::string sample_data_path();

@@ -31,6 +31,8 @@ struct CalibrationExport {
     std::string reason;
   };
   std::vector<Skipped> skipped;
+  /// The data's plausibility warnings (Evaluation::warnings), written into every format.
+  std::vector<std::string> warnings;
 };
 
 /// The export of `method` from an evaluation: one entry per set where it is available, the

@@ -1,5 +1,6 @@
 #include "csv_fields.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -31,10 +32,19 @@ void split(std::string_view line, std::vector<std::string_view>& out) {
 
 std::string quote(std::string_view s) {
   constexpr std::size_t kMax = 40;
+  // Appends only: GCC 12's -Wrestrict misfires on `"x" + std::string` at -O3.
   std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMax; ++i) {
+  q.append(escape(s.substr(0, std::min(s.size(), kMax))));
+  if (s.size() > kMax) q.append("...");
+  q.append("'");
+  return q;
+}
+
+std::string escape(std::string_view s) {
+  std::string q;
+  for (std::size_t i = 0; i < s.size(); ++i) {
     const auto c = static_cast<unsigned char>(s[i]);
-    if (c < 0x20 || c == 0x7F) {
+    if (c < 0x20 || c >= 0x7F) {  // control bytes and every non-ASCII byte (invisible or ambiguous)
       constexpr std::string_view hex = "0123456789ABCDEF";
       q += "\\x";
       q += hex[c >> 4];
@@ -43,8 +53,7 @@ std::string quote(std::string_view s) {
       q += static_cast<char>(c);
     }
   }
-  if (s.size() > kMax) q += "...";
-  return q + "'";
+  return q;
 }
 
 Line classify_line(std::string_view raw, long line_no, const std::string& source) {
@@ -55,6 +64,17 @@ Line classify_line(std::string_view raw, long line_no, const std::string& source
       line.remove_prefix(bom.size());
     } else if (line.starts_with("\xFF\xFE") || line.starts_with("\xFE\xFF")) {
       throw InputError(source, 1, "", "the file is UTF-16 encoded; save it as UTF-8 or ASCII");
+    }
+    // Line 1 is the only place a wrong encoding or line end shows at once (docs/csv.md).
+    if (line.size() >= 2 && (line[0] == '\0' || line[1] == '\0')) {
+      throw InputError(source, 1, "",
+                       "the file starts with NUL bytes: it looks UTF-16 encoded (without a "
+                       "byte-order mark); save it as UTF-8 or ASCII");
+    }
+    if (line.find('\r') != std::string_view::npos) {
+      throw InputError(source, 1, "",
+                       "line 1 holds a carriage return (CR) inside it: the file's lines end with "
+                       "CR only (old Mac line ends); convert them to LF or CRLF");
     }
   }
   const std::string_view content = trim(line);

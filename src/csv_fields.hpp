@@ -20,8 +20,12 @@ inline constexpr std::string_view bom = "\xEF\xBB\xBF";
 /// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
 void split(std::string_view line, std::vector<std::string_view>& out);
 
-/// The text quoted for a message: at most 40 characters, control bytes as \xNN.
+/// The text quoted for a message: at most 40 characters, control bytes and every byte beyond
+/// ASCII (a non-breaking space, a byte-order mark) as \xNN, so nothing in it is invisible.
 [[nodiscard]] std::string quote(std::string_view s);
+
+/// `s` whole, with the bytes quote() escapes as \xNN (for names from a file put in a message).
+[[nodiscard]] std::string escape(std::string_view s);
 
 /// A raw line of a file, as the readers see it (docs/csv.md).
 struct Line {

@@ -16,11 +16,14 @@ namespace balcal::app {
 struct DatasetOptions {
   double set_tolerance_deg = 0.05;       ///< --set-tolerance
   double position_tolerance_deg = 0.01;  ///< --position-tolerance
-  /// Rows at one position whose readings differ, in any axis, by more than this fraction of the
-  /// position's mean |reading| (max − min > fraction·|mean|) draw a warning: probably a
-  /// mislabelled position (docs/csv.md, "Conflicting readings"). Default 1%: 10 mg for a
-  /// reading in g, about 400 times the sample sensor's noise. Finite and ≥ 0.
+  /// Plausibility check 1 (docs/csv.md, "Plausibility checks"): a row averaged with others (one
+  /// (I, T) in all files; every z-up row) that lies, in some axis, more than this fraction of
+  /// the group's median |reading| from the group's per-axis median draws a warning. Default 1%:
+  /// 10 mg for a reading in g, about 400 times the sample sensor's noise. Finite and ≥ 0.
   double max_reading_spread = 0.01;
+  /// Plausibility check 2: a position whose |reading| (of its median) differs from the median
+  /// |reading| of all rows by more than this fraction draws a warning. Default 10%. Finite, ≥ 0.
+  double max_magnitude_deviation = 0.1;
   /// Write each warning to stderr as "balcal: warning: ..." (at most 10, then a count); they are
   /// kept in Dataset::warnings either way.
   bool print_warnings = true;
@@ -44,17 +47,24 @@ struct Dataset {
   TurntableData data;
   std::vector<InclinationSet> sets;  ///< sorted by decreasing inclination, as the paper lists them
   TcPositions tc;
-  /// "FILE:LINE: column 'NAME': MESSAGE" for every position whose rows disagree (see
-  /// DatasetOptions::max_reading_spread), in file order. The data is used as it is.
+  double set_tolerance_deg = 0.05;  ///< the DatasetOptions::set_tolerance_deg it was built with
+  /// "FILE:LINE: ..." for every implausible position (DatasetOptions::max_reading_spread and
+  /// max_magnitude_deviation), in file order. The data is used as it is.
   std::vector<std::string> warnings;
 };
 
 /// Groups positions into sets and finds TC's positions. Positions within the set tolerance of
 /// 0° are z-up; those at 90° with T = 0° or 90° are x-up and y-up; every other position belongs
-/// to a set (a set may also lie at 90°). Positions whose rows disagree far beyond noise are
-/// listed in Dataset::warnings (and printed, see DatasetOptions). Throws InputError on a bad
-/// option.
+/// to a set (a set may also lie at 90°). Implausible positions (docs/csv.md, "Plausibility
+/// checks") are listed in Dataset::warnings (and printed, see DatasetOptions). Throws InputError on
+/// a bad option.
 [[nodiscard]] Dataset build_dataset(TurntableData data, const DatasetOptions& options);
+
+/// build_dataset() of several files: the plausibility checks run over all of them (rows at the
+/// same exact (I, T) in several files must agree too), then positions at the same exact (I, T)
+/// are merged (averaged over all their rows) and the source names joined with ", ".
+[[nodiscard]] Dataset build_dataset(std::vector<TurntableData> parts,
+                                    const DatasetOptions& options);
 
 /// The position of `set` whose toolface is within `tolerance_deg` of `toolface_deg` (compared
 /// across 0°/360°), or nullopt. When several match (a sweep holding both 0° and 360°), the

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "input_error.hpp"
+#include "output_file.hpp"
 
 namespace balcal::app {
 
@@ -343,29 +344,7 @@ std::string render_design_plot(const DesignStudy& study) {
 }
 
 void write_design_plot(const DesignStudy& study, const std::string& path) {
-  const std::string text = render_design_plot(study);
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, "", "cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw InputError(path, 0, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path, 0, "", "cannot write: " + ec.message());
-  }
+  write_output_file(path, render_design_plot(study));
 }
 
 }  // namespace balcal::app

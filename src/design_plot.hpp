@@ -15,8 +15,8 @@ namespace balcal::app {
 /// The SVG text of the plot.
 [[nodiscard]] std::string render_design_plot(const DesignStudy& study);
 
-/// Writes render_design_plot() to `path` (whole or not at all). Throws InputError naming the
-/// path when it cannot be written.
+/// Writes render_design_plot() to `path` through write_output_file() (output_file.hpp: whole or
+/// not at all, never onto an input, a link or a device).
 void write_design_plot(const DesignStudy& study, const std::string& path);
 
 }  // namespace balcal::app

@@ -174,11 +174,19 @@ balcal::Design<double> method_design(Method m, double ic_deg) noexcept {
 
 Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options) {
   if (dataset.sets.empty()) {
-    throw InputError(dataset.data.source, 0, "",
-                     "no inclination set to evaluate (the file holds only calibration positions)");
+    throw InputError(
+        dataset.data.source, 0, "",
+        fmt::format("no inclination set to evaluate (the file holds only calibration positions: "
+                    "z-up, every position within the set tolerance of {}° of I = 0°, and x-up, "
+                    "y-up at I = 90°, T = 0° and 90°; a smaller --set-tolerance keeps low sets)",
+                    dataset.set_tolerance_deg));
   }
   Evaluation ev;
   ev.source = dataset.data.source;
+  ev.warnings = dataset.warnings;
+  if (options.tc_source != nullptr && options.tc_source != &dataset) {
+    for (const std::string& w : options.tc_source->warnings) ev.warnings.push_back(w);
+  }
   ev.methods = options.methods;
   for (const InclinationSet& set : dataset.sets)
     ev.set_inclinations_deg.push_back(set.inclination_deg);
@@ -223,6 +231,13 @@ Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options) {
     }
   }
   return ev;
+}
+
+balcal::Correction<double> calibrate_tc_positions(const Dataset& dataset) {
+  const Calibration c = calibrate_tc(dataset);
+  if (!c.correction)
+    throw InputError(dataset.data.source, 0, "", "TC cannot calibrate: " + c.failure);
+  return *c.correction;
 }
 
 std::string describe_calibration_failure(balcal::CalibrationStatus status, int group, int position,

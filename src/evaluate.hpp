@@ -73,6 +73,9 @@ struct Evaluation {
   std::vector<double> set_inclinations_deg;
   std::vector<Method> methods;
   std::vector<MethodSetResult> results;  ///< method-major: results[m * sets + s]
+  /// The data's plausibility warnings (Dataset::warnings, then those of the TC source), carried
+  /// into every report format (docs/output.md).
+  std::vector<std::string> warnings;
 
   [[nodiscard]] const MethodSetResult& at(std::size_t method_index, std::size_t set_index) const {
     return results[method_index * set_inclinations_deg.size() + set_index];
@@ -83,5 +86,9 @@ struct Evaluation {
 /// (missing positions, singular design) is recorded as unavailable with the reason; the others
 /// still run. Throws InputError only when the dataset has no inclination set.
 [[nodiscard]] Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options);
+
+/// TC's correction from the x-up, y-up and z-up positions of `dataset` alone (TC needs no
+/// inclination set). Throws InputError naming the missing positions or why it failed.
+[[nodiscard]] balcal::Correction<double> calibrate_tc_positions(const Dataset& dataset);
 
 }  // namespace balcal::app

@@ -16,6 +16,9 @@
 
 #include <fmt/format.h>
 
+#include "input_error.hpp"
+#include "output_file.hpp"
+
 namespace balcal::app {
 
 namespace {
@@ -499,19 +502,18 @@ std::vector<std::string> write_plots(const Evaluation& e, const std::string& dir
   namespace fs = std::filesystem;
   const fs::path dir(directory);
   std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec))
+    throw InputError(directory, 0, "", "--plot takes a directory, and this is not one");
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
-    throw std::runtime_error(fmt::format("cannot create plot directory '{}': {}", directory,
-                                         ec ? ec.message() : "not a directory"));
+    throw OutputError(fmt::format("{}: cannot create the plot directory: {}", directory,
+                                  ec ? ec.message() : "not a directory"));
   }
   std::vector<std::string> written;
   const auto write = [&](const std::string& name, const std::string& svg) {
-    const fs::path path = dir / name;
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (out) out << svg;
-    if (out) out.close();
-    if (!out) throw std::runtime_error(fmt::format("cannot write plot '{}'", path.string()));
-    written.push_back(path.string());
+    const std::string path = (dir / name).string();
+    write_output_file(path, svg);
+    written.push_back(path);
   };
   for (std::size_t m = 0; m < e.methods.size(); ++m) {
     write(fmt::format("errors_{}.svg", method_name(e.methods[m])), render_error_plot(e, m));

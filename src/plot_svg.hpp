@@ -27,8 +27,8 @@ namespace balcal::app {
 
 /// Writes every plot into `directory` (created with its parents when missing) and returns the
 /// paths written, in order: errors_<method>.svg per method, then compare_<figure>.svg per
-/// figure. Throws std::runtime_error naming the path when the directory cannot be created or a
-/// file cannot be written.
+/// figure, each through write_output_file() (output_file.hpp). Throws InputError when
+/// `directory` names something that is not a directory, OutputError when it cannot be created.
 std::vector<std::string> write_plots(const Evaluation& evaluation, const std::string& directory);
 
 }  // namespace balcal::app

@@ -230,12 +230,17 @@ Table comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
 void write_tables(std::ostream& out, const Evaluation& e, const ReportOptions& options) {
   const auto pairs = comparison_pairs(e, options.baseline);  // throws before anything is written
   if (!e.source.empty()) out << "Source: " << one_line(e.source) << "\n\n";
+  if (!e.warnings.empty()) {
+    const char* label = options.format == ReportFormat::md ? "**Warning:** " : "Warning: ";
+    for (const std::string& w : e.warnings) out << label << one_line(w) << "\n\n";
+  }
   for (std::size_t m = 0; m < e.methods.size(); ++m)
     render(out, method_table(e, m), options.format);
   for (const auto& [m, b] : pairs) render(out, comparison_table(e, m, b), options.format);
 }
 
 void write_csv(std::ostream& out, const Evaluation& e) {
+  for (const std::string& w : e.warnings) out << "# warning: " << one_line(w) << '\n';
   out << "method,inclination_deg,n";
   for (Figure f : all_figures) out << ',' << figure_key(f);
   out << '\n';
@@ -269,6 +274,11 @@ void write_json(std::ostream& out, const Evaluation& e) {
   JsonWriter json(out);
   json.begin_object();
   json.key("source").string(e.source);
+  if (!e.warnings.empty()) {
+    json.key("warnings").begin_array();
+    for (const std::string& w : e.warnings) json.string(w);
+    json.end_array();
+  }
   json.key("set_inclinations_deg").begin_array(true);
   for (double i : e.set_inclinations_deg) json.number(i);
   json.end_array();

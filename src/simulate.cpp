@@ -17,7 +17,9 @@
 
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
+#include "csv_fields.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 #include "session_kernels.hpp"
 
 namespace balcal::app {
@@ -217,20 +219,30 @@ long toolface_count(const SimulationPlan& plan) noexcept {
 
 }  // namespace
 
-std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
-  std::vector<NominalPosition> out;
+namespace {
+
+/// Calls each(position) for every position of plan_positions(), in order, without the list.
+template <class Each>
+void for_each_plan_position(const SimulationPlan& plan, Each&& each) {
   if (plan.tc_positions) {
-    out.push_back({90, 0});
-    out.push_back({90, 90});
-    out.push_back({0, 0});
+    each(NominalPosition{90, 0});
+    each(NominalPosition{90, 90});
+    each(NominalPosition{0, 0});
   }
   const long n = toolface_count(plan);
   for (const double inclination : plan.set_inclinations_deg) {
     for (long k = 0; k < n; ++k) {
-      out.push_back(
-          {inclination, plan.toolface_start_deg + static_cast<double>(k) * plan.toolface_step_deg});
+      each(NominalPosition{
+          inclination, plan.toolface_start_deg + static_cast<double>(k) * plan.toolface_step_deg});
     }
   }
+}
+
+}  // namespace
+
+std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
+  std::vector<NominalPosition> out;
+  for_each_plan_position(plan, [&out](const NominalPosition& p) { out.push_back(p); });
   return out;
 }
 
@@ -541,28 +553,41 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
   return sum / static_cast<double>(readings);
 }
 
-std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
-                                       std::uint64_t seed, const SimulationOptions& options) {
+namespace {
+
+/// Calls each(position, reading) for every reading of the plan, in file order: the one sequence
+/// of draws simulate() and write_simulation_csv() share. The configuration is validated first.
+template <class Each>
+void for_each_simulated_reading(const ErrorModel& model, const SimulationPlan& plan,
+                                std::uint64_t seed, const SimulationOptions& options, Each&& each) {
   validate(SimulationConfig{model, plan, seed}, "simulation");
   const PreparedModel prepared(model, options.trig);
   Rng rng(seed, options.normals);
-  std::vector<SimulatedReading> out;
-  const std::vector<NominalPosition> positions = plan_positions(plan);
-  out.reserve(positions.size() * static_cast<std::size_t>(plan.readings_per_position));
-  for (const NominalPosition& p : positions) {
+  for_each_plan_position(plan, [&](const NominalPosition& p) {
     const TurntableDeviation d = draw_turntable_deviation(model, rng);
     const Eigen::Vector3d output =
         sensor_output_v(prepared, true_gravity_g(prepared, p.inclination_deg, p.toolface_deg, d));
     for (int r = 0; r < plan.readings_per_position; ++r)
-      out.push_back({p, reading_from_output_v(prepared, output, rng)});
-  }
+      each(p, reading_from_output_v(prepared, output, rng));
+  });
+}
+
+}  // namespace
+
+std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
+                                       std::uint64_t seed, const SimulationOptions& options) {
+  std::vector<SimulatedReading> out;
+  for_each_simulated_reading(model, plan, seed, options,
+                             [&out](const NominalPosition& p, const Eigen::Vector3d& v) {
+                               out.push_back({p, v});
+                             });
   return out;
 }
 
 void write_simulation_csv(std::ostream& out, const ErrorModel& model, const SimulationPlan& plan,
                           std::uint64_t seed) {
   const SimulationConfig config{model, plan, seed};
-  const std::vector<SimulatedReading> rows = simulate(model, plan, seed);  // validates
+  validate(config, "simulation");
 
   fmt::memory_buffer buf;
   auto it = std::back_inserter(buf);
@@ -576,17 +601,26 @@ void write_simulation_csv(std::ostream& out, const ErrorModel& model, const Simu
   fmt::format_to(it, "{}", format_model(config, "# "));
   fmt::format_to(it, "inclination_deg,toolface_deg,ax,ay,az\n");
   const int d = model.output_decimals;
-  for (const SimulatedReading& r : rows) {
-    if (d >= 0) {
-      fmt::format_to(it, "{},{},{:.{}f},{:.{}f},{:.{}f}\n", r.nominal.inclination_deg,
-                     r.nominal.toolface_deg, r.reading_v(0), d, r.reading_v(1), d, r.reading_v(2),
-                     d);
-    } else {
-      fmt::format_to(it, "{},{},{},{},{}\n", r.nominal.inclination_deg, r.nominal.toolface_deg,
-                     r.reading_v(0), r.reading_v(1), r.reading_v(2));
-    }
-  }
-  out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+  // Streamed: the buffer goes to `out` every 256 KiB, so memory does not grow with the rows.
+  constexpr std::size_t kChunk = std::size_t{1} << 18;
+  const auto drain = [&] {
+    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+    buf.clear();
+  };
+  for_each_simulated_reading(model, plan, seed, SimulationOptions{},
+                             [&](const NominalPosition& p, const Eigen::Vector3d& v) {
+                               auto row = std::back_inserter(buf);
+                               if (d >= 0) {
+                                 fmt::format_to(row, "{},{},{:.{}f},{:.{}f},{:.{}f}\n",
+                                                p.inclination_deg, p.toolface_deg, v(0), d, v(1), d,
+                                                v(2), d);
+                               } else {
+                                 fmt::format_to(row, "{},{},{},{},{}\n", p.inclination_deg,
+                                                p.toolface_deg, v(0), v(1), v(2));
+                               }
+                               if (buf.size() >= kChunk) drain();
+                             });
+  drain();
 }
 
 // --- The session kernels' scalar side (session_kernels.hpp) -----------------------------------
@@ -841,7 +875,7 @@ std::string parse_double(std::string_view text, double& out) {
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
   if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(v) ||
       digits.empty()) {
-    return fmt::format("'{}' is not a finite number", t);
+    return fmt::format("{} is not a finite number", csv::quote(t));
   }
   out = v;
   return "";
@@ -873,7 +907,7 @@ std::string assign(const Parameter& p, SimulationConfig& config, std::string_vie
           if (digits.front() == '+') digits.remove_prefix(1);
           const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
           if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty()) {
-            return fmt::format("'{}' is not an integer", t);
+            return fmt::format("{} is not an integer", csv::quote(t));
           }
           if (std::string e = check_range(p, v); !e.empty()) return e;
           *target = v;
@@ -886,20 +920,24 @@ std::string assign(const Parameter& p, SimulationConfig& config, std::string_vie
           } else if (lower == "false" || lower == "no" || lower == "off" || lower == "0") {
             *target = false;
           } else {
-            return fmt::format("'{}' is not true or false", t);
+            return fmt::format("{} is not true or false", csv::quote(t));
           }
         } else if constexpr (std::is_same_v<T, std::uint64_t>) {
           if (t.empty()) return "missing value";
           std::uint64_t v = 0;
           const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
           if (ec != std::errc() || end != t.data() + t.size()) {
-            return fmt::format("'{}' is not an integer from 0 to 18446744073709551615", t);
+            return fmt::format("{} is not an integer from 0 to 18446744073709551615",
+                               csv::quote(t));
           }
           *target = v;
         } else {
-          // Comma-separated; an empty text is an empty list.
+          // Comma-separated, at least one number: an empty list would make a file of TC
+          // positions only, which has nothing to evaluate.
           std::vector<double> values;
-          if (!t.empty()) {
+          if (t.empty())
+            return fmt::format("empty list: give at least one value ({})", p.info.unit);
+          {
             std::string_view rest = t;
             while (true) {
               const std::size_t cut = rest.find(',');
@@ -961,7 +999,7 @@ std::string try_set_parameter(SimulationConfig& config, std::string_view key,
 void set_parameter(SimulationConfig& config, std::string_view key, std::string_view text,
                    const std::string& source, long line) {
   if (std::string e = try_set_parameter(config, key, text); !e.empty()) {
-    throw InputError(source, line, std::string(key), e);
+    throw InputError(source, line, csv::escape(key), e);
   }
 }
 
@@ -1024,11 +1062,12 @@ void parse_model_line(SimulationConfig& config, std::string_view text, const std
                       long line, std::set<std::string, std::less<>>& seen) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos) {
-    throw InputError(source, line, "", fmt::format("expected 'key = value', got '{}'", trim(text)));
+    throw InputError(source, line, "",
+                     fmt::format("expected 'key = value', got {}", csv::quote(trim(text))));
   }
   const std::string key(trim(text.substr(0, eq)));
   if (key.empty()) throw InputError(source, line, "", "missing key before '='");
-  if (!seen.insert(key).second) throw InputError(source, line, key, "key given twice");
+  if (!seen.insert(key).second) throw InputError(source, line, csv::escape(key), "key given twice");
   set_parameter(config, key, text.substr(eq + 1), source, line);
 }
 
@@ -1042,7 +1081,8 @@ SimulationConfig read_model_text(std::istream& in, const std::string& source,
   long line = 0;
   while (std::getline(in, raw)) {
     ++line;
-    const std::string_view t = trim(raw);
+    std::string_view t = trim(raw);
+    if (line == 1 && t.starts_with(csv::bom)) t = trim(t.substr(csv::bom.size()));  // as CSV files
     if (t.empty() || t.front() == '#') continue;
     parse_model_line(config, t, source, line, seen);
   }
@@ -1051,9 +1091,8 @@ SimulationConfig read_model_text(std::istream& in, const std::string& source,
 }
 
 SimulationConfig read_model_file(const std::string& path, const SimulationConfig& base) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open model file");
-  return read_model_text(in, path, base);
+  InputFile in(path);
+  return read_model_text(in.stream(), in.name(), base);
 }
 
 SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string& source) {

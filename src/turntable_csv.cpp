@@ -14,6 +14,7 @@
 
 #include "csv_fields.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 
 namespace balcal::app {
 namespace {
@@ -138,7 +139,12 @@ struct PositionKeyHash {
   std::string message = std::string(found < expected ? "too few" : "too many") +
                         " fields: expected " + std::to_string(expected) +
                         " (as in the header), found " + std::to_string(found);
-  if (found > expected && found - expected <= expected) {
+  if (found == expected + 1 && fields.back().empty()) {
+    // Not a decimal comma: every field is in place and the row ends with a comma.
+    message +=
+        "; the row ends with a comma (an empty last field): remove the trailing comma, or "
+        "end the header with one too";
+  } else if (found > expected && found - expected <= expected) {
     for (std::size_t i = 1; i < found; ++i) {
       if (integer_like(fields[i - 1]) && all_digits(fields[i])) {
         const std::string a(fields[i - 1]);
@@ -229,12 +235,14 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
       p.max_reading = reading;
       p.min_line.fill(line_no);
       p.max_line.fill(line_no);
+      p.keep_reading(reading);
       data.positions.push_back(p);
       sums.push_back(reading);
     } else {
       TurntablePosition& p = data.positions[static_cast<std::size_t>(it->second)];
       ++p.reading_count;
       sums[static_cast<std::size_t>(it->second)] += reading;
+      p.keep_reading(reading);
       for (int k = 0; k < 3; ++k) {
         const auto ku = static_cast<std::size_t>(k);
         if (reading[k] < p.min_reading[k]) {
@@ -264,9 +272,8 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source) {
 }
 
 TurntableData read_turntable_csv_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open the file for reading");
-  return read_turntable_csv(in, path);
+  InputFile in(path);
+  return read_turntable_csv(in.stream(), in.name());
 }
 
 }  // namespace balcal::app

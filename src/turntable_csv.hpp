@@ -23,13 +23,25 @@ struct TurntablePosition {
   int reading_count = 0;                                   ///< rows averaged
   long first_line = 0;  ///< 1-based line of the first row at this position
   /// Per axis (ax, ay, az): the smallest and largest reading of the rows averaged, and the line
-  /// of the first row holding each. build_dataset compares their spread with the mean reading
-  /// (rows that disagree far beyond noise: a mislabelled position, docs/csv.md). A position made
-  /// by hand may leave them at zero (no spread).
+  /// of the first row holding each. build_dataset compares them with the median of the kept
+  /// readings (rows that disagree far beyond noise: a mislabelled position, docs/csv.md).
   Eigen::Vector3d min_reading = Eigen::Vector3d::Zero();
   Eigen::Vector3d max_reading = Eigen::Vector3d::Zero();
   std::array<long, 3> min_line{};
   std::array<long, 3> max_line{};
+  /// The first readings of the position (up to kept_reading_limit, in file order; reading r's
+  /// axis k at [3r + k]): the sample whose median is the robust centre of build_dataset's
+  /// plausibility checks (docs/csv.md). A position made by hand may leave kept_reading_count at
+  /// 0: it is not checked.
+  static constexpr int kept_reading_limit = 5;
+  std::array<double, 3 * kept_reading_limit> kept_readings{};
+  int kept_reading_count = 0;
+  /// Appends `reading` to kept_readings while fewer than kept_reading_limit are kept.
+  void keep_reading(const Eigen::Vector3d& reading) noexcept {
+    if (kept_reading_count >= kept_reading_limit) return;
+    const auto at = static_cast<std::size_t>(3 * kept_reading_count++);
+    for (int k = 0; k < 3; ++k) kept_readings[at + static_cast<std::size_t>(k)] = reading[k];
+  }
 };
 
 /// A whole file.

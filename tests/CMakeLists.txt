@@ -39,7 +39,7 @@ foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_sess
 endforeach()
 
 # CLI tests run the balcal executable.
-foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply)
+foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply test_outputs test_plausibility)
   if(TARGET ${t} AND TARGET balcal_cli)
     target_compile_definitions(${t} PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
     add_dependencies(${t} balcal_cli)

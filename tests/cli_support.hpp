@@ -13,6 +13,31 @@
 
 namespace balcal::test {
 
+/// Whether this test program is built with AddressSanitizer (whose shadow memory counts in RSS).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+/// `p` in single quotes, for a shell command.
+inline std::string quoted(const std::filesystem::path& p) {
+  std::string q = "'";  // appends only: GCC 12's -Wrestrict misfires on "x" + std::string at -O3
+  q.append(p.string()).append("'");
+  return q;
+}
+
+/// Whether `text` holds `part`.
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 struct CommandResult {
   int exit_code = -1;
   std::string out;

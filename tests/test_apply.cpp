@@ -422,11 +422,11 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
   // -o never replaces an input or a non-regular file.
   const auto onto_log = run_balcal(timed + " -o '" + (dir / "timed.csv").string() + "'");
   CHECK(onto_log.exit_code == 2);
-  CHECK(onto_log.err.find("is also an input") != std::string::npos);
+  CHECK(onto_log.err.find("it is an input of this run") != std::string::npos);
   CHECK(read_file(dir / "timed.csv") == "time,ax,ay,az\n7,0.1,0.2,5\n");
   const auto onto_dir = run_balcal(timed + " -o '" + dir.string() + "'");
   CHECK(onto_dir.exit_code == 2);
-  CHECK(onto_dir.err.find("not a regular file") != std::string::npos);
+  CHECK(onto_dir.err.find("refused as output: it is a directory") != std::string::npos);
   // A failed write to stdout is an error (exit 1), not a silently short output.
   if (std::filesystem::exists("/dev/full")) {
     const auto err = dir / "full_err.txt";
@@ -435,7 +435,7 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
     const int status = std::system(cmd.c_str());
     CHECK(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 1);
-    CHECK(read_file(err).find("write to stdout failed") != std::string::npos);
+    CHECK(read_file(err).find("stdout: write failed") != std::string::npos);
   }
   const auto help = run_balcal("apply --help");
   CHECK(help.exit_code == 0);

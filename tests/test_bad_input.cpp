@@ -1,6 +1,6 @@
 // The bad-input corpus (tests/data/bad/cases.tsv): every file through `balcal stats`, with its
 // exit code and message; on failure nothing may reach stdout. Also the rule for rows at one
-// position whose readings conflict (src/dataset.cpp, docs/csv.md "Conflicting readings").
+// position whose readings conflict (src/dataset.cpp, docs/csv.md "Plausibility checks").
 
 #include <algorithm>
 #include <array>
@@ -98,8 +98,8 @@ TEST_CASE("conflicting readings: the reader keeps each axis' extremes and their 
   CHECK(d.positions[1].min_line == std::array<long, 3>{4, 4, 4});
 }
 
-TEST_CASE("conflicting readings: a spread beyond 1% of the mean |reading| is a warning") {
-  // Mean reading (0, 0, 5): the limit is 0.05 in every axis.
+TEST_CASE("conflicting readings: a row beyond 1% of |reading| from the median is a warning") {
+  // Median reading (0, 0, 5): the limit is 0.05 from it in every axis.
   SECTION("within the limit, and exactly at it: no warning") {
     CHECK(dataset_of(kHeader + "1,0,0,0,4.99\n1,0,0,0,5.01\n").warnings.empty());
     CHECK(dataset_of(kHeader + "1,0,0.025,0,5\n1,0,-0.025,0,5\n").warnings.empty());
@@ -113,10 +113,10 @@ TEST_CASE("conflicting readings: a spread beyond 1% of the mean |reading| is a w
                                "1,45,0.001,-0.03,5\n");
     REQUIRE(ds.warnings.size() == 1);
     CHECK(ds.warnings[0] ==
-          "t.csv:4: column 'ax': the 4 rows at I = 1°, T = 45° disagree: ax ranges from 0.001 "
-          "(line 2) to 0.08 (line 4), a spread of 0.079, more than 1% of their mean |reading| "
-          "5.00004; their mean is used, but rows this far apart usually mean a mislabelled "
-          "position: check inclination_deg and toolface_deg on line 4");
+          "t.csv:4: column 'ax': the 4 rows at I = 1°, T = 45° disagree: ax = 0.08 on line 4 is "
+          "0.0785 from their median 0.0015, more than 1% of the median |reading| 5 of all rows; "
+          "their mean is used, but rows this far apart usually mean a mislabelled "
+          "position, a reading in another unit or a spike: check line 4");
     // The data is used as it is: the mean of all four rows.
     CHECK(ds.data.positions[0].mean_reading.x() == Approx(0.021));
   }
@@ -127,11 +127,11 @@ TEST_CASE("conflicting readings: a spread beyond 1% of the mean |reading| is a w
     REQUIRE(ds.warnings.size() == 2);
     CHECK_THAT(ds.warnings[0], Catch::Matchers::StartsWith("t.csv:5: column 'ax': the 4 rows at "
                                                            "I = 90°, T = 0° disagree"));
-    CHECK_THAT(ds.warnings[1], Catch::Matchers::StartsWith("t.csv:7: column 'ay': the 2 rows at "
-                                                           "I = 0°, T = 0° disagree"));
+    CHECK_THAT(ds.warnings[1], Catch::Matchers::StartsWith("t.csv:7: column 'ay': the 2 z-up rows "
+                                                           "(I within 0.05° of 0°"));
   }
   SECTION("the fraction is an option") {
-    const std::string text = kHeader + "1,0,0,0,4.9\n1,0,0,0,5.1\n";  // spread 4% of 5
+    const std::string text = kHeader + "1,0,0,0,4.8\n1,0,0,0,5.2\n";  // 4% of 5 from 5
     CHECK(dataset_of(text).warnings.size() == 1);
     CHECK(dataset_of(text, 0.05).warnings.empty());
     CHECK(dataset_of(text, 0.0).warnings.size() == 1);

@@ -322,7 +322,8 @@ TEST_CASE("csv: a file is read and named in messages") {
     (void)balcal::app::read_turntable_csv_file(missing);
     FAIL("no InputError");
   } catch (const InputError& e) {
-    CHECK(std::string(e.what()) == missing + ": cannot open the file for reading");
+    CHECK(std::string(e.what()) ==
+          missing + ": cannot open the file for reading: No such file or directory");
   }
 }
 

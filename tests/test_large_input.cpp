@@ -25,18 +25,6 @@ extern char** environ;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-
 /// Writes `rows` rows cycling through TC's positions and the paper's five sweeps; readings of an
 /// ideal 5 V/g sensor plus a deterministic ±60 µV dither, 5 decimals (as the paper's logger).
 /// Returns the file's size in bytes.
@@ -137,6 +125,6 @@ TEST_CASE("a 10^6-row file is read and evaluated in bounded memory") {
   CHECK(b.max_rss_kib - s.max_rss_kib < 8 * 1024);
   // An absolute bound too, far below the file's size (AddressSanitizer's shadow memory and
   // quarantine add their own, so its bound is wider).
-  CHECK(b.max_rss_kib < (kAddressSanitizer ? 256 : 16) * 1024);
+  CHECK(b.max_rss_kib < (balcal::test::kAddressSanitizer ? 256 : 16) * 1024);
   WARN("10^6 rows (" << big_bytes / 1024 << " KiB): peak RSS " << b.max_rss_kib << " KiB");
 }

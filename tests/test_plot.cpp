@@ -236,7 +236,7 @@ TEST_CASE("write_plots: an unwritable directory is a clear error") {
   const std::string bad = (base / "file" / "plots").string();
   CHECK_THROWS_AS(balcal::app::write_plots(sample_evaluation(), bad), std::runtime_error);
   CHECK_THROWS_WITH(balcal::app::write_plots(sample_evaluation(), bad),
-                    Catch::Contains("cannot create plot directory") && Catch::Contains(bad));
+                    Catch::Contains("cannot create the plot directory") && Catch::Contains(bad));
   fs::remove_all(base);
 }
 

@@ -850,6 +850,8 @@ CliResult run_cli(std::vector<std::string> args) {
     r.error = e.what();
   } catch (const CLI::Error& e) {
     r.error = e.what();
+  } catch (const std::runtime_error& e) {  // a failed write (OutputError)
+    r.error = e.what();
   }
   std::cout.rdbuf(old);
   r.out = captured.str();
