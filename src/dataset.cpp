@@ -38,14 +38,21 @@ void check_tolerance(double value, const char* option) {
 }
 
 /// The median of `values` (reordered); the mean of the middle two for an even count, computed
-/// as a + (b − a)/2 so that it cannot overflow. `values` is not empty.
+/// so that it cannot overflow. `values` is not empty.
 [[nodiscard]] double median_of(std::vector<double>& values) {
   const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
   std::nth_element(values.begin(), mid, values.end());
   const double upper = *mid;
   if (values.size() % 2 == 1) return upper;
   const double lower = *std::max_element(values.begin(), mid);
-  return lower + (upper - lower) / 2;
+  const double gap = upper - lower;
+  return std::isfinite(gap) ? lower + gap / 2 : lower / 2 + upper / 2;
+}
+
+/// `v` for a message, 6 significant digits; never "inf" (a difference of two huge readings).
+[[nodiscard]] std::string number_text(double v) {
+  if (std::isfinite(v)) return fmt::format("{:.6g}", v);
+  return v > 0 ? "more than 1.8e308" : "less than -1.8e308";
 }
 
 /// One position of one file, as the plausibility checks see it.
@@ -141,12 +148,13 @@ struct Warning {
   return Warning{
       part_index[worst_member], line,
       fmt::format(
-          "{}:{}: column '{}': {} disagree: {} = {:.6g} on line {} is {:.6g} from their "
-          "median {:.6g}, more than {}% of the median |reading| {:.6g} of all rows; their "
+          "{}:{}: column '{}': {} disagree: {} = {:.6g} on line {} is {} from their "
+          "median {:.6g}, more than {}% of the median |reading| {} of all rows; their "
           "mean is used, but rows this far apart usually mean a mislabelled position, a reading "
           "in another unit or a spike: check line {}",
           file, line, kAxis[k], group_label(members, z_up, set_tolerance_deg), kAxis[k], value,
-          line, worst, centre[worst_axis], fraction * 100, magnitude, line),
+          line, number_text(worst), centre[worst_axis], fraction * 100, number_text(magnitude),
+          line),
       &p};
 }
 
@@ -227,13 +235,14 @@ std::vector<std::string> plausibility_warnings(const std::vector<TurntableData>&
         if (std::find(named.begin(), named.end(), &p) != named.end()) continue;
         warnings.push_back(
             {f, p.first_line,
-             fmt::format("{}:{}: the {} rows at I = {}°, T = {}° have |reading| {:.6g}, {:.4g}% "
-                         "of the median |reading| {:.6g} of all {} rows (allowed: {}% to {}%); "
+             fmt::format("{}:{}: the {} rows at I = {}°, T = {}° have |reading| {}, {}% "
+                         "of the median |reading| {} of all {} rows (allowed: {}% to {}%); "
                          "used as they are, but a calibrated accelerometer's |reading| agrees "
                          "within a few percent at every attitude: a file in another unit, a dead "
                          "axis or a mislabelled row?",
                          parts[f].source, p.first_line, p.reading_count, p.inclination_deg,
-                         p.toolface_deg, m, ratio * 100, reference, total_rows, 100 - allowed * 100,
+                         p.toolface_deg, number_text(m), number_text(ratio * 100),
+                         number_text(reference), total_rows, 100 - allowed * 100,
                          100 + allowed * 100)});
       }
     }

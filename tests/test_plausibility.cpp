@@ -226,6 +226,12 @@ TEST_CASE("the median is robust: one wild reading cannot hide itself") {
   const auto ds = dataset_of({kHeader + "1,0,0,0,5\n1,0,1e300,0,5\n1,0,0,0,5.00001\n"});
   REQUIRE(ds.warnings.size() == 1);
   CHECK_THAT(ds.warnings[0], Catch::Matchers::StartsWith("f1.csv:3: column 'ax'"));
+  // Readings at both ends of the double range: named, and no "inf" in the message.
+  const auto ends = dataset_of({kHeader + "1,0,1e308,0,5\n1,0,-1.7e308,0,5\n1,0,1e308,0,5\n"});
+  REQUIRE(ends.warnings.size() == 1);
+  CHECK_THAT(ends.warnings[0], Catch::Matchers::StartsWith("f1.csv:3: column 'ax'") &&
+                                   Catch::Matchers::Contains("more than 1.8e308") &&
+                                   !Catch::Matchers::Contains("inf"));
   // Rows at one (I, T) in two files are one group: the odd file's row is named.
   const auto two =
       dataset_of({kHeader + "1,0,0,0,5\n1,0,0,0,5\n1,0,0,0,5\n", kHeader + "1,0,0.3,0,5\n"});
