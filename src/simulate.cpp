@@ -1057,6 +1057,11 @@ std::string format_model(const SimulationConfig& config, std::string_view prefix
 
 namespace {
 
+/// Line 1 without a UTF-8 byte-order mark, accepted in model files as in CSV files.
+std::string_view without_bom(std::string_view line) {
+  return line.starts_with(csv::bom) ? trim(line.substr(csv::bom.size())) : line;
+}
+
 /// Parses one "key = value" line (already stripped of any comment prefix).
 void parse_model_line(SimulationConfig& config, std::string_view text, const std::string& source,
                       long line, std::set<std::string, std::less<>>& seen) {
@@ -1082,7 +1087,7 @@ SimulationConfig read_model_text(std::istream& in, const std::string& source,
   while (std::getline(in, raw)) {
     ++line;
     std::string_view t = trim(raw);
-    if (line == 1 && t.starts_with(csv::bom)) t = trim(t.substr(csv::bom.size()));  // as CSV files
+    if (line == 1) t = without_bom(t);
     if (t.empty() || t.front() == '#') continue;
     parse_model_line(config, t, source, line, seen);
   }
@@ -1103,6 +1108,7 @@ SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string
   while (std::getline(csv, raw)) {
     ++line;
     std::string_view t = trim(raw);
+    if (line == 1) t = without_bom(t);
     if (t.empty()) continue;
     if (t.front() != '#') break;  // the header row: the comment header is over
     t.remove_prefix(1);

@@ -353,6 +353,8 @@ TEST_CASE("odd files get their own hint; non-ASCII bytes are escaped in messages
   const auto bom = run_balcal("simulate --model " + q(dir / "bom.txt") + " --print-model");
   CHECK(bom.exit_code == 0);
   CHECK(contains(bom.out, "seed = 5\n"));
+  write_file(dir / "bom_sample.csv", "\xEF\xBB\xBF" + read_file(sample_path()));
+  CHECK(run_balcal("simulate --from " + q(dir / "bom_sample.csv")).out == read_file(sample_path()));
   write_file(dir / "nb.txt", "seed\xC2\xA0= 5\n");
   CHECK(contains(run_balcal("simulate --model " + q(dir / "nb.txt")).err, "\\xC2\\xA0"));
   fs::remove_all(dir);
