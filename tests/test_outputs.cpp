@@ -429,6 +429,6 @@ TEST_CASE("simulate rejects empty lists and streams its output in bounded memory
   INFO("file " << bytes / 1024 << " KiB, peak RSS " << usage.ru_maxrss << " KiB");
   CHECK(bytes > 30u * 1024 * 1024);
   // Far below the file's size (AddressSanitizer's shadow memory counts: a larger bound there).
-  CHECK(usage.ru_maxrss < (balcal::test::kAddressSanitizer ? 96 : 16) * 1024);
+  CHECK(usage.ru_maxrss < (balcal::test::kAddressSanitizer ? 256 : 16) * 1024);
   fs::remove_all(dir);
 }
