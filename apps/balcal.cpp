@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "balcal: accelerometer attitude correction for drilling tools near vertical.\n"
       "Computes correction matrices from turntable calibration positions (TC, BC, ABC, EABC,\n"
-      "EABC-sector, LS) and the paper's error tables; simulates turntable data; replays survey\n"
+      "EABC-blend, EABC-mean, LS) and the paper's error tables; simulates turntable data; replays "
+      "survey\n"
       "logs through a correction (`balcal apply`).\n"
       "Run `balcal stats` for the error tables of the bundled sample.",
       "balcal"};

@@ -33,7 +33,7 @@ namespace {
 struct ApplyCommandOptions {
   std::string log;
   std::string output;
-  std::string method;
+  std::string method = "EABC";
   std::string scalar = "double";
   std::string keep;
   std::string cal_file;
@@ -236,15 +236,18 @@ void add_apply_command(CLI::App& app) {
       "in float.\n"
       "The correction is the one `balcal calibrate --method M --cal-inclination X` prints for "
       "the --cal file. Bad input: exit 2 and no output (docs/apply.md).\n"
-      "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC-sector "
+      "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC "
       "--cal-inclination 1.2 --keep time -o attitudes.csv");
   cmd->add_option("log", options->log, "Survey log CSV (a file or a pipe; '-' is not accepted)")
       ->required();
   cmd->add_option("--cal", options->cal_file,
                   "Turntable calibration CSV (docs/csv.md), as `balcal calibrate FILE`")
       ->required();
-  cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
-      ->required();
+  cmd->add_option("--method", options->method,
+                  "Method: TC, BC, ABC, EABC (the paper's: each quadrant's matrix in its "
+                  "quadrant), EABC-blend (quadrant matrices blended near the edges: continuous "
+                  "toolface), EABC-mean (their mean) or LS")
+      ->capture_default_str();
   cmd->add_option("--cal-inclination", options->data.cal_inclination,
                   "Calibrate from the set nearest this inclination (degrees), or 'lowest': the "
                   "lowest set of the calibration file (ignored by TC)")

@@ -44,7 +44,10 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("files", options->data.files,
                   "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
                   "bundled data/sample_turntable.csv");
-  cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
+  cmd->add_option("--method", options->method,
+                  "Method: TC, BC, ABC, EABC (the paper's: each quadrant's matrix in its "
+                  "quadrant), EABC-blend (quadrant matrices blended near the edges: continuous "
+                  "toolface), EABC-mean (their mean) or LS")
       ->capture_default_str();
   cmd->add_option("--format", options->format, "Output format: text, json or cpp (docs/output.md)")
       ->capture_default_str();

@@ -21,7 +21,7 @@ namespace balcal::cli {
 namespace {
 
 struct DesignOptions {
-  std::string methods = "TC,BC,ABC,EABC,EABC-sector,LS";
+  std::string methods = "TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS";
   std::string ic = "per-set";
   std::string inclinations;  ///< empty: the model's sets_deg
   std::string model_file;
@@ -125,11 +125,12 @@ void add_design_command(CLI::App& app) {
       "for any --threads.\n"
       "Examples:\n"
       "  balcal design --inclinations 0.5:5:0.5 --trials 5000 --plot sigma_T.svg\n"
-      "  balcal design --model docs/design-study/wobble.txt --methods ABC,EABC,EABC-sector,LS --ic "
+      "  balcal design --model docs/design-study/wobble.txt --methods "
+      "ABC,EABC,EABC-blend,EABC-mean,LS --ic "
       "per-set,1.206\n"
       "  balcal design --trials 0 --format json        (the prediction only, instantly)");
   cmd->add_option("--methods", options->methods,
-                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-sector, LS")
+                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-blend, EABC-mean, LS")
       ->capture_default_str();
   cmd->add_option(
          "--ic", options->ic,

@@ -69,13 +69,13 @@ void add_stats_command(CLI::App& app) {
       "Error tables per method and inclination set (the paper's Tables 1-3): mean, peak-to-peak "
       "and standard deviation of the inclination and toolface errors, degrees, then a comparison "
       "of the methods in percent.\n"
-      "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-sector --format "
+      "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-mean --format "
       "md");
   cmd->add_option("files", options->data.files,
                   "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
                   "bundled data/sample_turntable.csv");
   cmd->add_option("--methods", options->methods,
-                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-sector, LS")
+                  "Comma-separated methods: TC, BC, ABC, EABC, EABC-blend, EABC-mean, LS")
       ->capture_default_str();
   cmd->add_option("--format", options->format,
                   "Output format: text, md, csv or json (docs/output.md)")

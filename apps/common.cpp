@@ -124,7 +124,7 @@ std::vector<app::Method> parse_methods(const std::string& text) {
     if (!m) {
       throw app::InputError(
           "--methods", 0, "",
-          "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+          "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS)");
     }
     if (std::find(methods.begin(), methods.end(), *m) == methods.end()) methods.push_back(*m);
   }
@@ -137,7 +137,7 @@ app::Method parse_one_method(const std::string& name) {
   if (!method) {
     throw app::InputError(
         "--method", 0, "",
-        "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-sector,LS)");
+        "unknown method '" + name + "' (available: TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS)");
   }
   return *method;
 }

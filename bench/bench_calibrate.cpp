@@ -44,9 +44,10 @@ void calibrate(benchmark::State& state, Design<S> design) {
 template <class S>
 void register_all(const char* scalar) {
   const S ic = S(1.206);
-  const Design<S> designs[] = {
-      balcal::tc_design<S>(),     balcal::bc_design<S>(ic),          balcal::abc_design<S>(ic),
-      balcal::eabc_design<S>(ic), balcal::eabc_sector_design<S>(ic), balcal::ls_design<S>(ic)};
+  const Design<S> designs[] = {balcal::tc_design<S>(),           balcal::bc_design<S>(ic),
+                               balcal::abc_design<S>(ic),        balcal::eabc_design<S>(ic),
+                               balcal::eabc_blend_design<S>(ic), balcal::eabc_mean_design<S>(ic),
+                               balcal::ls_design<S>(ic)};
   for (const Design<S>& d : designs) {
     const std::string name = std::string("calibrate/") + d.name + "/" + scalar;
     benchmark::RegisterBenchmark(name.c_str(), [d](benchmark::State& st) { calibrate<S>(st, d); });

@@ -31,14 +31,15 @@ using balcal::Vector3;
 using balcal_bench::Kernels;
 
 /// The readings of a sensor with bias, scale and misalignment, in volts (5 V/g), at attitudes
-/// spread over the sphere, and an EABC correction (mean rule and sector rule) calibrated at 3°.
+/// spread over the sphere, and EABC's corrections calibrated at 3°: EABC-mean (the mean rule, the
+/// baseline "balcal"), EABC (the sector rule) and EABC-blend.
 template <class S>
 struct Data {
   std::vector<S> x, y, z;
   std::vector<Vector3<S>> aos;
   std::vector<S> a, b;  // outputs (I, T)
   std::vector<AttitudeStatus> st;
-  Correction<S> mean, sector;
+  Correction<S> mean, sector, blend;
 
   static Matrix3<double> sensor() {
     Matrix3<double> k;
@@ -58,8 +59,9 @@ struct Data {
   }
 
   Data()
-      : mean(calibrated(balcal::eabc_design<S>(S(3)))),
-        sector(calibrated(balcal::eabc_sector_design<S>(S(3)))) {}
+      : mean(calibrated(balcal::eabc_mean_design<S>(S(3)))),
+        sector(calibrated(balcal::eabc_design<S>(S(3)))),
+        blend(calibrated(balcal::eabc_blend_design<S>(S(3)))) {}
 
   /// The instance, with at least n samples.
   static Data& get(std::size_t n) {
@@ -95,6 +97,7 @@ enum class Kind {
   balcal,
   balcal_status,
   balcal_sector,
+  balcal_blend,
   balcal_raw,
   memcopy,
   memcopy_status,
@@ -108,6 +111,7 @@ const char* kind_name(Kind k) {
     case Kind::balcal: return "balcal";
     case Kind::balcal_status: return "balcal_status";
     case Kind::balcal_sector: return "balcal_sector";
+    case Kind::balcal_blend: return "balcal_blend";
     case Kind::balcal_raw: return "balcal_nocorr";
     case Kind::memcopy: return "memcopy";
     case Kind::memcopy_status: return "memcopy_status";
@@ -161,9 +165,10 @@ void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, st
                                        writes_status(kind)
                                            ? std::span<AttitudeStatus>(d.st.data(), n)
                                            : std::span<AttitudeStatus>()};
-  const Correction<S>* corr = kind == Kind::balcal_sector ? &d.sector
-                              : kind == Kind::balcal_raw  ? nullptr
-                                                          : &d.mean;
+  const Correction<S>* corr = kind == Kind::balcal_sector  ? &d.sector
+                              : kind == Kind::balcal_blend ? &d.blend
+                              : kind == Kind::balcal_raw   ? nullptr
+                                                           : &d.mean;
   const S zero = S(0);
   for (auto _ : state) {
     const balcal::BatchCounts c =
@@ -173,6 +178,7 @@ void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, st
             case Kind::balcal:
             case Kind::balcal_status:
             case Kind::balcal_sector:
+            case Kind::balcal_blend:
             case Kind::balcal_raw:
               return layout == Layout::soa ? k->soa(zero)(corr, soa.subrange(b, e), o)
                                            : k->aos(zero)(corr, aos.subspan(b, e - b), o);
@@ -241,6 +247,7 @@ void register_all(const Kernels* best) {
       }
       add<S>("solve/", best, Kind::memcopy_nt, Layout::soa, n, t);
       add<S>("solve/", best, Kind::balcal_sector, Layout::soa, n, t);
+      add<S>("solve/", best, Kind::balcal_blend, Layout::soa, n, t);
       add<S>("solve/", best, Kind::balcal_raw, Layout::soa, n, t);
       add<S>("solve/", best, Kind::plain_loop, Layout::aos, n, t);
       add<S>("solve/", best, Kind::scalar_api, Layout::aos, n, t);

@@ -305,6 +305,7 @@ balcal::Correction<float> to_float_correction(const balcal::Correction<double>& 
   design.name = "float copy";
   design.rule = c.rule();
   design.sector_origin_deg = static_cast<float>(c.sector_origin_deg());
+  design.blend_half_width_deg = static_cast<float>(c.blend_half_width_deg());
   std::array<balcal::Vector3<float>, balcal::max_design_positions> readings{};
   const auto add_group = [&](const balcal::Matrix3<double>& m) {
     const balcal::Matrix3<double> s = m.inverse();
@@ -318,7 +319,7 @@ balcal::Correction<float> to_float_correction(const balcal::Correction<double>& 
     if (design.rule != balcal::CombineRule::least_squares)
       design.groups[static_cast<std::size_t>(design.group_count++)] = {first, first + 1, first + 2};
   };
-  if (c.rule() == balcal::CombineRule::sector) {
+  if (c.rule() == balcal::CombineRule::sector || c.rule() == balcal::CombineRule::blend) {
     for (int g = 0; g < c.group_count(); ++g) add_group(c.group_matrix(g));
   } else {
     // Mean and least squares apply matrix() only.

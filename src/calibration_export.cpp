@@ -23,7 +23,8 @@ std::string_view rule_name(const CalibrationExport& c) noexcept {
 }
 
 bool is_sector(const balcal::Correction<double>& c) noexcept {
-  return c.rule() == balcal::CombineRule::sector && c.group_count() > 0;
+  return (c.rule() == balcal::CombineRule::sector || c.rule() == balcal::CombineRule::blend) &&
+         c.group_count() > 0;
 }
 
 /// Toolface range of sector g, e.g. "[0, 90)", in the unit given by `degree`.
@@ -185,6 +186,12 @@ void write_calibration_text(std::ostream& out, const CalibrationExport& c) {
       out << fmt::format(
           "  Sector mode: C chooses the sector by toolface, origin {}°, width {}°.\n",
           format_shortest(k.sector_origin_deg()), format_shortest(360.0 / k.group_count()));
+      if (k.rule() == balcal::CombineRule::blend) {
+        out << fmt::format(
+            "  Blend: within {}° of a sector edge the two neighbouring group matrices are "
+            "blended (docs/methods.md).\n",
+            format_shortest(k.blend_half_width_deg()));
+      }
     }
     if (k.group_count() > 1 || is_sector(k)) {
       for (int g = 0; g < k.group_count(); ++g) {
@@ -287,6 +294,13 @@ void write_calibration_cpp(std::ostream& out, const CalibrationExport& c, std::s
       out << "inline constexpr double sector_origin_deg = " << cpp_double(k.sector_origin_deg())
           << ";\n";
       out << "inline constexpr double sector_width_deg = " << cpp_double(360.0 / groups) << ";\n";
+      if (k.rule() == balcal::CombineRule::blend) {
+        out << "/// Blend rule: within this many degrees of a sector edge, delta the angle from "
+               "the edge,\n/// the neighbouring group gets the weight 0.5 - |tan delta| / (2 * "
+               "tan(blend_half_width_deg))\n/// (docs/methods.md).\n";
+        out << "inline constexpr double blend_half_width_deg = "
+            << cpp_double(k.blend_half_width_deg()) << ";\n";
+      }
       out << "inline constexpr std::array<" << cpp_matrix_type << ", " << groups
           << "> group_matrices = {{\n";
       for (int g = 0; g < groups; ++g) {

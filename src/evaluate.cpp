@@ -15,12 +15,13 @@ namespace balcal::app {
 
 namespace {
 
-constexpr std::array<std::pair<Method, std::string_view>, 6> method_names{{
+constexpr std::array<std::pair<Method, std::string_view>, 7> method_names{{
     {Method::TC, "TC"},
     {Method::BC, "BC"},
     {Method::ABC, "ABC"},
     {Method::EABC, "EABC"},
-    {Method::EABC_sector, "EABC-sector"},
+    {Method::EABC_blend, "EABC-blend"},
+    {Method::EABC_mean, "EABC-mean"},
     {Method::LS, "LS"},
 }};
 
@@ -166,7 +167,8 @@ balcal::Design<double> method_design(Method m, double ic_deg) noexcept {
     case Method::BC: return balcal::bc_design(ic_deg);
     case Method::ABC: return balcal::abc_design(ic_deg);
     case Method::EABC: return balcal::eabc_design(ic_deg);
-    case Method::EABC_sector: return balcal::eabc_sector_design(ic_deg);
+    case Method::EABC_blend: return balcal::eabc_blend_design(ic_deg);
+    case Method::EABC_mean: return balcal::eabc_mean_design(ic_deg);
     case Method::LS: return balcal::ls_design(ic_deg);
   }
   return {};

@@ -16,9 +16,9 @@
 namespace balcal::app {
 
 /// The methods the app offers (docs/methods.md).
-enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
+enum class Method { TC, BC, ABC, EABC, EABC_blend, EABC_mean, LS };
 
-/// "TC", "BC", "ABC", "EABC", "EABC-sector", "LS".
+/// "TC", "BC", "ABC", "EABC", "EABC-blend", "EABC-mean", "LS".
 [[nodiscard]] std::string_view method_name(Method m) noexcept;
 /// Parses a method name (case-insensitive); nullopt when unknown.
 [[nodiscard]] std::optional<Method> parse_method(std::string_view name) noexcept;
@@ -51,7 +51,7 @@ struct PointError {
   double inclination_error_deg = 0;  ///< dI = I_solved − I_ref
   double toolface_error_deg = 0;  ///< dT wrapped into (−180°, 180°]; 0 when !toolface_defined
   bool toolface_defined = false;
-  int sector = -1;  ///< sector mode: the group that corrected this position
+  int sector = -1;  ///< sector and blend rules: the group (sector) of this position
 };
 
 /// One method on one set.

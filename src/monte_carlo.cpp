@@ -46,11 +46,12 @@ bool same_inclination(double a, double b) noexcept {
 
 std::string shortest(double v) { return fmt::format("{}", v); }
 
-/// Both calibrations triplet designs (mean or sector rule) with the same positions (bit for
+/// Both calibrations triplet designs (mean, sector or blend rule) with the same positions (bit for
 /// bit), the same groups and the same session readings: they differ at most in their rule.
 bool same_groups(const StudyCalibration& a, const StudyCalibration& b) noexcept {
   const auto triplet_rule = [](balcal::CombineRule r) {
-    return r == balcal::CombineRule::mean || r == balcal::CombineRule::sector;
+    return r == balcal::CombineRule::mean || r == balcal::CombineRule::sector ||
+           r == balcal::CombineRule::blend;
   };
   const balcal::Design<double>& x = a.design;
   const balcal::Design<double>& y = b.design;

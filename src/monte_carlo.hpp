@@ -61,8 +61,8 @@ struct StudyConfig {
   /// positions are always recorded.
   SimulationPlan plan = default_simulation_plan();
   /// The methods, in report order.
-  std::vector<Method> methods{Method::TC,   Method::BC,          Method::ABC,
-                              Method::EABC, Method::EABC_sector, Method::LS};
+  std::vector<Method> methods{Method::TC,         Method::BC,        Method::ABC, Method::EABC,
+                              Method::EABC_blend, Method::EABC_mean, Method::LS};
   /// Calibration protocols, in report order: nullopt = per set (Ic = each evaluated inclination,
   /// the paper's protocol); a value = that Ic for every set, degrees in (0°, 180°).
   std::vector<std::optional<double>> calibration_inclinations_deg{std::nullopt};
@@ -107,8 +107,9 @@ struct StudyCalibration {
   balcal::PreparedDesign<double> prepared;  ///< design with its gravity vectors, computed once
   std::vector<int> session_positions;       ///< session index of each design position
   /// An earlier calibration with the same positions, groups and readings that differs only in
-  /// its rule, mean or sector (EABC and EABC-sector at one Ic): this one's correction is that
-  /// one's with_rule_of(design), bit for bit, instead of solving the triplets again. −1: none.
+  /// its rule, mean, sector or blend (EABC, EABC-blend, EABC-mean at one Ic): this one's correction
+  /// is that one's with_rule_of(design), bit for bit, instead of solving the triplets again. −1:
+  /// none.
   int twin = -1;
 };
 

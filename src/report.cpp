@@ -583,10 +583,14 @@ void write_correction_json(JsonWriter& json, const balcal::Correction<double>& c
   json.key("calibration_inclination_deg").number(calibration_inclination_deg);
   json.key("condition").number(correction.condition());
   json.key("matrix").matrix(correction.matrix());
-  if (correction.rule() == balcal::CombineRule::sector && correction.group_count() > 0) {
+  const bool sectors = correction.rule() == balcal::CombineRule::sector ||
+                       correction.rule() == balcal::CombineRule::blend;
+  if (sectors && correction.group_count() > 0) {
     json.key("sector_origin_deg").number(correction.sector_origin_deg());
     json.key("sector_width_deg").number(360.0 / correction.group_count());
   }
+  if (correction.rule() == balcal::CombineRule::blend)
+    json.key("blend_half_width_deg").number(correction.blend_half_width_deg());
   json.key("groups").begin_array();
   for (int g = 0; g < correction.group_count(); ++g) {
     json.begin_object();

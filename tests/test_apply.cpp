@@ -120,8 +120,8 @@ TEST_CASE("apply: double results equal the scalar path within 1e-12 degrees", "[
   const auto readings = sample_readings();
   REQUIRE(readings.size() > 1000);
   for (const auto method :
-       {balcal::app::Method::TC, balcal::app::Method::ABC, balcal::app::Method::EABC,
-        balcal::app::Method::EABC_sector, balcal::app::Method::LS}) {
+       {balcal::app::Method::TC, balcal::app::Method::ABC, balcal::app::Method::EABC_mean,
+        balcal::app::Method::EABC, balcal::app::Method::LS}) {
     INFO(balcal::app::method_name(method));
     const auto c = sample_correction(method, 1.206);
     balcal::app::ApplyOptions options;
@@ -151,7 +151,7 @@ TEST_CASE("apply: double results equal the scalar path within 1e-12 degrees", "[
 
 TEST_CASE("apply: float results within the documented bound of the double scalar path", "[apply]") {
   const auto readings = sample_readings();
-  const auto c = sample_correction(balcal::app::Method::EABC_sector, 1.206);
+  const auto c = sample_correction(balcal::app::Method::EABC, 1.206);
   balcal::app::ApplyOptions options;
   options.scalar = balcal::app::ApplyScalar::f32;
   const auto rows = parse_csv(run_apply_lib(sample_path(), c, options));
@@ -177,7 +177,7 @@ TEST_CASE("apply: float results within the documented bound of the double scalar
 }
 
 TEST_CASE("apply: to_float_correction keeps rule, sectors and matrices", "[apply]") {
-  const auto c = sample_correction(balcal::app::Method::EABC_sector, 1.206);
+  const auto c = sample_correction(balcal::app::Method::EABC, 1.206);
   const auto f = balcal::app::to_float_correction(c);
   CHECK(f.rule() == c.rule());
   REQUIRE(f.group_count() == c.group_count());
@@ -190,8 +190,7 @@ TEST_CASE("apply: to_float_correction keeps rule, sectors and matrices", "[apply
 #ifdef BALCAL_CLI
 
 namespace {
-const std::string kCal =
-    " --cal '" + sample_path() + "' --method EABC-sector --cal-inclination 1.206";
+const std::string kCal = " --cal '" + sample_path() + "' --method EABC --cal-inclination 1.206";
 
 /// A log of `n` rows cycling over the sample's readings, with a time and a note column.
 void write_log(const std::filesystem::path& p, std::size_t n) {

@@ -285,7 +285,7 @@ TEST_CASE("batch: special inputs take the scalar path's statuses and values", "[
 TEST_CASE("batch: float toolface error within the documented inclination bound", "[batch]") {
   // Truth: the float correction's matrix and the float reading, multiplied and solved in double.
   // Float: C·M rounded in float (what makes float unfit near vertical), then the float solve.
-  const Correction<float> cf = make_correction<float>(balcal::eabc_design<float>(1.0f));
+  const Correction<float> cf = make_correction<float>(balcal::eabc_mean_design<float>(1.0f));
   const Matrix3<double> c_exact = cf.matrix().cast<double>();
   Samples<float> in;
   std::vector<AttitudeDeg<double>> truth;
@@ -373,7 +373,7 @@ TEST_CASE("batch: 1, 2 and 3 threads give bit-identical results", "[batch]") {
         in.push(Vector3<double>(u(rng), u(rng), u(rng)).cast<S>());
       }
     }
-    const Correction<S> corr = make_correction<S>(balcal::eabc_sector_design<S>(S(3)));
+    const Correction<S> corr = make_correction<S>(balcal::eabc_design<S>(S(3)));
     for (int with_corr = 0; with_corr < 2; ++with_corr) {
       std::vector<Outputs<S>> outs;
       std::vector<BatchCounts> counts;
@@ -409,7 +409,7 @@ TEST_CASE("batch: 1, 2 and 3 threads give bit-identical results", "[batch]") {
   run(float{});
 }
 
-TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]") {
+TEST_CASE("batch: corrections (mean, LS, sector, blend) as Correction::apply", "[batch]") {
   // Tolerance: 1e-12° plus the rounding of G = C·M (FMA in the batch path, Eigen's product in the
   // scalar one), 8ε·|G|/hypot(gx, gy) rad. The group matrices differ by ~1e-3 here, so a sample
   // given the wrong sector would be off by far more.
@@ -421,8 +421,7 @@ TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]
       in.push(raw_reading<double>(balcal::gravity_vector_deg(i, 0.25 * k)));
   }
   // Readings whose mean-matrix toolface sits on sector edges (within rounding): solve M = C⁻¹·g.
-  const Correction<double> sector =
-      make_correction<double>(balcal::eabc_sector_design<double>(1.0));
+  const Correction<double> sector = make_correction<double>(balcal::eabc_design<double>(1.0));
   const Matrix3<double> inv = sector.matrix().inverse();
   for (double i : {0.5, 1.0, 3.0}) {
     for (double t : {0.0, 90.0, 180.0, 270.0, 360.0 - 1e-13, 1e-13, 90 + 1e-11, 270 - 1e-11}) {
@@ -440,11 +439,15 @@ TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]
   };
   const Case cases[] = {
       {"TC", make_correction<double>(balcal::tc_design<double>())},
-      {"EABC", make_correction<double>(balcal::eabc_design<double>(1.0))},
+      {"EABC-mean", make_correction<double>(balcal::eabc_mean_design<double>(1.0))},
       {"LS", make_correction<double>(balcal::ls_design<double>(1.0))},
-      {"EABC-sector", sector},
+      {"EABC", sector},
       {"24-sector", make_correction<double>(balcal::equiangular_design<double>(
                         2.0, 72, 0.5, 3, balcal::CombineRule::sector))},
+      {"EABC-blend", make_correction<double>(balcal::eabc_blend_design<double>(1.0))},
+      // Sectors from −15°: the blend on the scalar path.
+      {"blend from -15 deg", make_correction<double>(balcal::equiangular_design<double>(
+                                 1.0, 12, 0.0, 3, balcal::CombineRule::blend))},
   };
   for (const Case& cs : cases) {
     INFO(cs.name);
@@ -461,17 +464,20 @@ TEST_CASE("batch: corrections (mean, LS, sector) as Correction::apply", "[batch]
     // Sector choice: a wrong one moves the toolface by ≥ 1e-3°, far above the tolerance at the
     // inclinations ≥ 0.01° checked here (the rounding term there is < 1e-10°).
   }
-  // Float, the sector rule: statuses equal, values within the float bound.
-  const Correction<float> sf = make_correction<float>(balcal::eabc_sector_design<float>(1.0f));
+  // Float, the sector and blend rules: statuses equal.
   Samples<float> inf;
   for (std::size_t i = 0; i < in.size(); ++i) inf.push(in.aos[i].cast<float>());
-  Outputs<float> outf(inf.size());
-  (void)balcal::solve_attitudes_deg(sf, inf.soa(), outf.cols());
-  std::size_t status_diff = 0;
-  for (std::size_t i = 0; i < inf.size(); ++i) {
-    if (outf.st[i] != balcal::solve_attitude_deg(sf.apply(inf.aos[i])).status) ++status_diff;
+  for (const auto& d : {balcal::eabc_design<float>(1.0f), balcal::eabc_blend_design<float>(1.0f)}) {
+    INFO(d.name);
+    const Correction<float> sf = make_correction<float>(d);
+    Outputs<float> outf(inf.size());
+    (void)balcal::solve_attitudes_deg(sf, inf.soa(), outf.cols());
+    std::size_t status_diff = 0;
+    for (std::size_t i = 0; i < inf.size(); ++i) {
+      if (outf.st[i] != balcal::solve_attitude_deg(sf.apply(inf.aos[i])).status) ++status_diff;
+    }
+    CHECK(status_diff == 0);
   }
-  CHECK(status_diff == 0);
 }
 
 TEST_CASE("batch: no heap allocation in the single-threaded solves", "[batch]") {
@@ -480,8 +486,10 @@ TEST_CASE("batch: no heap allocation in the single-threaded solves", "[batch]") 
   Samples<float> inf;
   for (std::size_t i = 0; i < 5000; ++i) inf.push(in.aos[i].cast<float>());
   Outputs<float> outf(inf.size());
-  const Correction<double> cd = make_correction<double>(balcal::eabc_sector_design<double>(1.0));
-  const Correction<float> cf = make_correction<float>(balcal::eabc_sector_design<float>(1.0f));
+  const Correction<double> cd = make_correction<double>(balcal::eabc_design<double>(1.0));
+  const Correction<float> cf = make_correction<float>(balcal::eabc_design<float>(1.0f));
+  const Correction<double> bd = make_correction<double>(balcal::eabc_blend_design<double>(1.0));
+  const Correction<float> bf = make_correction<float>(balcal::eabc_blend_design<float>(1.0f));
   const std::span<const Vector3<double>> aos(in.aos);
   const std::span<const Vector3<float>> aosf(inf.aos);
   const std::size_t before = g_allocations.load();
@@ -493,12 +501,14 @@ TEST_CASE("batch: no heap allocation in the single-threaded solves", "[batch]") 
   c += balcal::solve_attitudes_deg<double>(cd, aos, out.cols());
   c += balcal::solve_attitudes_deg(cf, inf.soa(), outf.cols());
   c += balcal::solve_attitudes_deg<float>(cf, aosf, outf.cols());
+  c += balcal::solve_attitudes_deg(bd, in.soa(), out.cols());
+  c += balcal::solve_attitudes_deg(bf, inf.soa(), outf.cols());
   // Parallel front end on one thread (and below its split size) starts no thread.
   c += balcal::solve_attitudes_deg_parallel(ParallelOptions{2, 1u << 30}, in.soa(), out.cols());
   Eigen::internal::set_is_malloc_allowed(true);
   const std::size_t after = g_allocations.load();
   CHECK(after == before);
-  CHECK(c.total() == 5 * in.size() + 2 * inf.size());
+  CHECK(c.total() == 6 * in.size() + 3 * inf.size());
 }
 
 TEST_CASE("batch: optional outputs", "[batch]") {
@@ -636,7 +646,7 @@ TEST_CASE("batch: streaming stores of large batches change nothing", "[batch]") 
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Samples<double> in;
   for (std::size_t i = 0; i < n; ++i) in.push({u(rng), u(rng), i % 5001 == 0 ? 0.0 : u(rng)});
-  const Correction<double> corr = make_correction<double>(balcal::eabc_design<double>(2.0));
+  const Correction<double> corr = make_correction<double>(balcal::eabc_mean_design<double>(2.0));
   Outputs<double> ref(n);
   for (std::size_t b = 0; b < n; b += 1000) {
     const std::size_t e = std::min(n, b + 1000);

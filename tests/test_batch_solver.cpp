@@ -163,9 +163,9 @@ TEST_CASE("batch solver: every set solves as the scalar path", "[batch_solver]")
     Correction<double> c;
   };
   const Case cases[] = {
-      {"EABC", correction<double>(balcal::eabc_design<double>(1.0))},
+      {"EABC-mean", correction<double>(balcal::eabc_mean_design<double>(1.0))},
       {"LS", correction<double>(balcal::ls_design<double>(1.0))},
-      {"EABC-sector", correction<double>(balcal::eabc_sector_design<double>(1.0))},
+      {"EABC", correction<double>(balcal::eabc_design<double>(1.0))},
   };
   for (const BatchSolver* s : available_batch_solvers()) {
     for (const Case& cs : cases) {
@@ -194,7 +194,7 @@ TEST_CASE("batch solver: every set solves as the scalar path", "[batch_solver]")
     }
     // Float: the same statuses (the angles' bound is test_batch.cpp's).
     const std::vector<Vector3<float>> mf = readings<float>();
-    const Correction<float> cf = correction<float>(balcal::eabc_sector_design<float>(1.0f));
+    const Correction<float> cf = correction<float>(balcal::eabc_design<float>(1.0f));
     Solved<float> f(mf.size());
     (void)s->solve(cf, Columns<float>(mf).cols(), f.cols());
     std::size_t status_diff = 0;
@@ -209,7 +209,7 @@ TEST_CASE("batch solver: parallel solves are bit-identical to one thread", "[bat
   std::vector<Vector3<double>> m = readings<double>();
   while (m.size() < 50000) m.insert(m.end(), m.begin(), m.begin() + 4000);
   const Columns<double> soa(m);
-  const Correction<double> c = correction<double>(balcal::eabc_design<double>(1.0));
+  const Correction<double> c = correction<double>(balcal::eabc_mean_design<double>(1.0));
   for (const BatchSolver* s : available_batch_solvers()) {
     CAPTURE(s->name);
     Solved<double> one(m.size());

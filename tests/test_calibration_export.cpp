@@ -55,9 +55,10 @@ CalibrationExport export_of(Method method, const std::vector<double>& sets) {
     switch (method) {
       case Method::TC: d = balcal::tc_design<double>(); break;
       case Method::ABC: d = balcal::abc_design<double>(i); break;
-      case Method::EABC_sector: d = balcal::eabc_sector_design<double>(i); break;
+      case Method::EABC: d = balcal::eabc_design<double>(i); break;
+      case Method::EABC_blend: d = balcal::eabc_blend_design<double>(i); break;
       case Method::LS: d = balcal::ls_design<double>(i); break;
-      default: d = balcal::eabc_design<double>(i); break;
+      default: d = balcal::eabc_mean_design<double>(i); break;
     }
     c.entries.push_back({i, method == Method::TC ? 0.0 : i, correction_of(d)});
   }
@@ -135,11 +136,11 @@ TEST_CASE("calibration format names parse") {
 }
 
 TEST_CASE("cpp export: a self-contained, deterministic header whose literals read back exactly") {
-  const CalibrationExport c = export_of(Method::EABC, {5.004, 0.612});
+  const CalibrationExport c = export_of(Method::EABC_mean, {5.004, 0.612});
   const std::string cpp = cpp_of(c);
   CHECK(cpp == cpp_of(c));  // deterministic, no date
   CHECK(cpp.find("// Source: data/turntable.csv\n") != std::string::npos);
-  CHECK(cpp.find("// Method: EABC (rule: mean), 2 sets.\n") != std::string::npos);
+  CHECK(cpp.find("// Method: EABC-mean (rule: mean), 2 sets.\n") != std::string::npos);
   CHECK(cpp.find("#pragma once\n") != std::string::npos);
   CHECK(cpp.find("#include <array>\n") != std::string::npos);
   CHECK(cpp.find("namespace balcal_generated {") != std::string::npos);
@@ -185,11 +186,26 @@ TEST_CASE("cpp export: a self-contained, deterministic header whose literals rea
   }
 }
 
+TEST_CASE("exports of the blend rule: the band's half-width, in text, json and cpp") {
+  const CalibrationExport c = export_of(Method::EABC_blend, {1.206});
+  const std::string cpp = cpp_of(c, "tool::calibration");
+  CHECK(cpp.find("// Method: EABC-blend (rule: blend), 1 set.") != std::string::npos);
+  CHECK(literals_after(cpp, "sector_origin_deg") == std::vector<double>{0.0});
+  CHECK(literals_after(cpp, "blend_half_width_deg") == std::vector<double>{8.0});
+  CHECK(cpp.find("group_matrices") != std::string::npos);
+  std::ostringstream text;
+  balcal::app::write_calibration(text, c, balcal::app::CalibrationFormat::text);
+  CHECK(text.str().find("Blend: within 8° of a sector edge") != std::string::npos);
+  std::ostringstream json;
+  balcal::app::write_calibration(json, c, balcal::app::CalibrationFormat::json);
+  CHECK(json.str().find("\"blend_half_width_deg\"") != std::string::npos);
+}
+
 TEST_CASE("cpp export: sector mode writes the group matrices with origin and width") {
-  const CalibrationExport c = export_of(Method::EABC_sector, {1.206});
+  const CalibrationExport c = export_of(Method::EABC, {1.206});
   const std::string cpp = cpp_of(c, "tool::calibration");
   CHECK(cpp.find("namespace tool::calibration {") != std::string::npos);
-  CHECK(cpp.find("// Method: EABC-sector (rule: sector), 1 set.") != std::string::npos);
+  CHECK(cpp.find("// Method: EABC (rule: sector), 1 set.") != std::string::npos);
   CHECK(literals_after(cpp, "sector_origin_deg") == std::vector<double>{0.0});
   CHECK(literals_after(cpp, "sector_width_deg") == std::vector<double>{90.0});
   CHECK(cpp.find("// group 2: toolface [180 deg, 270 deg)") != std::string::npos);
@@ -268,12 +284,12 @@ TEST_CASE("json export: full precision, row-major, valid") {
 }
 
 TEST_CASE("text export: readable matrices with condition numbers") {
-  CalibrationExport c = export_of(Method::EABC_sector, {1.998});
+  CalibrationExport c = export_of(Method::EABC, {1.998});
   c.skipped.push_back({0.612, "missing position"});
   std::ostringstream out;
   balcal::app::write_calibration(out, c, CalibrationFormat::text);
   const std::string text = out.str();
-  CHECK(text.find("balcal calibration: EABC-sector (rule: sector)") != std::string::npos);
+  CHECK(text.find("balcal calibration: EABC (rule: sector)") != std::string::npos);
   CHECK(text.find("Source: data/turntable.csv") != std::string::npos);
   CHECK(text.find("Set I = 1.998°, calibrated at Ic = 1.998°") != std::string::npos);
   CHECK(text.find("  C (mean of the groups, condition ") != std::string::npos);
@@ -291,26 +307,26 @@ TEST_CASE("make_calibration_export takes the method's available sets and lists t
   balcal::app::Evaluation e;
   e.source = "x.csv";
   e.set_inclinations_deg = {3.0, 1.0};
-  e.methods = {Method::TC, Method::EABC};
+  e.methods = {Method::TC, Method::EABC_mean};
   for (Method m : e.methods) {
     for (std::size_t s = 0; s < 2; ++s) {
       balcal::app::MethodSetResult r;
       r.method = m;
       r.set_index = static_cast<int>(s);
       r.set_inclination_deg = e.set_inclinations_deg[s];
-      r.available = !(m == Method::EABC && s == 1);
+      r.available = !(m == Method::EABC_mean && s == 1);
       if (r.available) {
         r.calibration_inclination_deg = m == Method::TC ? 0.0 : 3.0;
         r.correction = correction_of(m == Method::TC ? balcal::tc_design<double>()
-                                                     : balcal::eabc_design<double>(3.0));
+                                                     : balcal::eabc_mean_design<double>(3.0));
       } else {
         r.unavailable_reason = "missing position T = 15°";
       }
       e.results.push_back(r);
     }
   }
-  const CalibrationExport c = balcal::app::make_calibration_export(e, Method::EABC);
-  CHECK(c.method == Method::EABC);
+  const CalibrationExport c = balcal::app::make_calibration_export(e, Method::EABC_mean);
+  CHECK(c.method == Method::EABC_mean);
   CHECK(c.source == "x.csv");
   REQUIRE(c.entries.size() == 1);
   CHECK(c.entries[0].set_inclination_deg == 3.0);

@@ -270,7 +270,7 @@ std::string stats_of_model(const std::string& name, const std::string& model) {
   const auto sim = run_balcal("simulate --model '" + (dir / "model.txt").string() + "' -o '" +
                               (dir / "data.csv").string() + "'");
   REQUIRE(sim.exit_code == 0);
-  const auto r = run_balcal("stats --format csv --methods TC,BC,ABC,EABC,EABC-sector,LS '" +
+  const auto r = run_balcal("stats --format csv --methods TC,BC,ABC,EABC-mean,EABC,LS '" +
                             (dir / "data.csv").string() + "'");
   REQUIRE(r.exit_code == 0);
   return r.out;
@@ -280,7 +280,7 @@ std::string stats_of_model(const std::string& name, const std::string& model) {
 
 TEST_CASE("simulate -> stats: every error term off gives zero error for every method") {
   const std::string csv = stats_of_model("ideal", model_with_only({}));
-  for (const char* method : {"TC", "BC", "ABC", "EABC", "EABC-sector", "LS"}) {
+  for (const char* method : {"TC", "BC", "ABC", "EABC-mean", "EABC", "LS"}) {
     for (const double inc : {5.004, 3.006, 1.998, 1.206, 0.612}) {
       INFO(method << " at " << inc);
       for (const double figure : csv_row(csv, method, inc)) CHECK(std::abs(figure) < 1e-9);
@@ -291,7 +291,7 @@ TEST_CASE("simulate -> stats: every error term off gives zero error for every me
 TEST_CASE("simulate -> stats: with bias and scale only, balance methods are exact and TC is not") {
   const std::string csv = stats_of_model("bias_scale", model_with_only({"bias_", "scale_error_"}));
   for (const double inc : {5.004, 3.006, 1.998, 1.206, 0.612}) {
-    for (const char* method : {"BC", "ABC", "EABC", "EABC-sector", "LS"}) {
+    for (const char* method : {"BC", "ABC", "EABC-mean", "EABC", "LS"}) {
       INFO(method << " at " << inc);
       for (const double figure : csv_row(csv, method, inc)) CHECK(std::abs(figure) < 1e-9);
     }
@@ -305,7 +305,7 @@ TEST_CASE("simulate -> stats: with bias and scale only, balance methods are exac
 }
 
 TEST_CASE("design --isa: the named batch solver runs the Monte Carlo; an unknown one is refused") {
-  const std::string run = "design --inclinations 1 --methods ABC,EABC-sector --trials 8 --timing";
+  const std::string run = "design --inclinations 1 --methods ABC,EABC --trials 8 --timing";
   const auto scalar = run_balcal(run + " --isa scalar");
   INFO(scalar.err);
   REQUIRE(scalar.exit_code == 0);

@@ -37,13 +37,14 @@ struct Method {
   Design<S> design;
 };
 
-/// The five methods that are exact for an affine sensor at Ic.
+/// The six methods that are exact for an affine sensor at Ic.
 template <class S>
 std::vector<Method<S>> balance_methods(S ic) {
   return {{"BC", balcal::bc_design(ic)},
           {"ABC", balcal::abc_design(ic)},
+          {"EABC-mean", balcal::eabc_mean_design(ic)},
           {"EABC", balcal::eabc_design(ic)},
-          {"EABC-sector", balcal::eabc_sector_design(ic)},
+          {"EABC-blend", balcal::eabc_blend_design(ic)},
           {"LS", balcal::ls_design(ic)}};
 }
 
@@ -225,8 +226,8 @@ TEMPLATE_TEST_CASE("matrix layout: a non-symmetric K is recovered as C = K^-1, n
     }
 
     for (const S ic : {S(0.612), S(1.206), S(5.004)}) {
-      const Correction<S> eabc = calibrated(balcal::eabc_design(ic), sensor);
-      INFO("Ic = " << ic << ", EABC C =\n" << eabc.matrix());
+      const Correction<S> eabc = calibrated(balcal::eabc_mean_design(ic), sensor);
+      INFO("Ic = " << ic << ", EABC-mean C =\n" << eabc.matrix());
       const S tol = S(2) * eps * eabc.condition() / S(scale);
       CHECK(balcal_test::max_abs_diff(eabc.matrix(), k_inv) <= tol);
       CHECK(double(balcal_test::max_abs_diff(eabc.matrix(), k_inv_t)) > 0.09 / scale);
@@ -248,7 +249,7 @@ TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)",
   sensor.b = Eigen::Vector3d(4e-4, -7e-4, 2e-4);
   sensor.scale = 5.0;
   const S ic = S(1.206);
-  const Correction<S> c = calibrated(balcal::eabc_sector_design(ic), sensor);
+  const Correction<S> c = calibrated(balcal::eabc_design(ic), sensor);
   REQUIRE(c.rule() == CombineRule::sector);
   REQUIRE(c.group_count() == 4);
   CHECK(c.sector_origin_deg() == S(0));
@@ -262,7 +263,7 @@ TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)",
         const Vector3<S> m = sensor.reading_deg(inc, t);
         INFO("T = " << t << "°, I = " << inc << "°");
         CHECK(c.sector_of(m) == q);
-        CHECK(&c.matrix_for(m) == &c.group_matrix(q));
+        CHECK(c.matrix_for(m) == c.group_matrix(q));
         CHECK(c.apply(m) == Vector3<S>(c.group_matrix(q) * m));
       }
     }
@@ -270,13 +271,13 @@ TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)",
   // Along the tool axis the toolface is undefined: no sector, the mean matrix.
   const Vector3<S> along_axis = c.matrix().inverse().col(2);  // matrix()·M = e_z to rounding
   CHECK(c.sector_of(along_axis) == -1);
-  CHECK(&c.matrix_for(along_axis) == &c.matrix());
-  CHECK(&c.matrix_for(Vector3<S>::Zero()) == &c.matrix());
+  CHECK(c.matrix_for(along_axis) == c.matrix());
+  CHECK(c.matrix_for(Vector3<S>::Zero()) == c.matrix());
 
   // Other rules have no sectors.
-  const Correction<S> mean = calibrated(balcal::eabc_design(ic), sensor);
+  const Correction<S> mean = calibrated(balcal::eabc_mean_design(ic), sensor);
   CHECK(mean.sector_of(sensor.reading_deg(ic, S(100))) == -1);
-  CHECK(&mean.matrix_for(sensor.reading_deg(ic, S(100))) == &mean.matrix());
+  CHECK(mean.matrix_for(sensor.reading_deg(ic, S(100))) == mean.matrix());
   const Correction<S> ls = calibrated(balcal::ls_design(ic), sensor);
   CHECK(ls.group_count() == 0);
   CHECK(ls.sector_of(sensor.reading_deg(ic, S(100))) == -1);
@@ -295,7 +296,7 @@ TEMPLATE_TEST_CASE("sector rule applies each quadrant's own matrix when they dif
                    "[correction][sector]", float, double) {
   using S = TestType;
   const S ic = S(0.612);
-  const Design<S> d = balcal::eabc_sector_design(ic);
+  const Design<S> d = balcal::eabc_design(ic);
   // A sensor that is not affine (a toolface-dependent error at the calibration points) makes the
   // four quadrant matrices differ.
   auto readings = balcal_test::readings_of(d, balcal_test::ideal_sensor());
@@ -333,7 +334,7 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
     const double si = std::sin(double(balcal::deg_to_rad(ic)));
     const double ci = std::cos(double(balcal::deg_to_rad(ic)));
     // Ideal data: unit columns, so the relative determinant is sin²Ic·cosIc·k5.
-    const Correction<S> e = calibrated(balcal::eabc_design(ic), balcal_test::ideal_sensor());
+    const Correction<S> e = calibrated(balcal::eabc_mean_design(ic), balcal_test::ideal_sensor());
     const Correction<S> a = calibrated(balcal::abc_design(ic), balcal_test::ideal_sensor());
     for (int g = 0; g < 4; ++g) {
       INFO("Ic = " << ic << "°, group " << g);
@@ -347,7 +348,7 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
     // Affine data: |det S|/∏‖s_k‖ = |det K'|·sin²Ic·cosIc·k5/∏‖K'·w_k‖ with K' = K + b·e_zᵀ/cos Ic
     // (at one inclination the bias is a linear map of g), computed independently in double.
     const AffineSensor sensor = balcal_test::random_affine_sensor(7, 5.0);
-    const Design<S> d = balcal::eabc_design(ic);
+    const Design<S> d = balcal::eabc_mean_design(ic);
     const Correction<S> ce = calibrated(d, sensor);
     const Eigen::Matrix3d kp = sensor.K + sensor.b * Eigen::RowVector3d(0, 0, 1.0 / ci);
     for (int g = 0; g < 4; ++g) {
@@ -367,12 +368,13 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
   // At Ic = 0.612°: quoted in correction.hpp as 1482 (EABC quadrant) and 199 (ABC triplet);
   // limits' reference relative determinant 1.53e-5.
   const S ic = S(0.612);
-  const Correction<S> e = calibrated(balcal::eabc_design(ic), balcal_test::ideal_sensor());
+  const Correction<S> e = calibrated(balcal::eabc_mean_design(ic), balcal_test::ideal_sensor());
   const Correction<S> a = calibrated(balcal::abc_design(ic), balcal_test::ideal_sensor());
   const Correction<S> b = calibrated(balcal::bc_design(ic), balcal_test::ideal_sensor());
   const Correction<S> ls = calibrated(balcal::ls_design(ic), balcal_test::ideal_sensor());
   for (int g = 0; g < 4; ++g) {
-    INFO("group " << g << ": EABC " << e.group_condition(g) << ", ABC " << a.group_condition(g));
+    INFO("group " << g << ": EABC-mean " << e.group_condition(g) << ", ABC "
+                  << a.group_condition(g));
     CHECK(e.group_condition(g) >= S(1482));
     CHECK(e.group_condition(g) <= S(1488));
     CHECK(a.group_condition(g) == Approx(198.59).epsilon(1e-3));
@@ -391,7 +393,7 @@ TEMPLATE_TEST_CASE("figures are scale-free: readings of any magnitude calibrate 
   // underflows below ~1e-13; the figures are computed so that neither happens.
   using S = TestType;
   const S ic = S(1.206);
-  const Design<S> d = balcal::eabc_design(ic);
+  const Design<S> d = balcal::eabc_mean_design(ic);
   const Correction<S> unit = calibrated(d, balcal_test::ideal_sensor());
   const S tol = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
   for (const double scale : {1e-20, 1e-14, 1e14, 1e20}) {
@@ -421,7 +423,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
 
   SECTION("repeated positions: singular group, named") {
     for (const int repeats : {2, 3}) {
-      Design<S> d = balcal::eabc_design(ic);
+      Design<S> d = balcal::eabc_mean_design(ic);
       d.positions[7] = d.positions[6];
       if (repeats == 3) d.positions[8] = d.positions[6];
       const auto rd = balcal_test::readings_of(d, ideal);
@@ -443,7 +445,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
 
   SECTION("all positions at I = 0") {
     for (const Design<S>& d : {balcal::bc_design(S(0)), balcal::abc_design(S(0)),
-                               balcal::eabc_design(S(0)), balcal::eabc_sector_design(S(0))}) {
+                               balcal::eabc_mean_design(S(0)), balcal::eabc_design(S(0))}) {
       const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span());
       INFO(d.name);
       CHECK(r.status == CalibrationStatus::singular_group);
@@ -461,7 +463,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
 
   SECTION("a non-finite reading is named by position") {
     for (const Design<S>& d :
-         {balcal::eabc_design(ic), balcal::ls_design(ic), balcal::tc_design<S>()}) {
+         {balcal::eabc_mean_design(ic), balcal::ls_design(ic), balcal::tc_design<S>()}) {
       for (const S bad : {nan, std::numeric_limits<S>::infinity()}) {
         auto rd = balcal_test::readings_of(d, ideal);
         const int pos = d.position_count - 1;
@@ -477,7 +479,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
   }
 
   SECTION("wrong reading count") {
-    const Design<S> d = balcal::eabc_design(ic);
+    const Design<S> d = balcal::eabc_mean_design(ic);
     const auto rd = balcal_test::readings_of(d, ideal);
     for (const int n : {0, 3, 11}) {
       const auto r = balcal::calibrate<S>(d, std::span<const Vector3<S>>(rd.values.data(), n));
@@ -505,7 +507,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
     CalibrationLimits<S> strict;
     strict.max_condition = S(10);
     for (const Design<S>& d :
-         {balcal::eabc_design(ic), balcal::abc_design(ic), balcal::bc_design(ic)}) {
+         {balcal::eabc_mean_design(ic), balcal::abc_design(ic), balcal::bc_design(ic)}) {
       const Correction<S> good = calibrated(d, ideal);
       const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), strict);
       INFO(d.name << ": figure " << r.figure << ", group 0 condition " << good.group_condition(0));
@@ -534,7 +536,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
     CalibrationLimits<S> lax;
     lax.max_condition = std::numeric_limits<S>::infinity();
     lax.min_relative_det = -std::numeric_limits<S>::infinity();
-    Design<S> d = balcal::eabc_design(ic);
+    Design<S> d = balcal::eabc_mean_design(ic);
     d.positions[7] = d.positions[6];
     const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), lax);
     INFO("figure " << r.figure);
@@ -547,7 +549,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
     CHECK(r_ls.status == CalibrationStatus::ill_conditioned_group);
     CHECK_FALSE(r_ls.correction.has_value());
     // A well-posed design still calibrates with the checks off ...
-    const Design<S> good = balcal::eabc_design(ic);
+    const Design<S> good = balcal::eabc_mean_design(ic);
     CHECK(balcal::calibrate(good, balcal_test::readings_of(good, ideal).span(), lax).ok());
     // ... and a NaN limit accepts nothing: the first group fails with its own figure.
     lax.max_condition = nan;
@@ -560,7 +562,7 @@ TEMPLATE_TEST_CASE("degenerate designs fail with a status, never a NaN matrix",
   SECTION("a large min_relative_det: singular group, the figure is the relative determinant") {
     CalibrationLimits<S> strict;
     strict.min_relative_det = S(0.5);
-    const Design<S> d = balcal::eabc_design(ic);
+    const Design<S> d = balcal::eabc_mean_design(ic);
     const Correction<S> good = calibrated(d, ideal);
     const auto r = balcal::calibrate(d, balcal_test::readings_of(d, ideal).span(), strict);
     CHECK(r.status == CalibrationStatus::singular_group);
@@ -579,7 +581,7 @@ TEMPLATE_TEST_CASE("ReadingAverager: means of 4 readings, missing positions name
                    "[correction][averager]", float, double) {
   using S = TestType;
   const S ic = S(0.612);
-  const Design<S> d = balcal::eabc_design(ic);
+  const Design<S> d = balcal::eabc_mean_design(ic);
   const auto ideal = balcal_test::readings_of(d, balcal_test::ideal_sensor());
 
   SECTION("averages") {
@@ -759,6 +761,7 @@ bool same_correction(const Correction<S>& a, const Correction<S>& b) {
   if (a.rule() != b.rule() || a.group_count() != b.group_count()) return false;
   if (!same_bits(a.matrix(), b.matrix()) || !same_bits(a.condition(), b.condition())) return false;
   if (!same_bits(a.sector_origin_deg(), b.sector_origin_deg())) return false;
+  if (!same_bits(a.blend_half_width_deg(), b.blend_half_width_deg())) return false;
   for (int g = 0; g < a.group_count(); ++g) {
     if (!same_bits(a.group_matrix(g), b.group_matrix(g)) ||
         !same_bits(a.group_condition(g), b.group_condition(g)) ||
@@ -802,17 +805,26 @@ TEMPLATE_TEST_CASE("PreparedDesign and with_rule_of: calibrate() bit for bit", "
       }
     }
   }
-  // EABC and EABC-sector, the Monte Carlo's pair.
+  // EABC-mean, EABC and EABC-blend, the Monte Carlo's twins.
   const S ic = S(1.206);
-  const auto readings =
-      balcal_test::readings_of(balcal::eabc_design(ic), balcal_test::random_affine_sensor(9, 5.0));
-  const auto mean = balcal::calibrate(balcal::eabc_design(ic), readings.span());
-  const auto sector = balcal::calibrate(balcal::eabc_sector_design(ic), readings.span());
+  const auto readings = balcal_test::readings_of(balcal::eabc_mean_design(ic),
+                                                 balcal_test::random_affine_sensor(9, 5.0));
+  const auto mean = balcal::calibrate(balcal::eabc_mean_design(ic), readings.span());
+  const auto sector = balcal::calibrate(balcal::eabc_design(ic), readings.span());
   REQUIRE(mean.ok());
   REQUIRE(sector.ok());
-  const auto shared = mean.correction->with_rule_of(balcal::eabc_sector_design(ic));
+  const auto shared = mean.correction->with_rule_of(balcal::eabc_design(ic));
   REQUIRE(shared.has_value());
   CHECK(same_correction(*sector.correction, *shared));
+  const auto blend = balcal::calibrate(balcal::eabc_blend_design(ic), readings.span());
+  REQUIRE(blend.ok());
+  const auto shared_blend = mean.correction->with_rule_of(balcal::eabc_blend_design(ic));
+  REQUIRE(shared_blend.has_value());
+  CHECK(same_correction(*blend.correction, *shared_blend));
+  CHECK(shared_blend->blend_half_width_deg() == S(balcal::eabc_blend_half_width_deg));
+  Design<S> bad_band = balcal::eabc_blend_design(ic);
+  bad_band.blend_half_width_deg = S(50);
+  CHECK_FALSE(mean.correction->with_rule_of(bad_band).has_value());
   CHECK_FALSE(mean.correction->with_rule_of(balcal::ls_design(ic)).has_value());
   CHECK_FALSE(mean.correction->with_rule_of(balcal::bc_design(ic)).has_value());  // 1 group
   // An empty prepared design is an invalid design.

@@ -106,16 +106,16 @@ TEMPLATE_TEST_CASE("fixed designs: positions, groups and rules", "[design]", flo
   CHECK(abc.groups[3] == balcal::Triplet{3, 0, 1});
   CHECK(abc.rule == CombineRule::mean);
 
-  const Design<S> eabc = balcal::eabc_design(ic);
-  CHECK(std::string(eabc.name) == "EABC");
+  const Design<S> eabc = balcal::eabc_mean_design(ic);
+  CHECK(std::string(eabc.name) == "EABC-mean");
   check_positions(eabc, ic, {15, 45, 75, 105, 135, 165, 195, 225, 255, 285, 315, 345});
   REQUIRE(eabc.group_count == 4);
   for (int q = 0; q < 4; ++q) CHECK(eabc.groups[q] == balcal::Triplet{3 * q, 3 * q + 1, 3 * q + 2});
   CHECK(eabc.rule == CombineRule::mean);
   CHECK(eabc.sector_origin_deg == S(0));
 
-  const Design<S> sector = balcal::eabc_sector_design(ic);
-  CHECK(std::string(sector.name) == "EABC-sector");
+  const Design<S> sector = balcal::eabc_design(ic);
+  CHECK(std::string(sector.name) == "EABC");
   CHECK(sector.rule == CombineRule::sector);
   CHECK(sector.sector_origin_deg == S(0));
   Design<S> sector_as_mean = sector;
@@ -154,9 +154,9 @@ TEMPLATE_TEST_CASE("equiangular_design reproduces EABC and ABC positions", "[des
     INFO("Ic = " << ic);
     const Design<S> e = balcal::equiangular_design(ic, 12, S(0.5), 3);
     CHECK(std::string(e.name) == "equiangular");
-    check_same_design(e, balcal::eabc_design(ic));
+    check_same_design(e, balcal::eabc_mean_design(ic));
     check_same_design(balcal::equiangular_design(ic, 12, S(0.5), 3, CombineRule::sector),
-                      balcal::eabc_sector_design(ic));
+                      balcal::eabc_design(ic));
     check_same_design(balcal::equiangular_design(ic, 12, S(0.5), 12, CombineRule::least_squares),
                       balcal::ls_design(ic));
 
@@ -225,7 +225,7 @@ TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determina
                    "[design][eabc]", float, double) {
   using S = TestType;
   const double k5 = 1.0 - std::cos(30.0 * std::numbers::pi / 180.0);
-  const Design<S> eabc = balcal::eabc_design(S(1.206));
+  const Design<S> eabc = balcal::eabc_mean_design(S(1.206));
   // Twice the area of each quadrant's triangle on the unit circle, from the design's positions.
   for (int q = 0; q < 4; ++q) {
     const auto& t = eabc.groups[q];
@@ -253,7 +253,7 @@ TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determina
   CHECK(std::abs(ratio - 14.93) < 0.005);
   for (const S ic : {S(0.612), S(1.206), S(3.006), S(5.004), S(30)}) {
     const Design<S> abc = balcal::abc_design(ic);
-    const Design<S> e = balcal::eabc_design(ic);
+    const Design<S> e = balcal::eabc_mean_design(ic);
     const double si = std::sin(double(balcal::deg_to_rad(ic)));
     const double ci = std::cos(double(balcal::deg_to_rad(ic)));
     for (int g = 0; g < 4; ++g) {
@@ -261,7 +261,7 @@ TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determina
       CHECK(det_abc == Approx(2.0 * si * si * ci).epsilon(double(Tol<S>::det_relative)));
       for (int q = 0; q < 4; ++q) {
         const double det_e = std::abs(double(ideal_group_matrix(e, q).determinant()));
-        INFO("Ic = " << ic << ", ABC group " << g << ", EABC quadrant " << q);
+        INFO("Ic = " << ic << ", ABC group " << g << ", EABC-mean quadrant " << q);
         CHECK(det_e == Approx(k5 * si * si * ci).epsilon(double(Tol<S>::det_relative)));
         CHECK(det_abc / det_e == Approx(ratio).epsilon(2 * double(Tol<S>::det_relative)));
       }
@@ -272,7 +272,7 @@ TEMPLATE_TEST_CASE("EABC geometry: the 15/45/75 triangle and the 14.93 determina
 TEMPLATE_TEST_CASE("the paper's constants k1..k7 from the EABC design's positions",
                    "[design][eabc]", float, double) {
   using S = TestType;
-  const Design<S> d = balcal::eabc_design(S(0.612));
+  const Design<S> d = balcal::eabc_mean_design(S(0.612));
   // Quadrant A (group 0): T1 = 0.5·a0, T2 = 1.5·a0, T3 = 2.5·a0 with the interval a0 = 30°.
   const auto& t = d.groups[0];
   const S t1 = d.positions[t[0]].toolface_deg;

@@ -114,8 +114,8 @@ std::vector<Design<double>> all_designs() {
   v.push_back(balcal::tc_design<double>());
   v.push_back(balcal::bc_design<double>(1.206));
   v.push_back(balcal::abc_design<double>(0.612));
-  v.push_back(balcal::eabc_design<double>(1.206));
-  v.push_back(balcal::eabc_sector_design<double>(0.612));
+  v.push_back(balcal::eabc_mean_design<double>(1.206));
+  v.push_back(balcal::eabc_design<double>(0.612));
   v.push_back(balcal::ls_design<double>(1.998));
   // LS over mixed inclinations.
   const std::array<balcal::Position<double>, 7> mixed{{{1.0, 10.0},
@@ -144,7 +144,7 @@ struct RelErr {
   [[nodiscard]] double value() const { return max_err / max_ref; }
 };
 
-/// Evaluation toolfaces away from the EABC-sector boundaries (0°, 90°, 180°, 270°).
+/// Evaluation toolfaces away from the EABC boundaries (0°, 90°, 180°, 270°).
 constexpr std::array<double, 5> eval_toolfaces{{37.0, 100.0, 163.0, 200.0, 291.0}};
 constexpr std::array<double, 3> eval_inclinations{{0.612, 1.206, 3.006}};
 
@@ -278,8 +278,8 @@ TEST_CASE("attitude sensitivities match finite differences of calibrate → appl
 
 TEST_CASE("the sector rule uses its own group only; the mean rule all groups", "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(13);
-  const auto sector = balcal::linearize_design(balcal::eabc_sector_design<double>(1.206), sensor);
-  const auto mean = balcal::linearize_design(balcal::eabc_design<double>(1.206), sensor);
+  const auto sector = balcal::linearize_design(balcal::eabc_design<double>(1.206), sensor);
+  const auto mean = balcal::linearize_design(balcal::eabc_mean_design<double>(1.206), sensor);
   REQUIRE(sector.ok());
   REQUIRE(mean.ok());
   const Vec3 M = sensor.reading_deg(1.206, 100.0);  // quadrant 1: positions 3, 4, 5
@@ -310,7 +310,7 @@ TEST_CASE("float instantiation agrees with double within its precision", "[error
   };
   const std::array<Case, 3> cases{
       {{balcal::abc_design<double>(0.612), balcal::abc_design<float>(0.612f)},
-       {balcal::eabc_design<double>(0.612), balcal::eabc_design<float>(0.612f)},
+       {balcal::eabc_mean_design<double>(0.612), balcal::eabc_mean_design<float>(0.612f)},
        {balcal::ls_design<double>(0.612), balcal::ls_design<float>(0.612f)}}};
   for (const Case& c : cases) {
     const auto ld = balcal::linearize_design(c.d, sd);
@@ -435,17 +435,21 @@ TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations",
   const std::array<std::array<double, 2>, 2> near{{{0.612, 100.0}, {3.006, 200.0}}};
   const std::array<std::array<double, 2>, 2> mid{{{1.206, 37.0}, {5.004, 291.0}}};
   constexpr int trials = 100000;
-  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials,
-                    1);
-  check_monte_carlo(balcal::eabc_sector_design<double>(1.206), sensor, cal_chol, eval_chol, mid,
-                    trials, 2);
+  check_monte_carlo(balcal::eabc_mean_design<double>(0.612), sensor, cal_chol, eval_chol, near,
+                    trials, 1);
+  check_monte_carlo(balcal::eabc_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials,
+                    2);
   check_monte_carlo(balcal::ls_design<double>(1.998), sensor, cal_chol, eval_chol, near, trials, 4);
+  // The blend inside its bands: two quadrant matrices weighted 1 − ν and ν (ν ≈ 0.19 and 0.13).
+  const std::array<std::array<double, 2>, 2> band{{{0.612, 95.0}, {1.206, 354.0}}};
+  check_monte_carlo(balcal::eabc_blend_design<double>(0.612), sensor, cal_chol, eval_chol, band,
+                    trials, 8);
   check_monte_carlo(balcal::tc_design<double>(), sensor, cal_chol, eval_chol, mid, trials, 5);
   // Random turntable errors at every position (the simulator's positioning noise and bearing
   // play, of its default size), on top of the reading noise.
   const StandNoise stand{0.0008, 0.002, 0.0002};
-  check_monte_carlo(balcal::eabc_design<double>(0.612), sensor, cal_chol, eval_chol, near, trials,
-                    6, stand);
+  check_monte_carlo(balcal::eabc_mean_design<double>(0.612), sensor, cal_chol, eval_chol, near,
+                    trials, 6, stand);
   check_monte_carlo(balcal::abc_design<double>(1.206), sensor, cal_chol, eval_chol, mid, trials, 7,
                     stand);
 }
@@ -465,7 +469,7 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps",
   for (const balcal::ReadingSharing sharing :
        {balcal::ReadingSharing::independent, balcal::ReadingSharing::same_sweep}) {
     for (const Design<double>& d :
-         {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(1.206)}) {
+         {balcal::eabc_mean_design<double>(1.206), balcal::abc_design<double>(1.206)}) {
       INFO("design " << d.name
                      << (sharing == balcal::ReadingSharing::same_sweep ? " same sweep"
                                                                        : " independent"));
@@ -575,7 +579,7 @@ TEST_CASE("systematic error patterns match the exact perturbed chain to first or
   }
 
   for (const Design<double>& d :
-       {balcal::eabc_design<double>(1.206), balcal::abc_design<double>(0.612),
+       {balcal::eabc_mean_design<double>(1.206), balcal::abc_design<double>(0.612),
         balcal::ls_design<double>(1.998), balcal::tc_design<double>()}) {
     const auto lin = balcal::linearize_design(d, sensor);
     REQUIRE(lin.ok());
@@ -629,7 +633,7 @@ TEST_CASE("systematic error patterns match the exact perturbed chain to first or
 TEST_CASE("nominal error: exact for an affine sensor at Ic, TC keeps its bias error",
           "[error_model]") {
   const AffineSensorModel<double> sensor = test_sensor(41);
-  const auto eabc = balcal::linearize_design(balcal::eabc_design<double>(1.206), sensor);
+  const auto eabc = balcal::linearize_design(balcal::eabc_mean_design<double>(1.206), sensor);
   const auto tc = balcal::linearize_design(balcal::tc_design<double>(), sensor);
   REQUIRE(eabc.ok());
   REQUIRE(tc.ok());

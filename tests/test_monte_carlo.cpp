@@ -58,7 +58,7 @@ bool same_result(const MonteCarloResult& a, const MonteCarloResult& b) {
 StudyConfig small_config() {
   StudyConfig c;
   c.plan.set_inclinations_deg = {3.006, 1.206};
-  c.methods = {Method::TC, Method::ABC, Method::EABC_sector, Method::LS};
+  c.methods = {Method::TC, Method::ABC, Method::EABC, Method::LS};
   c.calibration_inclinations_deg = {std::nullopt, 2.0};
   c.trials = 200;
   c.seed = 7;
@@ -167,7 +167,7 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
 
 TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccumulator",
           "[monte_carlo]") {
-  // 24 cells, and 6 (the evaluation accumulates cells four at a time: a remainder of two).
+  // 28 cells, and 6 (the evaluation accumulates cells four at a time: a remainder of two).
   for (const bool few : {false, true}) {
     StudyConfig c = small_config();
     c.methods = all_methods();
@@ -177,7 +177,7 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
     }
     CAPTURE(few);
     const StudyLayout layout = build_study_layout(c);
-    REQUIRE(layout.cells.size() == (few ? 6u : 24u));
+    REQUIRE(layout.cells.size() == (few ? 6u : 28u));
     TrialWorkspace w(layout);
     for (std::uint64_t trial = 0; trial < 3; ++trial) {
       simulate_trial(c, layout, trial, w);
@@ -187,11 +187,12 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
         REQUIRE((session[i] - w.reading(i)).norm() == 0.0);
       REQUIRE(calibrate_trial(layout, w) == layout.calibrations.size());
       // Every correction is calibrate()'s of the design, bit for bit: through PreparedDesign, and
-      // EABC-sector's through its EABC twin.
+      // EABC-blend's and EABC-mean's through their EABC twin (EABC comes first).
       for (std::size_t k = 0; k < layout.calibrations.size(); ++k) {
         const StudyCalibration& cal = layout.calibrations[k];
         INFO("calibration " << k << ": " << method_name(cal.method));
-        CHECK((cal.twin >= 0) == (cal.method == Method::EABC_sector));
+        CHECK((cal.twin >= 0) ==
+              (cal.method == Method::EABC_blend || cal.method == Method::EABC_mean));
         std::vector<Eigen::Vector3d> gathered;
         for (const int p : cal.session_positions)
           gathered.push_back(w.reading(static_cast<std::size_t>(p)));
@@ -305,7 +306,7 @@ TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[m
   c.normals = normals;
   c.model = default_error_model();
   c.plan.set_inclinations_deg = {1.206};
-  c.methods = {Method::TC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS};
+  c.methods = {Method::TC, Method::ABC, Method::EABC_mean, Method::EABC, Method::LS};
   c.calibration_inclinations_deg = {std::nullopt, 3.006};
   c.trials = 1500;
   c.seed = 99;
@@ -384,7 +385,7 @@ TEST_CASE("analytic ingredients: affine sensor, rounding, design determinants", 
   // |det W| of the paper: ABC 2·sin²Ic·cos Ic, EABC k₅·sin²Ic·cos Ic per quadrant.
   StudyConfig c;
   c.plan.set_inclinations_deg = {0.612};
-  c.methods = {Method::ABC, Method::EABC, Method::LS};
+  c.methods = {Method::ABC, Method::EABC_mean, Method::LS};
   c.trials = 0;
   const StudyLayout layout = build_study_layout(c);
   const StudyPrediction p = predict_study(c, layout);
@@ -519,7 +520,7 @@ TEST_CASE("design reports and plot", "[monte_carlo][cli]") {
     ++series;
   }
   CHECK(series == 2 * 4 * 2);  // protocols × methods × (predicted, monte-carlo)
-  CHECK(svg.find("data-method=\"EABC-sector\" data-protocol=\"2.000\" data-kind=\"monte-carlo\"") !=
+  CHECK(svg.find("data-method=\"EABC\" data-protocol=\"2.000\" data-kind=\"monte-carlo\"") !=
         std::string::npos);
   CHECK(svg.find("nan") == std::string::npos);
 

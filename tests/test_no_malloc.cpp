@@ -1,5 +1,6 @@
 // No heap on the core's paths: calibrate (every design, LS included, and the failure paths),
-// apply (sector mode included), solve_attitude_deg and ErrorAccumulator, in float and double.
+// apply (sector and blend rules included), solve_attitude_deg and ErrorAccumulator, in float and
+// double.
 //
 // Eigen's EIGEN_RUNTIME_NO_MALLOC check is an eigen_assert, which compiles out under NDEBUG (the
 // Release preset). So eigen_assert is routed here to a recorder that works in every build type:
@@ -154,17 +155,18 @@ void run_core(Outcome<S>& out) noexcept {
   for (int i = 0; i < 24; ++i) {
     mixed[static_cast<std::size_t>(i)] = {i < 12 ? S(1.206) : S(3.006), S(15) * static_cast<S>(i)};
   }
-  const std::array<balcal::Design<S>, 9> designs = {
+  const std::array<balcal::Design<S>, 10> designs = {
       balcal::tc_design<S>(),
       balcal::bc_design(ic),
       balcal::abc_design(ic),
+      balcal::eabc_mean_design(ic),
       balcal::eabc_design(ic),
-      balcal::eabc_sector_design(ic),
       balcal::ls_design(ic),
       balcal::ls_design<S>(std::span<const balcal::Position<S>>(mixed)),
       // 24 triplets 5° apart: condition 6439, within float's default limit of 8.4e4.
       balcal::equiangular_design(S(5.004), 72, S(0.5), 3, balcal::CombineRule::sector),
       balcal::equiangular_design(S(5.004), 72, S(0.5), 72, balcal::CombineRule::least_squares),
+      balcal::eabc_blend_design(ic),
   };
 
   for (const balcal::Design<S>& d : designs) {
@@ -195,6 +197,9 @@ void run_core(Outcome<S>& out) noexcept {
       acc.add(ic, t, a);
       no_malloc_probe::phase = "sector_of";
       (void)c.sector_of(sensor.reading_deg(ic, t));
+      no_malloc_probe::phase = "weights_of, matrix_for";
+      (void)c.weights_of(sensor.reading_deg(ic, t));
+      (void)c.matrix_for(sensor.reading_deg(ic, t));
     }
     no_malloc_probe::phase = "ErrorAccumulator::result";
     out.stats = acc.result();
@@ -204,7 +209,7 @@ void run_core(Outcome<S>& out) noexcept {
   no_malloc_probe::phase = "ReadingAverager and failure paths";
   no_malloc_probe::detail = "";
   balcal::ReadingAverager<S> avg;
-  const balcal::Design<S> eabc = balcal::eabc_design(ic);
+  const balcal::Design<S> eabc = balcal::eabc_mean_design(ic);
   const auto readings = balcal_test::readings_of(eabc, sensor);
   for (int i = 0; i < eabc.position_count; ++i) {
     for (int k = 0; k < 4; ++k) avg.add(i, readings.values[static_cast<std::size_t>(i)]);
@@ -271,18 +276,18 @@ TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_m
 
   // The calls did their work: every design calibrated, every point applied and solved.
   using balcal::CalibrationStatus;
-  REQUIRE(out.calibrations == 13);
-  for (int i = 0; i < 9; ++i) {
+  REQUIRE(out.calibrations == 14);
+  for (int i = 0; i < 10; ++i) {
     INFO("design " << i << ": " << balcal::to_string(out.statuses[static_cast<std::size_t>(i)]));
     CHECK(out.statuses[static_cast<std::size_t>(i)] == CalibrationStatus::ok);
   }
-  CHECK(out.statuses[9] == CalibrationStatus::ok);
-  CHECK(out.statuses[10] == CalibrationStatus::ill_conditioned_group);
+  CHECK(out.statuses[10] == CalibrationStatus::ok);
   CHECK(out.statuses[11] == CalibrationStatus::ill_conditioned_group);
   CHECK(out.statuses[12] == CalibrationStatus::ill_conditioned_group);
-  CHECK(out.prepared_same == 9);
-  CHECK(out.twins == 3);  // ABC, EABC and EABC-sector have EABC-sector's four groups
-  CHECK(out.applied >= 8 * 73);
+  CHECK(out.statuses[13] == CalibrationStatus::ill_conditioned_group);
+  CHECK(out.prepared_same == 10);
+  CHECK(out.twins == 4);  // ABC, EABC-mean, EABC and EABC-blend have EABC's four groups
+  CHECK(out.applied >= 9 * 73);
   CHECK(out.ok_attitudes == out.applied);
   CHECK(out.stats.point_count == 73);
   CHECK(out.stats.toolface_error_deg.count == 73);

@@ -257,7 +257,8 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "equal-precision errors (§2.3): exact toolface errors of ABC and EABC are equal, not 14.9x "
+    "equal-precision errors (§2.3): exact toolface errors of ABC and EABC-mean are equal, not "
+    "14.9x "
     "apart",
     "[paper]") {
   // The paper's pattern, dS_z = dS_a = dS_b = dS_m = dS: every calibration reading off by the same
@@ -275,9 +276,8 @@ TEST_CASE(
         const double di = -ds * cosd(i) * (cosd(i) * (cosd(t) + sind(t)) - sind(i)) / cosd(ic);
         CHECK(abc(1) == Approx(dt).margin(1e-12 * std::abs(ds / sind(i))));
         CHECK(abc(0) == Approx(di).margin(1e-13));
-        for (const auto& d :
-             {balcal::bc_design<double>(ic), balcal::eabc_design<double>(ic),
-              balcal::eabc_sector_design<double>(ic), balcal::ls_design<double>(ic)}) {
+        for (const auto& d : {balcal::bc_design<double>(ic), balcal::eabc_mean_design<double>(ic),
+                              balcal::eabc_design<double>(ic), balcal::ls_design<double>(ic)}) {
           const Eigen::Vector2d e = exact_common_offset(d, Vec3::Constant(ds), i, t);
           CHECK(e(1) == Approx(abc(1)).margin(1e-9 * std::abs(ds / sind(i))));
           CHECK(e(0) == Approx(abc(0)).margin(1e-13));
@@ -291,14 +291,15 @@ TEST_CASE(
   CHECK(exact_common_offset(balcal::abc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) /
             1e-5 ==
         Approx(55.04).epsilon(1e-3));
-  CHECK(exact_common_offset(balcal::eabc_design<double>(ic), Vec3::Constant(1e-5), ic, 100.0)(1) /
+  CHECK(exact_common_offset(balcal::eabc_mean_design<double>(ic), Vec3::Constant(1e-5), ic,
+                            100.0)(1) /
             1e-5 ==
         Approx(55.04).epsilon(1e-3));
   CHECK(paper::eq16_abc_toolface_error(ic, ic, 100.0, 1.0, 1.0) == Approx(0.04289).epsilon(1e-3));
   CHECK(paper::eq29_eabc_toolface_error(ic, ic, 100.0, 1.0) == Approx(0.002873).epsilon(1e-3));
   // §2.4: the dS_z term (coefficients 2·sin²Ic and 0.13397·sin²Ic in the paper) moves no
   // toolface at all, exactly: a z error of every reading only changes g_z.
-  for (const auto& d : {balcal::abc_design<double>(ic), balcal::eabc_design<double>(ic)}) {
+  for (const auto& d : {balcal::abc_design<double>(ic), balcal::eabc_mean_design<double>(ic)}) {
     for (const double t : {15.0, 100.0, 200.0}) {
       CHECK(std::abs(exact_common_offset(d, Vec3(0, 0, 1e-5), ic, t)(1)) < 1e-15);
     }
@@ -307,7 +308,8 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "random calibration noise: EABC's toolface sigma is 6.12x ABC's, where the paper claims 1/14.9",
+    "random calibration noise: EABC-mean's toolface sigma is 6.12x ABC's, where the paper claims "
+    "1/14.9",
     "[paper]") {
   // Independent noise σ on every axis of every calibration reading, ideal sensor, evaluated at
   // I = Ic. Exactly: σ_T = σ·√c/sin I rad with c = 0.75 for ABC (= LS on its 4 points), 0.25 for
@@ -326,7 +328,7 @@ TEST_CASE(
       INFO("Ic " << ic << " T " << t);
       const double unit = sigma / sind(ic);
       const double abc = sigma_t(balcal::abc_design<double>(ic), ic, t);
-      const double eabc = sigma_t(balcal::eabc_design<double>(ic), ic, t);
+      const double eabc = sigma_t(balcal::eabc_mean_design<double>(ic), ic, t);
       const double ls = sigma_t(balcal::ls_design<double>(ic), ic, t);
       CHECK(abc == Approx(std::sqrt(0.75) * unit).epsilon(1e-9));
       CHECK(ls == Approx(std::sqrt(0.25) * unit).epsilon(1e-9));
@@ -335,10 +337,10 @@ TEST_CASE(
     }
   }
   // Away from Ic the ratio changes but stays above 4.6 (Ic = 0.612°: 5.385 at I = 1°, 4.730 at 3°).
-  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 1.0, 37.0) /
+  CHECK(sigma_t(balcal::eabc_mean_design<double>(0.612), 1.0, 37.0) /
             sigma_t(balcal::abc_design<double>(0.612), 1.0, 37.0) ==
         Approx(5.3853).epsilon(1e-4));
-  CHECK(sigma_t(balcal::eabc_design<double>(0.612), 3.0, 37.0) /
+  CHECK(sigma_t(balcal::eabc_mean_design<double>(0.612), 3.0, 37.0) /
             sigma_t(balcal::abc_design<double>(0.612), 3.0, 37.0) ==
         Approx(4.7301).epsilon(1e-4));
 }

@@ -597,7 +597,9 @@ TEST_CASE("json report: valid, stable keys, figures, reasons and corrections") {
   // The correction, row-major: matrix[r][c] == C(r, c).
   const balcal::Correction<double>& c = *e.results[4].correction;  // EABC at 5.004°
   const Json& jc = results[4]["correction"];
-  CHECK(jc["rule"].string == "mean");
+  CHECK(jc["rule"].string == "sector");
+  CHECK(jc["sector_origin_deg"].number == 0.0);
+  CHECK(jc["sector_width_deg"].number == 90.0);
   CHECK(jc["calibration_inclination_deg"].number == 5.004);
   CHECK(jc["condition"].number == c.condition());
   for (int r = 0; r < 3; ++r) {
@@ -631,11 +633,11 @@ TEST_CASE("json report: valid, stable keys, figures, reasons and corrections") {
 TEST_CASE("json: strings are escaped, sector corrections carry origin and width") {
   Evaluation e = paper_evaluation();
   e.source = "a\"b\\c\n\td\x01";
-  e.methods[2] = Method::EABC_sector;
+  e.methods[2] = Method::EABC_mean;
   for (std::size_t s = 0; s < 2; ++s) {
-    e.results[4 + s].method = Method::EABC_sector;
+    e.results[4 + s].method = Method::EABC_mean;
     e.results[4 + s].correction =
-        correction_of(balcal::eabc_sector_design<double>(e.set_inclinations_deg[s]));
+        correction_of(balcal::eabc_design<double>(e.set_inclinations_deg[s]));
   }
   const std::string text = report(e, ReportFormat::json);
   CHECK(text.find(R"("source": "a\"b\\c\n\td\u0001")") != std::string::npos);
@@ -645,7 +647,7 @@ TEST_CASE("json: strings are escaped, sector corrections carry origin and width"
   CHECK(c["rule"].string == "sector");
   CHECK(c["sector_origin_deg"].number == 0.0);
   CHECK(c["sector_width_deg"].number == 90.0);
-  CHECK(j["methods"][2].string == "EABC-sector");
+  CHECK(j["methods"][2].string == "EABC-mean");
   if (have_python()) CHECK(python_json_loads(text));
 }
 

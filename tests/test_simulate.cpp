@@ -93,17 +93,17 @@ struct Averaged {
   }
 };
 
-enum class Method { TC, BC, ABC, EABC, EABC_sector, LS };
-constexpr std::array<Method, 6> all_methods{Method::TC,   Method::BC,          Method::ABC,
-                                            Method::EABC, Method::EABC_sector, Method::LS};
+enum class Method { TC, BC, ABC, EABC_mean, EABC, LS };
+constexpr std::array<Method, 6> all_methods{Method::TC,        Method::BC,   Method::ABC,
+                                            Method::EABC_mean, Method::EABC, Method::LS};
 
 const char* name_of(Method m) {
   switch (m) {
     case Method::TC: return "TC";
     case Method::BC: return "BC";
     case Method::ABC: return "ABC";
+    case Method::EABC_mean: return "EABC-mean";
     case Method::EABC: return "EABC";
-    case Method::EABC_sector: return "EABC-sector";
     case Method::LS: return "LS";
   }
   return "?";
@@ -118,8 +118,8 @@ balcal::ErrorStats<double> evaluate_set(const Averaged& data, Method m, double s
     case Method::TC: d = balcal::tc_design<double>(); break;
     case Method::BC: d = balcal::bc_design(set_deg); break;
     case Method::ABC: d = balcal::abc_design(set_deg); break;
+    case Method::EABC_mean: d = balcal::eabc_mean_design(set_deg); break;
     case Method::EABC: d = balcal::eabc_design(set_deg); break;
-    case Method::EABC_sector: d = balcal::eabc_sector_design(set_deg); break;
     case Method::LS: d = balcal::ls_design(set_deg); break;
   }
   std::vector<balcal::Vector3<double>> readings;
@@ -467,7 +467,7 @@ TEST_CASE(
       INFO(name_of(m) << " at " << set);
       const auto s = evaluate_set(data, m, set);
       CHECK(s.toolface_error_deg.count == 73);
-      const double gain = m == Method::EABC ? 8 : 3;  // measured: up to 4.9 and 1.8
+      const double gain = m == Method::EABC_mean ? 8 : 3;  // measured: up to 4.9 and 1.8
       CHECK(max_abs_error(s, true) < gain * raw_deg);
       CHECK(max_abs_error(s, false) < gain * raw_inclination_deg);
     }
@@ -506,7 +506,7 @@ TEST_CASE("bias and scale only: balance methods exact at the calibration inclina
             CHECK(s.toolface_error_deg.peak_to_peak > 0.1);
             continue;
           }
-          const double gain = m == Method::EABC ? 8 : 3;  // measured: up to 4.9 and 1.8
+          const double gain = m == Method::EABC_mean ? 8 : 3;  // measured: up to 4.9 and 1.8
           CHECK(max_abs_error(s, true) < (decimals < 0 ? 1e-9 : gain * raw_deg));
           CHECK(max_abs_error(s, false) < (decimals < 0 ? 1e-9 : gain * raw_inclination_deg));
         }
@@ -522,8 +522,7 @@ TEST_CASE("affine sensor (bias, scale, misalignment): balance methods still exac
   c.model.misalignment_mrad = {{{0, 0.5, -0.4}, {0.3, 0, 0.6}, {-0.2, 0.7, 0}}};
   const Averaged data(balcal::app::simulate(c.model, c.plan, c.seed));
   for (const double set : c.plan.set_inclinations_deg) {
-    for (const Method m :
-         {Method::BC, Method::ABC, Method::EABC, Method::EABC_sector, Method::LS}) {
+    for (const Method m : {Method::BC, Method::ABC, Method::EABC_mean, Method::EABC, Method::LS}) {
       INFO(name_of(m) << " at " << set);
       const auto s = evaluate_set(data, m, set);
       CHECK(max_abs_error(s, true) < 1e-9);
@@ -690,8 +689,8 @@ TEST_CASE("default model: the paper's evaluation gives figures of the paper's or
     INFO("set " << set);
     const auto tc = evaluate_set(data, Method::TC, set);
     const auto abc = evaluate_set(data, Method::ABC, set);
-    const auto eabc = evaluate_set(data, Method::EABC, set);
-    const auto sector = evaluate_set(data, Method::EABC_sector, set);
+    const auto eabc = evaluate_set(data, Method::EABC_mean, set);
+    const auto sector = evaluate_set(data, Method::EABC, set);
     CHECK(tc.toolface_error_deg.peak_to_peak > tc_pp_range.at(set).first);
     CHECK(tc.toolface_error_deg.peak_to_peak < tc_pp_range.at(set).second);
     CHECK(std::abs(tc.toolface_error_deg.mean) >

@@ -27,7 +27,8 @@
 ///   float, not of this solver); use double below a few degrees of inclination.
 /// - Statuses are always those of the scalar path: samples that are not finite, zero, tiny or
 ///   huge, within a factor 2 of the toolface threshold, or (sector rule) close to a sector edge
-///   are solved by the scalar code itself.
+///   are solved by the scalar code itself. The blend rule needs no edge test (its G is
+///   continuous); on sectors other than the quadrants from 0° it runs on the scalar code.
 
 #include <algorithm>
 #include <array>
@@ -255,8 +256,8 @@ BatchCounts solve_attitudes_deg(std::span<const Vector3<std::type_identity_t<Sca
                                 AttitudeColumns<Scalar> out) noexcept;
 
 /// Corrects and solves raw readings M: out[i] = solve_attitude_deg(c.apply(M[i])), with the
-/// correction's rule (mean, least squares, or sector: each sample's sector chosen from the
-/// toolface of c.matrix()·M as Correction::sector_of() does).
+/// correction's rule (mean, least squares, sector or blend: each sample's sector chosen from
+/// c.matrix()·M as Correction::sector_of() does; for EABC's quadrants from its signs).
 template <class Scalar>
 BatchCounts solve_attitudes_deg(const Correction<Scalar>& c, VectorColumns<Scalar> m,
                                 AttitudeColumns<Scalar> out) noexcept;
@@ -486,6 +487,10 @@ BALCAL_DETAIL_BATCH_INLINE Mask<S> mand(const Mask<S>& a, const Mask<S>& b) noex
   return a && b;
 }
 template <class S>
+BALCAL_DETAIL_BATCH_INLINE Mask<S> mor(const Mask<S>& a, const Mask<S>& b) noexcept {
+  return a || b;
+}
+template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool all_of(const Mask<S>& m) noexcept {
   return xsimd::all(m);
 }
@@ -591,6 +596,10 @@ BALCAL_DETAIL_BATCH_INLINE S sub_where(bool m, S a, S b) noexcept {
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool mand(bool a, bool b) noexcept {
   return a && b;
+}
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE bool mor(bool a, bool b) noexcept {
+  return a || b;
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool all_of(bool m) noexcept {
@@ -787,7 +796,11 @@ BALCAL_DETAIL_BATCH_INLINE auto regular_mask(const V& h2, const V& n2) noexcept 
   return mand<S>(mand<S>(h2 > V(L::k_regular) * n2, n2 >= V(L::n2_min)), n2 <= V(L::n2_max));
 }
 
-enum class Mode { none, matrix, sector };
+/// none: no correction; matrix: one matrix (mean, least squares); sector: the sector rule with
+/// any sectors (toolface by the polynomial atan); quadrant: the sector rule with the four
+/// quadrants from 0° (EABC: signs, no atan); blend: the blend rule on quadrants (EABC-blend);
+/// scalar: every lane on the scalar path (the blend rule on other sectors).
+enum class Mode { none, matrix, sector, quadrant, blend, scalar };
 
 /// A correction unpacked for the kernel: row-major coefficients, broadcast per vector.
 template <class S>
@@ -799,6 +812,14 @@ struct Params {
   S origin_deg = 0;
   S width_deg = 360;
   S inv_width = S(1) / S(360);
+  Mode mode = Mode::matrix;
+  /// Quadrant sector rule: a lane is clear of a quadrant edge when min(u_x², u_y²) >
+  /// quadrant_margin2·|u|², u = matrix()·M; nearer, the scalar path decides the quadrant, so it
+  /// is Correction::sector_of()'s although u is rounded differently (FMA). 16ε·κ bounds twice
+  /// that rounding relative to |u|, κ = ‖|C̄|·|C̄⁻¹|‖_∞ (infinite: every lane to the scalar path).
+  S quadrant_margin2 = 0;
+  /// Blend rule: ½/tan(half-width) (Correction's ν = ½ − |tan δ|·slope).
+  S blend_slope = 0;
 };
 
 template <class S>
@@ -816,13 +837,25 @@ inline Params<S> make_params(const Correction<S>* c) noexcept {
   p.correction = c;
   if (c == nullptr) return p;
   p.c = row_major(c->matrix());
-  if (c->rule() == CombineRule::sector && c->group_count() >= 1) {
+  const bool sectors = c->rule() == CombineRule::sector || c->rule() == CombineRule::blend;
+  if (sectors && c->group_count() >= 1) {
     p.groups = c->group_count();
     for (int g = 0; g < p.groups; ++g)
       p.gc[static_cast<std::size_t>(g)] = row_major(c->group_matrix(g));
     p.origin_deg = c->sector_origin_deg();
     p.width_deg = S(360) / static_cast<S>(p.groups);
     p.inv_width = S(1) / p.width_deg;
+    if (c->rule() == CombineRule::blend) {
+      p.mode = c->quadrant_sectors() ? Mode::blend : Mode::scalar;
+      p.blend_slope = S(0.5) / std::tan(deg_to_rad(c->blend_half_width_deg()));
+    } else {
+      p.mode = c->quadrant_sectors() ? Mode::quadrant : Mode::sector;
+    }
+    const Matrix3<S> inv = c->matrix().inverse();
+    const S kappa = (c->matrix().cwiseAbs() * inv.cwiseAbs()).rowwise().sum().maxCoeff();
+    const S margin = S(16) * std::numeric_limits<S>::epsilon() * kappa;
+    p.quadrant_margin2 =
+        std::isfinite(margin) ? margin * margin : std::numeric_limits<S>::infinity();
   }
   return p;
 }
@@ -899,6 +932,55 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
     gz = mz;
   } else if constexpr (mode == Mode::matrix) {
     mat_vec<S>(cv, mx, my, mz, gx, gy, gz);
+  } else if constexpr (mode == Mode::scalar) {
+    gx = mx;
+    gy = my;
+    gz = mz;
+    extra = Mask<S>(false);
+  } else if constexpr (mode == Mode::quadrant || mode == Mode::blend) {
+    // The quadrant of u = matrix()·M from the signs of u_x, u_y (Correction::sector_of()), as
+    // two bits: x_pos for quadrants 0 and 3, y_pos for 0 and 1.
+    V ux, uy, uz;
+    mat_vec<S>(cv, mx, my, mz, ux, uy, uz);
+    const V ux2 = ux * ux;
+    const V uy2 = uy * uy;
+    const V uh2 = ux2 + uy2;
+    const V un2 = fmadd<S>(uz, uz, uh2);
+    const V zero(S(0));
+    const auto x_pos = mor<S>(ux > zero, mand<S>(ux == zero, uy < zero));
+    const auto y_pos = mor<S>(uy > zero, mand<S>(uy == zero, ux > zero));
+    // Every group's G_g = C_g·M, then the one of each lane's quadrant.
+    std::array<std::array<V, 3>, 4> d;
+    for (std::size_t g = 0; g < 4; ++g) mat_vec<S>(gv[g], mx, my, mz, d[g][0], d[g][1], d[g][2]);
+    const auto pick = [&d](const auto& xp, const auto& yp, std::size_t k) {
+      return vsel<S>(xp, vsel<S>(yp, d[0][k], d[3][k]), vsel<S>(yp, d[1][k], d[2][k]));
+    };
+    V own[3];
+    for (std::size_t k = 0; k < 3; ++k) own[k] = pick(x_pos, y_pos, k);
+    if constexpr (mode == Mode::quadrant) {
+      gx = own[0];
+      gy = own[1];
+      gz = own[2];
+      extra = mand<S>(regular_mask<S>(uh2, un2), vmin<S>(ux2, uy2) > V(p.quadrant_margin2) * un2);
+    } else {
+      // Blend: the nearer edge is the axis of the smaller |component|; across it the neighbour.
+      // ν = max(0, ½ − r·slope), r = min/max of |u_x|, |u_y| = |tan δ| (Correction::weights_of()).
+      const V ax = vabs<S>(ux);
+      const V ay = vabs<S>(uy);
+      // x_neg, y_neg: the complements of x_pos, y_pos (u ≠ 0); no mask negation (see or_sign()).
+      const auto x_neg = mor<S>(ux < zero, mand<S>(ux == zero, uy > zero));
+      const auto y_neg = mor<S>(uy < zero, mand<S>(uy == zero, ux < zero));
+      const auto near_x_axis = ay < ax;  // the edge at 0° or 180°: the neighbour flips y
+      const auto near_y_axis = ay >= ax;
+      const auto nb_x = mor<S>(mand<S>(near_x_axis, x_pos), mand<S>(near_y_axis, x_neg));
+      const auto nb_y = mor<S>(mand<S>(near_x_axis, y_neg), mand<S>(near_y_axis, y_pos));
+      const V nu =
+          vmax<S>(zero, V(S(0.5)) - (vmin<S>(ax, ay) / vmax<S>(ax, ay)) * V(p.blend_slope));
+      gx = fmadd<S>(nu, pick(nb_x, nb_y, 0) - own[0], own[0]);
+      gy = fmadd<S>(nu, pick(nb_x, nb_y, 1) - own[1], own[1]);
+      gz = fmadd<S>(nu, pick(nb_x, nb_y, 2) - own[2], own[2]);
+      extra = regular_mask<S>(uh2, un2);
+    }
   } else {
     // Sector: toolface of matrix()·M chooses the group matrix (Correction::sector_of()).
     V ux, uy, uz;
@@ -984,8 +1066,9 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
   constexpr std::size_t W = width<S>;
   const std::array<Vec<S>, 9> cv = broadcast<S, Vec<S>>(p.c);
   // Sector rule: the group matrices, broadcast once.
-  std::array<std::array<Vec<S>, 9>, mode == Mode::sector ? max_design_groups : 1> gv;
-  if constexpr (mode == Mode::sector) {
+  constexpr bool grouped = mode == Mode::sector || mode == Mode::quadrant || mode == Mode::blend;
+  std::array<std::array<Vec<S>, 9>, grouped ? max_design_groups : 1> gv;
+  if constexpr (grouped) {
     for (int g = 0; g < p.groups; ++g)
       gv[static_cast<std::size_t>(g)] = broadcast<S, Vec<S>>(p.gc[static_cast<std::size_t>(g)]);
   }
@@ -1138,9 +1221,17 @@ inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g,
   if (c == nullptr)
     return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
                                     wants_stream(n));
-  if (p.groups > 0)
-    return solve_soa<S, Mode::sector>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
-                                      wants_stream(n));
+  const auto run = [&](auto mode_tag) {
+    return solve_soa<S, decltype(mode_tag)::value>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf,
+                                                   st, n, wants_stream(n));
+  };
+  switch (p.mode) {
+    case Mode::sector: return run(std::integral_constant<Mode, Mode::sector>{});
+    case Mode::quadrant: return run(std::integral_constant<Mode, Mode::quadrant>{});
+    case Mode::blend: return run(std::integral_constant<Mode, Mode::blend>{});
+    case Mode::scalar: return run(std::integral_constant<Mode, Mode::scalar>{});
+    default: break;
+  }
   return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
                                     wants_stream(n));
 }
@@ -1156,7 +1247,13 @@ inline BatchCounts run_aos(const Correction<S>* c, std::span<const Vector3<S>> g
   S* tf = data_or_null(out.toolface_deg);
   AttitudeStatus* st = data_or_null(out.status);
   if (c == nullptr) return solve_aos<S, Mode::none>(p, xyz, inc, tf, st, n);
-  if (p.groups > 0) return solve_aos<S, Mode::sector>(p, xyz, inc, tf, st, n);
+  switch (p.mode) {
+    case Mode::sector: return solve_aos<S, Mode::sector>(p, xyz, inc, tf, st, n);
+    case Mode::quadrant: return solve_aos<S, Mode::quadrant>(p, xyz, inc, tf, st, n);
+    case Mode::blend: return solve_aos<S, Mode::blend>(p, xyz, inc, tf, st, n);
+    case Mode::scalar: return solve_aos<S, Mode::scalar>(p, xyz, inc, tf, st, n);
+    default: break;
+  }
   return solve_aos<S, Mode::matrix>(p, xyz, inc, tf, st, n);
 }
 

@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 
+#include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
 #include "balcal/design.hpp"
 #include "balcal/types.hpp"
@@ -94,14 +95,46 @@ template <class S>
 struct CorrectionBuilder;
 }  // namespace detail
 
+/// Which group matrices correct a reading M, and with what weights (Correction::weights_of()).
+template <class Scalar>
+struct SectorWeights {
+  /// Sector and blend rules: the sector of M, [0, group_count). −1 for the mean and
+  /// least-squares rules, and when the toolface of matrix()·M is undefined (then matrix()
+  /// corrects M).
+  int group = -1;
+  /// Blend rule, M within the band of an edge of its sector: the sector across that edge; else −1.
+  int neighbour = -1;
+  /// Weight ν of `neighbour` in [0, ½] (½ on the edge); `group` has 1 − ν. 0 without neighbour.
+  Scalar neighbour_weight = 0;
+  /// ∂ν/∂u, u = matrix()·M (the mean-corrected reading), per raw unit of u; zero without a
+  /// neighbour. For the exact first-order error model (error_model.hpp).
+  Vector3<Scalar> neighbour_weight_gradient = Vector3<Scalar>::Zero();
+};
+
 /// A correction ready to apply. Built only by calibrate(); fixed-size, trivially copyable.
+///
+/// Sectors (sector and blend rules): sector g is the toolface range [θ_g, θ_{g+1}),
+/// θ_g = sector_origin_deg() + g·360°/group_count(), of u = matrix()·M — closed at its start
+/// edge, open at its end. It is found without any angle: u lies in sector g exactly when
+/// e_g × u ≥ 0 (u on or counter-clockwise of the unit edge direction e_g, within 180°) and
+/// e_{g+1} × u < 0. For four sectors from 0° (EABC) the edges are the axes and this is the signs
+/// of (u_x, u_y): quadrant 0 is u_x > 0, u_y ≥ 0; 1 is u_x ≤ 0, u_y > 0; 2 is u_x < 0, u_y ≤ 0;
+/// 3 is u_x ≥ 0, u_y < 0 (a zero is +0 or −0 alike). This equals ⌊(T(u) − origin)/width⌋ of the
+/// solved toolface everywhere but within rounding of an edge.
+///
+/// Blend rule: within the band |tan δ| < tan(blend_half_width_deg()), δ the angle from u to the
+/// nearer edge of its sector (tan δ = (e × u)/(e·u): a ratio of u's components, no atan2), the
+/// neighbour across the edge gets the weight ν = ½ − |tan δ|/(2·tan h) and G = (1 − ν)·C_g·M +
+/// ν·C_n·M; ν reaches ½ from both sides at the edge and 0 at the band's border, so G is
+/// continuous in M. The weight is linear in tan δ (not in δ: within 1 % of linear in δ for
+/// h ≤ 10°).
 template <class Scalar>
 class Correction {
  public:
   /// The rule of the design this correction came from.
   [[nodiscard]] CombineRule rule() const noexcept { return rule_; }
-  /// The combined matrix: the mean of the group matrices (mean and sector rules) or the least
-  /// squares matrix. In sector mode it chooses the sector (see sector_of()).
+  /// The combined matrix: the mean of the group matrices (mean, sector and blend rules) or the
+  /// least squares matrix. In sector and blend mode it chooses the sector (see sector_of()).
   [[nodiscard]] const Matrix3<Scalar>& matrix() const noexcept { return matrix_; }
   /// Number of triplet groups (0 for least squares).
   [[nodiscard]] int group_count() const noexcept { return group_count_; }
@@ -113,37 +146,52 @@ class Correction {
   [[nodiscard]] Scalar group_relative_det(int g) const noexcept { return group_relative_det_[g]; }
   /// Worst condition number over the groups, or cond(S) (3×N) for least squares.
   [[nodiscard]] Scalar condition() const noexcept { return condition_; }
-  /// Sector rule: the group [0, group_count) whose sector holds the toolface of matrix()·M;
+  /// Sector and blend rules: the sector [0, group_count) of matrix()·M (see the class comment);
   /// −1 for the other rules, and when that toolface is undefined (M along the tool axis).
-  [[nodiscard]] int sector_of(const Vector3<Scalar>& M) const noexcept;
-  /// The matrix that corrects M: the sector's group matrix, or matrix().
-  [[nodiscard]] const Matrix3<Scalar>& matrix_for(const Vector3<Scalar>& M) const noexcept;
-  /// G = C·M with C = matrix_for(M).
-  [[nodiscard]] Vector3<Scalar> apply(const Vector3<Scalar>& M) const noexcept {
-    return matrix_for(M) * M;
+  [[nodiscard]] int sector_of(const Vector3<Scalar>& M) const noexcept {
+    return weights_of(M).group;
   }
-  /// Sector rule: toolface where sector 0 starts, degrees; sector width 360°/group_count().
+  /// The groups that correct M and their weights (sector_of() and the blend's neighbour).
+  [[nodiscard]] SectorWeights<Scalar> weights_of(const Vector3<Scalar>& M) const noexcept;
+  /// The matrix that corrects M: the sector's group matrix, the blend of two group matrices, or
+  /// matrix().
+  [[nodiscard]] Matrix3<Scalar> matrix_for(const Vector3<Scalar>& M) const noexcept;
+  /// G = C·M with C = matrix_for(M); for the blend (1 − ν)·C_g·M + ν·C_n·M computed as
+  /// C_g·M + ν·(C_n·M − C_g·M).
+  [[nodiscard]] Vector3<Scalar> apply(const Vector3<Scalar>& M) const noexcept;
+  /// Sector and blend rules: toolface where sector 0 starts, degrees; sector width
+  /// 360°/group_count().
   [[nodiscard]] Scalar sector_origin_deg() const noexcept { return sector_origin_deg_; }
+  /// Blend rule: half-width of the band around each sector edge, degrees (0 for other rules).
+  [[nodiscard]] Scalar blend_half_width_deg() const noexcept { return blend_half_width_deg_; }
+  /// Sector and blend rules: whether the sectors are the four quadrants from 0° (EABC), found
+  /// from the signs of u_x, u_y alone.
+  [[nodiscard]] bool quadrant_sectors() const noexcept { return quadrants_; }
   /// The correction of `twin` from the same readings: a design with this correction's
-  /// positions and groups, whose rule may differ between mean and sector (EABC and
-  /// EABC-sector). Group matrices, figures and their mean do not depend on the rule, so this is
-  /// calibrate(twin, readings) bit for bit — without solving the triplets again. nullopt when
-  /// either rule is least squares or the group counts differ. Precondition (not checked): the
-  /// positions and groups are those of the design this came from.
+  /// positions and groups, whose rule may differ among mean, sector and blend (EABC-mean, EABC
+  /// and EABC-blend). Group matrices, figures and their mean do not depend on the rule, so this
+  /// is calibrate(twin, readings) bit for bit — without solving the triplets again. nullopt
+  /// when either rule is least squares, the group counts differ or the twin's blend band is
+  /// invalid. Precondition (not checked): the positions and groups are those of the design this
+  /// came from.
   [[nodiscard]] std::optional<Correction> with_rule_of(const Design<Scalar>& twin) const noexcept {
     if (rule_ == CombineRule::least_squares || twin.rule == CombineRule::least_squares ||
         twin.group_count != group_count_) {
       return std::nullopt;
     }
     Correction c = *this;
-    c.rule_ = twin.rule;
-    c.sector_origin_deg_ = twin.sector_origin_deg;
+    if (!c.set_layout(twin.rule, twin.sector_origin_deg, twin.blend_half_width_deg))
+      return std::nullopt;
     return c;
   }
 
  private:
   template <class S>
   friend struct detail::CorrectionBuilder;
+
+  /// Sets the rule and the sectors' edges (unit directions e_g) from the origin and, for the
+  /// blend, the band. false when the blend's band is not in (0, half a sector).
+  bool set_layout(CombineRule rule, Scalar origin_deg, Scalar blend_half_width_deg) noexcept;
 
   CombineRule rule_ = CombineRule::mean;
   Matrix3<Scalar> matrix_ = Matrix3<Scalar>::Identity();
@@ -153,6 +201,12 @@ class Correction {
   std::array<Scalar, max_design_groups> group_relative_det_{};
   Scalar condition_ = 1;
   Scalar sector_origin_deg_ = 0;
+  Scalar blend_half_width_deg_ = 0;
+  /// ½/tan(blend_half_width_deg_): ν = ½ − |tan δ|·blend_slope_ (0 when not blending).
+  Scalar blend_slope_ = 0;
+  bool quadrants_ = false;
+  /// Unit direction (cos θ_g, sin θ_g) of each sector's start edge.
+  std::array<std::array<Scalar, 2>, max_design_groups> edges_{};
 };
 
 /// Result of calibrate(): a status the caller must look at, and the correction when ok.
@@ -386,6 +440,8 @@ struct CorrectionBuilder {
         (design.group_count < 1 || design.group_count > max_design_groups)) {
       return fail(CalibrationStatus::invalid_design, -1, -1, 0);
     }
+    if (design.rule == CombineRule::blend && design.group_count < 2)
+      return fail(CalibrationStatus::invalid_design, -1, -1, 0);
     if (readings.size() != static_cast<std::size_t>(n)) {
       return fail(CalibrationStatus::reading_count_mismatch, -1, -1, 0);
     }
@@ -395,7 +451,6 @@ struct CorrectionBuilder {
 
     Correction<S> c;
     c.rule_ = design.rule;
-    c.sector_origin_deg_ = design.sector_origin_deg;
 
     if (design.rule == CombineRule::least_squares) {
       // Sᵀ·Cᵀ = Wᵀ in the least-squares sense, N×3 with fixed maximum size: no heap.
@@ -444,6 +499,8 @@ struct CorrectionBuilder {
       }
       c.group_count_ = design.group_count;
       c.matrix_ = sum / static_cast<S>(design.group_count);
+      if (!c.set_layout(design.rule, design.sector_origin_deg, design.blend_half_width_deg))
+        return fail(CalibrationStatus::invalid_design, -1, -1, 0);
       c.condition_ = worst;
     }
 
@@ -459,20 +516,131 @@ struct CorrectionBuilder {
 }  // namespace detail
 
 template <class Scalar>
-int Correction<Scalar>::sector_of(const Vector3<Scalar>& M) const noexcept {
-  if (rule_ != CombineRule::sector || group_count_ < 1) return -1;
-  const AttitudeDeg<Scalar> a = solve_attitude_deg<Scalar>(matrix_ * M);
-  if (!a.toolface_valid()) return -1;
-  const Scalar width = Scalar(360) / static_cast<Scalar>(group_count_);
-  const int g =
-      static_cast<int>(std::floor(wrap_deg_360(a.toolface_deg - sector_origin_deg_) / width));
-  return std::clamp(g, 0, group_count_ - 1);  // rounding at 360° − tiny
+bool Correction<Scalar>::set_layout(CombineRule rule, Scalar origin_deg,
+                                    Scalar blend_half_width_deg) noexcept {
+  rule_ = rule;
+  sector_origin_deg_ = origin_deg;
+  blend_half_width_deg_ = 0;
+  blend_slope_ = 0;
+  quadrants_ = false;
+  if (rule != CombineRule::sector && rule != CombineRule::blend) return true;
+  const int n = std::clamp(group_count_, 0, max_design_groups);
+  const Scalar width = Scalar(360) / static_cast<Scalar>(std::max(n, 1));
+  for (int g = 0; g < n; ++g) {
+    const SinCos<Scalar> e = sincos_deg(origin_deg + static_cast<Scalar>(g) * width);
+    edges_[g] = {e.cos, e.sin};
+  }
+  quadrants_ = n == 4 && edges_[0][0] == Scalar(1) && edges_[0][1] == Scalar(0) &&
+               edges_[1][0] == Scalar(0) && edges_[1][1] == Scalar(1);
+  if (rule == CombineRule::blend) {
+    // Strictly inside half a sector, so that at most one edge's band holds a reading.
+    if (!(blend_half_width_deg > Scalar(0) && blend_half_width_deg < width / Scalar(2)))
+      return false;
+    blend_half_width_deg_ = blend_half_width_deg;
+    blend_slope_ = Scalar(0.5) / std::tan(deg_to_rad(blend_half_width_deg));
+  }
+  return true;
+}
+
+namespace detail {
+
+/// Sector of u = (ux, uy) among n ≥ 1 sectors with start edges `edges` (unit directions,
+/// counter-clockwise): the g with e_g × u ≥ 0 (e_g·u > 0 when the cross product is 0) and
+/// e_{g+1} × u < 0 (e_{g+1}·u < 0 when 0). For n = 4 from 0° this is quadrant_of(). The tests
+/// of one edge are the same expressions for both sectors it separates, so the sectors tile the
+/// plane; should rounding leave no sector (edges 180° apart), the last is taken.
+template <class Scalar>
+[[nodiscard]] int sector_of_direction(Scalar ux, Scalar uy,
+                                      std::span<const std::array<Scalar, 2>> edges) noexcept {
+  const int n = static_cast<int>(edges.size());
+  if (n <= 1) return 0;
+  const auto on_or_after = [&](int k) {  // u on or counter-clockwise of edge k (within 180°)
+    const auto& e = edges[static_cast<std::size_t>(k)];
+    const Scalar cross = e[0] * uy - e[1] * ux;
+    return cross > Scalar(0) || (cross == Scalar(0) && e[0] * ux + e[1] * uy > Scalar(0));
+  };
+  bool after_start = on_or_after(0);
+  for (int g = 0; g < n; ++g) {
+    const bool after_end = on_or_after(g + 1 < n ? g + 1 : 0);
+    if (after_start && !after_end) return g;
+    after_start = after_end;
+  }
+  return n - 1;
+}
+
+/// Quadrant of u = (ux, uy) from the signs alone: 0 for ux > 0, uy ≥ 0; 1 for ux ≤ 0, uy > 0;
+/// 2 for ux < 0, uy ≤ 0; 3 for ux ≥ 0, uy < 0. Precondition: (ux, uy) ≠ (0, 0).
+template <class Scalar>
+[[nodiscard]] constexpr int quadrant_of(Scalar ux, Scalar uy) noexcept {
+  if (uy > Scalar(0) || (uy == Scalar(0) && ux > Scalar(0))) return ux > Scalar(0) ? 0 : 1;
+  return ux < Scalar(0) ? 2 : 3;
+}
+
+/// Whether the toolface of u is defined, as solve_attitude_deg() decides it (hypot(ux, uy) >
+/// toolface_threshold()·|u|), without hypot: on u scaled by its largest component, squared.
+/// Differs from solve_attitude_deg() only within rounding of the threshold.
+template <class Scalar>
+[[nodiscard]] bool toolface_defined(const Vector3<Scalar>& u) noexcept {
+  if (!u.allFinite()) return false;
+  const Scalar largest = u.cwiseAbs().maxCoeff();
+  if (!(largest > Scalar(0))) return false;
+  const Vector3<Scalar> v = u / largest;
+  const Scalar h2 = v.x() * v.x() + v.y() * v.y();
+  constexpr Scalar thr = toolface_threshold<Scalar>();
+  return h2 > thr * thr * (h2 + v.z() * v.z());
+}
+
+}  // namespace detail
+
+template <class Scalar>
+SectorWeights<Scalar> Correction<Scalar>::weights_of(const Vector3<Scalar>& M) const noexcept {
+  SectorWeights<Scalar> w;
+  if ((rule_ != CombineRule::sector && rule_ != CombineRule::blend) || group_count_ < 1) return w;
+  const Vector3<Scalar> u = matrix_ * M;
+  if (!detail::toolface_defined(u)) return w;
+  const int n = group_count_;
+  w.group = quadrants_ ? detail::quadrant_of(u.x(), u.y())
+                       : detail::sector_of_direction<Scalar>(
+                             u.x(), u.y(), std::span(edges_.data(), static_cast<std::size_t>(n)));
+  if (rule_ != CombineRule::blend) return w;
+  // The start edge e_g, then the end edge e_{g+1}: tan δ = (e × u)/(e·u), ν = ½ − |tan δ|·slope.
+  for (int side = 0; side < 2; ++side) {
+    const int k = side == 0 ? w.group : (w.group + 1) % n;
+    const Scalar ex = edges_[k][0];
+    const Scalar ey = edges_[k][1];
+    const Scalar cross = ex * u.y() - ey * u.x();
+    const Scalar dot = ex * u.x() + ey * u.y();
+    if (!(dot > Scalar(0))) continue;
+    const Scalar tan_abs = std::abs(cross) / dot;
+    const Scalar nu = Scalar(0.5) - tan_abs * blend_slope_;
+    if (!(nu > Scalar(0))) continue;
+    w.neighbour = side == 0 ? (w.group + n - 1) % n : k;
+    w.neighbour_weight = nu;
+    // ∂|tan δ|/∂u = sign(cross)·(dot·∇cross − cross·∇dot)/dot², ∇cross = (−ey, ex), ∇dot = (ex,
+    // ey).
+    const Scalar s = (cross < Scalar(0) ? Scalar(-1) : Scalar(1)) * blend_slope_ / (dot * dot);
+    w.neighbour_weight_gradient =
+        Vector3<Scalar>(-s * (dot * -ey - cross * ex), -s * (dot * ex - cross * ey), Scalar(0));
+    break;
+  }
+  return w;
 }
 
 template <class Scalar>
-const Matrix3<Scalar>& Correction<Scalar>::matrix_for(const Vector3<Scalar>& M) const noexcept {
-  const int g = sector_of(M);
-  return g < 0 ? matrix_ : groups_[g];
+Matrix3<Scalar> Correction<Scalar>::matrix_for(const Vector3<Scalar>& M) const noexcept {
+  const SectorWeights<Scalar> w = weights_of(M);
+  if (w.group < 0) return matrix_;
+  if (w.neighbour < 0) return groups_[w.group];
+  return groups_[w.group] + w.neighbour_weight * (groups_[w.neighbour] - groups_[w.group]);
+}
+
+template <class Scalar>
+Vector3<Scalar> Correction<Scalar>::apply(const Vector3<Scalar>& M) const noexcept {
+  const SectorWeights<Scalar> w = weights_of(M);
+  if (w.group < 0) return matrix_ * M;
+  const Vector3<Scalar> own = groups_[w.group] * M;
+  if (w.neighbour < 0) return own;
+  return own + w.neighbour_weight * (groups_[w.neighbour] * M - own);
 }
 
 template <class Scalar>

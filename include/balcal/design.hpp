@@ -8,8 +8,9 @@
 /// | TC          | (90°,0°) x-up, (90°,90°) y-up, (0°,0°) z-up | 1               | mean (of one) |
 /// | BC(Ic)      | Ic at T = 45°, 135°, 225°        | 1                          | mean (of one) |
 /// | ABC(Ic)     | Ic at T = 45° + 90°n, n = 0..3   | the 4 triplets of 4 points | mean          |
-/// | EABC(Ic)    | Ic at T = 15° + 30°n, n = 0..11  | 4 quadrants of 3 points    | mean          |
-/// | EABC-sector | as EABC                          | as EABC                    | sector        |
+/// | EABC(Ic)    | Ic at T = 15° + 30°n, n = 0..11  | 4 quadrants of 3 points    | sector        |
+/// | EABC-blend  | as EABC                          | as EABC                    | blend         |
+/// | EABC-mean   | as EABC                          | as EABC                    | mean          |
 /// | LS          | any N ≥ 3 positions              | —                          | least squares |
 
 #include <array>
@@ -23,10 +24,23 @@ inline constexpr int max_design_positions = 72;
 /// Most triplet groups a design holds.
 inline constexpr int max_design_groups = 24;
 
+/// EABC-blend's band: ±8° around each quadrant edge, 7° clear of the nearest calibration
+/// toolfaces (15° from the edge). Chosen by Monte Carlo on the default error model
+/// (docs/methods.md, "Blend"): σ_T within 0.0002° of the best band at every inclination.
+inline constexpr double eabc_blend_half_width_deg = 8.0;
+/// The blend rule's default band for any equiangular design: its half-width as a fraction of the
+/// distance from a sector edge to the nearest calibration position (half a position interval),
+/// EABC-blend's 8° of 15°.
+inline constexpr double blend_band_fraction = eabc_blend_half_width_deg / 15.0;
+
 /// How a design turns its calibration readings into one correction.
 enum class CombineRule {
-  mean,           ///< C = mean of the group matrices C_g = W_g·S_g⁻¹ (paper eq. 3)
-  sector,         ///< group g corrects the readings whose toolface falls in its sector
+  mean,    ///< C = mean of the group matrices C_g = W_g·S_g⁻¹ (paper eq. 3)
+  sector,  ///< group g corrects the readings whose toolface falls in its sector (paper eq. 17)
+  /// As sector, but within blend_half_width_deg of a sector edge the two neighbouring group
+  /// matrices are blended (weights linear in the tangent of the distance to the edge), so that
+  /// the corrected toolface is continuous in the reading
+  blend,
   least_squares,  ///< C = W·Sᵀ(S·Sᵀ)⁻¹ over all positions; no groups
 };
 
@@ -34,6 +48,7 @@ enum class CombineRule {
   switch (r) {
     case CombineRule::mean: return "mean";
     case CombineRule::sector: return "sector";
+    case CombineRule::blend: return "blend";
     case CombineRule::least_squares: return "least squares";
   }
   return "unknown";
@@ -52,15 +67,19 @@ using Triplet = std::array<int, 3>;
 /// A calibration design. Plain data, fixed size; build one with the factories below.
 template <class Scalar>
 struct Design {
-  const char* name = "";  ///< "TC", "BC", "ABC", "EABC", "EABC-sector", "LS", "equiangular"
+  const char* name = "";  ///< "TC", "BC", "ABC", "EABC", "EABC-blend", "EABC-mean", "LS", ...
   std::array<Position<Scalar>, max_design_positions> positions{};
   int position_count = 0;
   std::array<Triplet, max_design_groups> groups{};
   int group_count = 0;  ///< 0 for least squares
   CombineRule rule = CombineRule::mean;
-  /// Sector rule only: group g corrects toolfaces in
+  /// Sector and blend rules: group g corrects toolfaces in
   /// [sector_origin_deg + g·360°/group_count, sector_origin_deg + (g+1)·360°/group_count).
   Scalar sector_origin_deg = 0;
+  /// Blend rule only: half-width of the band around each sector edge in which the two
+  /// neighbouring group matrices are blended, degrees. calibrate() requires
+  /// 0 < blend_half_width_deg < 180°/group_count (half a sector).
+  Scalar blend_half_width_deg = 0;
 
   [[nodiscard]] std::span<const Position<Scalar>> position_span() const noexcept {
     return {positions.data(), static_cast<std::size_t>(position_count)};
@@ -83,15 +102,23 @@ template <class Scalar>
 template <class Scalar>
 [[nodiscard]] Design<Scalar> abc_design(Scalar ic_deg) noexcept;
 
-/// Equiangular interval balance correction: T = 15° + 30°n (n = 0..11) at Ic, one triplet per
-/// quadrant, mean of the four quadrant matrices. Same as equiangular(Ic, 12, 0.5, 3).
+/// Equiangular interval balance correction (the paper's EABC, eqs. 17–19): T = 15° + 30°n
+/// (n = 0..11) at Ic, one triplet per quadrant, each quadrant's matrix applied to the readings
+/// in its own quadrant [90°q, 90°q + 90°), the quadrant chosen from the signs of the
+/// mean-corrected g_x, g_y (Correction::sector_of()). equiangular_design(Ic, 12, 0.5, 3, sector).
 template <class Scalar>
 [[nodiscard]] Design<Scalar> eabc_design(Scalar ic_deg) noexcept;
 
-/// EABC with each quadrant's matrix applied in its own quadrant [90°q, 90°q + 90°), the quadrant
-/// chosen from the toolface solved with the mean matrix.
+/// EABC with the quadrant matrices blended within ±eabc_blend_half_width_deg of each quadrant
+/// edge (CombineRule::blend): the corrected toolface is continuous, and every calibration
+/// position (15° from the nearest edge) is still corrected by its own quadrant's matrix alone.
 template <class Scalar>
-[[nodiscard]] Design<Scalar> eabc_sector_design(Scalar ic_deg) noexcept;
+[[nodiscard]] Design<Scalar> eabc_blend_design(Scalar ic_deg) noexcept;
+
+/// EABC's positions and quadrant matrices, combined by their mean (CombineRule::mean): a reading
+/// the paper does not use, kept for comparison (docs/methods.md).
+template <class Scalar>
+[[nodiscard]] Design<Scalar> eabc_mean_design(Scalar ic_deg) noexcept;
 
 /// Least squares over the given positions (at least 3, at most max_design_positions; more are
 /// ignored and position_count tells how many were kept).
@@ -107,7 +134,9 @@ template <class Scalar>
 /// sizes give a design without groups (for least squares). Preconditions: 3 ≤ N ≤
 /// max_design_positions, N a multiple of group_size, N/group_size ≤ max_design_groups.
 /// A violated precondition returns a design with position_count = 0, which calibrate() rejects.
-/// The sector origin is phase − 0.5 intervals, so group g covers its own positions' span.
+/// The sector origin is phase − 0.5 intervals, so group g covers its own positions' span; the
+/// blend rule's half-width is blend_band_fraction of half an interval (the distance from an
+/// edge to the nearest position).
 template <class Scalar>
 [[nodiscard]] Design<Scalar> equiangular_design(Scalar ic_deg, int n, Scalar phase, int group_size,
                                                 CombineRule rule = CombineRule::mean) noexcept;
@@ -169,15 +198,23 @@ Design<Scalar> abc_design(Scalar ic_deg) noexcept {
 
 template <class Scalar>
 Design<Scalar> eabc_design(Scalar ic_deg) noexcept {
-  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 3, CombineRule::mean);
+  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 3, CombineRule::sector);
   d.name = "EABC";
   return d;
 }
 
 template <class Scalar>
-Design<Scalar> eabc_sector_design(Scalar ic_deg) noexcept {
-  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 3, CombineRule::sector);
-  d.name = "EABC-sector";
+Design<Scalar> eabc_blend_design(Scalar ic_deg) noexcept {
+  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 3, CombineRule::blend);
+  d.name = "EABC-blend";
+  d.blend_half_width_deg = static_cast<Scalar>(eabc_blend_half_width_deg);
+  return d;
+}
+
+template <class Scalar>
+Design<Scalar> eabc_mean_design(Scalar ic_deg) noexcept {
+  Design<Scalar> d = equiangular_design<Scalar>(ic_deg, 12, Scalar(0.5), 3, CombineRule::mean);
+  d.name = "EABC-mean";
   return d;
 }
 
@@ -212,13 +249,17 @@ Design<Scalar> equiangular_design(Scalar ic_deg, int n, Scalar phase, int group_
   const int group_count = n / group_size;
   const bool triplets = group_size == 3 && rule != CombineRule::least_squares;
   if (triplets && group_count > max_design_groups) return d;
-  if (!triplets && rule != CombineRule::least_squares) return d;  // mean/sector need triplets
+  if (!triplets && rule != CombineRule::least_squares) return d;  // mean/sector/blend: triplets
 
   detail::fill_equiangular_positions(d, ic_deg, n, phase);
   if (triplets) {
     for (int g = 0; g < group_count; ++g) d.groups[g] = {3 * g, 3 * g + 1, 3 * g + 2};
     d.group_count = group_count;
     d.sector_origin_deg = (phase - Scalar(0.5)) * Scalar(360) / static_cast<Scalar>(n);
+    if (rule == CombineRule::blend) {
+      d.blend_half_width_deg =
+          static_cast<Scalar>(blend_band_fraction) * Scalar(180) / static_cast<Scalar>(n);
+    }
   }
   return d;
 }

@@ -6,11 +6,13 @@
 /// (correction.hpp); an evaluation reading M is corrected to G = C·M and solved for I and T
 /// (attitude.hpp). This header differentiates that whole chain exactly, to first order:
 ///
-///   group matrix (paper eq. 3)   C_g = W_g·S_g⁻¹,   d(S⁻¹) = −S⁻¹·dS·S⁻¹   ⇒   dC_g =
-///   −C_g·dS_g·S_g⁻¹ mean rule                    C = (1/G)·Σ_g C_g sector rule the sector's own
-///   C_g (the sector is piecewise constant) least squares                C = W·Sᵀ(S·Sᵀ)⁻¹   ⇒   dC
-///   = (W − C·S)·dSᵀ·P − C·dS·Sᵀ·P,  P = (S·Sᵀ)⁻¹ attitude                     I = atan2(hypot(gx,
-///   gy), gz),  T = atan2(gy, gx)
+///   group matrix (paper eq. 3):  C_g = W_g·S_g⁻¹,  d(S⁻¹) = −S⁻¹·dS·S⁻¹  ⇒  dC_g = −C_g·dS_g·S_g⁻¹
+///   mean rule:      C = (1/G)·Σ_g C_g
+///   sector rule:    the sector's own C_g (the sector is piecewise constant)
+///   blend rule:     C = (1 − ν)·C_g + ν·C_n, ν(u) of u = C̄·M (C̄ the mean), so that
+///                   dG = (1 − ν)·dC_g·M + ν·dC_n·M + Δ·∇ν·(dC̄·M + C̄·dM),  Δ = (C_n − C_g)·M
+///   least squares:  C = W·Sᵀ(S·Sᵀ)⁻¹  ⇒  dC = (W − C·S)·dSᵀ·P − C·dS·Sᵀ·P,  P = (S·Sᵀ)⁻¹
+///   attitude:       I = atan2(hypot(gx, gy), gz),  T = atan2(gy, gx)
 ///
 /// so that a reading perturbation ds_j of calibration position j moves G by
 ///   mean:   dG = −(1/G)·Σ_{g ∋ j} α_{g,k}·C_g·ds_j,   α_g = S_g⁻¹·M,  k = the column of j in S_g
@@ -159,8 +161,12 @@ struct AttitudeSensitivity {
   AttitudeStatus status = AttitudeStatus::ok;
   /// The unperturbed corrected attitude, solve_attitude_deg(C·M).
   AttitudeDeg<Scalar> solved{Scalar(0), Scalar(0), AttitudeStatus::ok};
-  /// Sector rule: the group whose matrix corrects M (Correction::sector_of()); −1 otherwise.
+  /// Sector and blend rules: the group whose matrix corrects M (Correction::sector_of()); −1
+  /// otherwise.
   int sector = -1;
+  /// Blend rule in a band: the neighbouring group blended in, and its weight ν; −1 and 0 else.
+  int neighbour = -1;
+  Scalar neighbour_weight = 0;
   /// Number of calibration rows in use (the design's position count).
   int position_count = 0;
   /// calibration[j] = ∂(I, T)/∂s_j, the reading of design position j.
@@ -632,6 +638,48 @@ Matrix3<Scalar> DesignSensitivity<Scalar>::matrix_derivative(int j, int axis) co
   return d / static_cast<Scalar>(correction_.group_count());
 }
 
+namespace detail {
+
+/// The groups that correct M with their weights, for the differentiation: (group, weight) pairs
+/// — all groups at 1/G (mean rule, or the sector undefined), the sector's at 1, or the blend's
+/// two at 1 − ν and ν — and the vector Δ = (C_n − C_g)·M that ν multiplies (zero but in a band).
+template <class Scalar>
+struct UsedGroups {
+  std::array<int, max_design_groups> group{};
+  std::array<Scalar, max_design_groups> weight{};
+  int count = 0;
+  SectorWeights<Scalar> sector{};
+  Vector3<Scalar> delta = Vector3<Scalar>::Zero();
+};
+
+template <class Scalar>
+[[nodiscard]] UsedGroups<Scalar> used_groups(const Correction<Scalar>& c,
+                                             const Vector3<Scalar>& M) noexcept {
+  UsedGroups<Scalar> u;
+  u.sector = c.weights_of(M);
+  if (u.sector.group < 0) {
+    u.count = c.group_count();
+    for (int g = 0; g < u.count; ++g) {
+      u.group[g] = g;
+      u.weight[g] = Scalar(1) / static_cast<Scalar>(c.group_count());
+    }
+  } else if (u.sector.neighbour < 0) {
+    u.count = 1;
+    u.group[0] = u.sector.group;
+    u.weight[0] = 1;
+  } else {
+    u.count = 2;
+    u.group[0] = u.sector.group;
+    u.weight[0] = Scalar(1) - u.sector.neighbour_weight;
+    u.group[1] = u.sector.neighbour;
+    u.weight[1] = u.sector.neighbour_weight;
+    u.delta = (c.group_matrix(u.sector.neighbour) - c.group_matrix(u.sector.group)) * M;
+  }
+  return u;
+}
+
+}  // namespace detail
+
 template <class Scalar>
 Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scalar>& M,
                                                               int j) const noexcept {
@@ -640,15 +688,25 @@ Matrix3<Scalar> DesignSensitivity<Scalar>::corrected_jacobian(const Vector3<Scal
     const Vector3<Scalar> pm = ls_r_inverse_ * (ls_r_inverse_.transpose() * M);  // P·M
     return ls_residual_[j] * pm.transpose() - readings_.values[j].dot(pm) * correction_.matrix();
   }
-  const int sector = correction_.sector_of(M);
-  const int first = sector >= 0 ? sector : 0;
-  const int last = sector >= 0 ? sector + 1 : correction_.group_count();
-  const Scalar weight =
-      sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
-  for (int g = first; g < last; ++g) {
+  const detail::UsedGroups<Scalar> used = detail::used_groups(correction_, M);
+  for (int i = 0; i < used.count; ++i) {
+    const int g = used.group[i];
     const Vector3<Scalar> alpha = group_inverse_[g] * M;  // S_g⁻¹·M
     for (int k = 0; k < 3; ++k) {
-      if (design_.groups[g][k] == j) jac -= (weight * alpha(k)) * correction_.group_matrix(g);
+      if (design_.groups[g][k] == j)
+        jac -= (used.weight[i] * alpha(k)) * correction_.group_matrix(g);
+    }
+  }
+  if (used.sector.neighbour >= 0) {
+    // The blend weight moves with u = C̄·M: Δ·∇ν·(∂C̄/∂s_j[a]·M) per column a.
+    const Scalar inv_groups = Scalar(1) / static_cast<Scalar>(correction_.group_count());
+    for (int g = 0; g < correction_.group_count(); ++g) {
+      const Vector3<Scalar> alpha = group_inverse_[g] * M;
+      const GradientRow<Scalar> v =
+          used.sector.neighbour_weight_gradient.transpose() * correction_.group_matrix(g);
+      for (int k = 0; k < 3; ++k) {
+        if (design_.groups[g][k] == j) jac -= (inv_groups * alpha(k)) * (used.delta * v);
+      }
     }
   }
   return jac;
@@ -659,9 +717,14 @@ AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(
     const Vector3<Scalar>& M) const noexcept {
   AttitudeSensitivity<Scalar> s;
   s.position_count = readings_.count;
-  s.sector = correction_.sector_of(M);
-  const Matrix3<Scalar>& c_used = correction_.matrix_for(M);
-  const Vector3<Scalar> G = c_used * M;
+  const bool grouped = design_.rule != CombineRule::least_squares;
+  const detail::UsedGroups<Scalar> used =
+      grouped ? detail::used_groups(correction_, M) : detail::UsedGroups<Scalar>{};
+  s.sector = used.sector.group;
+  s.neighbour = used.sector.neighbour;
+  s.neighbour_weight = used.sector.neighbour_weight;
+  const Matrix3<Scalar> c_used = correction_.matrix_for(M);
+  const Vector3<Scalar> G = correction_.apply(M);
   s.solved = solve_attitude_deg<Scalar>(G);
   const AttitudeGradient<Scalar> grad = attitude_gradient<Scalar>(G);
   s.status = grad.status;
@@ -669,7 +732,7 @@ AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(
   for (int j = 0; j < s.position_count; ++j) s.calibration[j].setZero();
   s.evaluation = a * c_used;
 
-  if (design_.rule == CombineRule::least_squares) {
+  if (!grouped) {
     const Vector3<Scalar> pm = ls_r_inverse_ * (ls_r_inverse_.transpose() * M);  // P·M
     const SensitivityRows<Scalar> ac = a * correction_.matrix();
     for (int j = 0; j < s.position_count; ++j) {
@@ -677,14 +740,26 @@ AttitudeSensitivity<Scalar> DesignSensitivity<Scalar>::attitude_sensitivity(
     }
     return s;
   }
-  const int first = s.sector >= 0 ? s.sector : 0;
-  const int last = s.sector >= 0 ? s.sector + 1 : correction_.group_count();
-  const Scalar weight =
-      s.sector >= 0 ? Scalar(1) : Scalar(1) / static_cast<Scalar>(correction_.group_count());
-  for (int g = first; g < last; ++g) {
+  for (int i = 0; i < used.count; ++i) {
+    const int g = used.group[i];
     const Vector3<Scalar> alpha = group_inverse_[g] * M;
     const SensitivityRows<Scalar> u = a * correction_.group_matrix(g);
-    for (int k = 0; k < 3; ++k) s.calibration[design_.groups[g][k]] -= (weight * alpha(k)) * u;
+    for (int k = 0; k < 3; ++k)
+      s.calibration[design_.groups[g][k]] -= (used.weight[i] * alpha(k)) * u;
+  }
+  if (used.sector.neighbour >= 0) {
+    // Blend: ν(u), u = C̄·M, moves with every group matrix (C̄ is their mean) and with M:
+    // dG = Δ·∇ν·dC̄·M + Δ·∇ν·C̄·dM on top of the weighted group terms.
+    const Eigen::Matrix<Scalar, 2, 1> ad = a * used.delta;
+    const GradientRow<Scalar> grad_nu = used.sector.neighbour_weight_gradient.transpose();
+    const Scalar inv_groups = Scalar(1) / static_cast<Scalar>(correction_.group_count());
+    for (int g = 0; g < correction_.group_count(); ++g) {
+      const Vector3<Scalar> alpha = group_inverse_[g] * M;
+      const SensitivityRows<Scalar> u = ad * (grad_nu * correction_.group_matrix(g));
+      for (int k = 0; k < 3; ++k)
+        s.calibration[design_.groups[g][k]] -= (inv_groups * alpha(k)) * u;
+    }
+    s.evaluation += ad * (grad_nu * correction_.matrix());
   }
   return s;
 }

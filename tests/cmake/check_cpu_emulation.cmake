@@ -16,8 +16,8 @@ foreach(var QEMU BALCAL SAMPLE WORK)
 endforeach()
 file(MAKE_DIRECTORY ${WORK})
 
-set(apply_args apply ${SAMPLE} --cal ${SAMPLE} --method EABC-sector --cal-inclination 1.206)
-set(design_args design --inclinations 1,3 --methods ABC,EABC-sector --trials 16 --format csv)
+set(apply_args apply ${SAMPLE} --cal ${SAMPLE} --method EABC --cal-inclination 1.206)
+set(design_args design --inclinations 1,3 --methods ABC,EABC --trials 16 --format csv)
 
 # run(<name> <cpu or "native"> <expected exit code> args...): stdout to WORK/<name>.out.
 function(run name cpu expected_rc)

@@ -120,8 +120,8 @@ balcal::Design<S> make_design(unsigned kind, Bytes& in) {
     case 0: return balcal::tc_design<S>();
     case 1: return balcal::bc_design<S>(ic);
     case 2: return balcal::abc_design<S>(ic);
-    case 3: return balcal::eabc_design<S>(ic);
-    case 4: return balcal::eabc_sector_design<S>(ic);
+    case 3: return balcal::eabc_mean_design<S>(ic);
+    case 4: return balcal::eabc_design<S>(ic);
     case 5: return balcal::ls_design<S>(ic);
     case 6: {  // the generic equiangular design, any parameters (invalid ones give an empty one)
       const int n = static_cast<int>(in.u8()) - 8;

@@ -6,7 +6,7 @@
 
 template <class Scalar>
 int check() {
-  const balcal::Design<Scalar> design = balcal::eabc_design<Scalar>(Scalar(1));
+  const balcal::Design<Scalar> design = balcal::eabc_mean_design<Scalar>(Scalar(1));
   std::array<balcal::Vector3<Scalar>, 12> readings;
   for (int i = 0; i < design.position_count; ++i) {
     const auto& p = design.positions[static_cast<std::size_t>(i)];

@@ -133,8 +133,8 @@ void run_core(Outcome<S>& out) noexcept {
       balcal::tc_design<S>(),
       balcal::bc_design(ic),
       balcal::abc_design(ic),
+      balcal::eabc_mean_design(ic),
       balcal::eabc_design(ic),
-      balcal::eabc_sector_design(ic),
       balcal::ls_design(ic),
       balcal::ls_design<S>(std::span<const balcal::Position<S>>(spread)),
       balcal::equiangular_design(S(5.004), 24, S(0.5), 3, balcal::CombineRule::sector),
@@ -172,7 +172,7 @@ void run_core(Outcome<S>& out) noexcept {
 
   // Failure paths: a mismatched count, a non-finite reading, strict limits, the averager with a
   // missing position and with every position.
-  const balcal::Design<S> eabc = balcal::eabc_design(ic);
+  const balcal::Design<S> eabc = balcal::eabc_mean_design(ic);
   auto m = readings_of(eabc);
   (void)balcal::calibrate(eabc, std::span<const Vector3<S>>(m.data(), 5));
   balcal::CalibrationLimits<S> strict;
