@@ -1,6 +1,6 @@
-// bench_calibrate: corrections built per second, per method (TC, BC, ABC, EABC, EABC-sector, LS),
-// float and double: balcal::calibrate() from averaged readings of a sensor with bias, scale and
-// misalignment. Counter: corrections/s.
+// bench_calibrate: corrections built per second, per method (TC, BC, ABC, EABC, EABC-blend,
+// EABC-mean, LS), float and double: balcal::calibrate() from averaged readings of a sensor with
+// bias, scale and misalignment. Counter: corrections/s.
 
 #include <benchmark/benchmark.h>
 
