@@ -287,3 +287,48 @@ TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_m
   CHECK(out.stats.point_count == 73);
   CHECK(out.stats.toolface_error_deg.count == 73);
 }
+
+TEMPLATE_TEST_CASE("correction_from_matrices, CorrectionTable and solve(table, M) without heap",
+                   "[no_malloc]", float, double) {
+  using S = TestType;
+  using balcal::Vector3;
+  const balcal_test::AffineSensor sensor = balcal_test::random_affine_sensor(11, 2.5);
+  // Calibrated outside the scope (calibrate is covered above); stored and rebuilt inside it.
+  std::array<balcal::Correction<S>, 3> sets{};
+  const std::array<S, 3> ics{S(0.612), S(2), S(5)};
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const balcal::Design<S> d = balcal::eabc_sector_design<S>(ics[k]);
+    const auto r = balcal::calibrate<S>(d, balcal_test::readings_of<S>(d, sensor).span());
+    REQUIRE(r.ok());
+    sets[k] = *r.correction;
+  }
+  int rebuilt = 0;
+  int solved = 0;
+  int converged = 0;
+  S sum = 0;
+  no_malloc_probe::reset();
+  {
+    no_malloc_probe::Scope scope;
+    no_malloc_probe::phase = "correction table";
+    balcal::CorrectionTable<S, 4> table;
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      const auto r = balcal::correction_from_matrices(balcal::detail::stored_matrices_of(sets[k]));
+      if (r.ok() && table.add(ics[k], *r.correction) == balcal::TableStatus::ok) ++rebuilt;
+    }
+    for (int k = 0; k < 36; ++k) {
+      const S tf = S(10) * static_cast<S>(k);
+      const Vector3<S> m = sensor.reading_deg<S>(S(0.3) + S(0.2) * static_cast<S>(k), tf);
+      const balcal::TableAttitude<S> a = balcal::solve(table, m);
+      solved += a.toolface_valid() ? 1 : 0;
+      converged += a.converged ? 1 : 0;
+      sum += a.inclination_deg;
+    }
+  }
+  INFO(no_malloc_probe::report());
+  CHECK(no_malloc_probe::eigen_failures == 0);
+  CHECK(no_malloc_probe::new_calls == 0);
+  CHECK(rebuilt == 3);
+  CHECK(solved == 36);
+  CHECK(converged == 36);
+  CHECK(std::isfinite(sum));
+}

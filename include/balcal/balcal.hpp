@@ -5,6 +5,7 @@
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
 #include "balcal/correction.hpp"
+#include "balcal/correction_table.hpp"
 #include "balcal/design.hpp"
 #include "balcal/stats.hpp"
 #include "balcal/types.hpp"

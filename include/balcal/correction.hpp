@@ -92,6 +92,8 @@ class PreparedDesign {
 namespace detail {
 template <class S>
 struct CorrectionBuilder;
+template <class S>
+struct CorrectionAssembler;
 }  // namespace detail
 
 /// A correction ready to apply. Built only by calibrate(); fixed-size, trivially copyable.
@@ -144,6 +146,8 @@ class Correction {
  private:
   template <class S>
   friend struct detail::CorrectionBuilder;
+  template <class S>
+  friend struct detail::CorrectionAssembler;
 
   CombineRule rule_ = CombineRule::mean;
   Matrix3<Scalar> matrix_ = Matrix3<Scalar>::Identity();
@@ -512,6 +516,148 @@ CalibrationResult<Scalar> ReadingAverager<Scalar>::calibrate(
     means[i] = mean(i);
   }
   return balcal::calibrate(design, std::span<const Vector3<Scalar>>(means.data(), n), limits);
+}
+
+}  // namespace balcal
+
+namespace balcal {
+
+/// Correction matrices read back from storage (a calibration file, a firmware's flash), for
+/// correction_from_matrices(). Plain data, fixed size.
+template <class Scalar>
+struct StoredMatrices {
+  CombineRule rule = CombineRule::mean;
+  /// Triplet groups, 1 ≤ group_count ≤ max_design_groups; 0 for least squares.
+  int group_count = 0;
+  /// C_g of group g < group_count (paper eq. 3), in the rule's group order.
+  std::array<Matrix3<Scalar>, max_design_groups> groups{};
+  /// Least squares only: C. The other rules combine the groups (matrix() is their mean, summed
+  /// in group order exactly as calibrate() sums them).
+  Matrix3<Scalar> matrix = Matrix3<Scalar>::Identity();
+  /// Sector rule: toolface where group 0's sector starts, degrees.
+  Scalar sector_origin_deg = 0;
+  /// True when the calibration's figures of the reading matrices S_g (and S for least squares)
+  /// are stored below; they are then checked against the limits as calibrate() checked them.
+  bool has_figures = false;
+  std::array<Scalar, max_design_groups> group_condition{};  ///< cond(S_g)
+  std::array<Scalar, max_design_groups> group_relative_det{};  ///< |det S_g|/(‖s₁‖‖s₂‖‖s₃‖)
+  Scalar condition = 1;                                        ///< least squares: cond(S), 3×N
+};
+
+/// The Correction of stored matrices, checked as calibrate() checks what it returns, with the
+/// same statuses (`group` names the failing group, `figure` the failing figure):
+/// - invalid_design: group_count outside [1, max_design_groups] (0 is required for least squares);
+/// - non_finite_matrix: a matrix has a NaN or infinite coefficient (also checked for the mean);
+/// - with has_figures, the stored figures of S_g: relative determinant ≥ min_relative_det
+///   (singular_group), condition number accepted by max_condition (ill_conditioned_group);
+/// - every matrix that corrects readings (each C_g; C for least squares) itself: its relative
+///   determinant ≥ min_relative_det (singular_group) and its condition number within
+///   max_condition (ill_conditioned_group). A singular C would map readings onto a plane.
+/// group_condition()/group_relative_det()/condition() of the result are the stored figures with
+/// has_figures, else those of the matrices C_g (C) themselves. From calibrate()'s own matrices and
+/// figures this gives back the same Correction bit for bit. No heap, no exceptions.
+template <class Scalar>
+[[nodiscard]] CalibrationResult<Scalar> correction_from_matrices(
+    const StoredMatrices<Scalar>& stored, const CalibrationLimits<Scalar>& limits = {}) noexcept;
+
+namespace detail {
+
+/// Assembles a Correction from matrices without the conditioning checks (the caller has made
+/// them, e.g. CorrectionTable on interpolated matrices of checked ones). Precondition:
+/// 0 ≤ stored.group_count ≤ max_design_groups.
+template <class S>
+struct CorrectionAssembler {
+  [[nodiscard]] static Correction<S> assemble(const StoredMatrices<S>& stored) noexcept {
+    Correction<S> c;
+    c.rule_ = stored.rule;
+    c.sector_origin_deg_ = stored.sector_origin_deg;
+    c.group_count_ = stored.group_count;
+    if (stored.rule == CombineRule::least_squares) {
+      c.matrix_ = stored.matrix;
+      c.condition_ = stored.condition;
+      return c;
+    }
+    Matrix3<S> sum = Matrix3<S>::Zero();
+    S worst = 0;
+    for (int g = 0; g < stored.group_count; ++g) {
+      c.groups_[g] = stored.groups[g];
+      c.group_condition_[g] = stored.group_condition[g];
+      c.group_relative_det_[g] = stored.group_relative_det[g];
+      sum += c.groups_[g];
+      worst = std::max(worst, stored.group_condition[g]);
+    }
+    c.matrix_ = sum / static_cast<S>(stored.group_count);
+    c.condition_ = worst;
+    return c;
+  }
+};
+
+}  // namespace detail
+
+template <class Scalar>
+CalibrationResult<Scalar> correction_from_matrices(
+    const StoredMatrices<Scalar>& stored, const CalibrationLimits<Scalar>& limits) noexcept {
+  CalibrationResult<Scalar> result;
+  // Sets the failure into `result`; returns false so that the checks read `if (!ok) return`.
+  const auto fail = [&result](CalibrationStatus status, int group, Scalar figure) {
+    result.status = status;
+    result.group = group;
+    result.figure = figure;
+    return false;
+  };
+  // The calibration's figures of one S, as calibrate() checks them.
+  const auto figures_accepted = [&](Scalar cond, Scalar rel_det, int group) {
+    if (!(rel_det >= limits.min_relative_det))
+      return fail(CalibrationStatus::singular_group, group, rel_det);
+    if (!detail::accepted_condition(cond, limits))
+      return fail(CalibrationStatus::ill_conditioned_group, group, cond);
+    return true;
+  };
+  // One matrix that corrects readings: finite, non-singular, conditioned as the limits say.
+  const auto matrix_accepted = [&](const Matrix3<Scalar>& c, int group, Scalar& cond,
+                                   Scalar& rel_det) {
+    if (!c.allFinite()) return fail(CalibrationStatus::non_finite_matrix, group, 0);
+    rel_det = detail::relative_determinant(c);
+    cond = rel_det >= limits.min_relative_det ? detail::condition_number(c) : Scalar(0);
+    return figures_accepted(cond, rel_det, group);
+  };
+
+  const bool ls = stored.rule == CombineRule::least_squares;
+  if (ls ? stored.group_count != 0
+         : (stored.group_count < 1 || stored.group_count > max_design_groups)) {
+    fail(CalibrationStatus::invalid_design, -1, 0);
+    return result;
+  }
+  StoredMatrices<Scalar> checked = stored;
+  Scalar cond = 0;
+  Scalar rel_det = 0;
+  if (ls) {
+    if (!matrix_accepted(stored.matrix, -1, cond, rel_det)) return result;
+    // calibrate() checks only the condition number of the 3×N S for least squares.
+    if (stored.has_figures && !detail::accepted_condition(stored.condition, limits)) {
+      fail(CalibrationStatus::ill_conditioned_group, -1, stored.condition);
+      return result;
+    }
+    if (!stored.has_figures) checked.condition = cond;
+  } else {
+    for (int g = 0; g < stored.group_count; ++g) {
+      if (!matrix_accepted(stored.groups[g], g, cond, rel_det)) return result;
+      if (stored.has_figures) {
+        if (!figures_accepted(stored.group_condition[g], stored.group_relative_det[g], g))
+          return result;
+      } else {
+        checked.group_condition[g] = cond;
+        checked.group_relative_det[g] = rel_det;
+      }
+    }
+  }
+  const Correction<Scalar> c = detail::CorrectionAssembler<Scalar>::assemble(checked);
+  if (!c.matrix().allFinite()) {
+    fail(CalibrationStatus::non_finite_matrix, -1, 0);
+    return result;
+  }
+  result.correction = c;
+  return result;
 }
 
 }  // namespace balcal
