@@ -37,6 +37,8 @@ struct ApplyCommandOptions {
   std::string scalar = "double";
   std::string keep;
   std::string cal_file;
+  std::string unit = std::string(app::default_reading_unit);
+  bool cal_inclination_given = false;
   unsigned threads = 0;
   std::string isa = "auto";
   DataOptions data;
@@ -95,6 +97,70 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
                               data.cal_inclination + "'");
   }
   return calibrate_method(data, method).entries.front().correction;
+}
+
+/// What corrects the log: one correction, or a table when a calibration file has several sets.
+struct ApplyCorrection {
+  balcal::Correction<double> correction;
+  std::unique_ptr<app::AppCorrectionTable> table;
+  std::unique_ptr<app::CalibrationFile> file;  ///< when --cal is a calibration file
+};
+
+/// --cal is a calibration file (balcal calibrate -o) or a turntable CSV calibrated here.
+ApplyCorrection obtain_correction(const ApplyCommandOptions& o, const DataOptions& data) {
+  ApplyCorrection out;
+  if (!app::looks_like_calibration_file(o.cal_file)) {
+    if (o.method.empty())
+      throw app::InputError("--method", 0, "",
+                            "required when --cal is a turntable CSV (a calibration file names its "
+                            "method)");
+    out.correction = resolve_correction(data, o.method);
+    return out;
+  }
+  out.file = std::make_unique<app::CalibrationFile>(app::read_calibration_file(o.cal_file));
+  const app::CalibrationFile& file = *out.file;
+  app::require_unit(file, o.cal_file, o.unit);
+  if (!o.method.empty() && app::method_name(parse_one_method(o.method)) != file.method) {
+    throw app::InputError("--method", 0, "",
+                          fmt::format("{} differs from the calibration file's method {} ({})",
+                                      o.method, file.method, o.cal_file));
+  }
+  if (o.cal_inclination_given) {
+    double x = 0;
+    if (data.cal_inclination == "lowest") {
+      x = -1;
+    } else if (is_inclination(data.cal_inclination)) {
+      x = std::stod(data.cal_inclination);
+    } else {
+      throw app::InputError("--cal-inclination", 0, "",
+                            "expected an inclination in degrees (0 to 180) or 'lowest', got '" +
+                                data.cal_inclination + "'");
+    }
+    out.correction = app::nearest_set(file, x).correction;
+    return out;
+  }
+  out.table = app::make_correction_table(file, o.cal_file);
+  out.correction = out.table->correction(0);
+  if (out.table->size() == 1) out.table.reset();
+  return out;
+}
+
+/// A note on stderr when rows were solved outside the table (never an error: the end set's
+/// matrices are the best available there).
+void report_table_rows(const ApplyCorrection& c, const app::TableRowCounts& counts) {
+  if (!c.table) return;
+  const app::AppCorrectionTable& t = *c.table;
+  if (counts.below + counts.above > 0) {
+    std::cerr << fmt::format(
+        "balcal: note: {} rows below {}° and {} above {}° (outside the calibration's "
+        "inclinations) were corrected with the end set's matrices\n",
+        counts.below, t.inclination_deg(0), counts.above, t.inclination_deg(t.size() - 1));
+  }
+  if (counts.not_converged > 0) {
+    std::cerr << fmt::format(
+        "balcal: note: {} rows did not converge in {} passes through the table\n",
+        counts.not_converged, balcal::default_table_max_passes);
+  }
 }
 
 std::string errno_text() { return errno != 0 ? std::strerror(errno) : "unknown error"; }
@@ -159,7 +225,9 @@ void run_apply(const ApplyCommandOptions& o) {
   // Calibrate first: a bad calibration file fails before any output exists.
   DataOptions data = o.data;
   data.files = {o.cal_file};
-  const balcal::Correction<double> correction = resolve_correction(data, o.method);
+  const ApplyCorrection resolved = obtain_correction(o, data);
+  const balcal::Correction<double>& correction = resolved.correction;
+  app::TableRowCounts table_rows;
 
   const auto open_log = [&o] {
     std::ifstream in(o.log, std::ios::binary);
@@ -177,7 +245,7 @@ void run_apply(const ApplyCommandOptions& o) {
       std::ifstream in = open_log();
       std::ofstream out(temp, std::ios::binary | std::ios::trunc);
       if (!out) throw app::InputError(o.output, 0, "", "cannot open for writing: " + errno_text());
-      (void)app::apply_log(in, o.log, correction, options, out);
+      (void)app::apply_log(in, o.log, correction, options, out, resolved.table.get(), &table_rows);
       out.close();
       if (!out) throw std::runtime_error(o.output + ": write failed: " + errno_text());
       std::error_code ec;
@@ -187,6 +255,7 @@ void run_apply(const ApplyCommandOptions& o) {
       remove_quietly(temp);
       throw;
     }
+    report_table_rows(resolved, table_rows);
     return;
   }
 
@@ -200,7 +269,7 @@ void run_apply(const ApplyCommandOptions& o) {
   {
     SpoolBuffer buffer(spool);
     std::ostream out(&buffer);
-    (void)app::apply_log(in, o.log, correction, options, out);
+    (void)app::apply_log(in, o.log, correction, options, out, resolved.table.get(), &table_rows);
     out.flush();
     if (!out || std::fflush(spool) != 0)
       throw std::runtime_error("temporary file: write failed: " + errno_text());
@@ -215,6 +284,7 @@ void run_apply(const ApplyCommandOptions& o) {
   std::cout.flush();
   if (std::ferror(spool) != 0) throw std::runtime_error("temporary file: read failed");
   if (!std::cout) throw std::runtime_error("write to stdout failed: " + errno_text());
+  report_table_rows(resolved, table_rows);
 }
 
 }  // namespace
@@ -234,21 +304,33 @@ void add_apply_command(CLI::App& app) {
       "empty field unless the status is ok), status (ok, toolface_undefined, zero_vector, "
       "non_finite_input; both angles empty for the last two); 17 significant digits in double, 9 "
       "in float.\n"
-      "The correction is the one `balcal calibrate --method M --cal-inclination X` prints for "
-      "the --cal file. Bad input: exit 2 and no output (docs/apply.md).\n"
-      "Example: balcal apply log.csv --cal data/sample_turntable.csv --method EABC-sector "
-      "--cal-inclination 1.2 --keep time -o attitudes.csv");
+      "The correction is the one stored in the --cal calibration file (with several sets, the "
+      "table interpolated at each row's inclination), or for a turntable CSV the one `balcal "
+      "calibrate --method M --cal-inclination X` prints. Bad input: exit 2 and no output "
+      "(docs/apply.md).\n"
+      "Example: balcal apply log.csv --cal tool.json --keep time -o attitudes.csv");
   cmd->add_option("log", options->log, "Survey log CSV (a file or a pipe; '-' is not accepted)")
       ->required();
   cmd->add_option("--cal", options->cal_file,
-                  "Turntable calibration CSV (docs/csv.md), as `balcal calibrate FILE`")
+                  "A calibration file (`balcal calibrate ... -o tool.json`, "
+                  "docs/calibration-file.md), used as stored: its one correction, or with several "
+                  "sets the table interpolated at each row's inclination. Or a turntable "
+                  "calibration CSV (docs/csv.md), calibrated as `balcal calibrate FILE` does")
       ->required();
-  cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
-      ->required();
-  cmd->add_option("--cal-inclination", options->data.cal_inclination,
-                  "Calibrate from the set nearest this inclination (degrees), or 'lowest': the "
-                  "lowest set of the calibration file (ignored by TC)")
+  cmd->add_option("--method", options->method,
+                  "Method: TC, BC, ABC, EABC, EABC-sector or LS; required with a turntable CSV, "
+                  "checked against a calibration file's");
+  cmd->add_option("--unit", options->unit,
+                  "Unit of the log's raw readings ax, ay, az (e.g. V, g, counts); must equal a "
+                  "calibration file's unit")
       ->capture_default_str();
+  cmd->add_option("--cal-inclination", options->data.cal_inclination,
+                  "One correction for the whole log: from the set nearest this inclination "
+                  "(degrees), or 'lowest': the lowest set (ignored by TC). The default for a "
+                  "turntable CSV; with a calibration file of several sets, the default is the "
+                  "interpolated table")
+      ->capture_default_str()
+      ->each([options](const std::string&) { options->cal_inclination_given = true; });
   cmd->add_option("--tc-cal", options->data.cal_file,
                   "Take TC's calibration positions from this CSV instead of the --cal file (as "
                   "`balcal calibrate --cal`)");

@@ -4,9 +4,12 @@
 #include <sstream>
 
 #include "calibration_export.hpp"
+#include "calibration_file.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "firmware_export.hpp"
 #include "input_error.hpp"
+#include "report.hpp"
 
 namespace balcal::cli {
 
@@ -15,19 +18,74 @@ namespace {
 struct CalibrateOptions {
   DataOptions data;
   std::string method = "EABC";
-  std::string format = "text";
+  std::string format;  ///< empty: text on stdout, the calibration file with -o
+  std::string output;
+  std::string unit = std::string(app::default_reading_unit);
+  std::string serial;
+  std::string scalar = "double";
+  std::string name = "balcal_cal";
 };
 
+/// The calibration file's content: the method on every set, with the unit and provenance.
+app::CalibrationFile calibration_file_of(const CalibrateOptions& o) {
+  if (o.unit.empty()) throw app::InputError("--unit", 0, "", "empty unit");
+  const app::Method method = parse_one_method(o.method);
+  const app::Evaluation evaluation = load_and_evaluate(o.data, {method});
+  app::CalibrationFileInfo info;
+  info.unit = o.unit;
+  info.serial = o.serial;
+  info.sources = o.data.files.empty() ? std::vector<std::string>{sample_data_path()} : o.data.files;
+  if (!o.data.cal_file.empty()) info.sources.push_back(o.data.cal_file);
+  return app::make_calibration_file(evaluation, method, info);
+}
+
+/// `text` to -o, or to stdout.
+void emit(const CalibrateOptions& o, const std::string& text) {
+  if (!o.output.empty()) {
+    write_atomically(o.output, text);
+    return;
+  }
+  std::cout << text << std::flush;
+}
+
 void run_calibrate(const CalibrateOptions& o) {
-  const auto format = app::parse_calibration_format(o.format);
+  if (!o.output.empty() && o.format.empty()) {
+    std::ostringstream text;
+    app::write_calibration_file(text, calibration_file_of(o));
+    emit(o, text.str());
+    return;
+  }
+  const bool firmware_c = app::equals_ignore_case(o.format, "c");
+  const bool firmware_cpp = !firmware_c && !app::equals_ignore_case(o.format, "cpp-data") &&
+                            app::parse_calibration_format(o.format) == app::CalibrationFormat::cpp;
+  if (firmware_c || firmware_cpp) {
+    app::FirmwareScalar scalar = app::FirmwareScalar::f64;
+    if (o.scalar == "float") {
+      scalar = app::FirmwareScalar::f32;
+    } else if (o.scalar != "double") {
+      throw app::InputError("--scalar", 0, "",
+                            "expected 'double' or 'float', got '" + o.scalar + "'");
+    }
+    std::ostringstream text;
+    app::write_firmware_header(text, calibration_file_of(o),
+                               firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
+                               scalar, o.name);
+    emit(o, text.str());
+    return;
+  }
+  const std::string format_name = o.format.empty()                                ? "text"
+                                  : app::equals_ignore_case(o.format, "cpp-data") ? "cpp"
+                                                                                  : o.format;
+  const auto format = app::parse_calibration_format(format_name);
   if (!format) {
-    throw app::InputError("--format", 0, "", "unknown format '" + o.format + "' (text, json, cpp)");
+    throw app::InputError("--format", 0, "",
+                          "unknown format '" + format_name + "' (text, json, cpp, c, cpp-data)");
   }
   const app::Method method = parse_one_method(o.method);
   const app::CalibrationExport calibration = calibrate_method(o.data, method);
   std::ostringstream text;
   app::write_calibration(text, calibration, *format);
-  std::cout << text.str() << std::flush;
+  emit(o, text.str());
 }
 
 }  // namespace
@@ -39,15 +97,35 @@ void add_calibrate_command(CLI::App& app) {
       "Correction matrices of one method with their condition numbers: per inclination set "
       "(--cal-inclination per-set) or one for all sets (--cal-inclination X). --format cpp writes "
       "a C++ header with constexpr arrays for a firmware build.\n"
-      "Example: balcal calibrate data/sample_turntable.csv --method EABC --cal-inclination 1.2 "
-      "--format cpp");
+      "Example: balcal calibrate data/sample_turntable.csv --method EABC-sector --unit V --serial "
+      "T-042 -o tool.json");
   cmd->add_option("files", options->data.files,
                   "Turntable CSV files (docs/csv.md); several files are merged. Default: the "
                   "bundled data/sample_turntable.csv");
   cmd->add_option("--method", options->method, "Method: TC, BC, ABC, EABC, EABC-sector or LS")
       ->capture_default_str();
-  cmd->add_option("--format", options->format, "Output format: text, json or cpp (docs/output.md)")
+  cmd->add_option("--format", options->format,
+                  "Output format: text, json (docs/output.md); cpp or c: the whole table with its "
+                  "applier as a self-contained C++17 or C99 header for firmware "
+                  "(docs/calibration-file.md); cpp-data: the matrices only as C++ constants. "
+                  "Default: text on stdout; with -o and no --format, the calibration file");
+  cmd->add_option("--scalar", options->scalar,
+                  "cpp and c: the scalar of the firmware header, double or float")
       ->capture_default_str();
+  cmd->add_option("--name", options->name,
+                  "cpp and c: the C++ namespace, or the prefix of every C identifier")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", options->output,
+                  "Write to this file (through a temporary file and a rename). Without --format: "
+                  "the versioned calibration file that `balcal apply --cal` and `balcal stats "
+                  "--cal` read (docs/calibration-file.md)");
+  cmd->add_option("--unit", options->unit,
+                  "Unit of the raw readings ax, ay, az in the turntable files (e.g. V, g, counts), "
+                  "stored in the calibration file; apply and stats refuse a log declared in "
+                  "another unit")
+      ->capture_default_str();
+  cmd->add_option("--serial", options->serial,
+                  "Tool or sensor serial number, stored in the calibration file");
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_calibrate(*options); });
 }

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "input_error.hpp"
 #include "simulate.hpp"
 
@@ -33,33 +34,6 @@ std::string option_name(const std::string& key) {
     if (c == '_') c = '-';
   }
   return name;
-}
-
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
-/// failed run never leaves a partial file.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw app::InputError(path, 0, "", "cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw app::InputError(path, 0, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw app::InputError(path, 0, "", "cannot write: " + ec.message());
-  }
 }
 
 void run_simulate(const SimulateOptions& o) {

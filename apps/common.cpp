@@ -4,8 +4,11 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
+
+#include <unistd.h>
 
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
@@ -20,7 +23,8 @@ void add_data_options(CLI::App& cmd, DataOptions& options) {
       ->capture_default_str();
   cmd.add_option("--cal", options.cal_file,
                  "Take TC's calibration positions (x-up I=90° T=0°, y-up I=90° T=90°, z-up I=0°) "
-                 "from this CSV instead of the data files");
+                 "from this CSV instead of the data files. stats: a calibration file "
+                 "(`balcal calibrate -o tool.json`) instead evaluates that stored calibration");
 }
 
 void add_tolerance_options(CLI::App& cmd, DataOptions& options) {
@@ -188,6 +192,33 @@ app::CalibrationExport calibrate_method(const DataOptions& options, app::Method 
                           std::string(app::method_name(method)) + " cannot calibrate: " + reason);
   }
   return calibration;
+}
+
+/// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
+/// failed run never leaves a partial file.
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  std::filesystem::path temp = target;
+  temp += ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw app::InputError(path, 0, "", "cannot open for writing");
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw app::InputError(path, 0, "", "write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    throw app::InputError(path, 0, "", "cannot write: " + ec.message());
+  }
 }
 
 }  // namespace balcal::cli

@@ -68,4 +68,8 @@ void add_isa_option(CLI::App& cmd, std::string& isa);
 /// InputError ("--isa: ...") when the name is unknown or this CPU cannot run that set.
 [[nodiscard]] const app::BatchSolver& parse_isa(const std::string& name);
 
+/// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
+/// failed run never leaves a partial file (the one writer of -o files here).
+void write_atomically(const std::string& path, const std::string& text);
+
 }  // namespace balcal::cli

@@ -10,6 +10,7 @@
 #include <istream>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string_view>
@@ -206,12 +207,14 @@ template <class Scalar>
   return static_cast<Scalar>(v);
 }
 
-/// Solves one block in Scalar and appends its output rows to `text`.
+/// Solves one block in Scalar through `c`, or through `table` per row when it is given, and
+/// appends its output rows to `text`.
 template <class Scalar>
 void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
+                      const balcal::CorrectionTable<Scalar, max_calibration_sets>* table,
                       const BatchSolver& solver, const balcal::ParallelOptions& parallel,
                       std::vector<Scalar>& work, std::vector<balcal::AttitudeStatus>& status,
-                      std::string& text) {
+                      std::string& text, TableRowCounts& counts) {
   const std::size_t n = b.size();
   work.resize(5 * n);
   status.resize(n);
@@ -225,9 +228,23 @@ void solve_and_format(const Block& b, const balcal::Correction<Scalar>& c,
     y[i] = to_scalar<Scalar>(b.ay[i]);
     z[i] = to_scalar<Scalar>(b.az[i]);
   }
-  (void)solver.solve_parallel<Scalar>(
-      parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},
-      balcal::AttitudeColumns<Scalar>{{inc, n}, {tf, n}, {status.data(), n}});
+  if (table != nullptr) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const balcal::TableAttitude<Scalar> a =
+          balcal::solve(*table, balcal::Vector3<Scalar>(x[i], y[i], z[i]));
+      inc[i] = a.inclination_deg;
+      tf[i] = a.toolface_deg;
+      status[i] = a.status;
+      if (!a.inclination_valid()) continue;
+      counts.below += a.range == balcal::TableRange::clamped_below ? 1 : 0;
+      counts.above += a.range == balcal::TableRange::clamped_above ? 1 : 0;
+      counts.not_converged += a.converged ? 0 : 1;
+    }
+  } else {
+    (void)solver.solve_parallel<Scalar>(
+        parallel, c, balcal::VectorColumns<Scalar>{{x, n}, {y, n}, {z, n}},
+        balcal::AttitudeColumns<Scalar>{{inc, n}, {tf, n}, {status.data(), n}});
+  }
   // max_digits10: 17 for double, 9 for float (reads back to the same value).
   constexpr int digits = std::numeric_limits<Scalar>::max_digits10;
   auto it = std::back_inserter(text);
@@ -270,12 +287,22 @@ std::size_t validate_log(std::istream& in, const std::string& source, const Appl
 
 std::size_t apply_log(std::istream& in, const std::string& source,
                       const balcal::Correction<double>& correction, const ApplyOptions& options,
-                      std::ostream& out) {
+                      std::ostream& out, const AppCorrectionTable* table, TableRowCounts* counts) {
   LogReader reader(in, source, options.keep);
   const balcal::ParallelOptions parallel{thread_count(options.threads)};
   const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
   std::optional<balcal::Correction<float>> correction_f;
-  if (options.scalar == ApplyScalar::f32) correction_f = to_float_correction(correction);
+  std::unique_ptr<balcal::CorrectionTable<float, max_calibration_sets>> table_f;
+  if (options.scalar == ApplyScalar::f32) {
+    correction_f = to_float_correction(correction);
+    if (table != nullptr) {
+      table_f = std::make_unique<balcal::CorrectionTable<float, max_calibration_sets>>();
+      for (int k = 0; k < table->size(); ++k) {
+        (void)table_f->add(static_cast<float>(table->inclination_deg(k)),
+                           to_float_correction(table->correction(k)));
+      }
+    }
+  }
 
   std::string text;
   for (const std::string& k : options.keep) text.append(k).push_back(',');
@@ -286,15 +313,19 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   std::vector<double> work_d;
   std::vector<float> work_f;
   std::vector<balcal::AttitudeStatus> status;
+  TableRowCounts row_counts;
   while (reader.read_block(block, options.block_rows == 0 ? 1 : options.block_rows)) {
     text.clear();
     if (correction_f) {
-      solve_and_format(block, *correction_f, solver, parallel, work_f, status, text);
+      solve_and_format(block, *correction_f, table_f.get(), solver, parallel, work_f, status, text,
+                       row_counts);
     } else {
-      solve_and_format(block, correction, solver, parallel, work_d, status, text);
+      solve_and_format(block, correction, table, solver, parallel, work_d, status, text,
+                       row_counts);
     }
     out << text;
   }
+  if (counts != nullptr) *counts = row_counts;
   return reader.rows();
 }
 

@@ -12,6 +12,7 @@
 
 #include "balcal/correction.hpp"
 #include "batch_solver.hpp"
+#include "calibration_file.hpp"
 
 namespace balcal::app {
 
@@ -37,13 +38,25 @@ struct ApplyOptions {
 /// problem apply_log() would report.
 std::size_t validate_log(std::istream& in, const std::string& source, const ApplyOptions& options);
 
+/// Rows solved through a table whose interpolation point lay outside it (the end set's matrices
+/// were used) or whose passes did not converge (balcal::TableAttitude).
+struct TableRowCounts {
+  std::size_t below = 0;
+  std::size_t above = 0;
+  std::size_t not_converged = 0;
+};
+
 /// Reads the log, solves every row through `correction` with options.solver (in parallel) and
 /// writes the output CSV (header `KEEP...,inclination_deg,toolface_deg,status`) to `out`. Returns
 /// the number of data rows. Throws InputError on bad input, possibly after writing some blocks:
 /// the caller must discard `out` then. Output does not depend on options.threads.
+/// With a `table` (a calibration file of several sets) each row is solved by
+/// balcal::solve(*table, M) instead (one thread; `correction` is then unused), and `counts`
+/// receives the rows outside the table.
 std::size_t apply_log(std::istream& in, const std::string& source,
                       const balcal::Correction<double>& correction, const ApplyOptions& options,
-                      std::ostream& out);
+                      std::ostream& out, const AppCorrectionTable* table = nullptr,
+                      TableRowCounts* counts = nullptr);
 
 /// The float version of `c`: the same rule, group structure and sector origin, each matrix
 /// rounded to float (recalibrated in float from exactly identity W and S = C⁻¹, so the result is

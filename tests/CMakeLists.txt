@@ -39,12 +39,19 @@ foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_sess
 endforeach()
 
 # CLI tests run the balcal executable.
-foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply)
+foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply test_calibration_file)
   if(TARGET ${t} AND TARGET balcal_cli)
     target_compile_definitions(${t} PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
     add_dependencies(${t} balcal_cli)
   endif()
 endforeach()
+
+# The firmware headers of `balcal calibrate --format cpp|c` are compiled by the test itself.
+find_program(BALCAL_C_COMPILER NAMES cc gcc clang)
+if(TARGET test_calibration_file AND BALCAL_C_COMPILER)
+  target_compile_definitions(test_calibration_file PRIVATE BALCAL_CXX="${CMAKE_CXX_COMPILER}"
+    BALCAL_CC="${BALCAL_C_COMPILER}")
+endif()
 
 # The run-time kernel choice keeps baseline copies of the inline functions its wider-ISA objects
 # share with the rest of the program (src/batch_solver.hpp, tests/cmake/check_isa_symbols.cmake).

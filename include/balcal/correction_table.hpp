@@ -7,13 +7,14 @@
 /// matrix (the table interpolated at the middle of its range), solves I, interpolates the matrices
 /// of the two neighbouring sets at that I and solves again; each further pass re-interpolates at
 /// the last I, until two passes agree within table_step_tolerance_deg() (converged) or
-/// max_passes are made. The passes are a fixed-point iteration I ← f(I) whose contraction factor
-/// q = |df/dI| is the change of the solved inclination per degree of interpolation point, i.e.
-/// how fast the matrices change with inclination times the reading's sensitivity to them:
-/// measured in docs/correction-table.md (q ≈ 1e-3 on the sample session, up to 0.02 for a 40 mg
-/// bias across a 25° gap), so each pass divides the inclination error by 1/q and 3 to 6 passes
-/// converge to rounding. Outside [I₁, I_k] the matrices of the end set are used (clamped) and the
-/// result says so.
+/// max_passes are made. The passes are a fixed-point iteration I ← f(I) whose error shrinks by
+/// q = |df/dI| per pass: the change of the solved inclination per degree of interpolation point,
+/// i.e. how fast the matrices change with inclination times the reading's sensitivity to them.
+/// Measured on a simulated session between the sample's EABC-sector sets
+/// (docs/correction-table.md): q ≈ 0.04, the toolface within 1.2e-3° of the converged one after 3
+/// passes, 4.5e-5° after 4, 1.7e-6° after 5; convergence to rounding in 7.2 passes on average, 10
+/// at most. Outside [I₁, I_k] the matrices of the end set are used (clamped) and the result says
+/// so.
 ///
 /// Works for every CombineRule: each group matrix C_g (least squares: C) is interpolated, and the
 /// rule of the sets (sector selection included) is applied to the interpolated correction by

@@ -1,0 +1,112 @@
+#pragma once
+/// \file calibration_file.hpp
+/// The calibration file (docs/calibration-file.md): `balcal calibrate … -o tool.json` writes it,
+/// `balcal apply LOG --cal tool.json` and `balcal stats SESSION.csv --cal tool.json` read it.
+/// A versioned JSON document with the unit of the raw readings, the provenance (balcal version,
+/// serial, UTC time, source files with SHA-256) and per calibration set every matrix, the sector
+/// geometry, the condition numbers and the set's in-sample error figures. Matrices are written
+/// with the shortest digits that read back to the same doubles.
+
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "balcal/correction.hpp"
+#include "balcal/correction_table.hpp"
+#include "balcal/stats.hpp"
+#include "evaluate.hpp"
+
+namespace balcal::app {
+
+/// The "format" field of every calibration file.
+inline constexpr std::string_view calibration_file_format = "balcal-calibration";
+/// The version this balcal writes and the newest it reads.
+inline constexpr int calibration_file_version = 1;
+/// The unit of the raw readings when --unit is not given: volts, the unit of the bundled sample
+/// and of `balcal simulate` (5 V/g).
+inline constexpr std::string_view default_reading_unit = "V";
+/// Most calibration sets a file may hold (the app's CorrectionTable size).
+inline constexpr int max_calibration_sets = 64;
+
+using AppCorrectionTable = balcal::CorrectionTable<double, max_calibration_sets>;
+
+/// One calibration set of a file.
+struct CalibrationFileSet {
+  double set_inclination_deg = 0;          ///< the turntable set this correction was made for
+  double calibration_inclination_deg = 0;  ///< inclination of its calibration positions (TC: 0)
+  balcal::Correction<double> correction;
+  /// The set's errors with its own correction (the paper's protocol), when computed.
+  std::optional<balcal::ErrorStats<double>> in_sample;
+};
+
+struct CalibrationFileSource {
+  std::string file;
+  std::string sha256;  ///< 64 lowercase hex digits
+};
+
+/// The whole file.
+struct CalibrationFile {
+  int format_version = calibration_file_version;
+  std::string balcal_version;
+  std::string method;  ///< as balcal names it ("EABC-sector", ...)
+  std::string rule;    ///< balcal::to_string(CombineRule)
+  std::string unit = std::string(default_reading_unit);
+  std::string serial;
+  std::string created_utc;  ///< ISO 8601, "2026-01-31T12:00:00Z"
+  std::vector<CalibrationFileSource> sources;
+  std::vector<CalibrationFileSet> sets;  ///< in the order written (decreasing set inclination)
+};
+
+/// What `balcal calibrate` knows beyond the evaluation.
+struct CalibrationFileInfo {
+  std::string unit = std::string(default_reading_unit);
+  std::string serial;
+  std::string created_utc;           ///< empty: now
+  std::vector<std::string> sources;  ///< files hashed into the provenance
+};
+
+/// The file of `method` from an evaluation (each set's correction and its in-sample errors).
+/// Throws InputError when the method calibrated no set, std::runtime_error when a source cannot
+/// be read for its hash.
+[[nodiscard]] CalibrationFile make_calibration_file(const Evaluation& evaluation, Method method,
+                                                    const CalibrationFileInfo& info);
+
+/// The current UTC time, "YYYY-MM-DDTHH:MM:SSZ".
+[[nodiscard]] std::string utc_now_iso8601();
+
+/// Writes `file` as JSON (2-space indent, stable key order, shortest round-trip numbers).
+void write_calibration_file(std::ostream& out, const CalibrationFile& file);
+
+/// Parses a calibration file. Throws InputError (`source`, line, field, message) when it is not
+/// JSON, not a balcal calibration file, of a newer or unknown format version, misses a field, or
+/// holds a matrix that fails calibrate()'s checks (balcal::correction_from_matrices()).
+[[nodiscard]] CalibrationFile parse_calibration_file(std::string_view text,
+                                                     const std::string& source);
+
+/// Reads and parses the file at `path` (InputError when it cannot be opened).
+[[nodiscard]] CalibrationFile read_calibration_file(const std::string& path);
+
+/// True when the file at `path` starts (after white space and a UTF-8 BOM) with '{': a calibration
+/// file rather than a turntable CSV.
+[[nodiscard]] bool looks_like_calibration_file(const std::string& path);
+
+/// Throws InputError naming both units when the user's declared unit of the readings differs
+/// from the file's (exact, case-sensitive: "mV" is not "MV").
+void require_unit(const CalibrationFile& file, const std::string& path,
+                  const std::string& declared_unit);
+
+/// The table of the file's distinct calibration inclinations (sets calibrated at the same
+/// inclination must hold the same matrices, e.g. --cal-inclination X: one entry). Throws
+/// InputError when they differ or the table cannot hold them.
+[[nodiscard]] std::unique_ptr<AppCorrectionTable> make_correction_table(const CalibrationFile& file,
+                                                                        const std::string& path);
+
+/// The set whose calibration inclination is nearest `inclination_deg` (the first on a tie).
+/// Precondition: !file.sets.empty().
+[[nodiscard]] const CalibrationFileSet& nearest_set(const CalibrationFile& file,
+                                                    double inclination_deg);
+
+}  // namespace balcal::app

@@ -1,0 +1,333 @@
+/// \file firmware_export.cpp
+/// The firmware header (firmware_export.hpp): data tables and one applier text for C99 and C++17,
+/// its operations in the order balcal's CorrectionTable, Correction and solve_attitude_deg do
+/// them, so that double agrees with `balcal apply` to rounding.
+
+#include "firmware_export.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "input_error.hpp"
+#include "report.hpp"
+
+namespace balcal::app {
+
+namespace {
+
+/// The applier, with @TOKENS@ replaced: @T@ scalar type, @P@ identifier prefix, @L@ linkage,
+/// @ATAN2@ @HYPOT@ @FLOOR@ @FMOD@ @FABS@ @ISFINITE@ the math functions, @G@ matrices per set.
+constexpr std::string_view kApplier = R"(
+/* Attitude of a corrected vector G (balcal::solve_attitude_deg). */
+@L@ void @P@solve_vector(const @T@ g[3], @T@* inclination_deg, @T@* toolface_deg, int* status) {
+  @T@ h, n, t;
+  if (!(@ISFINITE@(g[0]) && @ISFINITE@(g[1]) && @ISFINITE@(g[2]))) {
+    *inclination_deg = (@T@)NAN;
+    *toolface_deg = (@T@)NAN;
+    *status = @P@STATUS_NON_FINITE_INPUT;
+    return;
+  }
+  h = @HYPOT@(g[0], g[1]);
+  n = @HYPOT@(h, g[2]);
+  if (n == 0) {
+    *inclination_deg = 0;
+    *toolface_deg = 0;
+    *status = @P@STATUS_ZERO_VECTOR;
+    return;
+  }
+  *inclination_deg = @ATAN2@(h, g[2]) * @P@DEG_PER_RAD;
+  if (h <= @P@TOOLFACE_THRESHOLD * n) {
+    *toolface_deg = 0;
+    *status = @P@STATUS_TOOLFACE_UNDEFINED;
+    return;
+  }
+  t = @ATAN2@(g[1], g[0]) * @P@DEG_PER_RAD;
+  if (t < 0) t += 360;
+  if (t >= 360) t = 0;
+  *toolface_deg = t;
+  *status = @P@STATUS_OK;
+}
+
+@L@ void @P@multiply(@T@ c[3][3], const @T@ m[3], @T@ out[3]) {
+  int r;
+  for (r = 0; r < 3; ++r) out[r] = c[r][0] * m[0] + c[r][1] * m[1] + c[r][2] * m[2];
+}
+
+/* The matrices at an inclination (balcal::CorrectionTable::at): each group matrix interpolated
+   linearly between the neighbouring sets, the end set's outside the table; and their mean. */
+@L@ int @P@correction_at(@T@ inclination_deg, @T@ c[@G@][3][3], @T@ mean[3][3]) {
+  int j = 0, range = @P@RANGE_INSIDE, g, r, k;
+  @T@ w = 0;
+  if (!(inclination_deg >= @P@inclinations_deg[0])) {
+    range = (@P@SET_COUNT == 1 && inclination_deg == @P@inclinations_deg[0])
+                ? @P@RANGE_INSIDE : @P@RANGE_CLAMPED_BELOW;
+  } else if (inclination_deg >= @P@inclinations_deg[@P@SET_COUNT - 1]) {
+    j = @P@SET_COUNT - 1;
+    range = inclination_deg == @P@inclinations_deg[j] ? @P@RANGE_INSIDE
+                                                      : @P@RANGE_CLAMPED_ABOVE;
+  } else {
+    while (@P@inclinations_deg[j + 1] <= inclination_deg) ++j;
+    w = (inclination_deg - @P@inclinations_deg[j]) /
+        (@P@inclinations_deg[j + 1] - @P@inclinations_deg[j]);
+  }
+  for (g = 0; g < @G@; ++g) {
+    for (r = 0; r < 3; ++r) {
+      for (k = 0; k < 3; ++k) {
+        if (w == 0) {
+          c[g][r][k] = @P@matrices[j][g][r][k];
+        } else {
+          c[g][r][k] = @P@matrices[j][g][r][k] * (1 - w) + @P@matrices[j + 1][g][r][k] * w;
+        }
+      }
+    }
+  }
+  for (r = 0; r < 3; ++r) {
+    for (k = 0; k < 3; ++k) {
+      @T@ sum = 0;
+      for (g = 0; g < @G@; ++g) sum += c[g][r][k];
+      mean[r][k] = @P@RULE == @P@RULE_LEAST_SQUARES ? c[0][r][k] : sum / (@T@)@G@;
+    }
+  }
+  return range;
+}
+
+/* G = C*M with the rule's matrix (balcal::Correction::apply). */
+@L@ void @P@apply(@T@ c[@G@][3][3], @T@ mean[3][3], const @T@ m[3], @T@ out[3]) {
+  @T@ inclination, toolface, wrapped;
+  int status, g;
+  @P@multiply(mean, m, out);
+  if (@P@RULE != @P@RULE_SECTOR) return;
+  @P@solve_vector(out, &inclination, &toolface, &status);
+  if (status != @P@STATUS_OK) return;
+  wrapped = toolface - @P@SECTOR_ORIGIN_DEG;
+  if (!(wrapped > -360 && wrapped < 360)) wrapped = @FMOD@(wrapped, (@T@)360);
+  if (wrapped < 0) wrapped += 360;
+  if (wrapped >= 360) wrapped = 0;
+  g = (int)@FLOOR@(wrapped / @P@SECTOR_WIDTH_DEG);
+  if (g < 0) g = 0;
+  if (g > @G@ - 1) g = @G@ - 1;
+  @P@multiply(c[g], m, out);
+}
+
+/* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
+   the middle of the table, then re-interpolated at the last inclination until two passes agree
+   within STEP_TOLERANCE_DEG or MAX_PASSES are made. m: the raw reading (x, y, z) in UNIT. */
+@L@ @P@attitude @P@solve(const @T@ m[3]) {
+  @P@attitude out;
+  @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step;
+  @T@ at = @P@inclinations_deg[0] +
+          (@P@inclinations_deg[@P@SET_COUNT - 1] - @P@inclinations_deg[0]) / 2;
+  int p, status, range;
+  out.inclination_deg = 0;
+  out.toolface_deg = 0;
+  out.status = @P@STATUS_ZERO_VECTOR;
+  out.range = @P@RANGE_INSIDE;
+  out.passes = 0;
+  out.converged = 0;
+  for (p = 1; p <= @P@MAX_PASSES; ++p) {
+    range = @P@correction_at(at, c, mean);
+    @P@apply(c, mean, m, v);
+    @P@solve_vector(v, &inclination, &toolface, &status);
+    out.toolface_deg = toolface;
+    out.status = status;
+    out.range = range;
+    out.passes = p;
+    if (status == @P@STATUS_ZERO_VECTOR || status == @P@STATUS_NON_FINITE_INPUT) {
+      out.inclination_deg = inclination;
+      out.converged = 0;
+      return out;
+    }
+    step = p == 1 ? 0 : @FABS@(inclination - out.inclination_deg);
+    out.inclination_deg = inclination;
+    out.converged = @P@SET_COUNT <= 1 || (p > 1 && step <= @P@STEP_TOLERANCE_DEG);
+    if (out.converged) return out;
+    at = inclination;
+  }
+  return out;
+}
+)";
+
+void replace_all(std::string& s, std::string_view from, std::string_view to) {
+  for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+    s.replace(at, from.size(), to);
+}
+
+/// A literal that reads back to `v` in the scalar: shortest round-trip digits, "f" for float.
+std::string literal(double v, FirmwareScalar scalar) {
+  std::string s = scalar == FirmwareScalar::f32 ? fmt::format("{}", static_cast<float>(v))
+                                                : fmt::format("{}", v);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  if (scalar == FirmwareScalar::f32) s += "f";
+  return s;
+}
+
+template <class S>
+struct Constants {
+  static constexpr S deg_per_rad = S(180) / std::numbers::pi_v<S>;
+  static constexpr S toolface_threshold = S(64) * std::numeric_limits<S>::epsilon();
+};
+
+bool is_identifier(std::string_view s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (char c : s) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
+  }
+  return true;
+}
+
+std::string ascii(std::string_view s) {
+  std::string r;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    r += (u < 0x20 || u > 0x7e || c == '*' || c == '\\') ? '?' : c;
+  }
+  return r;
+}
+
+}  // namespace
+
+void write_firmware_header(std::ostream& out, const CalibrationFile& file,
+                           FirmwareLanguage language, FirmwareScalar scalar,
+                           std::string_view name) {
+  if (!is_identifier(name))
+    throw InputError("--name", 0, "", fmt::format("'{}' is not a C identifier", name));
+  const bool c = language == FirmwareLanguage::c;
+  const bool f32 = scalar == FirmwareScalar::f32;
+  const std::unique_ptr<AppCorrectionTable> table = make_correction_table(file, "calibration");
+  const balcal::Correction<double>& first = table->correction(0);
+  int rule = 0;
+  switch (first.rule()) {
+    case balcal::CombineRule::mean: rule = 0; break;
+    case balcal::CombineRule::sector: rule = 1; break;
+    case balcal::CombineRule::least_squares: rule = 2; break;
+    default:
+      throw InputError(
+          "--format", 0, "",
+          fmt::format("no firmware applier for the rule '{}'", balcal::to_string(first.rule())));
+  }
+  const int n = table->size();
+  const int groups = rule == 2 ? 1 : first.group_count();
+  const std::string type = f32 ? "float" : "double";
+  const std::string p = c ? std::string(name) + "_" : "";
+  const std::string macro = "BALCAL_" + std::string(name) + "_H";
+
+  // --- comment block: unit and provenance ---
+  out << "/* Correction table generated by balcal " << ascii(file.balcal_version)
+      << " calibrate. Do not edit: regenerate instead.\n";
+  out << " * Method: " << ascii(file.method) << " (rule: " << ascii(file.rule) << "), " << n
+      << (n == 1 ? " calibration set" : " calibration sets") << ", " << type << ".\n";
+  out << " * Unit of the raw readings M = (ax, ay, az): " << ascii(file.unit) << "\n";
+  out << " * Serial: " << ascii(file.serial.empty() ? "(none)" : file.serial) << "; created "
+      << ascii(file.created_utc) << ".\n";
+  for (const CalibrationFileSource& s : file.sources)
+    out << " * Source: " << ascii(s.file) << " sha256 " << ascii(s.sha256) << "\n";
+  out << " * Use: " << p << "attitude a = " << p
+      << "solve(m); with m[3] the raw reading in the unit above.\n"
+         " * Inclination (0 to 180) and toolface ([0, 360), only when status is OK) in degrees.\n"
+         " * The matrices are interpolated linearly in inclination between the calibration\n"
+         " * sets (the end set's outside them, range says so), solved iteratively; as\n"
+         " * balcal::solve(CorrectionTable, M) and `balcal apply --cal FILE`. Row-major.\n"
+         " */\n";
+  if (c) {
+    out << "#ifndef " << macro << "\n#define " << macro << "\n\n#include <math.h>\n\n";
+  } else {
+    out << "#pragma once\n\n#include <cmath>\n\nnamespace " << name << " {\n\n";
+  }
+
+  // --- constants ---
+  const auto constant = [&](std::string_view id, const std::string& value, std::string_view t) {
+    if (c) {
+      out << "#define " << p << id << " (" << value << ")\n";
+    } else {
+      out << "inline constexpr " << t << " " << id << " = " << value << ";\n";
+    }
+  };
+  constant("SET_COUNT", std::to_string(n), "int");
+  constant("GROUP_COUNT", std::to_string(groups), "int");
+  constant("RULE_MEAN", "0", "int");
+  constant("RULE_SECTOR", "1", "int");
+  constant("RULE_LEAST_SQUARES", "2", "int");
+  constant("RULE", std::to_string(rule), "int");
+  constant("STATUS_OK", "0", "int");
+  constant("STATUS_TOOLFACE_UNDEFINED", "1", "int");
+  constant("STATUS_ZERO_VECTOR", "2", "int");
+  constant("STATUS_NON_FINITE_INPUT", "3", "int");
+  constant("RANGE_INSIDE", "0", "int");
+  constant("RANGE_CLAMPED_BELOW", "1", "int");
+  constant("RANGE_CLAMPED_ABOVE", "2", "int");
+  constant("MAX_PASSES", std::to_string(balcal::default_table_max_passes), "int");
+  if (f32) {
+    constant("DEG_PER_RAD", literal(Constants<float>::deg_per_rad, scalar), type);
+    constant("TOOLFACE_THRESHOLD", literal(Constants<float>::toolface_threshold, scalar), type);
+    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<float>(), scalar),
+             type);
+    constant("SECTOR_ORIGIN_DEG", literal(static_cast<float>(first.sector_origin_deg()), scalar),
+             type);
+    constant("SECTOR_WIDTH_DEG", literal(360.0f / static_cast<float>(groups), scalar), type);
+  } else {
+    constant("DEG_PER_RAD", literal(Constants<double>::deg_per_rad, scalar), type);
+    constant("TOOLFACE_THRESHOLD", literal(Constants<double>::toolface_threshold, scalar), type);
+    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<double>(), scalar),
+             type);
+    constant("SECTOR_ORIGIN_DEG", literal(first.sector_origin_deg(), scalar), type);
+    constant("SECTOR_WIDTH_DEG", literal(360.0 / groups, scalar), type);
+  }
+
+  // --- data ---
+  const std::string storage = c ? "static const " : "inline constexpr ";
+  out << "\n/* Calibration inclinations of the sets, degrees, increasing. */\n";
+  out << storage << type << " " << p << "inclinations_deg[" << n << "] = {";
+  for (int k = 0; k < n; ++k) out << (k ? ", " : "") << literal(table->inclination_deg(k), scalar);
+  out << "};\n";
+  out << "/* Per set, the group matrices C_g (least squares: the one matrix), row-major. */\n";
+  out << storage << type << " " << p << "matrices[" << n << "][" << groups << "][3][3] = {\n";
+  for (int k = 0; k < n; ++k) {
+    const balcal::Correction<double>& corr = table->correction(k);
+    out << "  { /* set " << k << ": Ic = " << format_shortest(table->inclination_deg(k))
+        << " deg */\n";
+    for (int g = 0; g < groups; ++g) {
+      const balcal::Matrix3<double>& m = rule == 2 ? corr.matrix() : corr.group_matrix(g);
+      out << "    {";
+      for (int r = 0; r < 3; ++r) {
+        out << (r ? ", " : "") << "{";
+        for (int col = 0; col < 3; ++col) out << (col ? ", " : "") << literal(m(r, col), scalar);
+        out << "}";
+      }
+      out << "},\n";
+    }
+    out << "  },\n";
+  }
+  out << "};\n\n";
+  out << "/* The attitude of one reading; status: STATUS_*, range: RANGE_* of the last pass. */\n"
+         "typedef struct {\n  "
+      << type << " inclination_deg;\n  " << type
+      << " toolface_deg;\n  int status;\n  int range;\n  int passes;\n  int converged;\n} " << p
+      << "attitude;\n";
+
+  std::string code(kApplier);
+  replace_all(code, "@T@", type);
+  replace_all(code, "@P@", p);
+  replace_all(code, "@L@", c ? "static inline" : "inline");
+  replace_all(code, "@G@", c ? p + "GROUP_COUNT" : "GROUP_COUNT");
+  const std::string fs = f32 ? "f" : "";
+  replace_all(code, "@ATAN2@", c ? "atan2" + fs : "std::atan2");
+  replace_all(code, "@HYPOT@", c ? "hypot" + fs : "std::hypot");
+  replace_all(code, "@FLOOR@", c ? "floor" + fs : "std::floor");
+  replace_all(code, "@FMOD@", c ? "fmod" + fs : "std::fmod");
+  replace_all(code, "@FABS@", c ? "fabs" + fs : "std::fabs");
+  replace_all(code, "@ISFINITE@", c ? "isfinite" : "std::isfinite");
+  out << code;
+  if (c) {
+    out << "\n#endif /* " << macro << " */\n";
+  } else {
+    out << "\n}  // namespace " << name << "\n";
+  }
+}
+
+}  // namespace balcal::app
