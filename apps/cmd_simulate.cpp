@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "input_error.hpp"
 #include "output_file.hpp"
 #include "simulate.hpp"

@@ -23,7 +23,8 @@ void add_data_options(CLI::App& cmd, DataOptions& options) {
       ->capture_default_str();
   cmd.add_option("--cal", options.cal_file,
                  "Take TC's calibration positions (x-up I=90° T=0°, y-up I=90° T=90°, z-up I=0°) "
-                 "from this CSV instead of the data files");
+                 "from this CSV instead of the data files. stats: a calibration file "
+                 "(`balcal calibrate -o tool.json`) instead evaluates that stored calibration");
 }
 
 void add_tolerance_options(CLI::App& cmd, DataOptions& options) {

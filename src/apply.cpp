@@ -211,10 +211,11 @@ struct alignas(64) PieceResult {  // one cache line apart: written by different 
   std::string_view bad_text;      ///< that line
   std::exception_ptr error;       ///< what parsing it threw
   TextBuffer text;                ///< the output rows
+  TableRowCounts table_rows;      ///< rows solved outside the table or not converged
 };
 
 /// What the pieces share: the header's layout, the solver and the correction (null: only
-/// validate).
+/// validate), or the table that replaces the correction when it is given.
 template <class Scalar>
 struct Job {
   const std::string& source;
@@ -222,20 +223,45 @@ struct Job {
   const BatchSolver& solver;
   const balcal::Correction<Scalar>* correction;
   std::size_t batch_rows;
+  const balcal::CorrectionTable<Scalar, max_calibration_sets>* table = nullptr;
 };
+
+/// The rows of `w` through the table, each solved by balcal::solve(table, M); counts the rows
+/// outside the table's range and those whose passes did not converge.
+template <class Scalar>
+void solve_with_table(const balcal::CorrectionTable<Scalar, max_calibration_sets>& table,
+                      Workspace<Scalar>& w, TableRowCounts& counts) {
+  for (std::size_t i = 0; i < w.x.size(); ++i) {
+    const balcal::TableAttitude<Scalar> a =
+        balcal::solve(table, balcal::Vector3<Scalar>(w.x[i], w.y[i], w.z[i]));
+    w.inc[i] = a.inclination_deg;
+    w.tf[i] = a.toolface_deg;
+    w.status[i] = a.status;
+    if (!a.inclination_valid()) continue;
+    counts.below += a.range == balcal::TableRange::clamped_below ? 1 : 0;
+    counts.above += a.range == balcal::TableRange::clamped_above ? 1 : 0;
+    counts.not_converged += a.converged ? 0 : 1;
+  }
+}
 
 /// Solves the rows gathered in `w` and appends their output lines to `text`; empties `w`.
 template <class Scalar>
-void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& text) {
+void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& text,
+                      TableRowCounts& table_rows) {
   const std::size_t n = w.x.size();
   if (n == 0) return;
   w.inc.resize(n);
   w.tf.resize(n);
   w.status.resize(n);
-  (void)job.solver.solve(
-      *job.correction,
-      balcal::VectorColumns<Scalar>{{w.x.data(), n}, {w.y.data(), n}, {w.z.data(), n}},
-      balcal::AttitudeColumns<Scalar>{{w.inc.data(), n}, {w.tf.data(), n}, {w.status.data(), n}});
+  if (job.table != nullptr) {
+    solve_with_table(*job.table, w, table_rows);
+  } else {
+    (void)job.solver.solve(
+        *job.correction,
+        balcal::VectorColumns<Scalar>{{w.x.data(), n}, {w.y.data(), n}, {w.z.data(), n}},
+        balcal::AttitudeColumns<Scalar>{
+            {w.inc.data(), n}, {w.tf.data(), n}, {w.status.data(), n}});
+  }
   const std::size_t keep = job.layout.keep.size();
   std::size_t bound = 0;
   for (const std::string_view k : w.kept) bound += k.size() + 1;
@@ -277,6 +303,7 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
   result.bad_line = -1;
   result.error = nullptr;
   result.text.clear();
+  result.table_rows = {};
   std::array<double, 3> v{};
   try {
     w.x.clear();
@@ -304,9 +331,9 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
       w.x.push_back(to_scalar<Scalar>(v[0]));
       w.y.push_back(to_scalar<Scalar>(v[1]));
       w.z.push_back(to_scalar<Scalar>(v[2]));
-      if (w.x.size() >= job.batch_rows) solve_and_format(job, w, result.text);
+      if (w.x.size() >= job.batch_rows) solve_and_format(job, w, result.text, result.table_rows);
     }
-    if (job.correction != nullptr) solve_and_format(job, w, result.text);
+    if (job.correction != nullptr) solve_and_format(job, w, result.text, result.table_rows);
   } catch (...) {  // out of memory
     result.bad_line = result.lines;
     result.bad_text = {};
@@ -318,7 +345,7 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
 /// Returns the number of data rows. Throws InputError at the first bad line of the file.
 template <class Scalar>
 std::size_t run_log(std::istream& in, const LogHeader& header, const Job<Scalar>& job,
-                    unsigned threads, std::ostream* out) {
+                    unsigned threads, std::ostream* out, TableRowCounts& table_rows) {
   csv::PieceOptions options;
   options.threads = csv::reader_threads(threads);
   // 4 MiB chunks: each chunk ends in a wait for the slowest thread, which on a busy machine
@@ -348,6 +375,9 @@ std::size_t run_log(std::istream& in, const LogHeader& header, const Job<Scalar>
       }
       lines += r.lines;
       rows += r.rows;
+      table_rows.below += r.table_rows.below;
+      table_rows.above += r.table_rows.above;
+      table_rows.not_converged += r.table_rows.not_converged;
       if (out != nullptr)
         out->write(r.text.view().data(), static_cast<std::streamsize>(r.text.view().size()));
     }
@@ -376,16 +406,27 @@ std::size_t validate_log(std::istream& in, const std::string& source, const Appl
   const LogHeader header(in, source, options.keep);
   const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
   const Job<double> job{source, header.layout(), solver, nullptr, 1};
-  return run_log(in, header, job, options.threads, nullptr);
+  TableRowCounts unused;
+  return run_log(in, header, job, options.threads, nullptr, unused);
 }
 
 std::size_t apply_log(std::istream& in, const std::string& source,
                       const balcal::Correction<double>& correction, const ApplyOptions& options,
-                      std::ostream& out) {
+                      std::ostream& out, const AppCorrectionTable* table, TableRowCounts* counts) {
   const LogHeader header(in, source, options.keep);
   const BatchSolver& solver = options.solver != nullptr ? *options.solver : widest_batch_solver();
   std::optional<balcal::Correction<float>> correction_f;
-  if (options.scalar == ApplyScalar::f32) correction_f = to_float_correction(correction);
+  std::unique_ptr<balcal::CorrectionTable<float, max_calibration_sets>> table_f;
+  if (options.scalar == ApplyScalar::f32) {
+    correction_f = to_float_correction(correction);
+    if (table != nullptr) {
+      table_f = std::make_unique<balcal::CorrectionTable<float, max_calibration_sets>>();
+      for (int k = 0; k < table->size(); ++k) {
+        (void)table_f->add(static_cast<float>(table->inclination_deg(k)),
+                           to_float_correction(table->correction(k)));
+      }
+    }
+  }
 
   std::string text;
   for (const std::string& k : options.keep) text.append(k).push_back(',');
@@ -393,11 +434,19 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   out << text;
 
   const std::size_t batch = std::max<std::size_t>(options.block_rows, 1);
-  if (correction_f)
-    return run_log(in, header, Job<float>{source, header.layout(), solver, &*correction_f, batch},
-                   options.threads, &out);
-  return run_log(in, header, Job<double>{source, header.layout(), solver, &correction, batch},
-                 options.threads, &out);
+  TableRowCounts row_counts;
+  std::size_t rows = 0;
+  if (correction_f) {
+    rows = run_log(
+        in, header,
+        Job<float>{source, header.layout(), solver, &*correction_f, batch, table_f.get()},
+        options.threads, &out, row_counts);
+  } else {
+    rows = run_log(in, header, Job<double>{source, header.layout(), solver, &correction, batch, table},
+                   options.threads, &out, row_counts);
+  }
+  if (counts != nullptr) *counts = row_counts;
+  return rows;
 }
 
 balcal::Correction<float> to_float_correction(const balcal::Correction<double>& c) {

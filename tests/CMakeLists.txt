@@ -39,12 +39,20 @@ foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_sess
 endforeach()
 
 # CLI tests run the balcal executable.
-foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply test_outputs test_plausibility)
+foreach(t IN ITEMS test_cli test_bad_input test_large_input test_apply test_outputs test_plausibility
+        test_calibration_file)
   if(TARGET ${t} AND TARGET balcal_cli)
     target_compile_definitions(${t} PRIVATE BALCAL_CLI="$<TARGET_FILE:balcal_cli>")
     add_dependencies(${t} balcal_cli)
   endif()
 endforeach()
+
+# The firmware headers of `balcal calibrate --format cpp|c` are compiled by the test itself.
+find_program(BALCAL_C_COMPILER NAMES cc gcc clang)
+if(TARGET test_calibration_file AND BALCAL_C_COMPILER)
+  target_compile_definitions(test_calibration_file PRIVATE BALCAL_CXX="${CMAKE_CXX_COMPILER}"
+    BALCAL_CC="${BALCAL_C_COMPILER}")
+endif()
 
 # The run-time kernel choice keeps baseline copies of the inline functions its wider-ISA objects
 # share with the rest of the program (src/batch_solver.hpp, tests/cmake/check_isa_symbols.cmake).
@@ -117,7 +125,8 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
   target_compile_options(balcal_core_instances_noexcept PUBLIC -fno-exceptions)
   target_compile_definitions(balcal_core_instances_noexcept INTERFACE BALCAL_EXTERN_TEMPLATES)
   set(balcal_noexcept_sources ${CMAKE_CURRENT_SOURCE_DIR}/noexcept/test_core_noexcept.cpp)
-  foreach(name IN ITEMS test_attitude test_correction test_design test_stats test_no_malloc)
+  foreach(name IN ITEMS test_attitude test_correction test_correction_table test_design test_stats
+               test_no_malloc)
     set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
     if(NOT EXISTS ${src})
       continue()
