@@ -127,7 +127,7 @@ balcal::Design<S> make_design(unsigned kind, Bytes& in) {
       const int n = static_cast<int>(in.u8()) - 8;
       const S phase = static_cast<S>(in.in(-2.0, 2.0));
       const int group_size = static_cast<int>(in.u8() % 80);
-      const auto rule = static_cast<balcal::CombineRule>(in.u8() % 3);
+      const auto rule = static_cast<balcal::CombineRule>(in.u8() % 4);
       return balcal::equiangular_design<S>(ic, n, phase, group_size, rule);
     }
     case 7: {  // least squares over arbitrary positions, angles any double
@@ -151,7 +151,7 @@ balcal::Design<S> make_design(unsigned kind, Bytes& in) {
         for (int k = 0; k < 3; ++k)
           d.groups[static_cast<std::size_t>(g)][static_cast<std::size_t>(k)] =
               static_cast<int>(in.u8()) - 32;
-      d.rule = static_cast<balcal::CombineRule>(in.u8() % 3);
+      d.rule = static_cast<balcal::CombineRule>(in.u8() % 4);
       d.sector_origin_deg = static_cast<S>(in.in(-720.0, 720.0));
       return d;
     }

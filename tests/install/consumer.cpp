@@ -1,4 +1,4 @@
-// Links the installed headers: EABC on an ideal sensor, float and double.
+// Links the installed headers: EABC-mean on an ideal sensor, float and double.
 #include <balcal/balcal.hpp>
 
 #include <array>
