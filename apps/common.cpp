@@ -4,11 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
@@ -192,33 +189,6 @@ app::CalibrationExport calibrate_method(const DataOptions& options, app::Method 
                           std::string(app::method_name(method)) + " cannot calibrate: " + reason);
   }
   return calibration;
-}
-
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
-/// failed run never leaves a partial file.
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw app::InputError(path, 0, "", "cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw app::InputError(path, 0, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw app::InputError(path, 0, "", "cannot write: " + ec.message());
-  }
 }
 
 }  // namespace balcal::cli

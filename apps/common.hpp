@@ -2,16 +2,20 @@
 /// \file common.hpp
 /// Options and input loading shared by `balcal stats` and `balcal calibrate`.
 
+#include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include "batch_solver.hpp"
 #include "calibration_export.hpp"
 #include "dataset.hpp"
 #include "evaluate.hpp"
+#include "input_error.hpp"
 
 namespace balcal::cli {
 
@@ -69,7 +73,31 @@ void add_isa_option(CLI::App& cmd, std::string& isa);
 [[nodiscard]] const app::BatchSolver& parse_isa(const std::string& name);
 
 /// Writes `text` to `path` through a temporary file in the same directory and a rename, so a
-/// failed run never leaves a partial file (the one writer of -o files here).
-void write_atomically(const std::string& path, const std::string& text);
+/// failed run never leaves a partial file (inline: tests/test_simulate.cpp compiles
+/// cmd_simulate.cpp without this file's .cpp).
+inline void write_atomically(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  std::filesystem::path temp = target;
+  temp += ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw app::InputError(path, 0, "", "cannot open for writing");
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw app::InputError(path, 0, "", "write failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    throw app::InputError(path, 0, "", "cannot write: " + ec.message());
+  }
+}
 
 }  // namespace balcal::cli
