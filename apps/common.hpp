@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include "batch_solver.hpp"
 #include "calibration_export.hpp"
 #include "dataset.hpp"
 #include "evaluate.hpp"
+#include "input_error.hpp"
 
 namespace balcal::cli {
 
