@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include "batch_solver.hpp"
