@@ -259,8 +259,7 @@ void solve_and_format(const Job<Scalar>& job, Workspace<Scalar>& w, TextBuffer& 
     (void)job.solver.solve(
         *job.correction,
         balcal::VectorColumns<Scalar>{{w.x.data(), n}, {w.y.data(), n}, {w.z.data(), n}},
-        balcal::AttitudeColumns<Scalar>{
-            {w.inc.data(), n}, {w.tf.data(), n}, {w.status.data(), n}});
+        balcal::AttitudeColumns<Scalar>{{w.inc.data(), n}, {w.tf.data(), n}, {w.status.data(), n}});
   }
   const std::size_t keep = job.layout.keep.size();
   std::size_t bound = 0;
@@ -437,13 +436,14 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   TableRowCounts row_counts;
   std::size_t rows = 0;
   if (correction_f) {
-    rows = run_log(
-        in, header,
-        Job<float>{source, header.layout(), solver, &*correction_f, batch, table_f.get()},
-        options.threads, &out, row_counts);
+    rows =
+        run_log(in, header,
+                Job<float>{source, header.layout(), solver, &*correction_f, batch, table_f.get()},
+                options.threads, &out, row_counts);
   } else {
-    rows = run_log(in, header, Job<double>{source, header.layout(), solver, &correction, batch, table},
-                   options.threads, &out, row_counts);
+    rows =
+        run_log(in, header, Job<double>{source, header.layout(), solver, &correction, batch, table},
+                options.threads, &out, row_counts);
   }
   if (counts != nullptr) *counts = row_counts;
   return rows;

@@ -73,7 +73,8 @@ TEST_CASE("valid data draws no warning: the sample and balcal simulate at severa
     INFO("seed " << seed);
     const fs::path f = dir / ("s" + std::to_string(seed) + ".csv");
     REQUIRE(run_balcal("simulate --seed " + std::to_string(seed) + " -o " + q(f)).exit_code == 0);
-    const auto r = run_balcal("stats " + q(f) + " --methods TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS");
+    const auto r =
+        run_balcal("stats " + q(f) + " --methods TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS");
     CHECK(r.exit_code == 0);
     CHECK(r.err.empty());
     CHECK(!contains(r.out, "Warning"));

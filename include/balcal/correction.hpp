@@ -801,8 +801,7 @@ CalibrationResult<Scalar> correction_from_matrices(
   // The blend's band lies strictly inside half a sector (as Correction::set_layout requires).
   if (stored.rule == CombineRule::blend &&
       !(stored.blend_half_width_deg > Scalar(0) &&
-        stored.blend_half_width_deg <
-            Scalar(180) / static_cast<Scalar>(stored.group_count))) {
+        stored.blend_half_width_deg < Scalar(180) / static_cast<Scalar>(stored.group_count))) {
     fail(CalibrationStatus::invalid_design, -1, stored.blend_half_width_deg);
     return result;
   }
