@@ -31,13 +31,18 @@ struct CalibrateOptions {
 app::CalibrationFile calibration_file_of(const CalibrateOptions& o) {
   if (o.unit.empty()) throw app::InputError("--unit", 0, "", "empty unit");
   const app::Method method = parse_one_method(o.method);
-  const app::Evaluation evaluation = load_and_evaluate(o.data, {method});
   app::CalibrationFileInfo info;
   info.unit = o.unit;
   info.serial = o.serial;
   info.sources = o.data.files.empty() ? std::vector<std::string>{sample_data_path()} : o.data.files;
   if (!o.data.cal_file.empty()) info.sources.push_back(o.data.cal_file);
-  return app::make_calibration_file(evaluation, method, info);
+  if (method == app::Method::TC) {
+    // A file of x-up, y-up and z-up alone has no set to evaluate; TC calibrates from it.
+    const app::CalibrationExport tc = calibrate_method(o.data, method);
+    if (tc.entries.size() == 1 && tc.entries.front().set_inclination_deg == 0.0)
+      return app::make_calibration_file(tc.entries.front().correction, method, info);
+  }
+  return app::make_calibration_file(load_and_evaluate(o.data, {method}), method, info);
 }
 
 /// `text` to -o (all or nothing, never onto an input), or to stdout.

@@ -469,6 +469,22 @@ std::string utc_now_iso8601() {
   return buffer;
 }
 
+namespace {
+
+/// A file's provenance and identity, without sets.
+CalibrationFile file_header(Method method, const CalibrationFileInfo& info) {
+  CalibrationFile file;
+  file.balcal_version = balcal::version_string;
+  file.method = std::string(method_name(method));
+  file.unit = info.unit;
+  file.serial = info.serial;
+  file.created_utc = info.created_utc.empty() ? utc_now_iso8601() : info.created_utc;
+  for (const std::string& s : info.sources) file.sources.push_back({s, sha256_file_hex(s)});
+  return file;
+}
+
+}  // namespace
+
 CalibrationFile make_calibration_file(const Evaluation& evaluation, Method method,
                                       const CalibrationFileInfo& info) {
   const auto it = std::find(evaluation.methods.begin(), evaluation.methods.end(), method);
@@ -477,13 +493,7 @@ CalibrationFile make_calibration_file(const Evaluation& evaluation, Method metho
                      fmt::format("method {} was not evaluated", method_name(method)));
   }
   const auto m = static_cast<std::size_t>(it - evaluation.methods.begin());
-  CalibrationFile file;
-  file.balcal_version = balcal::version_string;
-  file.method = std::string(method_name(method));
-  file.unit = info.unit;
-  file.serial = info.serial;
-  file.created_utc = info.created_utc.empty() ? utc_now_iso8601() : info.created_utc;
-  for (const std::string& s : info.sources) file.sources.push_back({s, sha256_file_hex(s)});
+  CalibrationFile file = file_header(method, info);
   for (std::size_t s = 0; s < evaluation.set_inclinations_deg.size(); ++s) {
     const MethodSetResult& r = evaluation.at(m, s);
     if (!r.available || !r.correction) continue;
@@ -496,6 +506,14 @@ CalibrationFile make_calibration_file(const Evaluation& evaluation, Method metho
                                  evaluation.at(m, 0).unavailable_reason));
   }
   file.rule = balcal::to_string(file.sets.front().correction.rule());
+  return file;
+}
+
+CalibrationFile make_calibration_file(const balcal::Correction<double>& correction,
+                                      Method method, const CalibrationFileInfo& info) {
+  CalibrationFile file = file_header(method, info);
+  file.sets.push_back({0.0, 0.0, correction, std::nullopt});
+  file.rule = balcal::to_string(correction.rule());
   return file;
 }
 

@@ -74,6 +74,11 @@ struct CalibrationFileInfo {
 [[nodiscard]] CalibrationFile make_calibration_file(const Evaluation& evaluation, Method method,
                                                     const CalibrationFileInfo& info);
 
+/// The file of one correction without error figures: TC from a file of x-up, y-up and z-up
+/// alone (no inclination set to evaluate), listed at I = 0°, TC's calibration inclination.
+[[nodiscard]] CalibrationFile make_calibration_file(const balcal::Correction<double>& correction,
+                                                    Method method, const CalibrationFileInfo& info);
+
 /// The current UTC time, "YYYY-MM-DDTHH:MM:SSZ".
 [[nodiscard]] std::string utc_now_iso8601();
 

@@ -297,9 +297,19 @@ TEST_CASE("TC calibrates from a file of x-up, y-up and z-up alone") {
   CHECK(cal.exit_code == 0);
   CHECK(contains(cal.out, "\"method\": \"TC\""));
   // The same matrix as from the whole sample (TC uses only these positions).
-  const auto full = run_balcal("calibrate --method TC --format cpp");
-  const auto only = run_balcal("calibrate " + q(dir / "tc.csv") + " --method TC --format cpp");
+  const auto full = run_balcal("calibrate --method TC --format cpp-data");
+  const auto only = run_balcal("calibrate " + q(dir / "tc.csv") + " --method TC --format cpp-data");
   REQUIRE(only.exit_code == 0);
+  // The calibration file and the firmware headers, too: one correction at I = 0°.
+  const fs::path tool = dir / "tc.json";
+  REQUIRE(run_balcal("calibrate " + q(dir / "tc.csv") + " --method TC -o " + q(tool)).exit_code ==
+          0);
+  CHECK(contains(read_file(tool), "\"set_inclination_deg\": 0"));
+  for (const std::string f : {"cpp", "c"}) {
+    const auto header = run_balcal("calibrate " + q(dir / "tc.csv") + " --method TC --format " + f);
+    CHECK(header.exit_code == 0);
+    CHECK(contains(header.out, "Method: TC"));
+  }
   const auto matrix_of = [](const std::string& text) {
     const std::size_t at = text.find("matrix = ");
     return text.substr(at, text.find("};", at) - at);
