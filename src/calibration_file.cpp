@@ -509,8 +509,8 @@ CalibrationFile make_calibration_file(const Evaluation& evaluation, Method metho
   return file;
 }
 
-CalibrationFile make_calibration_file(const balcal::Correction<double>& correction,
-                                      Method method, const CalibrationFileInfo& info) {
+CalibrationFile make_calibration_file(const balcal::Correction<double>& correction, Method method,
+                                      const CalibrationFileInfo& info) {
   CalibrationFile file = file_header(method, info);
   file.sets.push_back({0.0, 0.0, correction, std::nullopt});
   file.rule = balcal::to_string(correction.rule());

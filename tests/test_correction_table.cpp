@@ -36,8 +36,9 @@ bool same_bits(const Matrix3<S>& a, const Matrix3<S>& b) {
 template <class S>
 bool same_correction(const balcal::Correction<S>& a, const balcal::Correction<S>& b) {
   if (a.rule() != b.rule() || a.group_count() != b.group_count() ||
-      !(a.sector_origin_deg() == b.sector_origin_deg()) || !(a.condition() == b.condition()) ||
-      !same_bits(a.matrix(), b.matrix()))
+      !(a.sector_origin_deg() == b.sector_origin_deg()) ||
+      !(a.blend_half_width_deg() == b.blend_half_width_deg()) ||
+      !(a.condition() == b.condition()) || !same_bits(a.matrix(), b.matrix()))
     return false;
   for (int g = 0; g < a.group_count(); ++g) {
     if (!same_bits(a.group_matrix(g), b.group_matrix(g)) ||
@@ -56,10 +57,11 @@ balcal::Design<S> design_of(int which, S ic_deg) {
     case 1: return balcal::abc_design<S>(ic_deg);
     case 2: return balcal::eabc_mean_design<S>(ic_deg);
     case 3: return balcal::eabc_design<S>(ic_deg);
+    case 4: return balcal::eabc_blend_design<S>(ic_deg);
     default: return balcal::ls_design<S>(ic_deg);
   }
 }
-constexpr int design_count = 5;
+constexpr int design_count = 6;
 
 template <class S>
 balcal::Correction<S> calibrated(const balcal::Design<S>& d, const AffineSensor& sensor) {
@@ -127,6 +129,27 @@ TEMPLATE_TEST_CASE("correction_from_matrices gives calibrate()'s corrections bac
   const auto back = balcal::correction_from_matrices(balcal::detail::stored_matrices_of(tc));
   REQUIRE(back.ok());
   CHECK(same_correction(*back.correction, tc));
+}
+
+TEMPLATE_TEST_CASE("correction_from_matrices: the blend band travels with the matrices",
+                   "[correction_table]", float, double) {
+  using S = TestType;
+  const AffineSensor sensor = balcal_test::random_affine_sensor(5, 2.5);
+  const balcal::Correction<S> c = calibrated<S>(balcal::eabc_blend_design<S>(S(1.2)), sensor);
+  balcal::StoredMatrices<S> s = balcal::detail::stored_matrices_of(c);
+  CHECK(s.blend_half_width_deg == S(8));
+  const auto back = balcal::correction_from_matrices(s);
+  REQUIRE(back.ok());
+  // In a band (2° from the 90° edge) the blend mixes two quadrant matrices: the same result.
+  const Vector3<S> m = c.matrix().inverse() * balcal::gravity_vector_deg(S(1.2), S(88));
+  CHECK(back.correction->weights_of(m).neighbour_weight > S(0));
+  CHECK((back.correction->apply(m).array() == c.apply(m).array()).all());
+  // A band outside (0, 45°) for four sectors is refused, as calibrate refuses it.
+  for (const S bad : {S(0), S(-1), S(45), std::numeric_limits<S>::quiet_NaN()}) {
+    s.blend_half_width_deg = bad;
+    const auto r = balcal::correction_from_matrices(s);
+    CHECK(r.status == balcal::CalibrationStatus::invalid_design);
+  }
 }
 
 TEMPLATE_TEST_CASE("correction_from_matrices without figures takes the matrices' own",
