@@ -27,8 +27,14 @@ struct CalibrateOptions {
   std::string name = "balcal_cal";
 };
 
-/// The calibration file's content: the method on every set, with the unit and provenance.
-app::CalibrationFile calibration_file_of(const CalibrateOptions& o) {
+/// The calibration file's content (the method on every set, with the unit and provenance) and the
+/// data's plausibility warnings.
+struct CalibrationFileRun {
+  app::CalibrationFile file;
+  std::vector<std::string> warnings;
+};
+
+CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
   if (o.unit.empty()) throw app::InputError("--unit", 0, "", "empty unit");
   const app::Method method = parse_one_method(o.method);
   app::CalibrationFileInfo info;
@@ -40,9 +46,10 @@ app::CalibrationFile calibration_file_of(const CalibrateOptions& o) {
     // A file of x-up, y-up and z-up alone has no set to evaluate; TC calibrates from it.
     const app::CalibrationExport tc = calibrate_method(o.data, method);
     if (tc.entries.size() == 1 && tc.entries.front().set_inclination_deg == 0.0)
-      return app::make_calibration_file(tc.entries.front().correction, method, info);
+      return {app::make_calibration_file(tc.entries.front().correction, method, info), tc.warnings};
   }
-  return app::make_calibration_file(load_and_evaluate(o.data, {method}), method, info);
+  const app::Evaluation evaluation = load_and_evaluate(o.data, {method});
+  return {app::make_calibration_file(evaluation, method, info), evaluation.warnings};
 }
 
 /// `text` to -o (all or nothing, never onto an input), or to stdout.
@@ -57,7 +64,7 @@ void emit(const CalibrateOptions& o, const std::string& text) {
 void run_calibrate(const CalibrateOptions& o) {
   if (!o.output.empty() && o.format.empty()) {
     std::ostringstream text;
-    app::write_calibration_file(text, calibration_file_of(o));
+    app::write_calibration_file(text, calibration_file_of(o).file);
     emit(o, text.str());
     return;
   }
@@ -72,8 +79,10 @@ void run_calibrate(const CalibrateOptions& o) {
       throw app::InputError("--scalar", 0, "",
                             "expected 'double' or 'float', got '" + o.scalar + "'");
     }
+    const CalibrationFileRun run = calibration_file_of(o);
     std::ostringstream text;
-    app::write_firmware_header(text, calibration_file_of(o),
+    app::write_warning_comments(text, run.warnings);
+    app::write_firmware_header(text, run.file,
                                firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
                                scalar, o.name);
     emit(o, text.str());

@@ -70,6 +70,10 @@ void write_calibration_json(std::ostream& out, const CalibrationExport& calibrat
 void write_calibration_cpp(std::ostream& out, const CalibrationExport& calibration,
                            std::string_view ns = "balcal_generated");
 
+/// One `// Warning: TEXT` line per warning (ASCII only, no line continuation): the plausibility
+/// warnings in a C or C++ header (cpp here, and the firmware headers of firmware_export.hpp).
+void write_warning_comments(std::ostream& out, const std::vector<std::string>& warnings);
+
 /// Dispatches on `format` (cpp with the default namespace).
 void write_calibration(std::ostream& out, const CalibrationExport& calibration,
                        CalibrationFormat format);
