@@ -5,6 +5,8 @@
 
 #include "firmware_export.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <limits>
@@ -22,7 +24,7 @@ namespace balcal::app {
 namespace {
 
 /// The applier, with @TOKENS@ replaced: @T@ scalar type, @P@ identifier prefix, @L@ linkage,
-/// @ATAN2@ @HYPOT@ @FLOOR@ @FMOD@ @FABS@ @ISFINITE@ the math functions, @G@ matrices per set.
+/// @ATAN2@ @HYPOT@ @FABS@ @ISFINITE@ the math functions, @G@ matrices per set, @HALF@ ½.
 constexpr std::string_view kApplier = R"(
 /* Attitude of a corrected vector G (balcal::solve_attitude_deg). */
 @L@ void @P@solve_vector(const @T@ g[3], @T@* inclination_deg, @T@* toolface_deg, int* status) {
@@ -54,7 +56,7 @@ constexpr std::string_view kApplier = R"(
   *status = @P@STATUS_OK;
 }
 
-@L@ void @P@multiply(@T@ c[3][3], const @T@ m[3], @T@ out[3]) {
+@L@ void @P@multiply(@T@ (*c)[3], const @T@ m[3], @T@ out[3]) {
   int r;
   for (r = 0; r < 3; ++r) out[r] = c[r][0] * m[0] + c[r][1] * m[1] + c[r][2] * m[2];
 }
@@ -97,22 +99,80 @@ constexpr std::string_view kApplier = R"(
   return range;
 }
 
-/* G = C*M with the rule's matrix (balcal::Correction::apply). */
+/* Whether the toolface of u is defined (balcal::detail::toolface_defined): on u scaled by its
+   largest component, squared, without hypot. */
+@L@ int @P@toolface_defined(const @T@ u[3]) {
+  @T@ largest, v[3], h2;
+  int r;
+  if (!(@ISFINITE@(u[0]) && @ISFINITE@(u[1]) && @ISFINITE@(u[2]))) return 0;
+  largest = @FABS@(u[0]);
+  if (@FABS@(u[1]) > largest) largest = @FABS@(u[1]);
+  if (@FABS@(u[2]) > largest) largest = @FABS@(u[2]);
+  if (!(largest > 0)) return 0;
+  for (r = 0; r < 3; ++r) v[r] = u[r] / largest;
+  h2 = v[0] * v[0] + v[1] * v[1];
+  return h2 > @P@TOOLFACE_THRESHOLD_SQUARED * (h2 + v[2] * v[2]);
+}
+
+/* u on or counter-clockwise of the start edge k of sector k (within 180 deg). */
+@L@ int @P@on_or_after(int k, @T@ ux, @T@ uy) {
+  const @T@ cross = @P@sector_edges[k][0] * uy - @P@sector_edges[k][1] * ux;
+  return cross > 0 || (cross == 0 && @P@sector_edges[k][0] * ux + @P@sector_edges[k][1] * uy > 0);
+}
+
+/* The sector of u = (ux, uy), without any angle (balcal::detail::quadrant_of for the four
+   quadrants from 0 deg, else balcal::detail::sector_of_direction): sector g holds u when
+   e_g x u >= 0 and e_(g+1) x u < 0, e_g the unit start edge of sector g. */
+@L@ int @P@sector_of(@T@ ux, @T@ uy) {
+  int g, after_start, after_end;
+  if (@P@QUADRANTS) {
+    if (uy > 0 || (uy == 0 && ux > 0)) return ux > 0 ? 0 : 1;
+    return ux < 0 ? 2 : 3;
+  }
+  if (@G@ <= 1) return 0;
+  after_start = @P@on_or_after(0, ux, uy);
+  for (g = 0; g < @G@; ++g) {
+    after_end = @P@on_or_after(g + 1 < @G@ ? g + 1 : 0, ux, uy);
+    if (after_start && !after_end) return g;
+    after_start = after_end;
+  }
+  return @G@ - 1;
+}
+
+/* G = C*M with the rule's matrix (balcal::Correction::apply and weights_of): the mean (or least
+   squares) matrix; the sector's group matrix of u = mean*M; for the blend, within the band of an
+   edge of the sector, (1 - nu)*C_g*M + nu*C_n*M with nu = 1/2 - |tan d|*BLEND_SLOPE, tan d =
+   (e x u)/(e . u), C_n the sector across that edge. */
 @L@ void @P@apply(@T@ c[@G@][3][3], @T@ mean[3][3], const @T@ m[3], @T@ out[3]) {
-  @T@ inclination, toolface, wrapped;
-  int status, g;
-  @P@multiply(mean, m, out);
-  if (@P@RULE != @P@RULE_SECTOR) return;
-  @P@solve_vector(out, &inclination, &toolface, &status);
-  if (status != @P@STATUS_OK) return;
-  wrapped = toolface - @P@SECTOR_ORIGIN_DEG;
-  if (!(wrapped > -360 && wrapped < 360)) wrapped = @FMOD@(wrapped, (@T@)360);
-  if (wrapped < 0) wrapped += 360;
-  if (wrapped >= 360) wrapped = 0;
-  g = (int)@FLOOR@(wrapped / @P@SECTOR_WIDTH_DEG);
-  if (g < 0) g = 0;
-  if (g > @G@ - 1) g = @G@ - 1;
+  @T@ u[3], other[3], nu = 0;
+  int g, n = -1, side, k, r;
+  @P@multiply(mean, m, u);
+  if ((@P@RULE != @P@RULE_SECTOR && @P@RULE != @P@RULE_BLEND) || !@P@toolface_defined(u)) {
+    for (r = 0; r < 3; ++r) out[r] = u[r];
+    return;
+  }
+  g = @P@sector_of(u[0], u[1]);
+  if (@P@RULE == @P@RULE_BLEND) {
+    for (side = 0; side < 2; ++side) {
+      @T@ ex, ey, cross, dot, tan_abs, v;
+      k = side == 0 ? g : (g + 1) % @G@;
+      ex = @P@sector_edges[k][0];
+      ey = @P@sector_edges[k][1];
+      cross = ex * u[1] - ey * u[0];
+      dot = ex * u[0] + ey * u[1];
+      if (!(dot > 0)) continue;
+      tan_abs = @FABS@(cross) / dot;
+      v = @HALF@ - tan_abs * @P@BLEND_SLOPE;
+      if (!(v > 0)) continue;
+      n = side == 0 ? (g + @G@ - 1) % @G@ : k;
+      nu = v;
+      break;
+    }
+  }
   @P@multiply(c[g], m, out);
+  if (n < 0) return;
+  @P@multiply(c[n], m, other);
+  for (r = 0; r < 3; ++r) out[r] = out[r] + nu * (other[r] - out[r]);
 }
 
 /* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
@@ -173,6 +233,34 @@ struct Constants {
   static constexpr S toolface_threshold = S(64) * std::numeric_limits<S>::epsilon();
 };
 
+/// The sector layout of `first` in the scalar S, as balcal::Correction::set_layout computes it:
+/// the unit start edges, whether they are the four quadrants from 0°, the blend's slope ½/tan h.
+template <class S>
+struct Layout {
+  std::array<std::array<S, 2>, balcal::max_design_groups> edges{};
+  bool quadrants = false;
+  S blend_slope = 0;
+  S threshold_squared = balcal::toolface_threshold<S>() * balcal::toolface_threshold<S>();
+};
+
+template <class S>
+Layout<S> layout_of(const balcal::Correction<double>& first, int groups) {
+  Layout<S> l;
+  const S origin = static_cast<S>(first.sector_origin_deg());
+  const S width = S(360) / static_cast<S>(std::max(groups, 1));
+  for (int g = 0; g < groups; ++g) {
+    const balcal::SinCos<S> e = balcal::sincos_deg(origin + static_cast<S>(g) * width);
+    l.edges[g] = {e.cos, e.sin};
+  }
+  l.quadrants = groups == 4 && l.edges[0][0] == S(1) && l.edges[0][1] == S(0) &&
+                l.edges[1][0] == S(0) && l.edges[1][1] == S(1);
+  if (first.rule() == balcal::CombineRule::blend) {
+    l.blend_slope =
+        S(0.5) / std::tan(balcal::deg_to_rad(static_cast<S>(first.blend_half_width_deg())));
+  }
+  return l;
+}
+
 bool is_identifier(std::string_view s) {
   if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
   for (char c : s) {
@@ -206,6 +294,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     case balcal::CombineRule::mean: rule = 0; break;
     case balcal::CombineRule::sector: rule = 1; break;
     case balcal::CombineRule::least_squares: rule = 2; break;
+    case balcal::CombineRule::blend: rule = 3; break;
     default:
       throw InputError(
           "--format", 0, "",
@@ -241,6 +330,8 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   }
 
   // --- constants ---
+  const std::string storage = c ? "static const " : "inline constexpr ";
+  std::array<std::array<std::string, 2>, balcal::max_design_groups> edges;
   const auto constant = [&](std::string_view id, const std::string& value, std::string_view t) {
     if (c) {
       out << "#define " << p << id << " (" << value << ")\n";
@@ -253,7 +344,17 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   constant("RULE_MEAN", "0", "int");
   constant("RULE_SECTOR", "1", "int");
   constant("RULE_LEAST_SQUARES", "2", "int");
+  constant("RULE_BLEND", "3", "int");
   constant("RULE", std::to_string(rule), "int");
+  // The sector layout as balcal::Correction::set_layout computes it in the scalar.
+  const auto write_layout = [&](const auto& l) {
+    constant("QUADRANTS", l.quadrants ? "1" : "0", "int");
+    constant("BLEND_SLOPE", literal(l.blend_slope, scalar), type);
+    constant("TOOLFACE_THRESHOLD_SQUARED", literal(l.threshold_squared, scalar), type);
+    for (int g = 0; g < groups; ++g) {
+      edges[g] = {literal(l.edges[g][0], scalar), literal(l.edges[g][1], scalar)};
+    }
+  };
   constant("STATUS_OK", "0", "int");
   constant("STATUS_TOOLFACE_UNDEFINED", "1", "int");
   constant("STATUS_ZERO_VECTOR", "2", "int");
@@ -270,6 +371,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     constant("SECTOR_ORIGIN_DEG", literal(static_cast<float>(first.sector_origin_deg()), scalar),
              type);
     constant("SECTOR_WIDTH_DEG", literal(360.0f / static_cast<float>(groups), scalar), type);
+    write_layout(layout_of<float>(first, groups));
   } else {
     constant("DEG_PER_RAD", literal(Constants<double>::deg_per_rad, scalar), type);
     constant("TOOLFACE_THRESHOLD", literal(Constants<double>::toolface_threshold, scalar), type);
@@ -277,10 +379,16 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
              type);
     constant("SECTOR_ORIGIN_DEG", literal(first.sector_origin_deg(), scalar), type);
     constant("SECTOR_WIDTH_DEG", literal(360.0 / groups, scalar), type);
+    write_layout(layout_of<double>(first, groups));
   }
 
   // --- data ---
-  const std::string storage = c ? "static const " : "inline constexpr ";
+  out << "\n/* Per group, the unit start edge (cos, sin) of its sector (sector and blend rules). "
+         "*/\n";
+  out << storage << type << " " << p << "sector_edges[" << groups << "][2] = {";
+  for (int g = 0; g < groups; ++g)
+    out << (g ? ", " : "") << "{" << edges[g][0] << ", " << edges[g][1] << "}";
+  out << "};\n";
   out << "\n/* Calibration inclinations of the sets, degrees, increasing. */\n";
   out << storage << type << " " << p << "inclinations_deg[" << n << "] = {";
   for (int k = 0; k < n; ++k) out << (k ? ", " : "") << literal(table->inclination_deg(k), scalar);
@@ -318,8 +426,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   const std::string fs = f32 ? "f" : "";
   replace_all(code, "@ATAN2@", c ? "atan2" + fs : "std::atan2");
   replace_all(code, "@HYPOT@", c ? "hypot" + fs : "std::hypot");
-  replace_all(code, "@FLOOR@", c ? "floor" + fs : "std::floor");
-  replace_all(code, "@FMOD@", c ? "fmod" + fs : "std::fmod");
+  replace_all(code, "@HALF@", f32 ? "0.5f" : "0.5");
   replace_all(code, "@FABS@", c ? "fabs" + fs : "std::fabs");
   replace_all(code, "@ISFINITE@", c ? "isfinite" : "std::isfinite");
   out << code;

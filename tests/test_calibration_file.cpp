@@ -407,30 +407,41 @@ std::vector<Parsed> parse_rows(const std::string& text, bool header) {
 
 TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what apply computes",
           "[calibration_file]") {
+  const std::string method = GENERATE(as<std::string>{}, "EABC", "EABC-blend");
+  CAPTURE(method);
   const auto dir = temp_dir("firmware_export");
   const std::string tool = (dir / "tool.json").string();
-  auto r = balcal::test::run_balcal("calibrate '" + sample_path() +
-                                    "' --method EABC --serial T-042 -o '" + tool + "'");
+  auto r = balcal::test::run_balcal("calibrate '" + sample_path() + "' --method " + method +
+                                    " --serial T-042 -o '" + tool + "'");
   REQUIRE(r.exit_code == 0);
   const CalibrationFile f = balcal::app::read_calibration_file(tool);
   const auto table = balcal::app::make_correction_table(f, tool);
 
-  // Readings whose corrected toolface lies at and next to the quadrant boundaries, at the sets'
-  // inclinations, between them and outside the table; the sample's own readings; degenerate ones.
+  // Readings whose corrected toolface lies at and next to the quadrant boundaries, inside and at
+  // the border of the blend's ±8° bands, at the sets' inclinations, between them and outside the
+  // table; degenerate ones.
   const balcal::Matrix3<double> inverse = table->correction(0).matrix().inverse();
   std::string log = "ax,ay,az\n";
   std::string plain;
-  const auto add = [&](const balcal::Vector3<double>& m) {
+  // Readings whose corrected toolface is within float rounding of a quadrant edge: there the
+  // sector rule's choice of quadrant is decided by rounding (float's matrices differ from
+  // double's, and apply's float copy is recalibrated in float), so only the continuous rules
+  // are compared at them in float.
+  std::vector<bool> on_edge;
+  const auto add = [&](const balcal::Vector3<double>& m, bool edge) {
     log += fmt::format("{:.17g},{:.17g},{:.17g}\n", m.x(), m.y(), m.z());
     plain += fmt::format("{:.17g},{:.17g},{:.17g}\n", m.x(), m.y(), m.z());
+    on_edge.push_back(edge);
   };
   for (const double i : {0.3, 0.612, 0.9, 1.206, 1.6, 2.0, 2.5, 3.0, 4.0, 5.0, 7.0, 30.0}) {
-    for (const double t : {0.0, 1e-7, 44.0, 89.999, 90.0, 90.001, 180.0, 269.99, 270.0, 359.9999}) {
-      add(inverse * balcal::gravity_vector_deg(i, t) * 5.0);
+    for (const double t : {0.0, 1e-7, 3.0, 44.0, 82.0, 86.5, 89.999, 90.0, 90.001, 97.9, 180.0,
+                           184.0, 269.99, 270.0, 352.0, 359.9999}) {
+      const double to_edge = std::abs(std::remainder(t, 90.0));
+      add(inverse * balcal::gravity_vector_deg(i, t) * 5.0, to_edge < 1e-3);
     }
   }
-  add({0, 0, 5});
-  add({0, 0, 0});
+  add({0, 0, 5}, false);
+  add({0, 0, 0}, false);
   const std::string log_path = (dir / "log.csv").string();
   const std::string plain_path = (dir / "plain.csv").string();
   write_file(log_path, log);
@@ -440,11 +451,9 @@ TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what 
     for (const bool f32 : {false, true}) {
       CAPTURE(c, f32);
       const std::string header = (dir / (c ? "gen.h" : "gen.hpp")).string();
-      r = balcal::test::run_balcal("calibrate '" + sample_path() +
-                                   "' --method EABC "
-                                   "--serial T-042 --format " +
-                                   (c ? "c" : "cpp") + " --scalar " + (f32 ? "float" : "double") +
-                                   " -o '" + header + "'");
+      r = balcal::test::run_balcal("calibrate '" + sample_path() + "' --method " + method +
+                                   " --serial T-042 --format " + (c ? "c" : "cpp") + " --scalar " +
+                                   (f32 ? "float" : "double") + " -o '" + header + "'");
       INFO(r.err);
       REQUIRE(r.exit_code == 0);
       const std::string text = read_file(header);
@@ -480,8 +489,11 @@ TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what 
       const std::array<std::string, 4> names{"ok", "toolface_undefined", "zero_vector",
                                              "non_finite_input"};
       double worst = 0;
+      std::size_t compared = 0;
       for (std::size_t i = 0; i < got.size(); ++i) {
         CAPTURE(i);
+        if (f32 && method == "EABC" && on_edge[i]) continue;
+        ++compared;
         REQUIRE(std::stoi(got[i].status) < 4);
         CHECK(names[static_cast<std::size_t>(std::stoi(got[i].status))] == want[i].status);
         if (want[i].status == "ok" || want[i].status == "toolface_undefined") {
@@ -494,8 +506,10 @@ TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what 
           CHECK(std::abs(dt) <= tol);
         }
       }
-      WARN("firmware " << (c ? "C" : "C++") << (f32 ? " float" : " double")
-                       << ": worst difference from balcal apply " << worst << " deg");
+      CHECK(compared >= got.size() / 2);
+      WARN(method << " firmware " << (c ? "C" : "C++") << (f32 ? " float" : " double")
+                  << ": worst difference from balcal apply " << worst << " deg over " << compared
+                  << " readings");
     }
   }
   std::filesystem::remove_all(dir);

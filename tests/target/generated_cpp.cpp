@@ -1,6 +1,6 @@
 /// \file generated_cpp.cpp
-/// `balcal calibrate --method LS --format cpp` compiled for the Cortex-M4F (tests/target/): its
-/// first set's matrix, double in the header, rounded to float at compile time (no double
+/// `balcal calibrate --method LS --format cpp-data` compiled for the Cortex-M4F (tests/target/):
+/// its first set's matrix, double in the header, rounded to float at compile time (no double
 /// arithmetic in the image), as a stored correction for the firmware path.
 
 #include BALCAL_TARGET_GENERATED_CPP

@@ -65,8 +65,13 @@ if(STEP STREQUAL "build")
   foreach(format IN LISTS formats)
     string(TOUPPER ${format} upper)
     set(header ${generated_dir}/calibration_${format}.h)
-    run("balcal calibrate --format ${format}" ${BALCAL} calibrate ${SAMPLE} --method LS
-        --format ${format})
+    # generated_cpp.cpp reads the constants-only header (--format cpp-data).
+    set(flag ${format})
+    if(format STREQUAL "cpp")
+      set(flag cpp-data)
+    endif()
+    run("balcal calibrate --format ${flag}" ${BALCAL} calibrate ${SAMPLE} --method LS
+        --format ${flag})
     file(WRITE ${header} "${run_output}")
     list(APPEND generated_args -DBALCAL_TARGET_GENERATED_${upper}=${header})
   endforeach()

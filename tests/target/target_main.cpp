@@ -102,7 +102,7 @@ extern "C" int firmware_main() {
   }
   bool ok = true;
 #ifdef BALCAL_TARGET_GENERATED_CPP
-  // The matrices of `balcal calibrate --format cpp`, rounded to float at compile time, on the
+  // The matrices of `balcal calibrate --format cpp-data`, rounded to float at compile time, on the
   // same readings: each must give a finite inclination.
   const auto generated = balcal::firmware::make_correction(generated_cpp_correction());
   ok = generated.has_value();
