@@ -121,8 +121,9 @@ TEST_CASE("a 10^6-row file is read and evaluated in bounded memory") {
   CHECK(b.out.find("  0.612 ") != std::string::npos);
   CHECK(b.out.find("unavailable") == std::string::npos);
   // Memory grows with the positions, not the rows: the file is 38 MB, the reader's data for it
-  // a few KiB.
-  CHECK(b.max_rss_kib - s.max_rss_kib < 8 * 1024);
+  // a few KiB, its buffers two chunks of 1 MiB and their parsed rows (docs/csv.md). Under
+  // AddressSanitizer the freed chunks stay in its quarantine: 13 MB more was measured there.
+  CHECK(b.max_rss_kib - s.max_rss_kib < (balcal::test::kAddressSanitizer ? 32 : 8) * 1024);
   // An absolute bound too, far below the file's size (AddressSanitizer's shadow memory and
   // quarantine add their own, so its bound is wider).
   CHECK(b.max_rss_kib < (balcal::test::kAddressSanitizer ? 256 : 16) * 1024);
