@@ -4,8 +4,10 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -34,9 +36,37 @@ struct DesignOptions {
   std::string format = "text";
   std::string plot;
   bool timing = false;
+  std::string temperature_range;   ///< empty: no temperature study
+  std::string single_temperature;  ///< empty: the model's reference_temperature_c
+  std::string temperature_grids = "2,3,4,5,6";
+  std::string temperature_step = "2.5";
+  std::string temperature_tolerance = "10";
 };
 
-void run_design(const DesignOptions& o) {
+/// The temperature study's options, or nullopt without --temperature-range (the other
+/// --temperature-* options then are refused: they would do nothing).
+std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptions& o,
+                                                               bool others_given) {
+  if (o.temperature_range.empty()) {
+    if (others_given) {
+      throw app::InputError("--temperature-range", 0, "",
+                            "--single-temperature, --temperature-grids, --temperature-step and "
+                            "--temperature-tolerance need --temperature-range LOW:HIGH");
+    }
+    return std::nullopt;
+  }
+  app::TemperatureStudyConfig t;
+  std::tie(t.low_c, t.high_c) = app::parse_temperature_range(o.temperature_range);
+  if (!o.single_temperature.empty())
+    t.single_c = app::parse_option_number(o.single_temperature, "--single-temperature");
+  t.grid_counts = app::parse_temperature_grid_counts(o.temperature_grids);
+  t.step_c = app::parse_option_number(o.temperature_step, "--temperature-step");
+  t.tolerance = app::parse_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
+  app::validate_temperature_study(t);
+  return t;
+}
+
+void run_design(const DesignOptions& o, bool temperature_options_given) {
   const auto format = app::parse_report_format(o.format);
   if (!format)
     throw app::InputError("--format", 0, "",
@@ -49,6 +79,8 @@ void run_design(const DesignOptions& o) {
     source = o.model_file == "-" ? "stdin" : o.model_file;
   }
   if (!o.plot.empty()) app::check_output_target(o.plot);  // before the Monte Carlo runs
+  const std::optional<app::TemperatureStudyConfig> temperature =
+      temperature_options(o, temperature_options_given);
 
   app::StudyConfig config;
   config.model = model.model;
@@ -81,7 +113,7 @@ void run_design(const DesignOptions& o) {
   config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
-  const app::DesignStudy study = app::run_design_study(config, source);
+  const app::DesignStudy study = app::run_design_study(config, source, temperature);
 
   // Everything is built before anything is printed: bad input leaves stdout empty.
   std::ostringstream text;
@@ -173,7 +205,41 @@ void add_design_command(CLI::App& app) {
       ->type_name("FILE.svg");
   cmd->add_flag("--timing", options->timing,
                 "Print the Monte Carlo's wall time and trials/s on stderr");
-  cmd->callback([options] { run_design(*options); });
+  cmd->add_option(
+         "--temperature-range", options->temperature_range,
+         "Also answer 'what do I lose without temperature compensation, and how many calibration "
+         "temperatures do I need' over LOW:HIGH, °C (e.g. 25:150), for the model's temperature "
+         "coefficients (docs/simulator.md): per method and inclination the worst σ_T (°) and "
+         "noise-free dT p-p (°) of a tool calibrated at --single-temperature only and of tables "
+         "of --temperature-grids equally spaced calibration temperatures, and the fewest "
+         "temperatures within --temperature-tolerance of the isothermal σ_T "
+         "(docs/temperature.md). With --format csv the report is this table's rows")
+      ->type_name("LOW:HIGH");
+  const auto* single = cmd->add_option("--single-temperature", options->single_temperature,
+                                       "The uncompensated tool's one calibration temperature, "
+                                       "°C (default: the model's reference_temperature_c, 25)")
+                           ->type_name("C");
+  const auto* grids =
+      cmd->add_option("--temperature-grids", options->temperature_grids,
+                      "Calibration temperature counts of the tables, 2 to 12: numbers and "
+                      "START:STOP:STEP ranges, e.g. 2:8:1; each table equally spaced over the "
+                      "range, ends included")
+          ->type_name("LIST")
+          ->capture_default_str();
+  const auto* step = cmd->add_option("--temperature-step", options->temperature_step,
+                                     "Evaluation step over the range, °C (each table's "
+                                     "midpoints are evaluated too)")
+                         ->type_name("C")
+                         ->capture_default_str();
+  const auto* tolerance =
+      cmd->add_option("--temperature-tolerance", options->temperature_tolerance,
+                      "'temps needed': the fewest calibration temperatures whose worst σ_T is "
+                      "at most (1 + PCT/100)× the isothermal σ_T, percent")
+          ->type_name("PCT")
+          ->capture_default_str();
+  cmd->callback([options, single, grids, step, tolerance] {
+    run_design(*options, single->count() + grids->count() + step->count() + tolerance->count() > 0);
+  });
 }
 
 }  // namespace balcal::cli

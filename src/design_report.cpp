@@ -14,12 +14,17 @@
 
 namespace balcal::app {
 
-DesignStudy run_design_study(const StudyConfig& config, std::string model_source) {
+DesignStudy run_design_study(const StudyConfig& config, std::string model_source,
+                             const std::optional<TemperatureStudyConfig>& temperature) {
   DesignStudy study;
   study.config = config;
   study.model_source = std::move(model_source);
+  if (temperature) validate_temperature_study(*temperature);
   study.layout = build_study_layout(config);  // validates
   study.prediction = predict_study(config, study.layout);
+  if (temperature)
+    study.temperature =
+        predict_temperature_study(config, study.layout, study.prediction, *temperature);
   if (config.trials > 0) study.monte_carlo = run_monte_carlo(config, study.layout);
   return study;
 }
@@ -108,6 +113,109 @@ void write_table(std::ostream& out, bool md, TextTable& t, std::string title) {
     write_markdown_table(out, t);
   } else {
     write_text_table(out, t);
+  }
+}
+
+// --- Temperature (design_temperature.hpp) ------------------------------------------------------
+
+/// A temperature, °C, to 6 significant digits (66.6667).
+std::string celsius(double v) { return fmt::format("{:.6g}", v); }
+
+std::string grid_text(const std::vector<double>& g) {
+  std::string t;
+  for (const double v : g) {
+    if (!t.empty()) t += ", ";
+    t += celsius(v);
+  }
+  return t;
+}
+
+std::string curve_label(const TemperatureStudy& ts, const TemperatureCurve& c) {
+  if (c.grid_count == 1) return celsius(ts.single_c) + " °C only";
+  return std::to_string(c.grid_count) + " temps";
+}
+
+std::string tolerance_text(const TemperatureStudy& ts) {
+  return format_shortest(1 + ts.config.tolerance) + "×";
+}
+
+void write_temperature_human(std::ostream& out, const DesignStudy& s, bool md) {
+  const TemperatureStudy& ts = *s.temperature;
+  const StudyConfig& c = s.config;
+  const std::vector<double>& sets = c.plan.set_inclinations_deg;
+  const std::string bullet = md ? "- " : "";
+  if (md)
+    out << "## Temperature: " << celsius(ts.config.low_c) << " to " << celsius(ts.config.high_c)
+        << " °C\n\n";
+  else
+    out << "Temperature: " << celsius(ts.config.low_c) << " to " << celsius(ts.config.high_c)
+        << " °C, degrees\n";
+  out << bullet << "Calibrated at " << celsius(ts.single_c)
+      << " °C only, against temperature tables of n equally spaced calibration temperatures "
+         "interpolated linearly in temperature:";
+  for (std::size_t k = 1; k < ts.cells.front().curves.size(); ++k) {
+    const TemperatureCurve& g = ts.cells.front().curves[k];
+    out << (k == 1 ? " " : "; ") << g.grid_count << ": " << grid_text(g.grid_c) << " °C";
+  }
+  out << "\n"
+      << bullet << "Evaluated at " << ts.temperatures_c.size() << " temperatures (every "
+      << celsius(ts.config.step_c)
+      << " °C and each table's grid points and midpoints); σ_T is the worst over them, the "
+         "thermal part exact (noise-free sessions through the core), the random part the "
+         "isothermal prediction's; dT p-p is the noise-free sweep's (docs/temperature.md)\n"
+      << bullet
+      << "isothermal: the tool calibrated at each temperature and used there; temps needed: the "
+         "fewest calibration temperatures whose σ_T is within "
+      << tolerance_text(ts) << " the isothermal σ_T at every evaluated temperature (\"> "
+      << ts.config.grid_counts.back() << "\": none of the tables)\n\n";
+
+  for (std::size_t p = 0; p < s.layout.protocol_count; ++p) {
+    const auto& ic = c.calibration_inclinations_deg[p];
+    const std::string suffix = " — " + protocol_title(ic);
+    const TemperatureCell& first = ts.cells[s.layout.cell_index(p, 0, 0)];
+
+    TextTable t = design_table();
+    t.column("method", true);
+    t.column("I (°)");
+    t.column("isothermal σ_T (°)");
+    t.column(curve_label(ts, first.curves[0]) + " σ_T (°)");
+    t.column("at (°C)");
+    for (std::size_t k = 1; k < first.curves.size(); ++k)
+      t.column(curve_label(ts, first.curves[k]) + " σ_T (°)");
+    t.column("temps needed (—)");
+
+    TextTable u = design_table();
+    u.column("method", true);
+    u.column("I (°)");
+    u.column("isothermal dT p-p (°)");
+    for (const TemperatureCurve& g : first.curves) u.column(curve_label(ts, g) + " dT p-p (°)");
+
+    for (std::size_t m = 0; m < s.layout.method_count; ++m) {
+      for (std::size_t k = 0; k < s.layout.set_count; ++k) {
+        const TemperatureCell& cell = ts.cells[s.layout.cell_index(p, m, k)];
+        std::vector<std::string> row{std::string(method_of(s, m)), inclination_text(sets[k])};
+        std::vector<std::string> row_u = row;
+        row.push_back(fixed(cell.isothermal.points[cell.isothermal.worst].sigma_T_deg));
+        row_u.push_back(fixed(cell.isothermal.points[cell.isothermal.worst_pp].dT_pp_deg));
+        for (std::size_t g = 0; g < cell.curves.size(); ++g) {
+          const TemperatureCurve& curve = cell.curves[g];
+          row.push_back(fixed(curve.points[curve.worst].sigma_T_deg));
+          if (g == 0) row.push_back(celsius(ts.temperatures_c[curve.worst]));
+          row_u.push_back(fixed(curve.points[curve.worst_pp].dT_pp_deg));
+        }
+        row.push_back(cell.temperatures_needed
+                          ? std::to_string(*cell.temperatures_needed)
+                          : "> " + std::to_string(ts.config.grid_counts.back()));
+        t.row(std::move(row));
+        u.row(std::move(row_u));
+      }
+    }
+    write_table(out, md, t,
+                "Table: worst toolface σ_T over " + celsius(ts.config.low_c) + "–" +
+                    celsius(ts.config.high_c) + " °C, degrees" + suffix);
+    write_table(out, md, u,
+                "Table: worst noise-free dT p-p over " + celsius(ts.config.low_c) + "–" +
+                    celsius(ts.config.high_c) + " °C, degrees" + suffix);
   }
 }
 
@@ -271,11 +379,60 @@ void write_human(std::ostream& out, const DesignStudy& s, bool md) {
       "|det S_g|/(‖s₁‖‖s₂‖‖s₃‖) and condition number of the noise-free readings; cond = worst "
       "group "
       "(LS: cond of the 3×N S)");
+  if (s.temperature) write_temperature_human(out, s, md);
 }
 
 // --- CSV -----------------------------------------------------------------------------------------
 
+/// With a temperature study: one row per (protocol, method, inclination, calibration over
+/// temperature) instead (docs/temperature.md).
+void write_temperature_csv(std::ostream& out, const DesignStudy& s) {
+  const TemperatureStudy& ts = *s.temperature;
+  const auto num = [](double v) { return format_shortest(v, ""); };
+  out << "protocol,method,calibration_inclination_deg,inclination_deg,calibration_temperatures,"
+         "calibration_temperatures_c,isothermal_sigma_T_deg,sigma_T_noise_deg,"
+         "isothermal_dT_pp_deg,worst_sigma_T_deg,worst_sigma_T_systematic_deg,worst_at_c,"
+         "midpoint_sigma_T_deg,midpoint_at_c,worst_dT_pp_deg,worst_dT_pp_at_c,"
+         "within_tolerance,temperatures_needed\n";
+  const std::vector<double>& sets = s.config.plan.set_inclinations_deg;
+  for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
+    const StudyCell& cell = s.layout.cells[i];
+    const TemperatureCell& tc = ts.cells[i];
+    const StudyCalibration& cal = s.layout.calibrations[cell.calibration];
+    for (const TemperatureCurve& curve : tc.curves) {
+      std::string grid;
+      for (const double v : curve.grid_c) {
+        if (!grid.empty()) grid += ';';
+        grid += num(v);
+      }
+      const TemperaturePoint& w = curve.points[curve.worst];
+      out << protocol_label(s.config.calibration_inclinations_deg[cell.protocol]) << ','
+          << method_of(s, cell.method) << ',' << num(cal.calibration_inclination_deg) << ','
+          << num(sets[cell.set]) << ',' << curve.grid_count << ',' << grid << ','
+          << num(tc.isothermal.points[tc.isothermal.worst].sigma_T_deg) << ','
+          << num(tc.noise_sigma_T_deg) << ','
+          << num(tc.isothermal.points[tc.isothermal.worst_pp].dT_pp_deg) << ','
+          << num(w.sigma_T_deg) << ',' << num(w.sigma_T_systematic_deg) << ','
+          << num(ts.temperatures_c[curve.worst]) << ',';
+      if (curve.worst_midpoint) {
+        out << num(curve.points[*curve.worst_midpoint].sigma_T_deg) << ','
+            << num(ts.temperatures_c[*curve.worst_midpoint]) << ',';
+      } else {
+        out << ",,";
+      }
+      const bool within = within_tolerance(curve, tc.isothermal, ts.config.tolerance);
+      out << num(curve.points[curve.worst_pp].dT_pp_deg) << ','
+          << num(ts.temperatures_c[curve.worst_pp]) << ',' << (within ? "yes" : "no") << ','
+          << (tc.temperatures_needed ? std::to_string(*tc.temperatures_needed) : "") << '\n';
+    }
+  }
+}
+
 void write_csv(std::ostream& out, const DesignStudy& s) {
+  if (s.temperature) {
+    write_temperature_csv(out, s);
+    return;
+  }
   const auto num = [](double v) { return format_shortest(v, ""); };
   out << "protocol,method,calibration_inclination_deg,inclination_deg,toolface_points,"
          "sigma_T_pred_deg,sigma_T_pred_systematic_deg,sigma_T_pred_noise_deg,dT_aver_pred_deg,"
@@ -346,6 +503,77 @@ void statistic_json(JsonWriter& j, const TrialStatistic& t) {
   j.key("rms_se_deg").number(t.rms_se);
   j.key("min_deg").number(t.min);
   j.key("max_deg").number(t.max);
+  j.end_object();
+}
+
+void temperature_json(JsonWriter& j, const DesignStudy& s) {
+  const TemperatureStudy& ts = *s.temperature;
+  const StudyConfig& c = s.config;
+  j.begin_object();
+  j.key("low_c").number(ts.config.low_c);
+  j.key("high_c").number(ts.config.high_c);
+  j.key("single_temperature_c").number(ts.single_c);
+  j.key("step_c").number(ts.config.step_c);
+  j.key("tolerance").number(ts.config.tolerance);
+  j.key("grid_counts").begin_array(true);
+  for (const int n : ts.config.grid_counts) j.integer(n);
+  j.end_array();
+  j.key("temperatures_c").begin_array(true);
+  for (const double t : ts.temperatures_c) j.number(t);
+  j.end_array();
+  j.key("cells").begin_array();
+  for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
+    const StudyCell& cell = s.layout.cells[i];
+    const TemperatureCell& tc = ts.cells[i];
+    j.begin_object();
+    j.key("protocol").string(protocol_label(c.calibration_inclinations_deg[cell.protocol]));
+    j.key("method").string(method_of(s, cell.method));
+    j.key("inclination_deg").number(c.plan.set_inclinations_deg[cell.set]);
+    j.key("calibration_inclination_deg").number(calibration_inclination(s, cell));
+    j.key("sigma_T_noise_deg").number(tc.noise_sigma_T_deg);
+    j.key("temperatures_needed");
+    if (tc.temperatures_needed)
+      j.integer(*tc.temperatures_needed);
+    else
+      j.null();
+    j.key("curves").begin_array();
+    std::vector<const TemperatureCurve*> curves{&tc.isothermal};
+    for (const TemperatureCurve& curve : tc.curves) curves.push_back(&curve);
+    for (const TemperatureCurve* c : curves) {
+      const TemperatureCurve& curve = *c;
+      j.begin_object();
+      j.key("kind").string(curve.grid_count == 0   ? "isothermal"
+                           : curve.grid_count == 1 ? "single"
+                                                   : "table");
+      j.key("calibration_temperatures").integer(curve.grid_count);
+      j.key("calibration_temperatures_c").begin_array(true);
+      for (const double v : curve.grid_c) j.number(v);
+      j.end_array();
+      j.key("worst_sigma_T_deg").number(curve.points[curve.worst].sigma_T_deg);
+      j.key("worst_at_c").number(ts.temperatures_c[curve.worst]);
+      j.key("midpoint_sigma_T_deg");
+      if (curve.worst_midpoint)
+        j.number(curve.points[*curve.worst_midpoint].sigma_T_deg);
+      else
+        j.null();
+      j.key("worst_dT_pp_deg").number(curve.points[curve.worst_pp].dT_pp_deg);
+      j.key("within_tolerance")
+          .boolean(within_tolerance(curve, tc.isothermal, ts.config.tolerance));
+      const auto series = [&](const char* key, double TemperaturePoint::*field) {
+        j.key(key).begin_array(true);
+        for (const TemperaturePoint& p : curve.points) j.number(p.*field);
+        j.end_array();
+      };
+      series("sigma_T_deg", &TemperaturePoint::sigma_T_deg);
+      series("sigma_T_systematic_deg", &TemperaturePoint::sigma_T_systematic_deg);
+      series("dT_pp_deg", &TemperaturePoint::dT_pp_deg);
+      series("dT_aver_deg", &TemperaturePoint::dT_aver_deg);
+      j.end_object();
+    }
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
   j.end_object();
 }
 
@@ -450,6 +678,10 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.end_object();
   }
   j.end_array();
+  if (s.temperature) {
+    j.key("temperature");
+    temperature_json(j, s);
+  }
   j.end_object();
   out << '\n';
 }
@@ -518,6 +750,33 @@ std::vector<double> parse_inclination_list(const std::string& text, const std::s
       throw InputError(option, 0, "", fmt::format("more than {} values", max_values));
   }
   return out;
+}
+
+std::pair<double, double> parse_temperature_range(const std::string& text) {
+  const std::vector<std::string_view> parts = split(text, ':');
+  if (parts.size() != 2)
+    throw InputError("--temperature-range", 0, "", "expected LOW:HIGH in degC, got '" + text + "'");
+  return {round_nano(parse_number(parts[0], "--temperature-range")),
+          round_nano(parse_number(parts[1], "--temperature-range"))};
+}
+
+std::vector<int> parse_temperature_grid_counts(const std::string& text) {
+  std::vector<int> out;
+  for (const double v : parse_inclination_list(text, "--temperature-grids")) {
+    if (!(v >= 2 && v <= max_temperature_grid_count) || v != std::floor(v)) {
+      throw InputError("--temperature-grids", 0, "",
+                       fmt::format("'{}': each count must be a whole number from 2 to {}",
+                                   format_shortest(v), max_temperature_grid_count));
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+double parse_option_number(const std::string& text, const std::string& option) {
+  return parse_number(csv::trim(text), option);
 }
 
 std::vector<std::optional<double>> parse_calibration_protocols(const std::string& text) {

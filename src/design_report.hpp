@@ -10,9 +10,11 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "design_prediction.hpp"
+#include "design_temperature.hpp"
 #include "monte_carlo.hpp"
 #include "report.hpp"
 
@@ -25,11 +27,16 @@ struct DesignStudy {
   StudyLayout layout;
   StudyPrediction prediction;
   std::optional<MonteCarloResult> monte_carlo;  ///< when config.trials > 0
+  /// With --temperature-range: σ_T and dT p-p over temperature (design_temperature.hpp).
+  std::optional<TemperatureStudy> temperature;
 };
 
 /// Validates `config`, builds the layout, predicts, and runs the Monte Carlo trials when
-/// config.trials > 0. Throws InputError.
-[[nodiscard]] DesignStudy run_design_study(const StudyConfig& config, std::string model_source);
+/// config.trials > 0; with `temperature`, also the temperature study (checked before the Monte
+/// Carlo runs). Throws InputError.
+[[nodiscard]] DesignStudy run_design_study(
+    const StudyConfig& config, std::string model_source,
+    const std::optional<TemperatureStudyConfig>& temperature = std::nullopt);
 
 /// The method with the smallest σ_T at (protocol, set): by the Monte Carlo RMS σ_T when the
 /// study has trials, else by the prediction; index into config.methods. Methods whose figure is
@@ -49,6 +56,18 @@ void write_design_report(std::ostream& out, const DesignStudy& study, ReportForm
 /// 1000 values. Range checks are validate_study()'s.
 [[nodiscard]] std::vector<double> parse_inclination_list(const std::string& text,
                                                          const std::string& option);
+
+/// Parses --temperature-range LOW:HIGH (°C). Throws InputError; range checks are
+/// validate_temperature_study()'s.
+[[nodiscard]] std::pair<double, double> parse_temperature_range(const std::string& text);
+
+/// Parses --temperature-grids: calibration temperature counts as parse_inclination_list() reads
+/// numbers and ranges ("2,3,4", "2:8:1"), each a whole number; sorted ascending. Throws
+/// InputError.
+[[nodiscard]] std::vector<int> parse_temperature_grid_counts(const std::string& text);
+
+/// Parses a number of the option `option` (e.g. --temperature-step). Throws InputError.
+[[nodiscard]] double parse_option_number(const std::string& text, const std::string& option);
 
 /// Parses --ic: comma-separated items, each "per-set" or a calibration inclination in degrees.
 /// Throws InputError.
