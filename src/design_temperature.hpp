@@ -12,10 +12,11 @@
 /// calibrate() of the noise-free session of the sensor at its grid temperature
 /// (model_at_temperature(), as design_prediction.hpp's deterministic part), and every sweep point
 /// is solved through the table, balcal::solve(table, M, t), from the noise-free reading of the
-/// sensor at t. A first-order figure (the temperature change as a change ΔM of the evaluation
-/// readings through ∂T/∂M) is 7–30 % off at the default model's 3 mg near vertical
-/// (docs/temperature.md). The random part is the cell's isothermal prediction (noise_sd_deg):
-/// σ_T(t) = sqrt(σ_T,sys(t)² + σ_T,noise²).
+/// sensor at t: the firmware's path, exact at every grid temperature. (A first-order figure, the
+/// temperature change as a change ΔM of the evaluation readings through ∂T/∂M, is within 0.9 %
+/// of σ_T for the uncompensated default model over 25–150 °C, docs/temperature.md; the error
+/// model has no linearisation of an interpolated table.) The random part is the cell's isothermal
+/// prediction (noise_sd_deg): σ_T(t) = sqrt(σ_T,sys(t)² + σ_T,noise²).
 
 #include <optional>
 #include <vector>
