@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -162,4 +163,20 @@ TEST_CASE("conflicting readings: balcal stats prints the warning, then the repor
   const auto clean = balcal::test::run_balcal("stats '" + dir + "/utf8_bom.csv'");
   CHECK(clean.exit_code == 0);
   CHECK(clean.err.empty());
+}
+
+TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, stdout empty") {
+  for (const auto& [args, option] : std::vector<std::pair<std::string, std::string>>{
+           {"--temperature-range 150:25", "--temperature-range"},
+           {"--temperature-range 25-150", "--temperature-range"},
+           {"--temperature-range 25:150 --temperature-grids 1,2", "--temperature-grids"},
+           {"--temperature-range 25:150 --temperature-step 0", "--temperature-step"},
+           {"--temperature-range 25:150 --temperature-tolerance x", "--temperature-tolerance"},
+           {"--temperature-grids 2,3", "--temperature-range"}}) {
+    const auto r = balcal::test::run_balcal("design --trials 0 " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.find(option) != std::string::npos);
+  }
 }

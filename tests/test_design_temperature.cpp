@@ -311,3 +311,90 @@ TEST_CASE("temperature: the first-order figure, and why the study does not use i
     }
   }
 }
+
+TEST_CASE("temperature: the design report's table (golden), CSV, JSON and bad input",
+          "[design_temperature][cli]") {
+  StudyConfig c;
+  c.methods = {Method::ABC, Method::EABC};
+  c.plan.set_inclinations_deg = {1, 3};
+  c.trials = 0;
+  TemperatureStudyConfig t;
+  t.grid_counts = {2, 3, 4};
+  t.step_c = 12.5;
+  const DesignStudy s = run_design_study(c, "default model (docs/simulator.md)", t);
+
+  // balcal design --trials 0 --methods ABC,EABC --inclinations 1,3 --temperature-range 25:150
+  //   --temperature-grids 2:4:1 --temperature-step 12.5, from its "Temperature:" line on.
+  std::ostringstream text;
+  write_design_report(text, s, ReportFormat::text);
+  const std::string report = text.str();
+  const std::size_t begin = report.find("Temperature: ");
+  REQUIRE(begin != std::string::npos);
+  std::ifstream golden(std::string(BALCAL_SOURCE_DIR) + "/tests/golden/design_temperature.txt");
+  REQUIRE(golden);
+  std::ostringstream g;
+  g << golden.rdbuf();
+  CHECK(report.substr(begin) == g.str());
+
+  // Without the temperature study the report has no temperature section.
+  std::ostringstream plain;
+  write_design_report(plain, run_design_study(c, "default model (docs/simulator.md)"),
+                      ReportFormat::text);
+  CHECK(plain.str() == report.substr(0, begin));
+
+  std::ostringstream csv;
+  write_design_report(csv, s, ReportFormat::csv);
+  const std::string rows = csv.str();
+  CHECK(rows.rfind("protocol,method,calibration_inclination_deg,inclination_deg,"
+                   "calibration_temperatures,calibration_temperatures_c,isothermal_sigma_T_deg,",
+                   0) == 0);
+  // One row per cell (2 methods × 2 inclinations) and calibration (25 °C only, 2, 3, 4): 16.
+  CHECK(std::count(rows.begin(), rows.end(), '\n') == 1 + 16);
+  CHECK(rows.find("per-set,EABC,1,1,4,25;66.66666666666666;108.33333333333333;150,") !=
+        std::string::npos);
+
+  std::ostringstream json;
+  write_design_report(json, s, ReportFormat::json);
+  CHECK(json.str().find("\"temperature\": {") != std::string::npos);
+  CHECK(json.str().find("\"kind\": \"isothermal\"") != std::string::npos);
+
+  const auto bad = [](TemperatureStudyConfig x, const std::string& option) {
+    try {
+      validate_temperature_study(x);
+      FAIL("no error for " << option);
+    } catch (const InputError& e) {
+      CHECK(e.file() == option);
+    }
+  };
+  TemperatureStudyConfig x;
+  x.low_c = 150;
+  x.high_c = 25;
+  bad(x, "--temperature-range");
+  x = {};
+  x.high_c = 400;
+  bad(x, "--temperature-range");
+  x = {};
+  x.single_c = -100;
+  bad(x, "--single-temperature");
+  x = {};
+  x.grid_counts = {1};
+  bad(x, "--temperature-grids");
+  x = {};
+  x.grid_counts = {13};
+  bad(x, "--temperature-grids");
+  x = {};
+  x.step_c = 0;
+  bad(x, "--temperature-step");
+  x = {};
+  x.step_c = 0.01;
+  bad(x, "--temperature-step");
+  x = {};
+  x.tolerance = -0.1;
+  bad(x, "--temperature-tolerance");
+  CHECK_THROWS_AS(parse_temperature_range("25"), InputError);
+  CHECK_THROWS_AS(parse_temperature_range("25:hot"), InputError);
+  CHECK(parse_temperature_range(" 0 : 175 ") == std::pair<double, double>{0, 175});
+  CHECK(parse_temperature_grid_counts("4,2:3:1,4") == std::vector<int>{2, 3, 4});
+  CHECK_THROWS_AS(parse_temperature_grid_counts("2.5"), InputError);
+  CHECK_THROWS_AS(parse_temperature_grid_counts("2,20"), InputError);
+}
