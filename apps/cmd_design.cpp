@@ -41,17 +41,20 @@ struct DesignOptions {
   std::string temperature_grids = "2,3,4,5,6";
   std::string temperature_step = "2.5";
   std::string temperature_tolerance = "10";
+  std::string temperature_plot;
 };
 
 /// The temperature study's options, or nullopt without --temperature-range (the other
-/// --temperature-* options then are refused: they would do nothing).
+/// --temperature-* options then are refused: they would do nothing). Checks the
+/// --temperature-plot target too.
 std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptions& o,
                                                                bool others_given) {
   if (o.temperature_range.empty()) {
     if (others_given) {
       throw app::InputError("--temperature-range", 0, "",
-                            "--single-temperature, --temperature-grids, --temperature-step and "
-                            "--temperature-tolerance need --temperature-range LOW:HIGH");
+                            "--single-temperature, --temperature-grids, --temperature-step, "
+                            "--temperature-tolerance and --temperature-plot need "
+                            "--temperature-range LOW:HIGH");
     }
     return std::nullopt;
   }
@@ -63,6 +66,11 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
   t.step_c = app::parse_option_number(o.temperature_step, "--temperature-step");
   t.tolerance = app::parse_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
   app::validate_temperature_study(t);
+  if (!o.temperature_plot.empty()) {
+    app::check_output_target(o.temperature_plot);
+    if (o.temperature_plot == o.plot)
+      throw app::InputError("--temperature-plot", 0, "", "the same file as --plot");
+  }
   return t;
 }
 
@@ -119,6 +127,7 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
   std::ostringstream text;
   app::write_design_report(text, study, *format);
   if (!o.plot.empty()) app::write_design_plot(study, o.plot);
+  if (!o.temperature_plot.empty()) app::write_temperature_plot(study, o.temperature_plot);
   app::standard_output() << text.str();
   if (o.timing && study.monte_carlo) {
     const app::MonteCarloResult& r = *study.monte_carlo;
@@ -237,8 +246,16 @@ void add_design_command(CLI::App& app) {
                       "at most (1 + PCT/100)× the isothermal σ_T, percent")
           ->type_name("PCT")
           ->capture_default_str();
-  cmd->callback([options, single, grids, step, tolerance] {
-    run_design(*options, single->count() + grids->count() + step->count() + tolerance->count() > 0);
+  const auto* temperature_plot =
+      cmd->add_option("--temperature-plot", options->temperature_plot,
+                      "Also write an SVG of σ_T (°) against the sensor temperature (°C): the "
+                      "first --methods method at the smallest --inclinations, first protocol; "
+                      "the isothermal tool, the single temperature and every table")
+          ->type_name("FILE.svg");
+  cmd->callback([options, single, grids, step, tolerance, temperature_plot] {
+    const std::size_t given = single->count() + grids->count() + step->count() +
+                              tolerance->count() + temperature_plot->count();
+    run_design(*options, given > 0);
   });
 }
 

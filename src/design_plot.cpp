@@ -227,4 +227,112 @@ void write_design_plot(const DesignStudy& study, const std::string& path) {
   write_output_file(path, render_design_plot(study));
 }
 
+std::string render_temperature_plot(const DesignStudy& study) {
+  if (!study.temperature) return {};
+  const TemperatureStudy& ts = *study.temperature;
+  const StudyConfig& c = study.config;
+  const StudyLayout& layout = study.layout;
+  const std::vector<double>& sets = c.plan.set_inclinations_deg;
+  const std::size_t set =
+      static_cast<std::size_t>(std::min_element(sets.begin(), sets.end()) - sets.begin());
+  const TemperatureCell& cell = ts.cells[layout.cell_index(0, 0, set)];
+
+  // The curves: the isothermal tool, the single temperature, then the tables.
+  std::vector<const TemperatureCurve*> curves{&cell.isothermal};
+  for (const TemperatureCurve& curve : cell.curves) curves.push_back(&curve);
+  const auto label = [&](const TemperatureCurve& curve) {
+    if (curve.grid_count == 0) return std::string("isothermal (calibrated at t)");
+    if (curve.grid_count == 1) return fmt::format("{:.6g} °C only", ts.single_c);
+    return fmt::format("table of {} temperatures", curve.grid_count);
+  };
+
+  double y_lo = std::numeric_limits<double>::infinity();
+  double y_hi = 0;
+  for (const TemperatureCurve* curve : curves) {
+    for (const TemperaturePoint& p : curve->points) {
+      if (std::isfinite(p.sigma_T_deg) && p.sigma_T_deg > 0) {
+        y_lo = std::min(y_lo, p.sigma_T_deg);
+        y_hi = std::max(y_hi, p.sigma_T_deg);
+      }
+    }
+  }
+  const bool any = y_hi > 0;
+  const LinearAxis xa = linear_axis(ts.temperatures_c.front(), ts.temperatures_c.back());
+  const LogAxis ya = any ? log_axis(y_lo, y_hi) : log_axis(1e-3, 1);
+  const double x_mid = (left + right) / 2;
+  const auto x_px = [&](double v) { return xa.map(v, left, right); };
+
+  const std::string method(method_name(c.methods[0]));
+  SvgDocument svg(width, height,
+                  "σ_T against temperature: calibrated at one temperature, or "
+                  "a temperature table of n calibration temperatures");
+  svg.add(R"(<text x="{}" y="32" text-anchor="middle" font-size="16">{}</text>)"
+          "\n",
+          px(x_mid), svg_label("σ_T against sensor temperature"));
+  svg.add(R"(<text x="{}" y="52" text-anchor="middle" font-size="12" fill="#555">{}</text>)"
+          "\n",
+          px(x_mid),
+          xml_escape(fmt::format("{} at I = {}°, {}; thermal part exact, random part isothermal",
+                                 method, format_fixed(sets[set], 3),
+                                 protocol_label(c.calibration_inclinations_deg[0]))));
+  for (const double t : ya.ticks) {
+    const double y = ya.map(t);
+    const bool decade = std::abs(std::log10(t) - std::round(std::log10(t))) < 1e-9;
+    svg.line(left, y, right, y, decade ? "#d0d0d0" : "#eeeeee");
+    svg.text(left - 6, y + 4, tick_label(t), "end");
+  }
+  for (const double t : xa.ticks) {
+    const double x = x_px(t);
+    svg.line(x, top, x, bottom, "#eeeeee");
+    svg.text(x, bottom + 18, fmt::format("{:.{}f}", t, xa.decimals), "middle");
+  }
+  svg.frame(left, top, right, bottom, "#444");
+  svg.text(x_mid, bottom + 42, "sensor temperature t (°C)", "middle");
+  const double y_mid = (top + bottom) / 2;
+  svg.text(28, y_mid, svg_label("σ_T (°), log scale"), "middle",
+           fmt::format(R"~(transform="rotate(-90 {} {})")~", px(28), px(y_mid)));
+  if (!any) {
+    svg.text(x_mid, y_mid, "no positive σ_T to plot (every error term off?)", "middle",
+             R"(fill="#a00")");
+  }
+
+  double y = top + 8;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const TemperatureCurve& curve = *curves[k];
+    const char* colour = k == 0 ? "#444444" : palette_colour(k - 1);
+    const std::string dash = k == 0 ? protocol_dash(1) : protocol_dash(0);
+    std::vector<std::pair<double, double>> points;
+    for (std::size_t q = 0; q < curve.points.size(); ++q) {
+      const double v = curve.points[q].sigma_T_deg;
+      if (std::isfinite(v) && v > 0) points.emplace_back(x_px(ts.temperatures_c[q]), ya.map(v));
+    }
+    svg.add(R"(<g class="series" data-method="{}" data-calibration-temperatures="{}">)"
+            "\n",
+            method, curve.grid_count);
+    if (!points.empty()) svg.polyline(polyline_points(points), colour, 2, dash);
+    for (const double g : curve.grid_c) {
+      const auto q = static_cast<std::size_t>(
+          std::lower_bound(ts.temperatures_c.begin(), ts.temperatures_c.end(), g - 1e-9) -
+          ts.temperatures_c.begin());
+      if (q >= curve.points.size() || !(curve.points[q].sigma_T_deg > 0)) continue;
+      svg.add(R"(<circle cx="{}" cy="{}" r="3" fill="{}"/>)"
+              "\n",
+              px(x_px(ts.temperatures_c[q])), px(ya.map(curve.points[q].sigma_T_deg)), colour);
+    }
+    svg.add("</g>\n");
+    svg.line(legend_left, y, legend_left + 28, y, colour, 2, dash);
+    svg.text(legend_left + 36, y + 4, xml_escape(label(curve)), "");
+    y += 20;
+  }
+  svg.text(legend_left, y + 10, "dots: calibration temperatures", "",
+           R"(font-size="11" fill="#555")");
+  svg.text(left, height - 20, "Model: " + xml_escape(study.model_source), "",
+           R"(font-size="11" fill="#555")");
+  return svg.finish();
+}
+
+void write_temperature_plot(const DesignStudy& study, const std::string& path) {
+  write_output_file(path, render_temperature_plot(study));
+}
+
 }  // namespace balcal::app

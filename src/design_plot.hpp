@@ -19,4 +19,14 @@ namespace balcal::app {
 /// not at all, never onto an input, a link or a device).
 void write_design_plot(const DesignStudy& study, const std::string& path);
 
+/// With a temperature study (design --temperature-range): σ_T (log) against the sensor
+/// temperature for the first method, the smallest evaluated inclination and the first protocol —
+/// the isothermal tool, the tool calibrated at the single temperature and every table, each a
+/// <g class="series"> with data-method and data-calibration-temperatures (0: isothermal), the
+/// calibration temperatures as dots. Empty without a temperature study.
+[[nodiscard]] std::string render_temperature_plot(const DesignStudy& study);
+
+/// Writes render_temperature_plot() to `path` as write_design_plot() does.
+void write_temperature_plot(const DesignStudy& study, const std::string& path);
+
 }  // namespace balcal::app

@@ -172,7 +172,10 @@ TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, st
            {"--temperature-range 25:150 --temperature-grids 1,2", "--temperature-grids"},
            {"--temperature-range 25:150 --temperature-step 0", "--temperature-step"},
            {"--temperature-range 25:150 --temperature-tolerance x", "--temperature-tolerance"},
-           {"--temperature-grids 2,3", "--temperature-range"}}) {
+           {"--temperature-grids 2,3", "--temperature-range"},
+           {"--temperature-plot t.svg", "--temperature-range"},
+           {"--temperature-range 25:150 --plot same.svg --temperature-plot same.svg",
+            "--temperature-plot"}}) {
     const auto r = balcal::test::run_balcal("design --trials 0 " + args);
     INFO(args << ": " << r.err);
     CHECK(r.exit_code == 2);

@@ -15,6 +15,7 @@
 #include "balcal/balcal.hpp"
 #include "balcal/error_model.hpp"
 #include "dataset.hpp"
+#include "design_plot.hpp"
 #include "design_prediction.hpp"
 #include "design_report.hpp"
 #include "design_temperature.hpp"
@@ -352,6 +353,17 @@ TEST_CASE("temperature: the design report's table (golden), CSV, JSON and bad in
   CHECK(std::count(rows.begin(), rows.end(), '\n') == 1 + 16);
   CHECK(rows.find("per-set,EABC,1,1,4,25;66.66666666666666;108.33333333333333;150,") !=
         std::string::npos);
+
+  // The figure: one series per curve (isothermal, 25 °C only, 2, 3, 4), the grids' dots.
+  const std::string svg = render_temperature_plot(s);
+  CHECK(svg.rfind("<?xml", 0) == 0);
+  std::size_t series = 0;
+  for (std::size_t at = svg.find("<g class=\"series\""); at != std::string::npos;
+       at = svg.find("<g class=\"series\"", at + 1))
+    ++series;
+  CHECK(series == 5);
+  CHECK(svg.find("data-method=\"ABC\" data-calibration-temperatures=\"4\"") != std::string::npos);
+  CHECK(render_temperature_plot(run_design_study(c, "default model")).empty());
 
   std::ostringstream json;
   write_design_report(json, s, ReportFormat::json);
