@@ -88,6 +88,33 @@ LogAxis log_axis(double lo, double hi) {
 
 std::string tick_label(double v) { return fmt::format("{:g}", v); }
 
+/// The grid, ticks, frame and axis labels of a plot of σ_T (log scale) against `xa`; a note in
+/// the middle when there is nothing to plot (`any` false).
+void draw_axes(SvgDocument& svg, const LinearAxis& xa, const LogAxis& ya, std::string_view x_label,
+               bool any) {
+  const double x_mid = (left + right) / 2;
+  for (const double t : ya.ticks) {
+    const double y = ya.map(t);
+    const bool decade = std::abs(std::log10(t) - std::round(std::log10(t))) < 1e-9;
+    svg.line(left, y, right, y, decade ? "#d0d0d0" : "#eeeeee");
+    svg.text(left - 6, y + 4, tick_label(t), "end");
+  }
+  for (const double t : xa.ticks) {
+    const double x = xa.map(t, left, right);
+    svg.line(x, top, x, bottom, "#eeeeee");
+    svg.text(x, bottom + 18, fmt::format("{:.{}f}", t, xa.decimals), "middle");
+  }
+  svg.frame(left, top, right, bottom, "#444");
+  svg.text(x_mid, bottom + 42, xml_escape(x_label), "middle");
+  const double y_mid = (top + bottom) / 2;
+  svg.text(28, y_mid, svg_label("σ_T (°), log scale"), "middle",
+           fmt::format(R"~(transform="rotate(-90 {} {})")~", px(28), px(y_mid)));
+  if (!any) {
+    svg.text(x_mid, y_mid, "no positive σ_T to plot (every error term off?)", "middle",
+             R"(fill="#a00")");
+  }
+}
+
 }  // namespace
 
 std::string render_design_plot(const DesignStudy& study) {
@@ -139,27 +166,7 @@ std::string render_design_plot(const DesignStudy& study) {
           "\n",
           px(x_mid), xml_escape(subtitle));
 
-  // Grid, ticks, frame.
-  for (const double t : ya.ticks) {
-    const double y = ya.map(t);
-    const bool decade = std::abs(std::log10(t) - std::round(std::log10(t))) < 1e-9;
-    svg.line(left, y, right, y, decade ? "#d0d0d0" : "#eeeeee");
-    svg.text(left - 6, y + 4, tick_label(t), "end");
-  }
-  for (const double t : xa.ticks) {
-    const double x = x_px(t);
-    svg.line(x, top, x, bottom, "#eeeeee");
-    svg.text(x, bottom + 18, fmt::format("{:.{}f}", t, xa.decimals), "middle");
-  }
-  svg.frame(left, top, right, bottom, "#444");
-  svg.text(x_mid, bottom + 42, "inclination I (°)", "middle");
-  const double y_mid = (top + bottom) / 2;
-  svg.text(28, y_mid, svg_label("σ_T (°), log scale"), "middle",
-           fmt::format(R"~(transform="rotate(-90 {} {})")~", px(28), px(y_mid)));
-  if (!any) {
-    svg.text(x_mid, y_mid, "no positive σ_T to plot (every error term off?)", "middle",
-             R"(fill="#a00")");
-  }
+  draw_axes(svg, xa, ya, "inclination I (°)", any);
 
   // Series.
   for (std::size_t p = 0; p < layout.protocol_count; ++p) {
@@ -275,26 +282,7 @@ std::string render_temperature_plot(const DesignStudy& study) {
           xml_escape(fmt::format("{} at I = {}°, {}; thermal part exact, random part isothermal",
                                  method, format_fixed(sets[set], 3),
                                  protocol_label(c.calibration_inclinations_deg[0]))));
-  for (const double t : ya.ticks) {
-    const double y = ya.map(t);
-    const bool decade = std::abs(std::log10(t) - std::round(std::log10(t))) < 1e-9;
-    svg.line(left, y, right, y, decade ? "#d0d0d0" : "#eeeeee");
-    svg.text(left - 6, y + 4, tick_label(t), "end");
-  }
-  for (const double t : xa.ticks) {
-    const double x = x_px(t);
-    svg.line(x, top, x, bottom, "#eeeeee");
-    svg.text(x, bottom + 18, fmt::format("{:.{}f}", t, xa.decimals), "middle");
-  }
-  svg.frame(left, top, right, bottom, "#444");
-  svg.text(x_mid, bottom + 42, "sensor temperature t (°C)", "middle");
-  const double y_mid = (top + bottom) / 2;
-  svg.text(28, y_mid, svg_label("σ_T (°), log scale"), "middle",
-           fmt::format(R"~(transform="rotate(-90 {} {})")~", px(28), px(y_mid)));
-  if (!any) {
-    svg.text(x_mid, y_mid, "no positive σ_T to plot (every error term off?)", "middle",
-             R"(fill="#a00")");
-  }
+  draw_axes(svg, xa, ya, "sensor temperature t (°C)", any);
 
   double y = top + 8;
   for (std::size_t k = 0; k < curves.size(); ++k) {

@@ -18,33 +18,36 @@ namespace {
 constexpr double min_temperature_c = -60;
 constexpr double max_temperature_c = 300;
 
-double round_nano(double v) { return std::round(v * 1e9) / 1e9 + 0.0; }
+/// Temperatures closer than this are one evaluation temperature, °C.
+constexpr double same_temperature_c = 1e-9;
 
 using Table = balcal::TemperatureTable<double, max_temperature_grid_count, 1>;
 
 /// The evaluation temperatures: every step of the range, its ends, and every grid's points and
-/// midpoints, rounded to 1e-9 °C, ascending, without repeats.
+/// midpoints, ascending, those within same_temperature_c of the one before left out.
 std::vector<double> evaluation_temperatures(const TemperatureStudyConfig& c) {
   std::vector<double> t;
   const double count = std::floor((c.high_c - c.low_c) / c.step_c + 1e-9);
   for (long k = 0; k <= static_cast<long>(count); ++k)
-    t.push_back(round_nano(c.low_c + static_cast<double>(k) * c.step_c));
-  t.push_back(round_nano(c.high_c));
+    t.push_back(c.low_c + static_cast<double>(k) * c.step_c);
+  t.push_back(c.high_c);
   for (const int n : c.grid_counts) {
     const std::vector<double> g = temperature_grid(c.low_c, c.high_c, n);
     for (std::size_t j = 0; j < g.size(); ++j) {
-      t.push_back(round_nano(g[j]));
-      if (j + 1 < g.size()) t.push_back(round_nano((g[j] + g[j + 1]) / 2));
+      t.push_back(g[j]);
+      if (j + 1 < g.size()) t.push_back((g[j] + g[j + 1]) / 2);
     }
   }
   std::sort(t.begin(), t.end());
-  t.erase(std::unique(t.begin(), t.end()), t.end());
+  t.erase(std::unique(t.begin(), t.end(),
+                      [](double a, double b) { return b - a <= same_temperature_c; }),
+          t.end());
   return t;
 }
 
 std::size_t index_of(const std::vector<double>& sorted, double v) {
-  return static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), round_nano(v)) -
-                                  sorted.begin());
+  return static_cast<std::size_t>(
+      std::lower_bound(sorted.begin(), sorted.end(), v - same_temperature_c) - sorted.begin());
 }
 
 }  // namespace
