@@ -242,8 +242,8 @@ void add_design_command(CLI::App& app) {
                          ->capture_default_str();
   const auto* tolerance =
       cmd->add_option("--temperature-tolerance", options->temperature_tolerance,
-                      "'temps needed': the fewest calibration temperatures whose worst σ_T is "
-                      "at most (1 + PCT/100)× the isothermal σ_T, percent")
+                      "'temps needed': the fewest calibration temperatures whose σ_T is at most "
+                      "(1 + PCT/100)× the isothermal σ_T at every evaluated temperature, percent")
           ->type_name("PCT")
           ->capture_default_str();
   const auto* temperature_plot =
