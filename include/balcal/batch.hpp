@@ -627,21 +627,20 @@ BALCAL_DETAIL_BATCH_INLINE Vec<S> slot_table(const std::array<S, 4>& q) noexcept
 }
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE SlotIndex slot_of(const Vec<S>& ux, const Vec<S>& uy) noexcept {
+  // Two blends on the sign bits (a blend selects by a lane's sign bit): the index of slot sx,
+  // then that index with sy's bit set where u_y is negative. Fewer instructions than shifting
+  // the sign bits into an index.
   if constexpr (std::is_same_v<S, double>) {
-    // The sign bits sit in the upper 32-bit half of each lane: 2·sx + 4·sy there, copied to the
-    // lower half, plus (0, 1).
-    const __m256i x = _mm256_castpd_si256(ux);
-    const __m256i y = _mm256_castpd_si256(uy);
-    const __m256i s2 =
-        _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(x, 30), _mm256_set1_epi32(2)),
-                        _mm256_and_si256(_mm256_srli_epi32(y, 29), _mm256_set1_epi32(4)));
-    return _mm256_or_si256(_mm256_shuffle_epi32(s2, 0xF5),
-                           _mm256_setr_epi32(0, 1, 0, 1, 0, 1, 0, 1));
+    const __m256d low =
+        _mm256_blendv_pd(_mm256_castsi256_pd(_mm256_set1_epi64x(0x0000000100000000)),
+                         _mm256_castsi256_pd(_mm256_set1_epi64x(0x0000000300000002)), ux);
+    const __m256d high = _mm256_or_pd(low, _mm256_castsi256_pd(_mm256_set1_epi32(4)));
+    return _mm256_castpd_si256(_mm256_blendv_pd(low, high, uy));
   } else {
-    const __m256i x = _mm256_castps_si256(ux);
-    const __m256i y = _mm256_castps_si256(uy);
-    return _mm256_or_si256(_mm256_srli_epi32(x, 31),
-                           _mm256_and_si256(_mm256_srli_epi32(y, 30), _mm256_set1_epi32(2)));
+    const __m256 low = _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_set1_epi32(0)),
+                                        _mm256_castsi256_ps(_mm256_set1_epi32(1)), ux);
+    const __m256 high = _mm256_or_ps(low, _mm256_castsi256_ps(_mm256_set1_epi32(2)));
+    return _mm256_castps_si256(_mm256_blendv_ps(low, high, uy));
   }
 }
 template <class S>
@@ -908,9 +907,11 @@ struct Params {
   /// that rounding relative to |u|, κ = ‖|C̄|·|C̄⁻¹|‖_∞ (infinite: every lane to the scalar path).
   S quadrant_margin2 = 0;
   /// Quadrant rules with lane lookups: a lane is on the fast path when min(u_x², u_y²) >
-  /// edge_margin2·|u|²: max(quadrant_margin2, Limits::k_regular) for the sector rule (clear of
-  /// the edges, and the toolface of u defined), Limits::k_regular for the blend (continuous
-  /// across the edges).
+  /// edge_margin2·|G|², G the lane's corrected vector (C_q·M, or the blend of two). That is
+  /// min(u_x², u_y²) > m·|u|² with m = max(quadrant_margin2, Limits::k_regular) for the sector
+  /// rule (clear of the edges, and the toolface of u defined), m = Limits::k_regular for the
+  /// blend (continuous across the edges), weighed against |G|² through |u|² ≤ β·|G|²
+  /// (make_params()): edge_margin2 = m·β. |G|² is computed anyway, so u_z is not needed.
   S edge_margin2 = 0;
   /// Blend rule: ½/tan(half-width) (Correction's ν = ½ − |tan δ|·slope).
   S blend_slope = 0;
@@ -950,8 +951,29 @@ inline Params<S> make_params(const Correction<S>* c) noexcept {
     const S margin = S(16) * std::numeric_limits<S>::epsilon() * kappa;
     p.quadrant_margin2 =
         std::isfinite(margin) ? margin * margin : std::numeric_limits<S>::infinity();
-    p.edge_margin2 = p.mode == Mode::blend ? Limits<S>::k_regular
-                                           : std::max(p.quadrant_margin2, Limits<S>::k_regular);
+    // β bounds |u|²/|G|² for every matrix C_ν = (1 − ν)·C_q + ν·C_n a lane can get (ν = 0:
+    // the sector rule): u = C̄·C_ν⁻¹·G = [I + (C_ν − C̄)·C̄⁻¹]⁻¹·G, and ‖(C_ν − C̄)·C̄⁻¹‖ ≤ ρ =
+    // max_q ‖(C_q − C̄)·C̄⁻¹‖_F by convexity, so |u| ≤ |G|/(1 − ρ). `reach` bounds |c̄_ij·m_j|/|G|
+    // (|M| ≤ ‖C̄⁻¹‖·|G|/(1 − ρ)), so that u cannot overflow while |G|² ≤ Limits::n2_max.
+    const Matrix3<S> mean_inv = c->matrix().inverse();
+    S rho = 0;
+    S kappa_q = 0;
+    for (int g = 0; g < p.groups; ++g) {
+      const Matrix3<S>& cq = c->group_matrix(g);
+      rho = std::max(rho, ((cq - c->matrix()) * mean_inv).norm());
+      kappa_q =
+          std::max(kappa_q, (cq.cwiseAbs() * cq.inverse().cwiseAbs()).rowwise().sum().maxCoeff());
+    }
+    // The rounding of G (relative, as for quadrant_margin2), on top.
+    const S grow = (S(1) + S(64) * std::numeric_limits<S>::epsilon() * kappa_q) / (S(1) - rho);
+    const S beta = grow * grow;
+    const S reach = c->matrix().cwiseAbs().maxCoeff() * mean_inv.norm() * grow;
+    const S reach_max = std::is_same_v<S, double> ? S(0x1p+400) : S(0x1p+50f);
+    const S m = p.mode == Mode::blend ? Limits<S>::k_regular
+                                      : std::max(p.quadrant_margin2, Limits<S>::k_regular);
+    p.edge_margin2 = rho < S(1) && std::isfinite(m * beta) && reach < reach_max
+                         ? m * beta
+                         : std::numeric_limits<S>::infinity();
   }
   return p;
 }
@@ -1022,6 +1044,9 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   const V mz = load(z);
   V gx, gy, gz;
   auto extra = Mask<S>(true);
+  constexpr bool lookups = (mode == Mode::quadrant || mode == Mode::blend) && lane_lookup;
+  // Quadrant rules with lane lookups: min(u_x², u_y²), times |G|²/|G_scaled|² for the blend.
+  [[maybe_unused]] V clear2;
   if constexpr (mode == Mode::none) {
     gx = mx;
     gy = my;
@@ -1033,29 +1058,26 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
     gy = my;
     gz = mz;
     extra = Mask<S>(false);
-  } else if constexpr ((mode == Mode::quadrant || mode == Mode::blend) && lane_lookup) {
-    // Each lane's quadrant matrix by lane lookups (gv[0]: the slot tables), one product.
-    V ux, uy, uz;
-    mat_vec<S>(cv, mx, my, mz, ux, uy, uz);
-    const V ux2 = ux * ux;
-    const V uy2 = uy * uy;
-    const V un2 = fmadd<S>(uz, uz, ux2 + uy2);
-    // Clear of the axes: min(u_x², u_y²) > edge_margin2·|u|². It implies the toolface of u is
-    // defined (Correction::weights_of() uses the groups) and, for the sector rule, that the signs
-    // are Correction::sector_of()'s; NaN, zero or overflowing u fail it too.
-    extra = vmin<S>(ux2, uy2) > V(p.edge_margin2) * un2;
+  } else if constexpr (lookups) {
+    // Each lane's quadrant matrix by lane lookups (gv[0]: the slot tables), one product. Only
+    // u_x and u_y of u = matrix()·M are needed: the edge test below weighs them against |G|².
+    const V ux = fmadd<S>(cv[0], mx, fmadd<S>(cv[1], my, cv[2] * mz));
+    const V uy = fmadd<S>(cv[3], mx, fmadd<S>(cv[4], my, cv[5] * mz));
     const SlotIndex slot = slot_of<S>(ux, uy);
     std::array<V, 9> own;
     for (std::size_t k = 0; k < 9; ++k) own[k] = lookup<S>(gv[0][k], slot);
     mat_vec<S>(own, mx, my, mz, gx, gy, gz);
-    if constexpr (mode == Mode::blend) {
+    if constexpr (mode == Mode::quadrant) {
+      clear2 = vmin<S>(ux * ux, uy * uy);
+    } else {
       // The neighbour across the nearer edge and ν = max(0, ½ − slope·lo/hi), lo/hi = |tan δ|
       // (Correction::weights_of()). The attitude does not depend on |G|, so G is solved scaled
       // by hi: hi·G = (hi − w)·G_own + w·G_nb, w = max(0, ½·hi − slope·lo): no division.
       const V ax = vabs<S>(ux);
       const V ay = vabs<S>(uy);
+      // The operands' order makes a NaN in either reach lo·hi (a NaN lane returns the second).
       const V lo = vmin<S>(ax, ay);
-      const V hi = vmax<S>(ax, ay);
+      const V hi = vmax<S>(ay, ax);
       const SlotIndex across = neighbour_slot<S>(slot, ay < ax);
       std::array<V, 9> nb;
       for (std::size_t k = 0; k < 9; ++k) nb[k] = lookup<S>(gv[0][k], across);
@@ -1066,6 +1088,9 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
       gx = fmadd<S>(w, nx, keep * gx);
       gy = fmadd<S>(w, ny, keep * gy);
       gz = fmadd<S>(w, nz, keep * gz);
+      // hi·G is tested: min(u_x², u_y²)·hi² = (lo·hi)².
+      const V lohi = lo * hi;
+      clear2 = lohi * lohi;
     }
   } else if constexpr (mode == Mode::quadrant || mode == Mode::blend) {
     // The quadrant of u = matrix()·M from the signs of u_x, u_y (Correction::sector_of()), as
@@ -1141,6 +1166,14 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   }
   const V h2 = fmadd<S>(gy, gy, gx * gx);
   const V n2 = fmadd<S>(gz, gz, h2);
+  if constexpr (lookups) {
+    // Clear of the axes: min(u_x², u_y²) > edge_margin2·|G|². It implies the toolface of u is
+    // defined (Correction::weights_of() uses the groups) and, for the sector rule, that the signs
+    // are Correction::sector_of()'s. A NaN or infinite M fails it through |G|²; a finite M whose
+    // u overflows while G stays in the fast path's range cannot occur (make_params()), and the
+    // blend's lo·hi carries a NaN of u.
+    extra = clear2 > V(p.edge_margin2) * n2;
+  }
   const auto regular = mand<S>(regular_mask<S>(h2, n2), extra);
   V inc_v, tf_v;
   solve_core<S>(gx, gy, gz, h2, inc_v, tf_v);
