@@ -144,8 +144,20 @@ class LogHeader {
 void parse_row(std::string_view line, long line_no, const Layout& layout, const std::string& source,
                std::vector<std::string_view>& fields, std::array<double, 3>& v,
                std::vector<std::string_view>& kept, double& temperature_c) {
-  split(line, fields);
   const std::vector<std::string>& names = layout.names;
+  // The usual row, numbers only and nothing kept: one pass (the general path below words errors).
+  if (std::array<double, 8> all;
+      layout.keep.empty() && names.size() <= all.size() &&
+      csv::parse_plain_fields(line, std::span(all.data(), names.size()))) {
+    temperature_c = layout.temperature == std::string::npos
+                        ? std::numeric_limits<double>::quiet_NaN()
+                        : all[layout.temperature];
+    if (!(temperature_c < csv::min_temperature_c || temperature_c > csv::max_temperature_c)) {
+      for (std::size_t r = 0; r < 3; ++r) v[r] = all[layout.required[r]];
+      return;
+    }
+  }
+  split(line, fields);
   if (fields.size() != names.size()) {
     const std::string column = fields.size() < names.size() ? names[fields.size()] : "";
     throw InputError(source, line_no, column,

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <system_error>
 
 #include "input_error.hpp"
@@ -19,17 +20,17 @@ namespace {
 
 [[nodiscard]] bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
 
-/// The whole of `s` as a plain decimal, [-]digits[.digits] without an exponent, when its digits
-/// as an integer w are at most 2⁵³ and it has at most 19 digits: then w and 10^decimals are
-/// exact doubles and w / 10^decimals, one IEEE division, is the correctly rounded value, the
+/// A plain decimal at the start of [p, end): [-]digits[.digits] without an exponent, when its
+/// digits as an integer w are at most 2⁵³ and it has at most 19 digits: then w and 10^decimals
+/// are exact doubles and w / 10^decimals, one IEEE division, is the correctly rounded value, the
 /// one std::from_chars gives (Clinger's fast path; leading zeros count as digits, so that w
-/// cannot overflow). False for anything else (the caller then asks std::from_chars).
-[[nodiscard]] bool parse_plain_decimal(std::string_view s, double& value) noexcept {
+/// cannot overflow). Returns the end of the number, or null for anything else (the caller then
+/// asks std::from_chars).
+[[nodiscard]] const char* plain_decimal(const char* p, const char* const end,
+                                        double& value) noexcept {
   static constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-  const char* p = s.data();
-  const char* const end = p + s.size();
   const bool negative = p != end && *p == '-';
   if (negative) ++p;
   std::uint64_t w = 0;
@@ -44,10 +45,16 @@ namespace {
     decimals = static_cast<int>(p - point);
     digits += decimals;
   }
-  if (digits == 0 || digits > 19 || p != end || w > (std::uint64_t{1} << 53)) return false;
+  if (digits == 0 || digits > 19 || w > (std::uint64_t{1} << 53)) return nullptr;
   const double magnitude = static_cast<double>(w) / kPow10[static_cast<std::size_t>(decimals)];
   value = negative ? -magnitude : magnitude;
-  return true;
+  return p;
+}
+
+/// The whole of `s` as a plain decimal (plain_decimal()).
+[[nodiscard]] bool parse_plain_decimal(std::string_view s, double& value) noexcept {
+  const char* const end = s.data() + s.size();
+  return plain_decimal(s.data(), end, value) == end;
 }
 
 }  // namespace
@@ -82,6 +89,20 @@ void split(std::string_view line, std::vector<std::string_view>& out) {
   for (; i < n; ++i)
     if (begin[i] == ',') cut(begin + i);
   out.push_back(trim(std::string_view(field, static_cast<std::size_t>(begin + n - field))));
+}
+
+bool parse_plain_fields(std::string_view line, std::span<double> out) noexcept {
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    p = plain_decimal(p, end, out[k]);
+    if (p == nullptr) return false;
+    if (k + 1 < out.size()) {
+      if (p == end || *p != ',') return false;
+      ++p;
+    }
+  }
+  return p == end;
 }
 
 std::string quote(std::string_view s) {

@@ -5,6 +5,7 @@
 /// tabs; numbers are parsed locale-independently; text quoted in messages is shortened and its
 /// control bytes escaped.
 
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,12 @@ enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
 /// Parses the whole of a trimmed field as a double, locale-independently (std::from_chars).
 /// One leading '+' is accepted; "nan"/"inf"/"infinity" parse but are reported non-finite.
 [[nodiscard]] NumberStatus parse_number(std::string_view s, double& value) noexcept;
+
+/// The fast path of a data line whose fields are all numbers: true when `line` is exactly
+/// out.size() comma-separated plain decimals ([-]digits[.digits], no spaces, no exponent, at
+/// most 19 digits), then out holds them, each the value parse_number() gives. False for any
+/// other line (the reader then splits and parses it field by field, which also words the error).
+[[nodiscard]] bool parse_plain_fields(std::string_view line, std::span<double> out) noexcept;
 
 /// The message for a field that did not parse (docs/csv.md), empty for NumberStatus::ok.
 [[nodiscard]] std::string number_error(NumberStatus status, std::string_view field);

@@ -180,6 +180,27 @@ struct Header {
 /// (indexed as kRequired; −0 stored as +0). Throws InputError naming line `line_no`.
 void parse_row(std::string_view line, long line_no, const Header& header, const std::string& source,
                std::vector<std::string_view>& fields, std::array<double, kValues>& v) {
+  // The usual row, numbers only: one pass, then the range checks (a row that fails one takes the
+  // general path below, which words the error).
+  if (std::array<double, 12> all;
+      header.names.size() <= all.size() &&
+      csv::parse_plain_fields(line, std::span(all.data(), header.names.size()))) {
+    v[kTemp] = std::numeric_limits<double>::quiet_NaN();
+    bool plausible = true;
+    for (std::size_t i = 0; i < header.names.size(); ++i) {
+      if (header.role[i] < 0) continue;
+      const auto r = static_cast<std::size_t>(header.role[i]);
+      double x = all[i];
+      if (x == 0) x = 0;  // −0 → +0: equal keys must hash equally (temperature_c as parsed)
+      if (r == kTemp) {
+        x = all[i];
+        plausible = plausible && x >= csv::min_temperature_c && x <= csv::max_temperature_c;
+      }
+      if (r == kIncl) plausible = plausible && x >= 0 && x <= 180;
+      v[r] = x;
+    }
+    if (plausible) return;
+  }
   split(line, fields);
   const std::vector<std::string>& header_names = header.names;
   if (fields.size() != header_names.size()) {
