@@ -50,27 +50,15 @@ struct CalibrationFileRun {
 std::optional<CalibrationFileRun> temperature_calibration_file(
     const CalibrateOptions& o, app::Method method, const app::CalibrationFileInfo& info,
     std::vector<app::TurntableData>& plain) {
-  const std::vector<std::string> files =
-      o.data.files.empty() ? std::vector<std::string>{sample_data_path()} : o.data.files;
-  if (std::find(files.begin(), files.end(), "-") != files.end()) return std::nullopt;
   const double tolerance = o.temperature_tolerance_c;
-  std::vector<app::TurntableData> parts;
-  for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f, tolerance));
-  std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance);
-  if (groups.empty()) plain = std::move(parts);
+  std::vector<app::TemperatureGroup> groups =
+      read_temperature_groups(o.data, tolerance, plain, "temperature grid");
   if (groups.size() < 2) return std::nullopt;
-  std::cerr << fmt::format(
-      "balcal: note: temperature grid of {} temperatures (positions grouped within {} °C): {}\n",
-      groups.size(), app::format_shortest(tolerance), app::describe_temperature_grid(groups));
-  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
-  std::vector<app::TemperatureEvaluation> evaluations;
+  const std::vector<app::TemperatureEvaluation> evaluations =
+      evaluate_by_temperature(o.data, {method}, std::move(groups), load_tc_source(o.data));
   std::vector<std::string> warnings;
-  for (app::TemperatureGroup& g : groups) {
-    const app::Dataset dataset = build_checked_dataset(std::move(g.parts), o.data);
-    app::Evaluation e = evaluate_loaded(o.data, {method}, dataset, tc_source);
-    warnings.insert(warnings.end(), e.warnings.begin(), e.warnings.end());
-    evaluations.push_back({g.temperature_c, std::move(e)});
-  }
+  for (const app::TemperatureEvaluation& t : evaluations)
+    warnings.insert(warnings.end(), t.evaluation.warnings.begin(), t.evaluation.warnings.end());
   return CalibrationFileRun{app::make_calibration_file(evaluations, method, info, tolerance),
                             warnings};
 }
@@ -111,10 +99,7 @@ void emit(const CalibrateOptions& o, const std::string& text) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  if (o.temperature_tolerance_c < 0.1) {
-    throw app::InputError("--temperature-tolerance", 0, "",
-                          "at least 0.1 °C (the grid temperatures are rounded to 0.1 °C)");
-  }
+  check_temperature_tolerance(o.temperature_tolerance_c);
   if (!o.output.empty() && o.format.empty()) {
     std::ostringstream text;
     app::write_calibration_file(text, calibration_file_of(o).file);
@@ -204,11 +189,8 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--serial", options->serial,
                   "Tool or sensor serial number, stored in the calibration file");
-  add_nonnegative_option(*cmd, "--temperature-tolerance", options->temperature_tolerance_c,
-                         "degrees C",
-                         "With -o or --format cpp|c and a temperature_c column: positions whose "
-                         "mean temperatures lie more than this apart are calibrated at different "
-                         "temperatures (docs/calibration-file.md); at least 0.1");
+  add_temperature_tolerance_option(*cmd, options->temperature_tolerance_c,
+                                   "calibrated apart (with -o or --format cpp|c)");
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_calibrate(*options); });
 }

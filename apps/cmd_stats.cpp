@@ -6,6 +6,7 @@
 #include "calibration_file.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 #include "output_file.hpp"
 #include "plot_svg.hpp"
@@ -24,7 +25,46 @@ struct StatsOptions {
   std::string plot_dir;
   std::string unit = std::string(app::default_reading_unit);
   std::string interpolation = "linear";
+  double temperature_tolerance_c = app::default_temperature_tolerance_c;
+  std::string temperature;  ///< --temperature, °C; empty: not given
 };
+
+/// The session of `stats --cal tool.json` as StoredSessions: per soak temperature when its files
+/// hold several, or when the calibration has a temperature grid (then each part is headed by its
+/// temperature: the group's, or `temperature_c` for a session without the column); else one
+/// part without temperature, read as every session is.
+std::vector<app::StoredSession> stored_session(const StatsOptions& o, const DataOptions& data,
+                                               const app::CalibrationFile& file,
+                                               std::optional<double> temperature_c) {
+  std::vector<app::TurntableData> plain;
+  std::vector<app::TemperatureGroup> groups =
+      read_temperature_groups(data, o.temperature_tolerance_c, plain, "session");
+  const bool grid = !file.temperature_grid_c.empty();
+  std::vector<app::StoredSession> session;
+  if (groups.size() >= 2 || (grid && !groups.empty())) {
+    for (app::TemperatureGroup& g : groups) {
+      session.push_back(
+          {build_checked_dataset(std::move(g.parts), data),
+           app::SessionTemperature{g.temperature_c, g.min_temperature_c, g.max_temperature_c}});
+    }
+    return session;
+  }
+  app::Dataset dataset =
+      plain.empty() ? load_dataset(data) : build_checked_dataset(std::move(plain), data);
+  std::optional<app::SessionTemperature> heading;
+  if (grid && temperature_c) heading = {*temperature_c, *temperature_c, *temperature_c};
+  session.push_back({std::move(dataset), heading});
+  return session;
+}
+
+/// --temperature as a number of °C (docs/csv.md's range); nullopt when not given.
+std::optional<double> parse_temperature_option(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  double t = 0;
+  if (std::string e = app::csv::temperature_error(text, t); !e.empty())
+    throw app::InputError("--temperature", 0, "", e);
+  return t;
+}
 
 /// `stats SESSION.csv --cal tool.json`: the stored calibration on this session, held out.
 void run_stored(const StatsOptions& o, app::ReportFormat format) {
@@ -35,14 +75,15 @@ void run_stored(const StatsOptions& o, app::ReportFormat format) {
     throw app::InputError("--interpolation", 0, "",
                           "expected 'linear' or 'nearest', got '" + o.interpolation + "'");
   }
+  const std::optional<double> temperature_c = parse_temperature_option(o.temperature);
   const app::CalibrationFile file = app::read_calibration_file(o.data.cal_file);
   app::require_unit(file, o.data.cal_file, o.unit);
   DataOptions data = o.data;
   data.cal_file.clear();
-  const app::Dataset session = load_dataset(data);
-  const app::StoredEvaluation evaluation =
-      app::evaluate_stored(session, file, o.data.cal_file, use,
-                           parse_cal_inclination(o.data.cal_inclination), o.data.set_tolerance_deg);
+  const std::vector<app::StoredSession> session = stored_session(o, data, file, temperature_c);
+  const app::StoredEvaluation evaluation = app::evaluate_stored(
+      session, file, o.data.cal_file, use, parse_cal_inclination(o.data.cal_inclination),
+      o.data.set_tolerance_deg, temperature_c);
   std::ostringstream text;
   app::write_stored_report(text, evaluation, format);
   std::cout << text.str() << std::flush;
@@ -70,18 +111,43 @@ void run_stats(const StatsOptions& o) {
     throw app::InputError("--format", 0, "",
                           "unknown format '" + o.format + "' (text, md, csv, json)");
   }
+  check_temperature_tolerance(o.temperature_tolerance_c);
   app::ReportOptions report;
   report.format = *format;
   if (!o.data.cal_file.empty() && app::looks_like_calibration_file(o.data.cal_file)) {
     run_stored(o, *format);
     return;
   }
+  if (!o.temperature.empty()) {
+    throw app::InputError("--temperature", 0, "",
+                          "only with --cal tool.json of a calibration with a temperature grid");
+  }
   if (!o.baseline.empty()) {
     report.baseline = app::parse_method(o.baseline);
     if (!report.baseline)
       throw app::InputError("--baseline", 0, "", "unknown method '" + o.baseline + "'");
   }
-  const app::Evaluation evaluation = load_and_evaluate(o.data, parse_methods(o.methods));
+  const std::vector<app::Method> methods = parse_methods(o.methods);
+  (void)parse_cal_inclination(o.data.cal_inclination);  // a bad option fails before any read
+  std::vector<app::TurntableData> plain;
+  std::vector<app::TemperatureGroup> groups =
+      read_temperature_groups(o.data, o.temperature_tolerance_c, plain, "data");
+  if (groups.size() >= 2) {
+    // Several soak temperatures: each evaluated apart, the tables per temperature.
+    const std::vector<app::TemperatureEvaluation> by_temperature =
+        evaluate_by_temperature(o.data, methods, std::move(groups), load_tc_source(o.data));
+    for (const app::TemperatureEvaluation& t : by_temperature)
+      require_each_method_runs(t.evaluation);
+    std::ostringstream text;
+    app::write_stats_report(text, by_temperature, report);
+    if (!o.plot_dir.empty()) app::write_plots(by_temperature, o.plot_dir, o.data.set_tolerance_deg);
+    app::standard_output() << text.str();
+    return;
+  }
+  const app::Dataset dataset =
+      plain.empty() ? load_dataset(o.data) : build_checked_dataset(std::move(plain), o.data);
+  const app::Evaluation evaluation =
+      evaluate_loaded(o.data, methods, dataset, load_tc_source(o.data));
   require_each_method_runs(evaluation);
 
   // Build the whole report before printing anything: bad input leaves stdout empty.
@@ -100,9 +166,13 @@ void add_stats_command(CLI::App& app) {
       "Error tables per method and inclination set (the paper's Tables 1-3): mean, peak-to-peak "
       "and standard deviation of the inclination and toolface errors, degrees, then a comparison "
       "of the methods in percent.\n"
+      "Files whose temperature_c column holds several soak temperatures: each temperature "
+      "evaluated apart, the tables per temperature (degrees C) and inclination "
+      "(--temperature-tolerance; docs/output.md).\n"
       "With --cal tool.json (a calibration file, `balcal calibrate -o`): that stored "
       "calibration evaluated on the session instead, held out, beside the file's in-sample "
-      "figures (docs/calibration-file.md).\n"
+      "figures; a calibration with a temperature grid at each position's temperature "
+      "(docs/calibration-file.md).\n"
       "Example: balcal stats data/sample_turntable.csv --methods TC,ABC,EABC,EABC-mean --format "
       "md");
   cmd->add_option("files", options->data.files,
@@ -120,7 +190,9 @@ void add_stats_command(CLI::App& app) {
   cmd->add_option(
       "--plot", options->plot_dir,
       "Also write SVG figures into this directory: dI and dT against toolface per method "
-      "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5)");
+      "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5); over "
+      "several temperatures those per temperature and sigma_T_temperature.svg, sigma_T "
+      "(degrees) against temperature (degrees C) per method");
   add_data_options(*cmd, options->data);
   cmd->add_option("--unit", options->unit,
                   "With --cal tool.json: the unit of the session's raw readings; must equal the "
@@ -130,6 +202,12 @@ void add_stats_command(CLI::App& app) {
                   "With --cal tool.json of several sets: 'linear' (the matrices interpolated in "
                   "inclination, as apply uses them) or 'nearest' (the nearest set's)")
       ->capture_default_str();
+  add_temperature_tolerance_option(*cmd, options->temperature_tolerance_c,
+                                   "evaluated and reported apart");
+  cmd->add_option("--temperature", options->temperature,
+                  "With --cal tool.json of a calibration with a temperature grid and a session "
+                  "without a temperature_c column: the sensor temperature of every row, degrees C "
+                  "(-60 to 300)");
   cmd->callback([options] { run_stats(*options); });
 }
 

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 
 #include "csv_fields.hpp"
 #include "input_error.hpp"
+#include "report.hpp"
 #include "turntable_csv.hpp"
 
 namespace balcal::cli {
@@ -145,6 +147,51 @@ app::Evaluation load_and_evaluate(const DataOptions& options,
   const app::Dataset dataset = load_dataset(options);
   const std::optional<app::Dataset> tc_source = load_tc_source(options);
   return evaluate_loaded(options, methods, dataset, tc_source);
+}
+
+std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& options,
+                                                           double tolerance_c,
+                                                           std::vector<app::TurntableData>& plain,
+                                                           const std::string& label) {
+  const std::vector<std::string> files =
+      options.files.empty() ? std::vector<std::string>{sample_data_path()} : options.files;
+  if (std::find(files.begin(), files.end(), "-") != files.end()) return {};
+  std::vector<app::TurntableData> parts;
+  for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f, tolerance_c));
+  std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance_c);
+  if (groups.empty()) plain = std::move(parts);
+  if (groups.size() >= 2) {
+    std::cerr << fmt::format(
+        "balcal: note: {} of {} temperatures (positions grouped within {} °C): {}\n", label,
+        groups.size(), app::format_shortest(tolerance_c), app::describe_temperature_grid(groups));
+  }
+  return groups;
+}
+
+std::vector<app::TemperatureEvaluation> evaluate_by_temperature(
+    const DataOptions& options, const std::vector<app::Method>& methods,
+    std::vector<app::TemperatureGroup> groups, const std::optional<app::Dataset>& tc_source) {
+  std::vector<app::TemperatureEvaluation> evaluations;
+  for (app::TemperatureGroup& g : groups) {
+    const app::Dataset dataset = build_checked_dataset(std::move(g.parts), options);
+    evaluations.push_back({g.temperature_c, g.min_temperature_c, g.max_temperature_c,
+                           evaluate_loaded(options, methods, dataset, tc_source)});
+  }
+  return evaluations;
+}
+
+void add_temperature_tolerance_option(CLI::App& cmd, double& tolerance_c, const std::string& what) {
+  add_nonnegative_option(cmd, "--temperature-tolerance", tolerance_c, "degrees C",
+                         "With a temperature_c column: positions whose mean temperatures lie "
+                         "more than this apart belong to different soak temperatures, " +
+                             what + " (docs/calibration-file.md); degrees C, at least 0.1");
+}
+
+void check_temperature_tolerance(double tolerance_c) {
+  if (tolerance_c < 0.1) {
+    throw app::InputError("--temperature-tolerance", 0, "",
+                          "at least 0.1 °C (the grid temperatures are rounded to 0.1 °C)");
+  }
 }
 
 std::vector<app::Method> parse_methods(const std::string& text) {

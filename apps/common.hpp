@@ -14,6 +14,7 @@
 #include "dataset.hpp"
 #include "evaluate.hpp"
 #include "input_error.hpp"
+#include "temperature_groups.hpp"
 
 namespace balcal::cli {
 
@@ -75,6 +76,31 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
                                               const std::vector<app::Method>& methods,
                                               const app::Dataset& dataset,
                                               const std::optional<app::Dataset>& tc_source);
+
+/// The turntable files of `options` read apart by temperature (read_turntable_csv's
+/// split_temperature_c) and grouped by soak temperature within `tolerance_c`, °C
+/// (group_by_temperature(), docs/calibration-file.md "Calibration over temperature"); with two
+/// or more groups they are named on stderr ("balcal: note: LABEL of 2 temperatures (positions
+/// grouped within 5 °C): 25 °C (rows 25 to 25 °C), ...", `label` e.g. "temperature grid"). Empty
+/// when no file has a temperature_c column — the files as read are then left in `plain` (they
+/// read the same without the split), for build_checked_dataset() — and when a file is standard
+/// input ("-", read once by the caller: not grouped). Throws InputError.
+[[nodiscard]] std::vector<app::TemperatureGroup> read_temperature_groups(
+    const DataOptions& options, double tolerance_c, std::vector<app::TurntableData>& plain,
+    const std::string& label);
+
+/// Each group of `groups` as a data set of its own (build_checked_dataset()) with `methods` run on
+/// every set of it (evaluate_loaded()), in the groups' order. Throws InputError.
+[[nodiscard]] std::vector<app::TemperatureEvaluation> evaluate_by_temperature(
+    const DataOptions& options, const std::vector<app::Method>& methods,
+    std::vector<app::TemperatureGroup> groups, const std::optional<app::Dataset>& tc_source);
+
+/// Registers --temperature-tolerance (°C, default app::default_temperature_tolerance_c) on `cmd`;
+/// `what` says what the command does with the groups; check_temperature_tolerance() checks it.
+void add_temperature_tolerance_option(CLI::App& cmd, double& tolerance_c, const std::string& what);
+
+/// Throws InputError unless `tolerance_c` ≥ 0.1 °C (the grid temperatures are rounded to 0.1 °C).
+void check_temperature_tolerance(double tolerance_c);
 
 /// Parses a comma-separated method list ("TC,ABC,EABC"). Throws InputError on an unknown name.
 [[nodiscard]] std::vector<app::Method> parse_methods(const std::string& text);

@@ -763,8 +763,8 @@ std::unique_ptr<AppCorrectionTable> make_correction_table(const CalibrationFile&
                                                           const std::string& path) {
   if (!file.temperature_grid_c.empty()) {
     throw InputError(path, 0, "temperature_grid_c",
-                     "the calibration has a temperature axis (a temperature grid): only `balcal "
-                     "apply` uses it; this command takes a calibration without one");
+                     "the calibration has a temperature axis (a temperature grid): "
+                     "make_temperature_table() reads it");
   }
   auto table = std::make_unique<AppCorrectionTable>();
   for (std::size_t i = 0; i < file.sets.size(); ++i) add_set(*table, file.sets[i], i, path, "");

@@ -97,12 +97,6 @@ struct CalibrationFileInfo {
 [[nodiscard]] CalibrationFile make_calibration_file(const Evaluation& evaluation, Method method,
                                                     const CalibrationFileInfo& info);
 
-/// One temperature group's evaluation for make_calibration_file() over temperature.
-struct TemperatureEvaluation {
-  double temperature_c = 0;  ///< the grid temperature, °C
-  Evaluation evaluation;
-};
-
 /// The file of `method` over temperature (version 2): the sets of every group's evaluation,
 /// each with its group's temperature, and the grid. Precondition: at least two groups, in
 /// increasing temperature. Throws InputError when the method calibrated no set at some

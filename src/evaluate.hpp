@@ -82,6 +82,15 @@ struct Evaluation {
   }
 };
 
+/// The evaluation of one soak temperature's positions (a TemperatureGroup, temperature_groups.hpp):
+/// `balcal stats` reports per temperature, `balcal calibrate` files each temperature's sets.
+struct TemperatureEvaluation {
+  double temperature_c = 0;      ///< the group's temperature, °C (its rows' mean, to 0.1 °C)
+  double min_temperature_c = 0;  ///< the coldest row of the group, °C
+  double max_temperature_c = 0;  ///< the hottest row of the group, °C
+  Evaluation evaluation;
+};
+
 /// Runs every method of `options` on every set of `dataset`. A method that cannot run on a set
 /// (missing positions, singular design) is recorded as unavailable with the reason; the others
 /// still run. Throws InputError only when the dataset has no inclination set.

@@ -37,6 +37,11 @@ constexpr std::array<const char*, 3> dashes{"", "7 3", "2 2"};
 
 const char* dash(std::size_t i) { return dashes[(i / tab10_palette.size()) % dashes.size()]; }
 
+/// " at 25 °C", or "" without a temperature.
+std::string at_temperature(std::optional<double> temperature_c) {
+  return temperature_c ? fmt::format(" at {} °C", format_shortest(*temperature_c)) : "";
+}
+
 std::string set_label(double inclination_deg) {
   return fmt::format("I = {}°", format_fixed(inclination_deg, set_decimals));
 }
@@ -216,9 +221,151 @@ std::string bar_value_text(double v) {
   return format_fixed(v, decimals);  // 3 significant digits
 }
 
+// --- σ_T against temperature --------------------------------------------------------------------
+
+/// One curve: the sets of the temperatures at one inclination.
+struct TemperatureCurve {
+  double inclination_deg = 0;  ///< the first set's
+  std::vector<long> set_of;    ///< per temperature, the set index there; −1: none
+};
+
+std::vector<TemperatureCurve> temperature_curves(const std::vector<TemperatureEvaluation>& by_t,
+                                                 double set_tolerance_deg) {
+  std::vector<TemperatureCurve> curves;
+  for (std::size_t k = 0; k < by_t.size(); ++k) {
+    const std::vector<double>& sets = by_t[k].evaluation.set_inclinations_deg;
+    for (std::size_t s = 0; s < sets.size(); ++s) {
+      auto it = std::find_if(curves.begin(), curves.end(), [&](const TemperatureCurve& c) {
+        return std::abs(c.inclination_deg - sets[s]) <= set_tolerance_deg && c.set_of[k] < 0;
+      });
+      if (it == curves.end()) {
+        curves.push_back({sets[s], std::vector<long>(by_t.size(), -1)});
+        it = curves.end() - 1;
+      }
+      it->set_of[k] = static_cast<long>(s);
+    }
+  }
+  std::stable_sort(curves.begin(), curves.end(),
+                   [](const TemperatureCurve& a, const TemperatureCurve& b) {
+                     return a.inclination_deg > b.inclination_deg;
+                   });
+  return curves;
+}
+
 }  // namespace
 
-std::string render_error_plot(const Evaluation& e, std::size_t m) {
+std::string render_sigma_t_temperature_plot(const std::vector<TemperatureEvaluation>& by_t,
+                                            double set_tolerance_deg) {
+  const std::vector<Method> methods =
+      by_t.empty() ? std::vector<Method>{} : by_t.front().evaluation.methods;
+  const std::vector<TemperatureCurve> curves = temperature_curves(by_t, set_tolerance_deg);
+  std::vector<std::string> notes;
+  Range tr;
+  for (const TemperatureEvaluation& t : by_t) tr.add(t.temperature_c);
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    for (const TemperatureEvaluation& t : by_t) {
+      for (const MethodSetResult& r : t.evaluation.results) {
+        if (r.method != methods[m]) continue;
+        if (!r.available) {
+          notes.push_back(fmt::format("{} at {}{}: unavailable: {}", method_name(methods[m]),
+                                      set_label(r.set_inclination_deg),
+                                      at_temperature(t.temperature_c), reason_of(r)));
+        } else if (!std::isfinite(figure_value(r.stats, Figure::sigma_T))) {
+          notes.push_back(fmt::format("{} at {}{}: σ_T undefined (too few points)",
+                                      method_name(methods[m]), set_label(r.set_inclination_deg),
+                                      at_temperature(t.temperature_c)));
+        }
+      }
+    }
+  }
+  constexpr double panel_height = 220;
+  constexpr double panel_gap = 95;
+  constexpr double first_top = 90;
+  const double panels = static_cast<double>(std::max<std::size_t>(methods.size(), 1));
+  const double notes_top = first_top + panels * (panel_height + panel_gap) - 25;
+  const double height = notes_top + note_line * static_cast<double>(notes.size());
+  const std::string title = "σ_T: toolface error, standard deviation, against temperature";
+  const std::string source = by_t.empty() ? std::string() : by_t.front().evaluation.source;
+
+  SvgDocument svg(width, height, title);
+  svg.text(plot_left, 32, svg_label("σ_T") + xml_escape(title.substr(std::string("σ_T").size())),
+           "start", R"(font-size="18" font-weight="bold")");
+  svg.text(plot_left, 54,
+           xml_escape("degrees against °C, one panel per method, one curve per inclination set" +
+                      (source.empty() ? std::string() : " — " + source)),
+           "start", R"(font-size="12" fill="#555")");
+  LinearAxis x = tr.any ? nice_axis(tr.lo, tr.hi, 8) : nice_axis(0, 1, 8);
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const double top = first_top + static_cast<double>(m) * (panel_height + panel_gap);
+    Range yr;
+    for (const TemperatureEvaluation& t : by_t) {
+      for (const MethodSetResult& r : t.evaluation.results) {
+        if (r.method == methods[m] && r.available) yr.add(figure_value(r.stats, Figure::sigma_T));
+      }
+    }
+    const Panel p{plot_left, top, plot_right, top + panel_height, x, yr.axis(5, 0.04)};
+    svg.text(p.left, top - 10, xml_escape(std::string(method_name(methods[m]))), "start",
+             R"(font-weight="bold")");
+    for (double tick : p.x.ticks) {
+      const double px_x = p.px_x(tick);
+      svg.line(px_x, p.top, px_x, p.bottom, "#e3e3e3");
+      svg.line(px_x, p.bottom, px_x, p.bottom + 5, "#333333");
+      svg.text(px_x, p.bottom + 18, xml_escape(format_fixed(tick, p.x.decimals)), "middle",
+               R"(font-size="11")");
+    }
+    draw_y_axis(svg, p, "σ_T (°)");
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      std::vector<std::pair<double, double>> run;
+      std::vector<std::pair<double, double>> values;  // (temperature, σ_T)
+      for (std::size_t k = 0; k < by_t.size(); ++k) {
+        if (curves[c].set_of[k] < 0) continue;
+        const MethodSetResult& r =
+            by_t[k].evaluation.at(m, static_cast<std::size_t>(curves[c].set_of[k]));
+        const double v = r.available ? figure_value(r.stats, Figure::sigma_T)
+                                     : std::numeric_limits<double>::quiet_NaN();
+        if (!std::isfinite(v)) continue;
+        values.emplace_back(by_t[k].temperature_c, v);
+        run.emplace_back(p.px_x(by_t[k].temperature_c), p.px_y(v));
+      }
+      if (values.empty()) continue;
+      svg.add(
+          R"(<g class="series" data-method="{}" data-set="{}" data-set-index="{}" data-figure="sigma_T">)"
+          "\n",
+          xml_escape(method_name(methods[m])),
+          format_fixed(curves[c].inclination_deg, set_decimals), c);
+      const std::string d = stroke_dasharray(dash(c));
+      svg.polyline(polyline_points(run), palette_colour(c), 1.6,
+                   d.empty() ? std::string(R"(stroke-linejoin="round")")
+                             : R"(stroke-linejoin="round" )" + d);
+      for (std::size_t i = 0; i < run.size(); ++i) {
+        svg.add(
+            R"(<circle cx="{}" cy="{}" r="2.5" fill="{}" data-temperature="{}" data-value="{}"><title>{}, {}, {} °C: σ_T = {}°</title></circle>)"
+            "\n",
+            px(run[i].first), px(run[i].second), palette_colour(c),
+            format_shortest(values[i].first), format_shortest(values[i].second),
+            xml_escape(method_name(methods[m])), xml_escape(set_label(curves[c].inclination_deg)),
+            format_shortest(values[i].first), format_shortest(values[i].second));
+      }
+      svg.add("</g>\n");
+    }
+    draw_frame(svg, p);
+    svg.text((p.left + p.right) / 2, p.bottom + 38, "Temperature (°C)", "middle");
+  }
+  if (methods.empty()) svg.text(plot_left, first_top + 40, "no data", "start", R"(fill="#888")");
+
+  svg.text(legend_left, first_top + 4, "Inclination set", "start", R"(font-weight="bold")");
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const double y = first_top + 26 + 20 * static_cast<double>(c);
+    svg.line(legend_left, y - 4, legend_left + 26, y - 4, palette_colour(c), 2,
+             stroke_dasharray(dash(c)));
+    svg.text(legend_left + 34, y, xml_escape(set_label(curves[c].inclination_deg)));
+  }
+  draw_notes(svg, notes_top, notes);
+  return svg.finish();
+}
+
+std::string render_error_plot(const Evaluation& e, std::size_t m,
+                              std::optional<double> temperature_c) {
   std::vector<std::string> notes;
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
     const MethodSetResult& r = e.at(m, s);
@@ -232,10 +379,11 @@ std::string render_error_plot(const Evaluation& e, std::size_t m) {
   const double notes_top = top2 + panel_height + 70;
   const double height = notes_top + note_line * static_cast<double>(notes.size());
   const std::string name(method_name(e.methods[m]));
+  const std::string title =
+      name + " — attitude errors against toolface position" + at_temperature(temperature_c);
 
-  SvgDocument svg(width, height, name + " — attitude errors against toolface position");
-  svg.text(plot_left, 32, xml_escape(name + " — attitude errors against toolface position"),
-           "start", R"(font-size="18" font-weight="bold")");
+  SvgDocument svg(width, height, title);
+  svg.text(plot_left, 32, xml_escape(title), "start", R"(font-size="18" font-weight="bold")");
   svg.text(plot_left, 54,
            xml_escape(e.source.empty()
                           ? "errors in degrees, one curve per inclination set"
@@ -261,7 +409,8 @@ std::string render_error_plot(const Evaluation& e, std::size_t m) {
   return svg.finish();
 }
 
-std::string render_comparison_plot(const Evaluation& e, Figure f) {
+std::string render_comparison_plot(const Evaluation& e, Figure f,
+                                   std::optional<double> temperature_c) {
   const std::size_t sets = e.set_inclinations_deg.size();
   const std::size_t methods = e.methods.size();
   std::vector<std::string> notes;
@@ -286,14 +435,12 @@ std::string render_comparison_plot(const Evaluation& e, Figure f) {
   const double notes_top = bottom + 80;
   const double height = notes_top + note_line * static_cast<double>(notes.size());
   const std::string label(figure_label(f));
-  const std::string title =
-      fmt::format("{}: {}, by method and inclination set", label, figure_description(f));
+  const std::string rest = fmt::format(": {}, by method and inclination set{}",
+                                       figure_description(f), at_temperature(temperature_c));
 
-  SvgDocument svg(width, height, title);
-  svg.text(plot_left, 32,
-           svg_label(label) + xml_escape(fmt::format(": {}, by method and inclination set",
-                                                     figure_description(f))),
-           "start", R"(font-size="18" font-weight="bold")");
+  SvgDocument svg(width, height, label + rest);
+  svg.text(plot_left, 32, svg_label(label) + xml_escape(rest), "start",
+           R"(font-size="18" font-weight="bold")");
   svg.text(plot_left, 54, xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source),
            "start", R"(font-size="12" fill="#555")");
 
@@ -367,7 +514,10 @@ std::string render_comparison_plot(const Evaluation& e, Figure f) {
   return svg.finish();
 }
 
-std::vector<std::string> write_plots(const Evaluation& e, const std::string& directory) {
+namespace {
+
+/// The plot directory `directory`, created with its parents when missing.
+std::filesystem::path plot_directory(const std::string& directory) {
   namespace fs = std::filesystem;
   const fs::path dir(directory);
   std::error_code ec;
@@ -378,18 +528,48 @@ std::vector<std::string> write_plots(const Evaluation& e, const std::string& dir
     throw OutputError(fmt::format("{}: cannot create the plot directory: {}", directory,
                                   ec ? ec.message() : "not a directory"));
   }
-  std::vector<std::string> written;
+  return dir;
+}
+
+/// The plots of one evaluation into `dir`, their names ending in `suffix` (before ".svg").
+void write_evaluation_plots(const Evaluation& e, const std::filesystem::path& dir,
+                            std::optional<double> temperature_c,
+                            std::vector<std::string>& written) {
+  const std::string suffix =
+      temperature_c ? fmt::format("_{}C", format_shortest(*temperature_c)) : "";
   const auto write = [&](const std::string& name, const std::string& svg) {
     const std::string path = (dir / name).string();
     write_output_file(path, svg);
     written.push_back(path);
   };
   for (std::size_t m = 0; m < e.methods.size(); ++m) {
-    write(fmt::format("errors_{}.svg", method_name(e.methods[m])), render_error_plot(e, m));
+    write(fmt::format("errors_{}{}.svg", method_name(e.methods[m]), suffix),
+          render_error_plot(e, m, temperature_c));
   }
   for (Figure f : all_figures) {
-    write(fmt::format("compare_{}.svg", figure_key(f)), render_comparison_plot(e, f));
+    write(fmt::format("compare_{}{}.svg", figure_key(f), suffix),
+          render_comparison_plot(e, f, temperature_c));
   }
+}
+
+}  // namespace
+
+std::vector<std::string> write_plots(const Evaluation& e, const std::string& directory) {
+  const std::filesystem::path dir = plot_directory(directory);
+  std::vector<std::string> written;
+  write_evaluation_plots(e, dir, std::nullopt, written);
+  return written;
+}
+
+std::vector<std::string> write_plots(const std::vector<TemperatureEvaluation>& by_temperature,
+                                     const std::string& directory, double set_tolerance_deg) {
+  const std::filesystem::path dir = plot_directory(directory);
+  std::vector<std::string> written;
+  for (const TemperatureEvaluation& t : by_temperature)
+    write_evaluation_plots(t.evaluation, dir, t.temperature_c, written);
+  const std::string path = (dir / "sigma_T_temperature.svg").string();
+  write_output_file(path, render_sigma_t_temperature_plot(by_temperature, set_tolerance_deg));
+  written.push_back(path);
   return written;
 }
 

@@ -15,6 +15,7 @@
 
 #include "input_error.hpp"
 #include "shortest_text.hpp"
+#include "temperature_groups.hpp"
 #include "text_table.hpp"
 
 namespace balcal::app {
@@ -80,11 +81,16 @@ std::string calibration_note(const Evaluation& e, std::size_t m) {
   return "Calibration inclination differs between sets (see the JSON report).";
 }
 
-TextTable method_table(const Evaluation& e, std::size_t m) {
+/// " at 25 °C" in a table's title, "" without a temperature.
+std::string at_temperature(std::optional<double> temperature_c) {
+  return temperature_c ? fmt::format(" at {} °C", format_shortest(*temperature_c)) : "";
+}
+
+TextTable method_table(const Evaluation& e, std::size_t m, std::optional<double> temperature_c) {
   TextTable t;
   const std::string n = point_count_text(e, m);
-  t.title = fmt::format("Table: {} — attitude errors, degrees{}", method_name(e.methods[m]),
-                        n.empty() ? std::string() : " (" + n + ")");
+  t.title = fmt::format("Table: {}{} — attitude errors, degrees{}", method_name(e.methods[m]),
+                        at_temperature(temperature_c), n.empty() ? std::string() : " (" + n + ")");
   t.header.push_back("I (°)");
   for (Figure f : all_figures) t.header.push_back(fmt::format("{} (°)", figure_label(f)));
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
@@ -114,11 +120,12 @@ TextTable method_table(const Evaluation& e, std::size_t m) {
   return t;
 }
 
-TextTable comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
+TextTable comparison_table(const Evaluation& e, std::size_t m, std::size_t b,
+                           std::optional<double> temperature_c) {
   TextTable t;
-  t.title =
-      fmt::format("Comparison: {} as % of {} (|figure| / |{} figure| × 100)",
-                  method_name(e.methods[m]), method_name(e.methods[b]), method_name(e.methods[b]));
+  t.title = fmt::format("Comparison{}: {} as % of {} (|figure| / |{} figure| × 100)",
+                        at_temperature(temperature_c), method_name(e.methods[m]),
+                        method_name(e.methods[b]), method_name(e.methods[b]));
   t.header.push_back("I (°)");
   for (Figure f : all_figures) t.header.push_back(fmt::format("{} (%)", figure_label(f)));
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
@@ -137,35 +144,83 @@ TextTable comparison_table(const Evaluation& e, std::size_t m, std::size_t b) {
   return t;
 }
 
+void write_warnings(std::ostream& out, const std::vector<std::string>& warnings,
+                    ReportFormat format) {
+  const char* label = format == ReportFormat::md ? "**Warning:** " : "Warning: ";
+  for (const std::string& w : warnings) out << label << one_line(w) << "\n\n";
+}
+
+/// The method tables, then the comparisons, of one evaluation.
+void write_evaluation_tables(std::ostream& out, const Evaluation& e,
+                             const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
+                             ReportFormat format, std::optional<double> temperature_c) {
+  for (std::size_t m = 0; m < e.methods.size(); ++m)
+    render(out, method_table(e, m, temperature_c), format);
+  for (const auto& [m, b] : pairs) render(out, comparison_table(e, m, b, temperature_c), format);
+}
+
 void write_tables(std::ostream& out, const Evaluation& e, const ReportOptions& options) {
   const auto pairs = comparison_pairs(e, options.baseline);  // throws before anything is written
   if (!e.source.empty()) out << "Source: " << one_line(e.source) << "\n\n";
-  if (!e.warnings.empty()) {
-    const char* label = options.format == ReportFormat::md ? "**Warning:** " : "Warning: ";
-    for (const std::string& w : e.warnings) out << label << one_line(w) << "\n\n";
+  write_warnings(out, e.warnings, options.format);
+  write_evaluation_tables(out, e, pairs, options.format, std::nullopt);
+}
+
+void write_tables(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature,
+                  const ReportOptions& options) {
+  const Evaluation& first = by_temperature.front().evaluation;
+  const auto pairs = comparison_pairs(first, options.baseline);  // throws before any output
+  if (!first.source.empty()) out << "Source: " << one_line(first.source) << "\n";
+  std::string grid;
+  for (const TemperatureEvaluation& t : by_temperature) {
+    grid += (grid.empty() ? "" : ", ") +
+            describe_temperature(t.temperature_c, t.min_temperature_c, t.max_temperature_c);
   }
-  for (std::size_t m = 0; m < e.methods.size(); ++m)
-    render(out, method_table(e, m), options.format);
-  for (const auto& [m, b] : pairs) render(out, comparison_table(e, m, b), options.format);
+  out << "Temperatures: " << grid << "\n\n";
+  for (const TemperatureEvaluation& t : by_temperature)
+    write_warnings(out, t.evaluation.warnings, options.format);
+  for (const TemperatureEvaluation& t : by_temperature)
+    write_evaluation_tables(out, t.evaluation, pairs, options.format, t.temperature_c);
+}
+
+/// The CSV rows of `e`, method-major; with a temperature its field after the method's.
+void write_csv_rows(std::ostream& out, const Evaluation& e, std::size_t m,
+                    std::optional<double> temperature_c) {
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    const MethodSetResult& r = e.at(m, s);
+    out << method_name(e.methods[m]) << ',';
+    if (temperature_c) out << format_shortest(*temperature_c) << ',';
+    out << format_shortest(e.set_inclinations_deg[s]) << ',';
+    if (!r.available) {
+      out << '0' << std::string(all_figures.size(), ',') << '\n';
+      continue;
+    }
+    out << r.stats.toolface_error_deg.count;
+    for (Figure f : all_figures) out << ',' << format_shortest(figure_value(r.stats, f));
+    out << '\n';
+  }
+}
+
+void write_csv_header(std::ostream& out, bool with_temperature) {
+  out << (with_temperature ? "method,temperature_c,inclination_deg,n" : "method,inclination_deg,n");
+  for (Figure f : all_figures) out << ',' << figure_key(f);
+  out << '\n';
 }
 
 void write_csv(std::ostream& out, const Evaluation& e) {
   for (const std::string& w : e.warnings) out << "# warning: " << one_line(w) << '\n';
-  out << "method,inclination_deg,n";
-  for (Figure f : all_figures) out << ',' << figure_key(f);
-  out << '\n';
-  for (std::size_t m = 0; m < e.methods.size(); ++m) {
-    for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
-      const MethodSetResult& r = e.at(m, s);
-      out << method_name(e.methods[m]) << ',' << format_shortest(e.set_inclinations_deg[s]) << ',';
-      if (!r.available) {
-        out << '0' << std::string(all_figures.size(), ',') << '\n';
-        continue;
-      }
-      out << r.stats.toolface_error_deg.count;
-      for (Figure f : all_figures) out << ',' << format_shortest(figure_value(r.stats, f));
-      out << '\n';
-    }
+  write_csv_header(out, false);
+  for (std::size_t m = 0; m < e.methods.size(); ++m) write_csv_rows(out, e, m, std::nullopt);
+}
+
+void write_csv(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature) {
+  for (const TemperatureEvaluation& t : by_temperature) {
+    for (const std::string& w : t.evaluation.warnings) out << "# warning: " << one_line(w) << '\n';
+  }
+  write_csv_header(out, true);
+  for (std::size_t m = 0; m < by_temperature.front().evaluation.methods.size(); ++m) {
+    for (const TemperatureEvaluation& t : by_temperature)
+      write_csv_rows(out, t.evaluation, m, t.temperature_c);
   }
 }
 
@@ -180,52 +235,97 @@ void write_series_json(JsonWriter& json, const balcal::SeriesStats<double>& s) {
   json.end_object();
 }
 
+/// The results of method `m` on every set of `e`, each an object; with a temperature its
+/// temperature_c after the method.
+void write_results_json(JsonWriter& json, const Evaluation& e, std::size_t m,
+                        std::optional<double> temperature_c) {
+  for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
+    const MethodSetResult& r = e.at(m, s);
+    json.begin_object();
+    json.key("method").string(method_name(e.methods[m]));
+    if (temperature_c) json.key("temperature_c").number(*temperature_c);
+    json.key("set_index").integer(static_cast<long long>(s));
+    json.key("inclination_deg").number(e.set_inclinations_deg[s]);
+    json.key("available").boolean(r.available);
+    json.key("unavailable_reason");
+    if (r.available) {
+      json.null();
+    } else {
+      json.string(r.unavailable_reason);
+    }
+    json.key("calibration_inclination_deg").number(r.calibration_inclination_deg);
+    json.key("point_count").integer(r.stats.point_count);
+    json.key("toolface_undefined_count").integer(r.stats.toolface_undefined_count);
+    json.key("rejected_count").integer(r.stats.rejected_count);
+    json.key("dI");
+    write_series_json(json, r.stats.inclination_error_deg);
+    json.key("dT");
+    write_series_json(json, r.stats.toolface_error_deg);
+    json.key("correction");
+    if (r.available && r.correction) {
+      write_correction_json(json, *r.correction, r.calibration_inclination_deg);
+    } else {
+      json.null();
+    }
+    json.end_object();
+  }
+}
+
+void write_warnings_json(JsonWriter& json, const std::vector<std::string>& warnings) {
+  if (warnings.empty()) return;
+  json.key("warnings").begin_array();
+  for (const std::string& w : warnings) json.string(w);
+  json.end_array();
+}
+
+void write_methods_json(JsonWriter& json, const std::vector<Method>& methods) {
+  json.key("methods").begin_array(true);
+  for (Method m : methods) json.string(method_name(m));
+  json.end_array();
+}
+
 void write_json(std::ostream& out, const Evaluation& e) {
   JsonWriter json(out);
   json.begin_object();
   json.key("source").string(e.source);
-  if (!e.warnings.empty()) {
-    json.key("warnings").begin_array();
-    for (const std::string& w : e.warnings) json.string(w);
-    json.end_array();
-  }
+  write_warnings_json(json, e.warnings);
   json.key("set_inclinations_deg").begin_array(true);
   for (double i : e.set_inclinations_deg) json.number(i);
   json.end_array();
-  json.key("methods").begin_array(true);
-  for (Method m : e.methods) json.string(method_name(m));
-  json.end_array();
+  write_methods_json(json, e.methods);
   json.key("results").begin_array();
-  for (std::size_t m = 0; m < e.methods.size(); ++m) {
-    for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
-      const MethodSetResult& r = e.at(m, s);
-      json.begin_object();
-      json.key("method").string(method_name(e.methods[m]));
-      json.key("set_index").integer(static_cast<long long>(s));
-      json.key("inclination_deg").number(e.set_inclinations_deg[s]);
-      json.key("available").boolean(r.available);
-      json.key("unavailable_reason");
-      if (r.available) {
-        json.null();
-      } else {
-        json.string(r.unavailable_reason);
-      }
-      json.key("calibration_inclination_deg").number(r.calibration_inclination_deg);
-      json.key("point_count").integer(r.stats.point_count);
-      json.key("toolface_undefined_count").integer(r.stats.toolface_undefined_count);
-      json.key("rejected_count").integer(r.stats.rejected_count);
-      json.key("dI");
-      write_series_json(json, r.stats.inclination_error_deg);
-      json.key("dT");
-      write_series_json(json, r.stats.toolface_error_deg);
-      json.key("correction");
-      if (r.available && r.correction) {
-        write_correction_json(json, *r.correction, r.calibration_inclination_deg);
-      } else {
-        json.null();
-      }
-      json.end_object();
-    }
+  for (std::size_t m = 0; m < e.methods.size(); ++m) write_results_json(json, e, m, std::nullopt);
+  json.end_array();
+  json.end_object();
+  out << '\n';
+}
+
+void write_json(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature) {
+  const Evaluation& first = by_temperature.front().evaluation;
+  JsonWriter json(out);
+  json.begin_object();
+  json.key("source").string(first.source);
+  std::vector<std::string> warnings;
+  for (const TemperatureEvaluation& t : by_temperature)
+    warnings.insert(warnings.end(), t.evaluation.warnings.begin(), t.evaluation.warnings.end());
+  write_warnings_json(json, warnings);
+  json.key("temperatures").begin_array();
+  for (const TemperatureEvaluation& t : by_temperature) {
+    json.begin_object();
+    json.key("temperature_c").number(t.temperature_c);
+    json.key("min_temperature_c").number(t.min_temperature_c);
+    json.key("max_temperature_c").number(t.max_temperature_c);
+    json.key("set_inclinations_deg").begin_array(true);
+    for (double i : t.evaluation.set_inclinations_deg) json.number(i);
+    json.end_array();
+    json.end_object();
+  }
+  json.end_array();
+  write_methods_json(json, first.methods);
+  json.key("results").begin_array();
+  for (std::size_t m = 0; m < first.methods.size(); ++m) {
+    for (const TemperatureEvaluation& t : by_temperature)
+      write_results_json(json, t.evaluation, m, t.temperature_c);
   }
   json.end_array();
   json.end_object();
@@ -262,6 +362,17 @@ void write_stats_report(std::ostream& out, const Evaluation& evaluation,
     case ReportFormat::md: write_tables(out, evaluation, options); return;
     case ReportFormat::csv: write_csv(out, evaluation); return;
     case ReportFormat::json: write_json(out, evaluation); return;
+  }
+}
+
+void write_stats_report(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature,
+                        const ReportOptions& options) {
+  assert(!by_temperature.empty());
+  switch (options.format) {
+    case ReportFormat::text:
+    case ReportFormat::md: write_tables(out, by_temperature, options); return;
+    case ReportFormat::csv: write_csv(out, by_temperature); return;
+    case ReportFormat::json: write_json(out, by_temperature); return;
   }
 }
 

@@ -43,6 +43,13 @@ struct ReportOptions {
 void write_stats_report(std::ostream& out, const Evaluation& evaluation,
                         const ReportOptions& options);
 
+/// The report of an evaluation per soak temperature (docs/output.md, "Several temperatures"):
+/// the same tables as write_stats_report() for each temperature in turn, each titled with its
+/// temperature, °C; csv and json with a temperature_c field. Precondition: `by_temperature` in
+/// increasing temperature, all with the same methods. Throws InputError as write_stats_report().
+void write_stats_report(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature,
+                        const ReportOptions& options);
+
 // --- The figures of the paper's tables ----------------------------------------------------------
 
 /// The six figures of the paper's Tables 1–3, in their column order.

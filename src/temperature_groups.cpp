@@ -86,12 +86,17 @@ std::vector<TemperatureGroup> group_by_temperature(const std::vector<TurntableDa
   return groups;
 }
 
+std::string describe_temperature(double temperature_c, double min_temperature_c,
+                                 double max_temperature_c) {
+  return fmt::format("{} °C (rows {} to {} °C)", format_shortest(temperature_c),
+                     format_shortest(min_temperature_c), format_shortest(max_temperature_c));
+}
+
 std::string describe_temperature_grid(const std::vector<TemperatureGroup>& groups) {
   std::string text;
   for (const TemperatureGroup& g : groups) {
     if (!text.empty()) text += ", ";
-    text += fmt::format("{} °C (rows {} to {} °C)", format_shortest(g.temperature_c),
-                        format_shortest(g.min_temperature_c), format_shortest(g.max_temperature_c));
+    text += describe_temperature(g.temperature_c, g.min_temperature_c, g.max_temperature_c);
   }
   return text;
 }

@@ -29,6 +29,10 @@ struct TemperatureGroup {
 [[nodiscard]] std::vector<TemperatureGroup> group_by_temperature(
     const std::vector<TurntableData>& files, double tolerance_c);
 
+/// "25 °C (rows 24.9 to 25.1 °C)": one group's temperature and its rows' range for people.
+[[nodiscard]] std::string describe_temperature(double temperature_c, double min_temperature_c,
+                                               double max_temperature_c);
+
 /// "25 °C (rows 24.9 to 25.1 °C), 150 °C (rows ...)": the grid for people.
 [[nodiscard]] std::string describe_temperature_grid(const std::vector<TemperatureGroup>& groups);
 

@@ -249,15 +249,19 @@ TEST_CASE("rows of one position at different temperatures are named (check 3)") 
   const auto r1 = run_balcal("stats " + q(one));
   CHECK(r1.exit_code == 0);
   CHECK(r1.err.empty());
-  // Two sessions in one file: every position's rows span 25 to 150 °C.
+  // Two sessions in one file, read as one data set (calibrate's text output): every position's
+  // rows span 25 to 150 °C. stats keeps the temperatures apart (docs/output.md): no warning.
   const fs::path two = dir / "two.csv";
   REQUIRE(run_balcal("simulate --temperatures 25,150 --sets-deg 1.2 -o " + q(two)).exit_code == 0);
-  const auto r2 = run_balcal("stats " + q(two));
+  const auto r2 = run_balcal("calibrate " + q(two));
   CHECK(r2.exit_code == 0);
   CHECK(contains(r2.err,
                  "column 'temperature_c': the 8 rows at I = 90°, T = 0° were recorded at "
                  "25 to 150 degC (lines "));
-  CHECK(run_balcal("stats --strict " + q(two)).exit_code == 2);
+  CHECK(run_balcal("calibrate --strict " + q(two)).exit_code == 2);
+  const auto apart = run_balcal("stats --strict " + q(two));
+  CHECK(apart.exit_code == 0);
+  CHECK(!contains(apart.err, "degC apart"));
   fs::remove_all(dir);
 
   // The line named is the later of the coldest and the hottest row; a spread of 2 °C is allowed.

@@ -19,6 +19,7 @@
 #include "temperature_groups.hpp"
 #include "turntable_csv.hpp"
 
+using balcal::test::contains;
 using balcal::test::read_file;
 using balcal::test::run_balcal;
 using balcal::test::write_file;
@@ -187,9 +188,11 @@ TEST_CASE(
   r = run_balcal("apply '" + held + "' --cal '" + newer + "'");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("format version 3 is newer than this balcal"));
-  r = run_balcal("stats '" + held + "' --cal '" + tool + "'");
+  r = run_balcal("stats '" + held + "' --cal '" + tool + "' --interpolation nearest");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("the calibration has a temperature axis"));
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err, Catch::Contains("has a temperature grid: it is evaluated as its table over "
+                                    "temperature and inclination"));
   r = run_balcal("apply '" + held + "' --cal '" + tool + "' --cal-inclination 1");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("has a temperature grid"));
@@ -281,4 +284,304 @@ TEST_CASE(
                                          "column, while t.csv has one"));
   }
   CHECK(balcal::app::group_by_temperature({p}, 5.0).empty());
+}
+
+namespace {
+
+/// The header and the data lines of `csv` (no '#' line) whose `column` field is the number
+/// `value`.
+std::string rows_where(const std::string& csv, const std::string& column,
+                       const std::string& value) {
+  std::istringstream in(csv);
+  std::string line, out;
+  long at = -1;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> f = split_fields(line);
+    if (at < 0) {
+      for (std::size_t i = 0; i < f.size(); ++i)
+        if (f[i] == column) at = static_cast<long>(i);
+      REQUIRE(at >= 0);
+      out += line + '\n';
+      continue;
+    }
+    if (std::stod(f[static_cast<std::size_t>(at)]) == std::stod(value)) out += line + '\n';
+  }
+  return out;
+}
+
+/// Per row of a CSV with a header: field `key` → field `value`, for the rows whose `where`
+/// field is `equals`.
+std::vector<std::pair<std::string, std::string>> csv_pairs(const std::string& csv,
+                                                           const std::string& where,
+                                                           const std::string& equals,
+                                                           const std::string& key,
+                                                           const std::string& value) {
+  std::istringstream in(csv);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::pair<std::string, std::string>> out;
+  const auto index = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    REQUIRE(it != header.end());
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) {
+      header = split_fields(line);
+      continue;
+    }
+    const std::vector<std::string> f = split_fields(line);
+    REQUIRE(f.size() == header.size());
+    if (f[index(where)] == equals) out.emplace_back(f[index(key)], f[index(value)]);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "stats over temperature: the tables per temperature and inclination, the same figures as "
+    "each temperature's rows alone, and sigma_T against temperature",
+    "[temperature_calibration]") {
+  const auto dir = balcal::test::temp_dir("temperature_stats");
+  const std::string cal = (dir / "cal.csv").string();
+  REQUIRE(run_balcal("simulate --seed 11 --temperatures 25,150 -o '" + cal + "'").exit_code == 0);
+  const std::string methods = " --methods TC,ABC,EABC";
+
+  auto r = run_balcal("stats '" + cal + "'" + methods + " --format csv");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("balcal: note: data of 2 temperatures (positions grouped "
+                                    "within 5 °C): 25 °C (rows 25 to 25 °C), 150 °C"));
+  // Nothing averaged over temperature: no temperature-spread warning.
+  CHECK_THAT(r.err, !Catch::Contains("more than 2 degC apart"));
+  const std::string csv = r.out;
+  REQUIRE(csv.rfind("method,temperature_c,inclination_deg,n,dI_aver,dI_pp,dT_aver,dT_pp,"
+                    "sigma_I,sigma_T\n",
+                    0) == 0);
+  // Each temperature's rows are the report of that temperature's rows alone, digit for digit.
+  for (const std::string t : {"25", "150"}) {
+    const std::string alone = (dir / ("alone" + t + ".csv")).string();
+    write_file(alone, rows_where(read_file(cal), "temperature_c", t));
+    const auto a = run_balcal("stats '" + alone + "'" + methods + " --format csv");
+    REQUIRE(a.exit_code == 0);
+    std::string expected;
+    std::istringstream in(a.out);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line)) {
+      const auto comma = line.find(',');
+      expected += line.substr(0, comma) + "," + t + line.substr(comma) + '\n';
+    }
+    std::string got;
+    std::istringstream all(csv);
+    std::getline(all, line);
+    while (std::getline(all, line))
+      if (split_fields(line)[1] == t) got += line + '\n';
+    CHECK(got == expected);
+    CHECK(std::count(got.begin(), got.end(), '\n') == 15);  // 3 methods x 5 sets
+  }
+  // The figures measured: EABC's sigma_T at 5.004 deg, 25 and 150 degC.
+  const auto eabc = csv_pairs(csv, "method", "EABC", "temperature_c", "sigma_T");
+  REQUIRE(eabc.size() == 10);
+  const double sigma25 = std::stod(eabc.front().second);
+  const double sigma150 = std::stod(eabc[5].second);
+  CHECK(eabc[5].first == "150");
+  WARN("EABC sigma_T at 5.004 deg, per temperature: " << sigma25 << " deg at 25 degC, " << sigma150
+                                                      << " deg at 150 degC");
+  CHECK(sigma25 == Approx(0.01293).margin(1e-5));
+
+  // Text: every table headed by its temperature, the grid under the source.
+  r = run_balcal("stats '" + cal + "'" + methods);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("Temperatures: 25 °C (rows 25 to 25 °C), 150 °C (rows 150 to "
+                                    "150 °C)\n"));
+  CHECK_THAT(r.out, Catch::Contains("Table: EABC at 150 °C — attitude errors, degrees (n = 73)"));
+  CHECK_THAT(r.out, Catch::Contains("Comparison at 25 °C: ABC as % of TC"));
+  CHECK(r.out.find("Table: TC at 25 °C") < r.out.find("Table: TC at 150 °C"));
+  // JSON: the temperatures and each result's temperature_c.
+  r = run_balcal("stats '" + cal + "'" + methods + " --format json");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("\"temperatures\": ["));
+  CHECK_THAT(r.out, Catch::Contains("\"method\": \"EABC\",\n      \"temperature_c\": 150,\n"));
+  // The sets per temperature, not at the top level.
+  CHECK_THAT(r.out, Catch::Contains("\n      \"set_inclinations_deg\": [5.004, 3.006, 1.998, "
+                                    "1.206, 0.612]\n"));
+  CHECK_THAT(r.out, !Catch::Contains("\n  \"set_inclinations_deg\""));
+
+  // Plots: each temperature's, and sigma_T against temperature with the table's values.
+  const std::string plots = (dir / "plots").string();
+  r = run_balcal("stats '" + cal + "'" + methods + " --plot '" + plots + "'");
+  REQUIRE(r.exit_code == 0);
+  CHECK(std::filesystem::exists(dir / "plots" / "errors_EABC_25C.svg"));
+  CHECK(std::filesystem::exists(dir / "plots" / "compare_sigma_T_150C.svg"));
+  const std::string svg = read_file(dir / "plots" / "sigma_T_temperature.svg");
+  CHECK_THAT(svg, Catch::Contains("Temperature (°C)"));
+  CHECK_THAT(svg, Catch::Contains("σ<tspan"));  // σ_T (°) on the y axis
+  const auto series = svg.find(R"(data-method="EABC" data-set="5.004")");
+  REQUIRE(series != std::string::npos);
+  CHECK(svg.find("data-temperature=\"25\" data-value=\"" + eabc.front().second + "\"", series) !=
+        std::string::npos);
+  CHECK(svg.find("data-temperature=\"150\" data-value=\"" + eabc[5].second + "\"", series) !=
+        std::string::npos);
+
+  // One soak temperature: exactly the report of the file without its temperature column.
+  const std::string one = (dir / "alone25.csv").string();
+  const std::string bare = (dir / "bare25.csv").string();
+  write_file(bare, without_column(read_file(one), "temperature_c"));
+  for (const std::string format : {"csv", "json"}) {
+    const auto with = run_balcal("stats '" + one + "'" + methods + " --format " + format);
+    const auto without = run_balcal("stats '" + bare + "'" + methods + " --format " + format);
+    REQUIRE(with.exit_code == 0);
+    REQUIRE(without.exit_code == 0);
+    std::string expected = without.out;
+    if (format == "json") expected.replace(expected.find(bare), bare.size(), one);
+    CHECK(with.out == expected);
+    CHECK_THAT(with.err, !Catch::Contains("temperatures (positions grouped"));
+  }
+  r = run_balcal("stats '" + cal + "' --temperature-tolerance 0.01");
+  CHECK(r.exit_code == 2);
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err, Catch::Contains("--temperature-tolerance: at least 0.1 °C"));
+  r = run_balcal("stats '" + cal + "' --temperature 100");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--temperature: only with --cal tool.json"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE(
+    "stats --cal with a temperature grid: held-out sessions between the grid temperatures, "
+    "against a calibration at 25 degC only",
+    "[temperature_calibration]") {
+  const auto dir = balcal::test::temp_dir("temperature_stats_cal");
+  const auto path = [&](const std::string& name) { return (dir / name).string(); };
+  REQUIRE(
+      run_balcal("simulate --seed 11 --temperatures 25,75,125,150 -o '" + path("cal4.csv") + "'")
+          .exit_code == 0);
+  REQUIRE(
+      run_balcal("simulate --seed 11 --temperatures 25 -o '" + path("cal25.csv") + "'").exit_code ==
+      0);
+  REQUIRE(run_balcal("simulate --seed 12 --temperatures 50,100 -o '" + path("held.csv") + "'")
+              .exit_code == 0);
+  REQUIRE(run_balcal("calibrate '" + path("cal4.csv") + "' -o '" + path("tool4.json") + "'")
+              .exit_code == 0);
+  REQUIRE(run_balcal("calibrate '" + path("cal25.csv") + "' -o '" + path("tool25.json") + "'")
+              .exit_code == 0);
+  const std::string held = " '" + path("held.csv") + "'";
+
+  auto grid = run_balcal("stats" + held + " --cal '" + path("tool4.json") + "' --format csv");
+  REQUIRE(grid.exit_code == 0);
+  CHECK_THAT(grid.err, Catch::Contains("balcal: note: session of 2 temperatures"));
+  REQUIRE(grid.out.rfind("temperature_c,set_inclination_deg,points,", 0) == 0);
+  CHECK_THAT(grid.out,
+             Catch::Contains(",max_passes,clamped,temperature_below,temperature_above\n"));
+  auto one = run_balcal("stats" + held + " --cal '" + path("tool25.json") + "' --format csv");
+  REQUIRE(one.exit_code == 0);
+  REQUIRE(one.out.rfind("temperature_c,set_inclination_deg,points,", 0) == 0);
+  for (const std::string t : {"50", "100"}) {
+    const auto g =
+        csv_pairs(grid.out, "temperature_c", t, "set_inclination_deg", "held_out_std_dt_deg");
+    const auto u =
+        csv_pairs(one.out, "temperature_c", t, "set_inclination_deg", "held_out_std_dt_deg");
+    REQUIRE(g.size() == 5);
+    REQUIRE(u.size() == 5);
+    for (std::size_t s = 0; s < g.size(); ++s) {
+      CHECK(g[s].first == u[s].first);
+      const double compensated = std::stod(g[s].second);
+      const double uncompensated = std::stod(u[s].second);
+      WARN("held out at " << t << " degC, I = " << g[s].first << " deg: EABC sigma_T "
+                          << compensated << " deg with the 25/75/125/150 degC grid, "
+                          << uncompensated << " deg calibrated at 25 degC only");
+      // Between the grid points in temperature and inclination the grid keeps sigma_T within
+      // a tenth of the one-temperature calibration's (measured: 1/12 to 1/33).
+      CHECK(compensated < 0.1 * uncompensated);
+    }
+    // The readings lie inside the grid's temperatures.
+    for (const auto& [below, above] :
+         csv_pairs(grid.out, "temperature_c", t, "temperature_below", "temperature_above")) {
+      CHECK(below == "0");
+      CHECK(above == "0");
+    }
+  }
+  // The figures measured at 100 degC, 5.004 and 0.612 deg.
+  const auto g100 =
+      csv_pairs(grid.out, "temperature_c", "100", "set_inclination_deg", "held_out_std_dt_deg");
+  const auto u100 =
+      csv_pairs(one.out, "temperature_c", "100", "set_inclination_deg", "held_out_std_dt_deg");
+  CHECK(std::stod(g100.front().second) == Approx(0.0278).margin(1e-4));
+  CHECK(std::stod(u100.front().second) == Approx(0.9079).margin(1e-4));
+  CHECK(std::stod(g100.back().second) == Approx(0.2030).margin(1e-4));
+  CHECK(std::stod(u100.back().second) == Approx(6.7034).margin(1e-4));
+
+  // Text: a table per session temperature.
+  auto r = run_balcal("stats" + held + " --cal '" + path("tool4.json") + "'");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("(EABC, rule sector, unit V, 20 sets, temperature grid 25, "
+                                    "75, 125, 150 °C) on "));
+  CHECK_THAT(r.out, Catch::Contains("Held out at 50 °C (rows 50 to 50 °C):\n\n| set I (°) |"));
+  CHECK_THAT(r.out, Catch::Contains("Held out at 100 °C (rows 100 to 100 °C):"));
+
+  // Hotter than the grid: clamped to 150 degC and said so; at a grid temperature the in-sample
+  // figures are the file's at that temperature.
+  REQUIRE(
+      run_balcal("simulate --seed 12 --temperatures 175 -o '" + path("hot.csv") + "'").exit_code ==
+      0);
+  r = run_balcal("stats '" + path("hot.csv") + "' --cal '" + path("tool4.json") + "' --format csv");
+  REQUIRE(r.exit_code == 0);
+  long points = 0;
+  for (const auto& [n, above] :
+       csv_pairs(r.out, "temperature_c", "175", "points", "temperature_above")) {
+    CHECK(n == above);
+    points += std::stol(n);
+  }
+  CHECK(points == 365);
+  r = run_balcal("stats '" + path("hot.csv") + "' --cal '" + path("tool4.json") + "'");
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("365 readings above 150 °C (the calibration's hottest "
+                                    "temperature) used its matrices (clamped)."));
+  r = run_balcal("stats '" + path("cal4.csv") + "' --cal '" + path("tool4.json") +
+                 "' --format csv");
+  REQUIRE(r.exit_code == 0);
+  const auto in_sample =
+      csv_pairs(r.out, "temperature_c", "75", "held_out_std_dt_deg", "in_sample_std_dt_deg");
+  const auto per_temperature =
+      run_balcal("stats '" + path("cal4.csv") + "' --methods EABC --format csv");
+  REQUIRE(per_temperature.exit_code == 0);
+  const auto eabc75 =
+      csv_pairs(per_temperature.out, "temperature_c", "75", "inclination_deg", "sigma_T");
+  REQUIRE(in_sample.size() == 5);
+  REQUIRE(eabc75.size() == 5);
+  for (std::size_t s = 0; s < in_sample.size(); ++s) {
+    // The file's 75 degC sets, as stats computes them per temperature; the table (interpolated
+    // at each reading's solved inclination) within 1 % of them on the same rows.
+    CHECK(in_sample[s].second == eabc75[s].second);
+    CHECK(std::stod(in_sample[s].first) == Approx(std::stod(in_sample[s].second)).epsilon(0.01));
+  }
+
+  // A session without the column: --temperature C, the same figures as the column's.
+  REQUIRE(run_balcal("simulate --seed 12 --temperatures 100 -o '" + path("held100.csv") + "'")
+              .exit_code == 0);
+  write_file(path("bare100.csv"), without_column(read_file(path("held100.csv")), "temperature_c"));
+  const auto with = run_balcal("stats '" + path("held100.csv") + "' --cal '" + path("tool4.json") +
+                               "' --format csv");
+  const auto without = run_balcal("stats '" + path("bare100.csv") + "' --cal '" +
+                                  path("tool4.json") + "' --format csv --temperature 100");
+  REQUIRE(with.exit_code == 0);
+  REQUIRE(without.exit_code == 0);
+  CHECK(with.out == without.out);
+  r = run_balcal("stats '" + path("bare100.csv") + "' --cal '" + path("tool4.json") + "'");
+  CHECK(r.exit_code == 2);
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err, Catch::Contains("bare100.csv:1: column 'temperature_c': the calibration has "
+                                    "a temperature axis and the session no temperature_c column"));
+  r = run_balcal("stats '" + path("held100.csv") + "' --cal '" + path("tool4.json") +
+                 "' --temperature 100");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("has a temperature_c column"));
+  r = run_balcal("stats '" + path("bare100.csv") + "' --cal '" + path("tool25.json") +
+                 "' --temperature 100");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("the calibration has no temperature axis"));
+  std::filesystem::remove_all(dir);
 }
