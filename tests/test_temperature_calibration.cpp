@@ -494,7 +494,7 @@ TEST_CASE(
                           << compensated << " deg with the 25/75/125/150 degC grid, "
                           << uncompensated << " deg calibrated at 25 degC only");
       // Between the grid points in temperature and inclination the grid keeps sigma_T within
-      // a tenth of the one-temperature calibration's (measured: 1/12 to 1/33).
+      // a tenth of the one-temperature calibration's (measured: 1/10 to 1/33).
       CHECK(compensated < 0.1 * uncompensated);
     }
     // The readings lie inside the grid's temperatures.
