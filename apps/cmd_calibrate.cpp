@@ -118,13 +118,6 @@ void run_calibrate(const CalibrateOptions& o) {
                             "expected 'double' or 'float', got '" + o.scalar + "'");
     }
     const CalibrationFileRun run = calibration_file_of(o);
-    if (!run.file.temperature_grid_c.empty()) {
-      throw app::InputError(
-          o.data.files.empty() ? sample_data_path() : o.data.files.front(), 0, "temperature_c",
-          "the data holds several soak temperatures: the firmware header of a calibration over "
-          "temperature is not written yet; write the calibration file (-o tool.json, "
-          "docs/calibration-file.md) or calibrate one temperature's file");
-    }
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);
     app::write_firmware_header(text, run.file,
@@ -170,7 +163,9 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--format", options->format,
                   "Output format: text, json (docs/output.md); cpp or c: the whole table with its "
                   "applier as a self-contained C++17 or C99 header for firmware "
-                  "(docs/calibration-file.md); cpp-data: the matrices only as C++ constants. "
+                  "(docs/calibration-file.md; data of several soak temperatures: the grid, "
+                  "solve(m, temperature_c) with the temperature in degrees C); cpp-data: the "
+                  "matrices only as C++ constants. "
                   "Default: text on stdout; with -o and no --format, the calibration file");
   cmd->add_option("--scalar", options->scalar,
                   "cpp and c: the scalar of the firmware header, double or float")

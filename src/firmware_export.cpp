@@ -13,6 +13,8 @@
 #include <numbers>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -23,9 +25,10 @@ namespace balcal::app {
 
 namespace {
 
-/// The applier, with @TOKENS@ replaced: @T@ scalar type, @P@ identifier prefix, @L@ linkage,
-/// @ATAN2@ @HYPOT@ @FABS@ @ISFINITE@ the math functions, @G@ matrices per set, @HALF@ ½.
-constexpr std::string_view kApplier = R"(
+/// The applier, in pieces, with @TOKENS@ replaced: @T@ scalar type, @P@ identifier prefix, @L@
+/// linkage, @ATAN2@ @HYPOT@ @FABS@ @ISFINITE@ the math functions, @G@ matrices per set, @HALF@ ½.
+/// The attitude of a vector and the matrix product.
+constexpr std::string_view kApplierVector = R"(
 /* Attitude of a corrected vector G (balcal::solve_attitude_deg). */
 @L@ void @P@solve_vector(const @T@ g[3], @T@* inclination_deg, @T@* toolface_deg, int* status) {
   @T@ h, n, t;
@@ -61,7 +64,23 @@ constexpr std::string_view kApplier = R"(
   for (r = 0; r < 3; ++r) out[r] = c[r][0] * m[0] + c[r][1] * m[1] + c[r][2] * m[2];
 }
 
-/* The matrices at an inclination (balcal::CorrectionTable::at): each group matrix interpolated
+)";
+
+/// The mean of the group matrices c (least squares: c[0]) into `mean`, the end of both
+/// correction_at's.
+constexpr std::string_view kApplierMean = R"(  for (r = 0; r < 3; ++r) {
+    for (k = 0; k < 3; ++k) {
+      @T@ sum = 0;
+      for (g = 0; g < @G@; ++g) sum += c[g][r][k];
+      mean[r][k] = @P@RULE == @P@RULE_LEAST_SQUARES ? c[0][r][k] : sum / (@T@)@G@;
+    }
+  }
+  return range;
+})";
+
+/// The matrices of a table over inclination at an inclination.
+constexpr std::string_view kApplierInclination =
+    R"(/* The matrices at an inclination (balcal::CorrectionTable::at): each group matrix interpolated
    linearly between the neighbouring sets, the end set's outside the table; and their mean. */
 @L@ int @P@correction_at(@T@ inclination_deg, @T@ c[@G@][3][3], @T@ mean[3][3]) {
   int j = 0, range = @P@RANGE_INSIDE, g, r, k;
@@ -89,16 +108,11 @@ constexpr std::string_view kApplier = R"(
       }
     }
   }
-  for (r = 0; r < 3; ++r) {
-    for (k = 0; k < 3; ++k) {
-      @T@ sum = 0;
-      for (g = 0; g < @G@; ++g) sum += c[g][r][k];
-      mean[r][k] = @P@RULE == @P@RULE_LEAST_SQUARES ? c[0][r][k] : sum / (@T@)@G@;
-    }
-  }
-  return range;
-}
+@MEAN@
+)";
 
+/// Sector selection and the rule's G = C·M.
+constexpr std::string_view kApplierRule = R"(
 /* Whether the toolface of u is defined (balcal::detail::toolface_defined): on u scaled by its
    largest component, squared, without hypot. */
 @L@ int @P@toolface_defined(const @T@ u[3]) {
@@ -175,7 +189,11 @@ constexpr std::string_view kApplier = R"(
   for (r = 0; r < 3; ++r) out[r] = out[r] + nu * (other[r] - out[r]);
 }
 
-/* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
+)";
+
+/// balcal::solve(CorrectionTable, M) up to its passes (kApplierPasses).
+constexpr std::string_view kApplierSolve =
+    R"(/* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
    the middle of the table, then re-interpolated at the last inclination until two passes agree
    within STEP_TOLERANCE_DEG or MAX_PASSES are made. m: the raw reading (x, y, z) in UNIT. */
 @L@ @P@attitude @P@solve(const @T@ m[3]) {
@@ -190,8 +208,12 @@ constexpr std::string_view kApplier = R"(
   out.range = @P@RANGE_INSIDE;
   out.passes = 0;
   out.converged = 0;
-  for (p = 1; p <= @P@MAX_PASSES; ++p) {
-    range = @P@correction_at(at, c, mean);
+)";
+
+/// The passes of both solves: @CORRECTION_AT@ the call of correction_at at inclination `at`,
+/// @INDEPENDENT@ whether the matrices do not depend on the inclination.
+constexpr std::string_view kApplierPasses = R"(  for (p = 1; p <= @P@MAX_PASSES; ++p) {
+    range = @CORRECTION_AT@;
     @P@apply(c, mean, m, v);
     @P@solve_vector(v, &inclination, &toolface, &status);
     out.toolface_deg = toolface;
@@ -205,12 +227,119 @@ constexpr std::string_view kApplier = R"(
     }
     step = p == 1 ? 0 : @FABS@(inclination - out.inclination_deg);
     out.inclination_deg = inclination;
-    out.converged = @P@SET_COUNT <= 1 || (p > 1 && step <= @P@STEP_TOLERANCE_DEG);
+    out.converged = @INDEPENDENT@ || (p > 1 && step <= @P@STEP_TOLERANCE_DEG);
     if (out.converged) return out;
     at = inclination;
   }
   return out;
 }
+)";
+
+/// Over temperature (balcal::TemperatureTable): the matrices of one temperature's row at an
+/// inclination, then interpolated in temperature between the neighbouring rows.
+constexpr std::string_view kApplierTemperature =
+    R"(/* The matrices of temperature row `row` at an inclination (balcal::CorrectionTable::at): each
+   group matrix interpolated linearly between the row's neighbouring sets, the end set's outside
+   them. */
+@L@ int @P@row_correction_at(int row, @T@ inclination_deg, @T@ c[@G@][3][3]) {
+  const int n = @P@set_counts[row];
+  int j = 0, range = @P@RANGE_INSIDE, g, r, k;
+  @T@ w = 0;
+  if (!(inclination_deg >= @P@inclinations_deg[row][0])) {
+    range = (n == 1 && inclination_deg == @P@inclinations_deg[row][0]) ? @P@RANGE_INSIDE
+                                                                       : @P@RANGE_CLAMPED_BELOW;
+  } else if (inclination_deg >= @P@inclinations_deg[row][n - 1]) {
+    j = n - 1;
+    range = inclination_deg == @P@inclinations_deg[row][j] ? @P@RANGE_INSIDE
+                                                           : @P@RANGE_CLAMPED_ABOVE;
+  } else {
+    while (@P@inclinations_deg[row][j + 1] <= inclination_deg) ++j;
+    w = (inclination_deg - @P@inclinations_deg[row][j]) /
+        (@P@inclinations_deg[row][j + 1] - @P@inclinations_deg[row][j]);
+  }
+  for (g = 0; g < @G@; ++g) {
+    for (r = 0; r < 3; ++r) {
+      for (k = 0; k < 3; ++k) {
+        if (w == 0) {
+          c[g][r][k] = @P@matrices[row][j][g][r][k];
+        } else {
+          c[g][r][k] =
+              @P@matrices[row][j][g][r][k] * (1 - w) + @P@matrices[row][j + 1][g][r][k] * w;
+        }
+      }
+    }
+  }
+  return range;
+}
+
+/* Where a temperature lies (balcal::TemperatureTable::locate): the rows T_lower <= t < T_lower+1
+   and w = (t - T_lower) / (T_lower+1 - T_lower); the end row with w = 0 outside the grid.
+   Precondition: t finite. */
+@L@ int @P@locate_temperature(@T@ temperature_c, int* lower, @T@* weight) {
+  int j = 0;
+  *lower = 0;
+  *weight = 0;
+  if (temperature_c < @P@temperatures_c[0]) return @P@TEMPERATURE_CLAMPED_BELOW;
+  if (temperature_c >= @P@temperatures_c[@P@TEMPERATURE_COUNT - 1]) {
+    *lower = @P@TEMPERATURE_COUNT - 1;
+    return temperature_c > @P@temperatures_c[@P@TEMPERATURE_COUNT - 1]
+               ? @P@TEMPERATURE_CLAMPED_ABOVE : @P@TEMPERATURE_INSIDE;
+  }
+  while (@P@temperatures_c[j + 1] <= temperature_c) ++j;
+  *lower = j;
+  *weight = (temperature_c - @P@temperatures_c[j]) /
+            (@P@temperatures_c[j + 1] - @P@temperatures_c[j]);
+  return @P@TEMPERATURE_INSIDE;
+}
+
+/* The matrices at (temperature, inclination) (balcal::TemperatureTable::at): the lower row's at
+   the inclination, with weight > 0 blended linearly with the next row's; and their mean. */
+@L@ int @P@correction_at(int lower, @T@ weight, @T@ inclination_deg, @T@ c[@G@][3][3],
+                         @T@ mean[3][3]) {
+  @T@ b[@G@][3][3];
+  int range = @P@row_correction_at(lower, inclination_deg, c), range_b, g, r, k;
+  if (weight != 0) {
+    range_b = @P@row_correction_at(lower + 1, inclination_deg, b);
+    for (g = 0; g < @G@; ++g) {
+      for (r = 0; r < 3; ++r) {
+        for (k = 0; k < 3; ++k) c[g][r][k] = c[g][r][k] * (1 - weight) + b[g][r][k] * weight;
+      }
+    }
+    if (range == @P@RANGE_INSIDE) range = range_b;
+  }
+@MEAN@
+)";
+
+/// balcal::solve(TemperatureTable, M, t) up to its passes (kApplierPasses).
+constexpr std::string_view kApplierTemperatureSolve =
+    R"(/* Reading and temperature to attitude (balcal::solve(TemperatureTable, M, t)): the temperature
+   located once (clamped to the grid, temperature_range says so), then the passes of the table
+   over inclination with the matrices at that temperature, from START_INCLINATION_DEG, until two
+   passes agree within STEP_TOLERANCE_DEG or MAX_PASSES are made. m: the raw reading (x, y, z)
+   in UNIT; temperature_c: the sensor temperature, degrees C. */
+@L@ @P@attitude @P@solve(const @T@ m[3], @T@ temperature_c) {
+  @P@attitude out;
+  @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step, weight;
+  @T@ at = @P@START_INCLINATION_DEG;
+  int p, status, range, lower;
+  out.inclination_deg = 0;
+  out.toolface_deg = 0;
+  out.status = @P@STATUS_ZERO_VECTOR;
+  out.range = @P@RANGE_INSIDE;
+  out.passes = 0;
+  out.converged = 0;
+  out.temperature_used_c = temperature_c;
+  if (!@ISFINITE@(temperature_c)) {
+    out.inclination_deg = (@T@)NAN;
+    out.toolface_deg = (@T@)NAN;
+    out.status = @P@STATUS_NON_FINITE_INPUT;
+    out.range = @P@RANGE_EMPTY;
+    out.temperature_range = @P@TEMPERATURE_NON_FINITE;
+    return out;
+  }
+  out.temperature_range = @P@locate_temperature(temperature_c, &lower, &weight);
+  if (out.temperature_range != @P@TEMPERATURE_INSIDE)
+    out.temperature_used_c = @P@temperatures_c[lower];
 )";
 
 void replace_all(std::string& s, std::string_view from, std::string_view to) {
@@ -280,6 +409,17 @@ std::string ascii(std::string_view s) {
 
 }  // namespace
 
+namespace {
+
+/// The calibrations of one temperature (or of the file without a grid), in increasing
+/// inclination.
+struct FirmwareRow {
+  double temperature_c = 0;
+  std::vector<std::pair<double, const balcal::Correction<double>*>> sets;
+};
+
+}  // namespace
+
 void write_firmware_header(std::ostream& out, const CalibrationFile& file,
                            FirmwareLanguage language, FirmwareScalar scalar,
                            std::string_view name) {
@@ -287,8 +427,25 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     throw InputError("--name", 0, "", fmt::format("'{}' is not a C identifier", name));
   const bool c = language == FirmwareLanguage::c;
   const bool f32 = scalar == FirmwareScalar::f32;
-  const std::unique_ptr<AppCorrectionTable> table = make_correction_table(file, "calibration");
-  const balcal::Correction<double>& first = table->correction(0);
+  const bool over_temperature = !file.temperature_grid_c.empty();
+  std::unique_ptr<AppCorrectionTable> table;
+  std::unique_ptr<AppTemperatureTable> temperature_table;
+  std::vector<FirmwareRow> rows;
+  const auto row_of = [](const AppCorrectionTable& t, double temperature_c) {
+    FirmwareRow row{temperature_c, {}};
+    for (int k = 0; k < t.size(); ++k)
+      row.sets.emplace_back(t.inclination_deg(k), &t.correction(k));
+    return row;
+  };
+  if (over_temperature) {
+    temperature_table = make_temperature_table(file, "calibration");
+    for (int k = 0; k < temperature_table->size(); ++k)
+      rows.push_back(row_of(temperature_table->row(k), temperature_table->temperature_c(k)));
+  } else {
+    table = make_correction_table(file, "calibration");
+    rows.push_back(row_of(*table, 0));
+  }
+  const balcal::Correction<double>& first = *rows.front().sets.front().second;
   int rule = 0;
   switch (first.rule()) {
     case balcal::CombineRule::mean: rule = 0; break;
@@ -300,7 +457,14 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
           "--format", 0, "",
           fmt::format("no firmware applier for the rule '{}'", balcal::to_string(first.rule())));
   }
-  const int n = table->size();
+  const int n = static_cast<int>(rows.front().sets.size());
+  int max_sets = 0;
+  bool independent_of_inclination = true;
+  for (const FirmwareRow& row : rows) {
+    max_sets = std::max(max_sets, static_cast<int>(row.sets.size()));
+    independent_of_inclination = independent_of_inclination && row.sets.size() <= 1;
+  }
+  const int temperatures = static_cast<int>(rows.size());
   const int groups = rule == 2 ? 1 : first.group_count();
   const std::string type = f32 ? "float" : "double";
   const std::string p = c ? std::string(name) + "_" : "";
@@ -309,20 +473,43 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   // --- comment block: unit and provenance ---
   out << "/* Correction table generated by balcal " << ascii(file.balcal_version)
       << " calibrate. Do not edit: regenerate instead.\n";
-  out << " * Method: " << ascii(file.method) << " (rule: " << ascii(file.rule) << "), " << n
-      << (n == 1 ? " calibration set" : " calibration sets") << ", " << type << ".\n";
+  if (over_temperature) {
+    std::string grid;
+    for (const FirmwareRow& row : rows)
+      grid += (grid.empty() ? "" : ", ") + format_shortest(row.temperature_c);
+    out << " * Method: " << ascii(file.method) << " (rule: " << ascii(file.rule) << "), "
+        << temperatures << " calibration temperatures (" << grid << " degC), up to " << max_sets
+        << (max_sets == 1 ? " calibration set" : " calibration sets") << " each, " << type << ".\n";
+  } else {
+    out << " * Method: " << ascii(file.method) << " (rule: " << ascii(file.rule) << "), " << n
+        << (n == 1 ? " calibration set" : " calibration sets") << ", " << type << ".\n";
+  }
   out << " * Unit of the raw readings M = (ax, ay, az): " << ascii(file.unit) << "\n";
   out << " * Serial: " << ascii(file.serial.empty() ? "(none)" : file.serial) << "; created "
       << ascii(file.created_utc) << ".\n";
   for (const CalibrationFileSource& s : file.sources)
     out << " * Source: " << ascii(s.file) << " sha256 " << ascii(s.sha256) << "\n";
-  out << " * Use: " << p << "attitude a = " << p
-      << "solve(m); with m[3] the raw reading in the unit above.\n"
-         " * Inclination (0 to 180) and toolface ([0, 360), only when status is OK) in degrees.\n"
-         " * The matrices are interpolated linearly in inclination between the calibration\n"
-         " * sets (the end set's outside them, range says so), solved iteratively; as\n"
-         " * balcal::solve(CorrectionTable, M) and `balcal apply --cal FILE`. Row-major.\n"
-         " */\n";
+  if (over_temperature) {
+    out << " * Use: " << p << "attitude a = " << p
+        << "solve(m, temperature_c);\n"
+           " * with m[3] the raw reading in the unit above, temperature_c in degrees C.\n"
+           " * Inclination (0 to 180) and toolface ([0, 360), only when status is OK) in degrees.\n"
+           " * At each calibration temperature the matrices are interpolated linearly in\n"
+           " * inclination between its calibration sets (the end set's outside them, range says\n"
+           " * so), between two calibration temperatures linearly in temperature (the end\n"
+           " * temperature's outside the grid, temperature_range says so), solved iteratively;\n"
+           " * as balcal::solve(TemperatureTable, M, t) and `balcal apply --cal FILE`. Row-major.\n"
+           " */\n";
+  } else {
+    out << " * Use: " << p << "attitude a = " << p
+        << "solve(m); with m[3] the raw reading in the unit above.\n"
+           " * Inclination (0 to 180) and toolface ([0, 360), only when status is OK) in "
+           "degrees.\n"
+           " * The matrices are interpolated linearly in inclination between the calibration\n"
+           " * sets (the end set's outside them, range says so), solved iteratively; as\n"
+           " * balcal::solve(CorrectionTable, M) and `balcal apply --cal FILE`. Row-major.\n"
+           " */\n";
+  }
   if (c) {
     out << "#ifndef " << macro << "\n#define " << macro << "\n\n#include <math.h>\n\n";
   } else {
@@ -339,7 +526,12 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
       out << "inline constexpr " << t << " " << id << " = " << value << ";\n";
     }
   };
-  constant("SET_COUNT", std::to_string(n), "int");
+  if (over_temperature) {
+    constant("TEMPERATURE_COUNT", std::to_string(temperatures), "int");
+    constant("MAX_SET_COUNT", std::to_string(max_sets), "int");
+  } else {
+    constant("SET_COUNT", std::to_string(n), "int");
+  }
   constant("GROUP_COUNT", std::to_string(groups), "int");
   constant("RULE_MEAN", "0", "int");
   constant("RULE_SECTOR", "1", "int");
@@ -362,12 +554,33 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   constant("RANGE_INSIDE", "0", "int");
   constant("RANGE_CLAMPED_BELOW", "1", "int");
   constant("RANGE_CLAMPED_ABOVE", "2", "int");
+  if (over_temperature) {
+    constant("RANGE_EMPTY", "3", "int");
+    constant("TEMPERATURE_INSIDE", "0", "int");
+    constant("TEMPERATURE_CLAMPED_BELOW", "1", "int");
+    constant("TEMPERATURE_CLAMPED_ABOVE", "2", "int");
+    constant("TEMPERATURE_NON_FINITE", "3", "int");
+    constant("INDEPENDENT_OF_INCLINATION", independent_of_inclination ? "1" : "0", "int");
+  }
   constant("MAX_PASSES", std::to_string(balcal::default_table_max_passes), "int");
+  // balcal::TemperatureTable::mid_inclination_deg in the scalar: the middle of all rows' spans.
+  const auto start_inclination = [&](auto zero) {
+    using S = decltype(zero);
+    S lo = static_cast<S>(rows.front().sets.front().first);
+    S hi = static_cast<S>(rows.front().sets.back().first);
+    for (const FirmwareRow& row : rows) {
+      lo = std::min(lo, static_cast<S>(row.sets.front().first));
+      hi = std::max(hi, static_cast<S>(row.sets.back().first));
+    }
+    return lo + (hi - lo) / S(2);
+  };
   if (f32) {
     constant("DEG_PER_RAD", literal(Constants<float>::deg_per_rad, scalar), type);
     constant("TOOLFACE_THRESHOLD", literal(Constants<float>::toolface_threshold, scalar), type);
     constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<float>(), scalar),
              type);
+    if (over_temperature)
+      constant("START_INCLINATION_DEG", literal(start_inclination(0.0f), scalar), type);
     constant("SECTOR_ORIGIN_DEG", literal(static_cast<float>(first.sector_origin_deg()), scalar),
              type);
     constant("SECTOR_WIDTH_DEG", literal(360.0f / static_cast<float>(groups), scalar), type);
@@ -377,6 +590,8 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     constant("TOOLFACE_THRESHOLD", literal(Constants<double>::toolface_threshold, scalar), type);
     constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<double>(), scalar),
              type);
+    if (over_temperature)
+      constant("START_INCLINATION_DEG", literal(start_inclination(0.0), scalar), type);
     constant("SECTOR_ORIGIN_DEG", literal(first.sector_origin_deg(), scalar), type);
     constant("SECTOR_WIDTH_DEG", literal(360.0 / groups, scalar), type);
     write_layout(layout_of<double>(first, groups));
@@ -389,19 +604,12 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   for (int g = 0; g < groups; ++g)
     out << (g ? ", " : "") << "{" << edges[g][0] << ", " << edges[g][1] << "}";
   out << "};\n";
-  out << "\n/* Calibration inclinations of the sets, degrees, increasing. */\n";
-  out << storage << type << " " << p << "inclinations_deg[" << n << "] = {";
-  for (int k = 0; k < n; ++k) out << (k ? ", " : "") << literal(table->inclination_deg(k), scalar);
-  out << "};\n";
-  out << "/* Per set, the group matrices C_g (least squares: the one matrix), row-major. */\n";
-  out << storage << type << " " << p << "matrices[" << n << "][" << groups << "][3][3] = {\n";
-  for (int k = 0; k < n; ++k) {
-    const balcal::Correction<double>& corr = table->correction(k);
-    out << "  { /* set " << k << ": Ic = " << format_shortest(table->inclination_deg(k))
-        << " deg */\n";
+  // The group matrices of one set, "    {{...}, {...}, {...}},\n" per group, `indent` before.
+  const auto write_set_matrices = [&](const balcal::Correction<double>& corr,
+                                      const std::string& indent) {
     for (int g = 0; g < groups; ++g) {
       const balcal::Matrix3<double>& m = rule == 2 ? corr.matrix() : corr.group_matrix(g);
-      out << "    {";
+      out << indent << "{";
       for (int r = 0; r < 3; ++r) {
         out << (r ? ", " : "") << "{";
         for (int col = 0; col < 3; ++col) out << (col ? ", " : "") << literal(m(r, col), scalar);
@@ -409,16 +617,92 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
       }
       out << "},\n";
     }
-    out << "  },\n";
+  };
+  if (over_temperature) {
+    out << "\n/* Calibration temperatures, degrees C, increasing. */\n";
+    out << storage << type << " " << p << "temperatures_c[" << temperatures << "] = {";
+    for (int t = 0; t < temperatures; ++t)
+      out << (t ? ", " : "") << literal(rows[static_cast<std::size_t>(t)].temperature_c, scalar);
+    out << "};\n";
+    out << "/* Per temperature, its number of calibration sets. */\n";
+    out << storage << "int " << p << "set_counts[" << temperatures << "] = {";
+    for (int t = 0; t < temperatures; ++t)
+      out << (t ? ", " : "") << rows[static_cast<std::size_t>(t)].sets.size();
+    out << "};\n";
+    out << "/* Per temperature, the calibration inclinations of its sets, degrees, increasing\n"
+           "   (past its set count the last one repeated). */\n";
+    out << storage << type << " " << p << "inclinations_deg[" << temperatures << "][" << max_sets
+        << "] = {\n";
+    for (const FirmwareRow& row : rows) {
+      out << "  {";
+      for (int k = 0; k < max_sets; ++k) {
+        const auto& set =
+            row.sets[std::min<std::size_t>(static_cast<std::size_t>(k), row.sets.size() - 1)];
+        out << (k ? ", " : "") << literal(set.first, scalar);
+      }
+      out << "},\n";
+    }
+    out << "};\n";
+    out << "/* Per temperature and set, the group matrices C_g (least squares: the one matrix),\n"
+           "   row-major (past its set count the last set repeated). */\n";
+    out << storage << type << " " << p << "matrices[" << temperatures << "][" << max_sets << "]["
+        << groups << "][3][3] = {\n";
+    for (const FirmwareRow& row : rows) {
+      out << "  { /* " << format_shortest(row.temperature_c) << " degC */\n";
+      for (int k = 0; k < max_sets; ++k) {
+        const auto& set =
+            row.sets[std::min<std::size_t>(static_cast<std::size_t>(k), row.sets.size() - 1)];
+        out << "    { /* set " << k << ": Ic = " << format_shortest(set.first) << " deg */\n";
+        write_set_matrices(*set.second, "      ");
+        out << "    },\n";
+      }
+      out << "  },\n";
+    }
+    out << "};\n\n";
+  } else {
+    out << "\n/* Calibration inclinations of the sets, degrees, increasing. */\n";
+    out << storage << type << " " << p << "inclinations_deg[" << n << "] = {";
+    for (int k = 0; k < n; ++k)
+      out << (k ? ", " : "") << literal(table->inclination_deg(k), scalar);
+    out << "};\n";
+    out << "/* Per set, the group matrices C_g (least squares: the one matrix), row-major. */\n";
+    out << storage << type << " " << p << "matrices[" << n << "][" << groups << "][3][3] = {\n";
+    for (int k = 0; k < n; ++k) {
+      out << "  { /* set " << k << ": Ic = " << format_shortest(table->inclination_deg(k))
+          << " deg */\n";
+      write_set_matrices(table->correction(k), "    ");
+      out << "  },\n";
+    }
+    out << "};\n\n";
   }
-  out << "};\n\n";
-  out << "/* The attitude of one reading; status: STATUS_*, range: RANGE_* of the last pass. */\n"
-         "typedef struct {\n  "
-      << type << " inclination_deg;\n  " << type
-      << " toolface_deg;\n  int status;\n  int range;\n  int passes;\n  int converged;\n} " << p
-      << "attitude;\n";
+  if (over_temperature) {
+    out << "/* The attitude of one reading; status: STATUS_*, range: RANGE_* of the last pass,\n"
+           "   temperature_range: TEMPERATURE_*, temperature_used_c: the temperature the matrices\n"
+           "   were interpolated at (the end temperature's when clamped), degrees C. */\n"
+           "typedef struct {\n  "
+        << type << " inclination_deg;\n  " << type
+        << " toolface_deg;\n  int status;\n  int range;\n  int passes;\n  int converged;\n"
+           "  int temperature_range;\n  "
+        << type << " temperature_used_c;\n} " << p << "attitude;\n";
+  } else {
+    out << "/* The attitude of one reading; status: STATUS_*, range: RANGE_* of the last pass. */\n"
+           "typedef struct {\n  "
+        << type << " inclination_deg;\n  " << type
+        << " toolface_deg;\n  int status;\n  int range;\n  int passes;\n  int converged;\n} " << p
+        << "attitude;\n";
+  }
 
-  std::string code(kApplier);
+  std::string code(kApplierVector);
+  code += over_temperature ? kApplierTemperature : kApplierInclination;
+  code += kApplierRule;
+  code += over_temperature ? kApplierTemperatureSolve : kApplierSolve;
+  code += kApplierPasses;
+  replace_all(code, "@MEAN@", kApplierMean);
+  replace_all(code, "@CORRECTION_AT@",
+              over_temperature ? "@P@correction_at(lower, weight, at, c, mean)"
+                               : "@P@correction_at(at, c, mean)");
+  replace_all(code, "@INDEPENDENT@",
+              over_temperature ? "@P@INDEPENDENT_OF_INCLINATION" : "@P@SET_COUNT <= 1");
   replace_all(code, "@T@", type);
   replace_all(code, "@P@", p);
   replace_all(code, "@L@", c ? "static inline" : "inline");

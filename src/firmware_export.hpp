@@ -5,7 +5,9 @@
 /// with the applier — interpolation in inclination, the rule (mean, sector selection, least
 /// squares), the iteration of balcal::solve(CorrectionTable, M) and the attitude solve — in plain
 /// C++17 (no Eigen, no heap, no exceptions, no RTTI; <cmath> only) or C99 (<math.h> only). It
-/// computes what `balcal apply --cal tool.json` computes, in the same order of operations.
+/// computes what `balcal apply --cal tool.json` computes, in the same order of operations. A
+/// calibration with a temperature grid gives the grid and solve(m, temperature_c), the
+/// iteration of balcal::solve(TemperatureTable, M, t).
 
 #include <iosfwd>
 #include <string_view>

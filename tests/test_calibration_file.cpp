@@ -349,32 +349,41 @@ namespace {
 
 /// A driver that reads "ax,ay,az" lines from argv[1] and prints "I,T,status" per line with 17
 /// significant digits, calling the generated header's solve().
-std::string driver(bool c, bool f32) {
+/// A driver of the generated header: reads "ax,ay,az" lines (with `temperature`
+/// "ax,ay,az,temperature_c", solved at that temperature), prints "inclination,toolface,status"
+/// (with `temperature` also the temperature range).
+std::string driver(bool c, bool f32, bool temperature = false) {
   const std::string t = f32 ? "float" : "double";
   const std::string p = c ? "balcal_cal_" : "balcal_cal::";
   return fmt::format(
       R"(#include <stdio.h>
 #include "{0}"
 int main(int argc, char** argv) {{
-  double x, y, z;
+  double x, y, z{3};
   FILE* f;
   if (argc < 2) return 1;
   f = fopen(argv[1], "r");
   if (!f) return 1;
-  while (fscanf(f, "%lf,%lf,%lf", &x, &y, &z) == 3) {{
+  while (fscanf(f, {4}) == {5}) {{
     {1} m[3];
     {2}attitude a;
     m[0] = ({1})x;
     m[1] = ({1})y;
     m[2] = ({1})z;
-    a = {2}solve(m);
-    printf("%.17g,%.17g,%d\n", (double)a.inclination_deg, (double)a.toolface_deg, a.status);
+    a = {2}solve(m{6});
+    printf({7});
   }}
   fclose(f);
   return 0;
 }}
 )",
-      c ? "gen.h" : "gen.hpp", t, p);
+      c ? "gen.h" : "gen.hpp", t, p, temperature ? ", temperature" : "",
+      temperature ? R"("%lf,%lf,%lf,%lf", &x, &y, &z, &temperature)"
+                  : R"("%lf,%lf,%lf", &x, &y, &z)",
+      temperature ? 4 : 3, temperature ? ", (" + t + ")temperature" : "",
+      temperature
+          ? R"("%.17g,%.17g,%d,%d\n", (double)a.inclination_deg, (double)a.toolface_deg, a.status, a.temperature_range)"
+          : R"("%.17g,%.17g,%d\n", (double)a.inclination_deg, (double)a.toolface_deg, a.status)");
 }
 
 struct Parsed {
@@ -401,6 +410,65 @@ std::vector<Parsed> parse_rows(const std::string& text, bool header) {
     rows.push_back(p);
   }
   return rows;
+}
+
+/// Compiles `source` (a driver of the generated header in `dir`) as C99 or C++17 with the
+/// firmware's warnings as errors, runs it on `input` and returns its output.
+std::string run_driver(const std::filesystem::path& dir, bool c, const std::string& source,
+                       const std::string& input) {
+  const std::string src = (dir / (c ? "main.c" : "main.cpp")).string();
+  write_file(src, source);
+  const std::string exe = (dir / "driver").string();
+  const std::string compile =
+      c ? std::string("'") + BALCAL_CC +
+              "' -std=c99 -pedantic -O2 -Wall -Wextra -Werror "
+              "-Wdouble-promotion -I'" +
+              dir.string() + "' '" + src + "' -o '" + exe + "' -lm 2>'" +
+              (dir / "cc.txt").string() + "'"
+        : std::string("'") + BALCAL_CXX +
+              "' -std=c++17 -O2 -fno-exceptions -fno-rtti -Wall -Wextra -Werror "
+              "-Wdouble-promotion -Wno-unused-function -I'" +
+              dir.string() + "' '" + src + "' -o '" + exe + "' 2>'" + (dir / "cc.txt").string() +
+              "'";
+  const int built = std::system(compile.c_str());
+  INFO(read_file(dir / "cc.txt"));
+  REQUIRE(built == 0);
+  const std::string got_path = (dir / "got.txt").string();
+  REQUIRE(std::system(("'" + exe + "' '" + input + "' >'" + got_path + "'").c_str()) == 0);
+  return read_file(got_path);
+}
+
+struct Agreement {
+  double worst_deg = 0;      ///< the largest difference in I or T, degrees
+  std::size_t compared = 0;  ///< rows compared
+};
+
+/// Checks the header's rows `got` against apply's `want`: statuses equal, I (and T where ok)
+/// within `tol_deg`; with `skip_edges` the rows where `on_edge` is true are left out. At least
+/// half the rows must be compared.
+Agreement compare_with_apply(const std::vector<Parsed>& got, const std::vector<Parsed>& want,
+                             double tol_deg, bool skip_edges, const std::vector<bool>& on_edge) {
+  const std::array<std::string, 4> names{"ok", "toolface_undefined", "zero_vector",
+                                         "non_finite_input"};
+  Agreement a;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    CAPTURE(i);
+    if (skip_edges && on_edge[i]) continue;
+    ++a.compared;
+    REQUIRE(std::stoi(got[i].status) < 4);
+    CHECK(names[static_cast<std::size_t>(std::stoi(got[i].status))] == want[i].status);
+    if (want[i].status == "ok" || want[i].status == "toolface_undefined") {
+      a.worst_deg = std::max(a.worst_deg, std::abs(got[i].inclination - want[i].inclination));
+      CHECK(std::abs(got[i].inclination - want[i].inclination) <= tol_deg);
+    }
+    if (want[i].status == "ok") {
+      const double dt = balcal::toolface_error_deg(got[i].toolface, want[i].toolface);
+      a.worst_deg = std::max(a.worst_deg, std::abs(dt));
+      CHECK(std::abs(dt) <= tol_deg);
+    }
+  }
+  CHECK(a.compared >= got.size() / 2);
+  return a;
 }
 
 }  // namespace
@@ -460,56 +528,100 @@ TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what 
       CHECK_THAT(text, Catch::Contains("Unit of the raw readings M = (ax, ay, az): V"));
       CHECK_THAT(text, Catch::Contains("sha256 " + f.sources[0].sha256));
       CHECK(text.find("Eigen") == std::string::npos);
-      const std::string src = (dir / (c ? "main.c" : "main.cpp")).string();
-      write_file(src, driver(c, f32));
-      const std::string exe = (dir / "driver").string();
-      const std::string compile =
-          c ? std::string("'") + BALCAL_CC +
-                  "' -std=c99 -pedantic -O2 -Wall -Wextra -Werror "
-                  "-Wdouble-promotion -I'" +
-                  dir.string() + "' '" + src + "' -o '" + exe + "' -lm 2>'" +
-                  (dir / "cc.txt").string() + "'"
-            : std::string("'") + BALCAL_CXX +
-                  "' -std=c++17 -O2 -fno-exceptions -fno-rtti -Wall -Wextra -Werror "
-                  "-Wdouble-promotion -Wno-unused-function -I'" +
-                  dir.string() + "' '" + src + "' -o '" + exe + "' 2>'" +
-                  (dir / "cc.txt").string() + "'";
-      const int built = std::system(compile.c_str());
-      INFO(read_file(dir / "cc.txt"));
-      REQUIRE(built == 0);
-      const std::string got_path = (dir / "got.txt").string();
-      REQUIRE(std::system(("'" + exe + "' '" + plain_path + "' >'" + got_path + "'").c_str()) == 0);
+      const std::string got_text = run_driver(dir, c, driver(c, f32), plain_path);
       r = balcal::test::run_balcal("apply '" + log_path + "' --cal '" + tool + "' --scalar " +
                                    (f32 ? "float" : "double"));
       REQUIRE(r.exit_code == 0);
       const std::vector<Parsed> want = parse_rows(r.out, true);
-      const std::vector<Parsed> got = parse_rows(read_file(got_path), false);
+      const std::vector<Parsed> got = parse_rows(got_text, false);
       REQUIRE(got.size() == want.size());
-      const double tol = f32 ? 1e-4 : 1e-9;
-      const std::array<std::string, 4> names{"ok", "toolface_undefined", "zero_vector",
-                                             "non_finite_input"};
-      double worst = 0;
-      std::size_t compared = 0;
-      for (std::size_t i = 0; i < got.size(); ++i) {
-        CAPTURE(i);
-        if (f32 && method == "EABC" && on_edge[i]) continue;
-        ++compared;
-        REQUIRE(std::stoi(got[i].status) < 4);
-        CHECK(names[static_cast<std::size_t>(std::stoi(got[i].status))] == want[i].status);
-        if (want[i].status == "ok" || want[i].status == "toolface_undefined") {
-          worst = std::max(worst, std::abs(got[i].inclination - want[i].inclination));
-          CHECK(std::abs(got[i].inclination - want[i].inclination) <= tol);
-        }
-        if (want[i].status == "ok") {
-          const double dt = balcal::toolface_error_deg(got[i].toolface, want[i].toolface);
-          worst = std::max(worst, std::abs(dt));
-          CHECK(std::abs(dt) <= tol);
-        }
-      }
-      CHECK(compared >= got.size() / 2);
+      const auto [worst, compared] =
+          compare_with_apply(got, want, f32 ? 1e-4 : 1e-9, f32 && method == "EABC", on_edge);
       WARN(method << " firmware " << (c ? "C" : "C++") << (f32 ? " float" : " double")
                   << ": worst difference from balcal apply " << worst << " deg over " << compared
                   << " readings");
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE(
+    "CLI: the firmware headers over temperature (C++ and C, double and float) compute what "
+    "apply computes at grid and off-grid temperatures",
+    "[calibration_file]") {
+  const std::string method = GENERATE(as<std::string>{}, "EABC", "EABC-blend");
+  CAPTURE(method);
+  const auto dir = temp_dir("firmware_export_temperature");
+  const std::string cal = (dir / "cal.csv").string();
+  const std::string tool = (dir / "tool.json").string();
+  REQUIRE(balcal::test::run_balcal("simulate --seed 11 --temperatures 25,75,150 -o '" + cal + "'")
+              .exit_code == 0);
+  auto r =
+      balcal::test::run_balcal("calibrate '" + cal + "' --method " + method + " -o '" + tool + "'");
+  REQUIRE(r.exit_code == 0);
+  const CalibrationFile f = balcal::app::read_calibration_file(tool);
+  const auto table = balcal::app::make_temperature_table(f, tool);
+  REQUIRE(table->size() == 3);
+
+  // Readings at, between and outside the calibration inclinations, toolfaces at and beside the
+  // quadrant edges, each at temperatures below the grid, at its temperatures, between them and
+  // above it.
+  const balcal::Matrix3<double> inverse = table->row(0).correction(0).matrix().inverse();
+  const std::vector<double> temperatures{10, 25, 50, 75, 100, 149.9, 150, 175};
+  std::string log = "ax,ay,az,temperature_c\n";
+  std::string plain;
+  std::vector<bool> on_edge;
+  std::vector<double> row_temperature;
+  for (const double tc : temperatures) {
+    for (const double i : {0.3, 0.9, 1.206, 2.5, 5.0, 30.0}) {
+      for (const double t : {0.0, 3.0, 44.0, 86.5, 90.0, 184.0, 270.0, 359.9999}) {
+        const balcal::Vector3<double> m = inverse * balcal::gravity_vector_deg(i, t) * 5.0;
+        const std::string row =
+            fmt::format("{:.17g},{:.17g},{:.17g},{}\n", m.x(), m.y(), m.z(), tc);
+        log += row;
+        plain += row;
+        on_edge.push_back(std::abs(std::remainder(t, 90.0)) < 1e-3);
+        row_temperature.push_back(tc);
+      }
+    }
+  }
+  const std::string log_path = (dir / "log.csv").string();
+  const std::string plain_path = (dir / "plain.csv").string();
+  write_file(log_path, log);
+  write_file(plain_path, plain);
+
+  for (const bool c : {false, true}) {
+    for (const bool f32 : {false, true}) {
+      CAPTURE(c, f32);
+      const std::string header = (dir / (c ? "gen.h" : "gen.hpp")).string();
+      r = balcal::test::run_balcal("calibrate '" + cal + "' --method " + method + " --format " +
+                                   (c ? "c" : "cpp") + " --scalar " + (f32 ? "float" : "double") +
+                                   " -o '" + header + "'");
+      INFO(r.err);
+      REQUIRE(r.exit_code == 0);
+      const std::string text = read_file(header);
+      CHECK_THAT(text, Catch::Contains("3 calibration temperatures (25, 75, 150 degC)"));
+      CHECK(text.find("Eigen") == std::string::npos);
+      const std::string got_text = run_driver(dir, c, driver(c, f32, true), plain_path);
+      r = balcal::test::run_balcal("apply '" + log_path + "' --cal '" + tool + "' --scalar " +
+                                   (f32 ? "float" : "double"));
+      REQUIRE(r.exit_code == 0);
+      const std::vector<Parsed> want = parse_rows(r.out, true);
+      const std::vector<Parsed> got = parse_rows(got_text, false);
+      REQUIRE(got.size() == want.size());
+      REQUIRE(got.size() == row_temperature.size());
+      // The temperature range of every row: clamped below 25 and above 150 degC.
+      std::istringstream lines(got_text);
+      std::string line;
+      for (std::size_t i = 0; std::getline(lines, line); ++i) {
+        const std::string range = line.substr(line.rfind(',') + 1);
+        CHECK(range == (row_temperature[i] < 25 ? "1" : row_temperature[i] > 150 ? "2" : "0"));
+      }
+      const auto [worst, compared] =
+          compare_with_apply(got, want, f32 ? 1e-4 : 1e-9, f32 && method == "EABC", on_edge);
+      WARN(method << " firmware over temperature " << (c ? "C" : "C++")
+                  << (f32 ? " float" : " double") << ": worst difference from balcal apply "
+                  << worst << " deg over " << compared << " readings");
     }
   }
   std::filesystem::remove_all(dir);

@@ -196,9 +196,6 @@ TEST_CASE(
   r = run_balcal("apply '" + held + "' --cal '" + tool + "' --cal-inclination 1");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("has a temperature grid"));
-  r = run_balcal("calibrate '" + cal + "' --format cpp");
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("several soak temperatures"));
   r = run_balcal("calibrate '" + cal + "' -o '" + tool + "' --temperature-tolerance 0.05");
   CHECK(r.exit_code == 2);
   std::filesystem::remove_all(dir);
