@@ -86,6 +86,16 @@ void run_stored(const StatsOptions& o, app::ReportFormat format) {
       o.data.set_tolerance_deg, temperature_c);
   std::ostringstream text;
   app::write_stored_report(text, evaluation, format);
+  if (!o.plot_dir.empty()) {
+    if (evaluation.temperatures.empty()) {
+      throw app::InputError("--plot", 0, "",
+                            "with --cal tool.json only over temperature (a session of several "
+                            "temperatures or a calibration with a temperature grid): "
+                            "sigma_T_temperature.svg of the held-out figures");
+    }
+    (void)app::write_sigma_t_temperature_plot(app::held_out_by_temperature(evaluation), o.plot_dir,
+                                              o.data.set_tolerance_deg);
+  }
   std::cout << text.str() << std::flush;
 }
 
@@ -192,7 +202,8 @@ void add_stats_command(CLI::App& app) {
       "Also write SVG figures into this directory: dI and dT against toolface per method "
       "(the paper's Figs. 1, 2, 4) and bar charts comparing the methods (Figs. 3, 5); over "
       "several temperatures those per temperature and sigma_T_temperature.svg, sigma_T "
-      "(degrees) against temperature (degrees C) per method");
+      "(degrees) against temperature (degrees C) per method. With --cal tool.json over "
+      "temperature: sigma_T_temperature.svg of the held-out figures only");
   add_data_options(*cmd, options->data);
   cmd->add_option("--unit", options->unit,
                   "With --cal tool.json: the unit of the session's raw readings; must equal the "

@@ -567,10 +567,15 @@ std::vector<std::string> write_plots(const std::vector<TemperatureEvaluation>& b
   std::vector<std::string> written;
   for (const TemperatureEvaluation& t : by_temperature)
     write_evaluation_plots(t.evaluation, dir, t.temperature_c, written);
-  const std::string path = (dir / "sigma_T_temperature.svg").string();
-  write_output_file(path, render_sigma_t_temperature_plot(by_temperature, set_tolerance_deg));
-  written.push_back(path);
+  written.push_back(write_sigma_t_temperature_plot(by_temperature, directory, set_tolerance_deg));
   return written;
+}
+
+std::string write_sigma_t_temperature_plot(const std::vector<TemperatureEvaluation>& by_temperature,
+                                           const std::string& directory, double set_tolerance_deg) {
+  const std::string path = (plot_directory(directory) / "sigma_T_temperature.svg").string();
+  write_output_file(path, render_sigma_t_temperature_plot(by_temperature, set_tolerance_deg));
+  return path;
 }
 
 }  // namespace balcal::app

@@ -47,6 +47,11 @@ namespace balcal::app {
 /// `directory` names something that is not a directory, OutputError when it cannot be created.
 std::vector<std::string> write_plots(const Evaluation& evaluation, const std::string& directory);
 
+/// Writes render_sigma_t_temperature_plot() as sigma_T_temperature.svg into `directory` (created
+/// as write_plots() creates it) and returns its path.
+std::string write_sigma_t_temperature_plot(const std::vector<TemperatureEvaluation>& by_temperature,
+                                           const std::string& directory, double set_tolerance_deg);
+
 /// write_plots() over temperature: per temperature its errors_<method>_<T>C.svg and
 /// compare_<figure>_<T>C.svg (T the temperature as format_shortest() writes it, e.g. 25C,
 /// 37.5C, -10C), then sigma_T_temperature.svg (render_sigma_t_temperature_plot()).

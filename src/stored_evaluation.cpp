@@ -138,6 +138,33 @@ StoredEvaluation evaluate_stored(const std::vector<StoredSession>& session,
   return ev;
 }
 
+std::vector<TemperatureEvaluation> held_out_by_temperature(const StoredEvaluation& ev) {
+  const std::optional<Method> method = parse_method(ev.file->method);
+  if (!method) {
+    throw InputError(ev.calibration, 0, "method",
+                     fmt::format("unknown method '{}'", ev.file->method));
+  }
+  std::vector<TemperatureEvaluation> by_temperature;
+  for (const SessionTemperature& t : ev.temperatures) {
+    TemperatureEvaluation te{t.temperature_c, t.min_temperature_c, t.max_temperature_c, {}};
+    te.evaluation.source = ev.session + " held out with " + ev.calibration;
+    te.evaluation.methods = {*method};
+    for (const StoredSetResult& r : ev.sets) {
+      if (r.temperature_c != t.temperature_c) continue;
+      MethodSetResult m;
+      m.method = *method;
+      m.set_index = static_cast<int>(te.evaluation.set_inclinations_deg.size());
+      m.set_inclination_deg = r.set_inclination_deg;
+      m.available = true;
+      m.stats = r.held_out;
+      te.evaluation.set_inclinations_deg.push_back(r.set_inclination_deg);
+      te.evaluation.results.push_back(std::move(m));
+    }
+    by_temperature.push_back(std::move(te));
+  }
+  return by_temperature;
+}
+
 namespace {
 
 /// The text and md table rows of the sets of `ev` at `temperature_c` (all when nullopt).

@@ -86,6 +86,13 @@ struct StoredEvaluation {
                                                double set_tolerance_deg,
                                                std::optional<double> temperature_c);
 
+/// The held-out figures of a report per session temperature as evaluations of the file's method
+/// (each set's held-out errors as its result, without points or correction), one per
+/// temperature, for render_sigma_t_temperature_plot() (plot_svg.hpp). Precondition:
+/// !evaluation.temperatures.empty(). Throws InputError when the file's method is unknown.
+[[nodiscard]] std::vector<TemperatureEvaluation> held_out_by_temperature(
+    const StoredEvaluation& evaluation);
+
 /// The table: per session set, held-out mean/p-p/σ of dI and dT and the in-sample σ_I and σ_T,
 /// degrees; text and md as a Markdown table (one per session temperature, headed by it, with
 /// the readings clamped to the grid's end temperatures), csv with one row per set (with

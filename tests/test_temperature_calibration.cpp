@@ -511,6 +511,24 @@ TEST_CASE(
   CHECK(std::stod(g100.back().second) == Approx(0.2030).margin(1e-4));
   CHECK(std::stod(u100.back().second) == Approx(6.7034).margin(1e-4));
 
+  // --plot: the held-out sigma_T against temperature, the csv's values.
+  auto plot = run_balcal("stats" + held + " --cal '" + path("tool4.json") + "' --plot '" +
+                         path("plots") + "'");
+  REQUIRE(plot.exit_code == 0);
+  const std::string svg = read_file(dir / "plots" / "sigma_T_temperature.svg");
+  const auto series = svg.find(R"(data-method="EABC" data-set="0.612")");
+  REQUIRE(series != std::string::npos);
+  const auto g50 =
+      csv_pairs(grid.out, "temperature_c", "50", "set_inclination_deg", "held_out_std_dt_deg");
+  CHECK(svg.find("data-temperature=\"50\" data-value=\"" + g50.back().second + "\"", series) !=
+        std::string::npos);
+  CHECK(svg.find("data-temperature=\"100\" data-value=\"" + g100.back().second + "\"", series) !=
+        std::string::npos);
+  plot = run_balcal("stats --cal '" + path("tool25.json") + "' --plot '" + path("plots1") + "'");
+  CHECK(plot.exit_code == 2);
+  CHECK(plot.out.empty());
+  CHECK_THAT(plot.err, Catch::Contains("--plot: with --cal tool.json only over temperature"));
+
   // Text: a table per session temperature.
   auto r = run_balcal("stats" + held + " --cal '" + path("tool4.json") + "'");
   REQUIRE(r.exit_code == 0);
