@@ -170,7 +170,7 @@ void write_tables(std::ostream& out, const std::vector<TemperatureEvaluation>& b
                   const ReportOptions& options) {
   const Evaluation& first = by_temperature.front().evaluation;
   const auto pairs = comparison_pairs(first, options.baseline);  // throws before any output
-  if (!first.source.empty()) out << "Source: " << one_line(first.source) << "\n";
+  if (!first.source.empty()) out << "Source: " << one_line(first.source) << "\n\n";
   std::string grid;
   for (const TemperatureEvaluation& t : by_temperature) {
     grid += (grid.empty() ? "" : ", ") +
