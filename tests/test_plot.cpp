@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -249,4 +250,43 @@ TEST_CASE("plots of an evaluation without sets or results still render") {
   const std::string bars = balcal::app::render_comparison_plot(e, Figure::dI_pp);
   CHECK(count(bars, "class=\"series\"") == 0);
   CHECK(bars.find("</svg>") != std::string::npos);
+}
+
+TEST_CASE(
+    "sigma_T against temperature: a panel per method, a curve per set matched across "
+    "temperatures within the set tolerance, the values of the tables") {
+  using balcal::app::TemperatureEvaluation;
+  const Evaluation cold = sample_evaluation();
+  Evaluation hot = sample_evaluation();
+  for (double& i : hot.set_inclinations_deg) i += 0.01;  // within 0.05 deg of the cold sets
+  for (MethodSetResult& r : hot.results) r.set_inclination_deg += 0.01;
+  const std::vector<TemperatureEvaluation> by_t{{25, 24.9, 25.1, cold}, {150, 150, 150, hot}};
+
+  const std::string svg = balcal::app::render_sigma_t_temperature_plot(by_t, 0.05);
+  CHECK(svg.find("Temperature (°C)") != std::string::npos);
+  // 3 methods x 3 sets, but ABC has no figure on the last set at either temperature: 8 curves.
+  const auto curves = [](const std::string& text) {
+    std::size_t n = 0;
+    for (auto at = text.find(R"(class="series")"); at != std::string::npos;
+         at = text.find(R"(class="series")", at + 1))
+      ++n;
+    return n;
+  };
+  CHECK(curves(svg) == 8);
+  const auto eabc = svg.find(R"(data-method="EABC" data-set="1.998" data-set-index="1")");
+  REQUIRE(eabc != std::string::npos);
+  const double sigma = cold.at(2, 1).stats.toolface_error_deg.std_dev;
+  CHECK(
+      svg.find("data-temperature=\"25\" data-value=\"" + balcal::app::format_shortest(sigma) + "\"",
+               eabc) != std::string::npos);
+  CHECK(svg.find("data-temperature=\"150\" data-value=\"" +
+                     balcal::app::format_shortest(hot.at(2, 1).stats.toolface_error_deg.std_dev) +
+                     "\"",
+                 eabc) != std::string::npos);
+  // The unavailable results are named, once per temperature.
+  CHECK(svg.find("ABC at I = 0.612° at 25 °C: unavailable") != std::string::npos);
+  CHECK(svg.find("ABC at I = 0.622° at 150 °C: unavailable") != std::string::npos);
+  // A tolerance below the shift keeps the temperatures' sets apart: twice the curves.
+  const std::string apart = balcal::app::render_sigma_t_temperature_plot(by_t, 0.001);
+  CHECK(curves(apart) == 16);
 }
