@@ -50,27 +50,15 @@ struct CalibrationFileRun {
 std::optional<CalibrationFileRun> temperature_calibration_file(
     const CalibrateOptions& o, app::Method method, const app::CalibrationFileInfo& info,
     std::vector<app::TurntableData>& plain) {
-  const std::vector<std::string> files =
-      o.data.files.empty() ? std::vector<std::string>{sample_data_path()} : o.data.files;
-  if (std::find(files.begin(), files.end(), "-") != files.end()) return std::nullopt;
   const double tolerance = o.temperature_tolerance_c;
-  std::vector<app::TurntableData> parts;
-  for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f, tolerance));
-  std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance);
-  if (groups.empty()) plain = std::move(parts);
+  std::vector<app::TemperatureGroup> groups =
+      read_temperature_groups(o.data, tolerance, plain, "temperature grid");
   if (groups.size() < 2) return std::nullopt;
-  std::cerr << fmt::format(
-      "balcal: note: temperature grid of {} temperatures (positions grouped within {} °C): {}\n",
-      groups.size(), app::format_shortest(tolerance), app::describe_temperature_grid(groups));
-  const std::optional<app::Dataset> tc_source = load_tc_source(o.data);
-  std::vector<app::TemperatureEvaluation> evaluations;
+  const std::vector<app::TemperatureEvaluation> evaluations =
+      evaluate_by_temperature(o.data, {method}, std::move(groups), load_tc_source(o.data));
   std::vector<std::string> warnings;
-  for (app::TemperatureGroup& g : groups) {
-    const app::Dataset dataset = build_checked_dataset(std::move(g.parts), o.data);
-    app::Evaluation e = evaluate_loaded(o.data, {method}, dataset, tc_source);
-    warnings.insert(warnings.end(), e.warnings.begin(), e.warnings.end());
-    evaluations.push_back({g.temperature_c, std::move(e)});
-  }
+  for (const app::TemperatureEvaluation& t : evaluations)
+    warnings.insert(warnings.end(), t.evaluation.warnings.begin(), t.evaluation.warnings.end());
   return CalibrationFileRun{app::make_calibration_file(evaluations, method, info, tolerance),
                             warnings};
 }
@@ -111,10 +99,7 @@ void emit(const CalibrateOptions& o, const std::string& text) {
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  if (o.temperature_tolerance_c < 0.1) {
-    throw app::InputError("--temperature-tolerance", 0, "",
-                          "at least 0.1 °C (the grid temperatures are rounded to 0.1 °C)");
-  }
+  check_temperature_tolerance(o.temperature_tolerance_c);
   if (!o.output.empty() && o.format.empty()) {
     std::ostringstream text;
     app::write_calibration_file(text, calibration_file_of(o).file);
@@ -133,13 +118,6 @@ void run_calibrate(const CalibrateOptions& o) {
                             "expected 'double' or 'float', got '" + o.scalar + "'");
     }
     const CalibrationFileRun run = calibration_file_of(o);
-    if (!run.file.temperature_grid_c.empty()) {
-      throw app::InputError(
-          o.data.files.empty() ? sample_data_path() : o.data.files.front(), 0, "temperature_c",
-          "the data holds several soak temperatures: the firmware header of a calibration over "
-          "temperature is not written yet; write the calibration file (-o tool.json, "
-          "docs/calibration-file.md) or calibrate one temperature's file");
-    }
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);
     app::write_firmware_header(text, run.file,
@@ -185,7 +163,9 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--format", options->format,
                   "Output format: text, json (docs/output.md); cpp or c: the whole table with its "
                   "applier as a self-contained C++17 or C99 header for firmware "
-                  "(docs/calibration-file.md); cpp-data: the matrices only as C++ constants. "
+                  "(docs/calibration-file.md; data of several soak temperatures: the grid, "
+                  "solve(m, temperature_c) with the temperature in degrees C); cpp-data: the "
+                  "matrices only as C++ constants. "
                   "Default: text on stdout; with -o and no --format, the calibration file");
   cmd->add_option("--scalar", options->scalar,
                   "cpp and c: the scalar of the firmware header, double or float")
@@ -204,11 +184,8 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--serial", options->serial,
                   "Tool or sensor serial number, stored in the calibration file");
-  add_nonnegative_option(*cmd, "--temperature-tolerance", options->temperature_tolerance_c,
-                         "degrees C",
-                         "With -o or --format cpp|c and a temperature_c column: positions whose "
-                         "mean temperatures lie more than this apart are calibrated at different "
-                         "temperatures (docs/calibration-file.md); at least 0.1");
+  add_temperature_tolerance_option(*cmd, options->temperature_tolerance_c,
+                                   "calibrated apart (with -o or --format cpp|c)");
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_calibrate(*options); });
 }
