@@ -4,6 +4,38 @@ find_package(Catch2 2.13 REQUIRED)
 add_library(balcal_catch_main STATIC catch_main.cpp)
 target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
 
+# The headers every test parses (Catch2, the core with Eigen, fmt, the standard library: about
+# 5 s of each test object's compile time, most of it for the light tests) precompiled once and
+# shared by the test executables (BALCAL_TEST_PCH). Only where ccache is not the compiler
+# launcher: with a warm cache every object is a hit anyway, and ccache does not cache compiles
+# that use a precompiled header unless told to be sloppy about it. CI builds without ccache. A
+# test source that defines a macro before its first #include (EIGEN_RUNTIME_NO_MALLOC,
+# eigen_assert) is compiled without it: the precompiled headers come first.
+set(balcal_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
+if(NOT balcal_launcher)
+  set(balcal_launcher "$ENV{CMAKE_CXX_COMPILER_LAUNCHER}")
+endif()
+set(balcal_test_pch_default ON)
+if(balcal_launcher MATCHES "ccache")
+  set(balcal_test_pch_default OFF)
+endif()
+option(BALCAL_TEST_PCH "Precompile the headers the tests share (off under ccache)"
+       ${balcal_test_pch_default})
+set(balcal_test_pch_libs balcal::balcal balcal_core_instances balcal_catch_main balcal_warnings)
+if(TARGET balcal_app)
+  list(APPEND balcal_test_pch_libs balcal_app)
+endif()
+if(BALCAL_TEST_PCH)
+  set(balcal_pch_source ${CMAKE_CURRENT_BINARY_DIR}/balcal_test_pch.cpp)
+  file(CONFIGURE OUTPUT ${balcal_pch_source} CONTENT "// The owner of the tests' precompiled headers.\n")
+  add_library(balcal_test_pch OBJECT ${balcal_pch_source})
+  target_link_libraries(balcal_test_pch PRIVATE ${balcal_test_pch_libs})
+  target_compile_definitions(balcal_test_pch PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_precompile_headers(balcal_test_pch PRIVATE <catch2/catch.hpp> [["balcal/balcal.hpp"]]
+    <fmt/format.h> <algorithm> <array> <cmath> <filesystem> <fstream> <limits> <random> <sstream>
+    <string> <vector>)
+endif()
+
 function(balcal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;DEFINITIONS" ${ARGN})
   if(NOT ARG_SOURCES)
@@ -14,6 +46,15 @@ function(balcal_add_test name)
     balcal_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE ${ARG_DEFINITIONS}
     BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(TARGET balcal_test_pch AND ARG_LIBS STREQUAL "balcal_app" AND NOT ARG_DEFINITIONS)
+    list(GET ARG_SOURCES 0 src)
+    file(READ ${src} head LIMIT 4000)
+    string(FIND "${head}" "\n#include" first_include)
+    string(SUBSTRING "${head}" 0 ${first_include} head)
+    if(NOT head MATCHES "(^|\n)#define")
+      target_precompile_headers(${name} REUSE_FROM balcal_test_pch)
+    endif()
+  endif()
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
