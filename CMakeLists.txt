@@ -57,6 +57,21 @@ function(balcal_release_check test target)
   add_dependencies(balcal_release_checks ${target})
 endfunction()
 
+# Precompiled headers for the targets whose objects all parse the same heavy headers (the tests:
+# Catch2, Eigen; the app: CLI11), so that a build without a compiler cache (CI) parses them once.
+# Off when ccache is the compiler launcher: with a warm cache every object is a hit anyway, and
+# ccache does not cache a compile that uses a precompiled header unless told to be sloppy about it.
+set(balcal_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
+if(NOT balcal_launcher)
+  set(balcal_launcher "$ENV{CMAKE_CXX_COMPILER_LAUNCHER}")
+endif()
+set(balcal_pch_default ON)
+if(balcal_launcher MATCHES "ccache")
+  set(balcal_pch_default OFF)
+endif()
+option(BALCAL_PCH "Precompile the headers the tests and the app share (off under ccache)"
+       ${balcal_pch_default})
+
 # The instruction sets the batch kernels are compiled for (app, benchmarks, per-ISA tests): set
 # here, once, so that every subdirectory sees the same variables.
 include(BalcalIsa)

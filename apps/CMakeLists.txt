@@ -6,5 +6,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/balcal.cpp)
   set_target_properties(balcal_cli PROPERTIES OUTPUT_NAME balcal)
   target_link_libraries(balcal_cli PRIVATE balcal_app CLI11::CLI11 balcal_warnings)
   target_compile_definitions(balcal_cli PRIVATE BALCAL_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  if(BALCAL_PCH)
+    # CLI11 alone is about 3 s of parsing in each of these objects (the top CMakeLists.txt).
+    target_precompile_headers(balcal_cli PRIVATE <CLI/CLI.hpp> <fmt/format.h> [["balcal/balcal.hpp"]]
+      <iostream> <sstream> <string> <vector>)
+  endif()
   install(TARGETS balcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -6,26 +6,14 @@ target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
 
 # The headers every test parses (Catch2, the core with Eigen, fmt, the standard library: about
 # 5 s of each test object's compile time, most of it for the light tests) precompiled once and
-# shared by the test executables (BALCAL_TEST_PCH). Only where ccache is not the compiler
-# launcher: with a warm cache every object is a hit anyway, and ccache does not cache compiles
-# that use a precompiled header unless told to be sloppy about it. CI builds without ccache. A
-# test source that defines a macro before its first #include (EIGEN_RUNTIME_NO_MALLOC,
-# eigen_assert) is compiled without it: the precompiled headers come first.
-set(balcal_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
-if(NOT balcal_launcher)
-  set(balcal_launcher "$ENV{CMAKE_CXX_COMPILER_LAUNCHER}")
-endif()
-set(balcal_test_pch_default ON)
-if(balcal_launcher MATCHES "ccache")
-  set(balcal_test_pch_default OFF)
-endif()
-option(BALCAL_TEST_PCH "Precompile the headers the tests share (off under ccache)"
-       ${balcal_test_pch_default})
+# shared by the test executables (BALCAL_PCH, the top CMakeLists.txt). A test source that
+# defines a macro before its first #include (EIGEN_RUNTIME_NO_MALLOC, eigen_assert) is compiled
+# without them: the precompiled headers come first.
 set(balcal_test_pch_libs balcal::balcal balcal_core_instances balcal_catch_main balcal_warnings)
 if(TARGET balcal_app)
   list(APPEND balcal_test_pch_libs balcal_app)
 endif()
-if(BALCAL_TEST_PCH)
+if(BALCAL_PCH)
   set(balcal_pch_source ${CMAKE_CURRENT_BINARY_DIR}/balcal_test_pch.cpp)
   file(CONFIGURE OUTPUT ${balcal_pch_source} CONTENT "// The owner of the tests' precompiled headers.\n")
   add_library(balcal_test_pch OBJECT ${balcal_pch_source})
