@@ -343,7 +343,7 @@ template <class Scalar>
 
 /// First-order change of the gravity vector in the tool frame when the toolface axis is tilted
 /// by the small rotation vector θ = (tilt_x, tilt_y, 0) radians in the frame of the inclination
-/// axis — the simulator's geometry (src/simulate.hpp: g = R_z(T)·tilt·R_y(I)·e_z):
+/// axis — the turntable geometry of docs/simulator.md (g = R_z(T)·tilt·R_y(I)·e_z):
 ///   dg = R_z(T)·(θ × [sin I, 0, cos I]).
 template <class Scalar>
 [[nodiscard]] Vector3<Scalar> axis_tilt_gravity_change(Scalar inclination_deg, Scalar toolface_deg,

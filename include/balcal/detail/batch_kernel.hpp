@@ -244,9 +244,9 @@ inline constexpr bool can_stream = BALCAL_DETAIL_BATCH_CAN_STREAM;
 // of the four quadrant matrices sits in one register, in "slot" order s = sx + 2·sy, sx and sy
 // the sign bits of u_x and u_y: slot 0 is quadrant 0, 1 is 1, 2 is 3, 3 is 2. One lane permute
 // per coefficient then gives each lane its own matrix, and a single product C_q·M replaces the
-// four products and selections of the general path: measured on AMD EPYC (Zen 3) with AVX2 in
-// bench/README.md. The signs of ±0 may disagree with Correction::sector_of() (a zero is either
-// sign there); such lanes lie on an edge, which the callers test.
+// four products and selections of the general path (docs/batch.md). The signs of ±0 may disagree
+// with Correction::sector_of() (a zero is either sign there); such lanes lie on an edge, which the
+// callers test.
 #if defined(__AVX512F__)
 inline constexpr bool lane_lookup = true;
 using SlotIndex = __m512i;
