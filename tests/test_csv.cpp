@@ -2,14 +2,18 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <span>
 #include <sstream>
 #include <streambuf>
 #include <string>
+#include <vector>
 
 #include "csv_fields.hpp"
 #include "input_error.hpp"
@@ -503,4 +507,74 @@ TEST_CASE("csv: a file of many chunks reports its first bad row by line; means a
   CHECK(d.positions[0].max_line[0] == 3 + 996);  // the largest ax of position 0: row 996
   CHECK(std::string(error_of(text + "1,2,3,4,x\n1,2,3,y,5\n").what()) ==
         "t.csv:80004: column 'az': not a number: 'x'");
+}
+
+TEST_CASE("csv: the one-pass row parser gives parse_number's values or declines") {
+  // Random rows of plain decimals (1 to 22 digits, signs, points, leading zeros), and rows with
+  // what the fast path must decline (spaces, exponents, '+', empty fields, letters, NUL bytes):
+  // whenever parse_plain_fields accepts a row, each value is bit for bit parse_number's; it
+  // accepts every row whose fields are all plain decimals of at most 19 digits below 2^53.
+  std::mt19937_64 rng(20261217);
+  const std::string alphabet = "0123456789.-+e ,x";
+  std::size_t accepted = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    const int fields = 1 + static_cast<int>(rng() % 5);
+    std::string line;
+    bool plain = true;
+    for (int f = 0; f < fields; ++f) {
+      if (f > 0) line += ',';
+      std::string field;
+      if (rng() % 8 == 0) {  // arbitrary bytes from the alphabet
+        const int n = static_cast<int>(rng() % 8);
+        for (int i = 0; i < n; ++i) field += alphabet[rng() % alphabet.size()];
+        if (rng() % 50 == 0) field += '\0';
+      } else {
+        if (rng() % 3 == 0) field += '-';
+        const int whole = static_cast<int>(rng() % 12);
+        const int frac = rng() % 4 == 0 ? -1 : static_cast<int>(rng() % 12);
+        for (int i = 0; i < whole; ++i) field += static_cast<char>('0' + rng() % 10);
+        if (frac >= 0) {
+          field += '.';
+          for (int i = 0; i < frac; ++i) field += static_cast<char>('0' + rng() % 10);
+        }
+      }
+      double v = 0;
+      const bool number =
+          balcal::app::csv::parse_number(field, v) == balcal::app::csv::NumberStatus::ok;
+      std::uint64_t digits = 0, w = 0;
+      bool only_plain = !field.empty();
+      for (std::size_t i = 0; i < field.size(); ++i) {
+        const char c = field[i];
+        if (c >= '0' && c <= '9') {
+          ++digits;
+          if (digits <= 19) w = 10 * w + static_cast<std::uint64_t>(c - '0');
+        } else if (!(c == '-' && i == 0) && c != '.') {
+          only_plain = false;
+        }
+      }
+      plain = plain && number && only_plain && digits >= 1 && digits <= 19 &&
+              w <= (std::uint64_t{1} << 53) && std::count(field.begin(), field.end(), '.') <= 1;
+      line += field;
+    }
+    std::array<double, 5> got{};
+    const bool ok = balcal::app::csv::parse_plain_fields(
+        line, std::span(got.data(), static_cast<std::size_t>(fields)));
+    // What split + parse_number make of the same line.
+    std::vector<std::string_view> parts;
+    balcal::app::csv::split(line, parts);
+    if (ok) {
+      ++accepted;
+      REQUIRE(parts.size() == static_cast<std::size_t>(fields));
+      for (int f = 0; f < fields; ++f) {
+        double v = 0;
+        REQUIRE(balcal::app::csv::parse_number(parts[static_cast<std::size_t>(f)], v) ==
+                balcal::app::csv::NumberStatus::ok);
+        CHECK(std::bit_cast<std::uint64_t>(v) ==
+              std::bit_cast<std::uint64_t>(got[static_cast<std::size_t>(f)]));
+      }
+    } else {
+      CHECK(!plain);
+    }
+  }
+  CHECK(accepted > 50000);  // the generator makes mostly plain rows
 }
