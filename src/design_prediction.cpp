@@ -83,9 +83,10 @@ namespace {
 
 using Row = balcal::GradientRow<double>;
 
-/// One angle's series over a sweep (as ErrorPredictor's accumulator, with per-position
+/// The sums of one angle's series over a sweep that make its SeriesForecast (what
+/// ErrorPredictor's detail::SeriesPredictionAccumulator keeps, with per-position
 /// covariances given by session index).
-struct SeriesAccumulator {
+struct SeriesForecastSums {
   int n = 0;
   double sum = 0;
   double sum_sq = 0;
@@ -95,7 +96,7 @@ struct SeriesAccumulator {
   double sum_cal_var = 0;   // Σ_k Σ_j a_kj·Σ_j·a_kjᵀ
   double sum_eval_var = 0;  // Σ_k e_k
 
-  explicit SeriesAccumulator(std::size_t positions) : sum_a(positions, Row::Zero()) {}
+  explicit SeriesForecastSums(std::size_t positions) : sum_a(positions, Row::Zero()) {}
 
   void add(double systematic_deg, const balcal::AttitudeSensitivity<double>& s, int row,
            const std::vector<int>& session_positions, const std::vector<Eigen::Matrix3d>& cov,
@@ -204,8 +205,8 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
     const StudyCalibration& k = layout.calibrations[cell.calibration];
     const balcal::DesignSensitivity<double>& model = models[cell.calibration];
     const std::size_t positions = k.session_positions.size();
-    SeriesAccumulator inc(positions);
-    SeriesAccumulator tf(positions);
+    SeriesForecastSums inc(positions);
+    SeriesForecastSums tf(positions);
     CellForecast f;
     const double inclination = sets[cell.set];
     for (std::size_t t = 0; t < layout.toolfaces_deg.size(); ++t) {
