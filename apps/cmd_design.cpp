@@ -80,7 +80,7 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
     throw app::InputError("--format", 0, "",
                           "unknown format '" + o.format + "' (text, md, csv, json)");
 
-  app::SimulationConfig model;  // defaults: default_error_model(), the paper's plan, sample_seed
+  app::SimulationConfig model;  // defaults: default_sensor_model(), the paper's plan, sample_seed
   std::string source = "default model (docs/simulator.md)";
   if (!o.model_file.empty()) {
     model = app::read_model_file(o.model_file, model);

@@ -34,7 +34,7 @@ std::string option_name(const std::string& key) {
 }
 
 void run_simulate(const SimulateOptions& o) {
-  app::SimulationConfig config;  // defaults: default_error_model(), default plan, sample_seed
+  app::SimulationConfig config;  // defaults: default_sensor_model(), default plan, sample_seed
   std::string source = "balcal simulate";
   if (!o.from_csv.empty()) {
     app::InputFile in(o.from_csv);

@@ -11,7 +11,7 @@
 
 namespace balcal::app {
 
-balcal::AffineSensorModel<double> affine_sensor(const ErrorModel& model) {
+balcal::AffineSensorModel<double> affine_sensor(const SensorModel& model) {
   Eigen::Matrix3d axes;
   for (int i = 0; i < 3; ++i) {
     Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
@@ -53,7 +53,7 @@ double rounding_variance(double step_v, double noise_v, int readings) noexcept {
   return step_v * step_v / 12 * (1 + (n - 1) * rho) / n;
 }
 
-balcal::ReadingNoise<double> reading_noise(const ErrorModel& model, int readings_per_position) {
+balcal::ReadingNoise<double> reading_noise(const SensorModel& model, int readings_per_position) {
   const double sigma = 1e-6 * model.noise_uv_rms;
   const double q = model.output_decimals >= 0 ? std::pow(10.0, -model.output_decimals) : 0.0;
   const double n = std::max(readings_per_position, 1);
@@ -67,7 +67,7 @@ balcal::ReadingNoise<double> reading_noise(const ErrorModel& model, int readings
   return noise;
 }
 
-std::vector<Eigen::Vector3d> noise_free_session(const ErrorModel& model,
+std::vector<Eigen::Vector3d> noise_free_session(const SensorModel& model,
                                                 const StudyLayout& layout) {
   std::vector<Eigen::Vector3d> out;
   out.reserve(layout.positions.size());

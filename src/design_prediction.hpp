@@ -30,7 +30,7 @@ namespace balcal::app {
 /// K = sensitivity·diag(1 + 1e-6·scale_error_ppm)·A (A: the unit sensitive axes as rows),
 /// b = sensitivity·1e-3·bias_mg. The nonlinear terms are left out (they enter the exact
 /// deterministic part only).
-[[nodiscard]] balcal::AffineSensorModel<double> affine_sensor(const ErrorModel& model);
+[[nodiscard]] balcal::AffineSensorModel<double> affine_sensor(const SensorModel& model);
 
 /// Variance, V², of the rounding error of the mean of n readings rounded to a step q (V), each
 /// with white noise σ (V): q²/12·(1 + (n − 1)·ρ)/n, ρ as in the file comment. 0 when q = 0.
@@ -39,7 +39,7 @@ namespace balcal::app {
 /// The reading noise of one averaged position (readings_per_position readings): white noise
 /// and rounding (calibration and evaluation alike) and the turntable's positioning noise and
 /// bearing play.
-[[nodiscard]] balcal::ReadingNoise<double> reading_noise(const ErrorModel& model,
+[[nodiscard]] balcal::ReadingNoise<double> reading_noise(const SensorModel& model,
                                                          int readings_per_position);
 
 /// Prediction of one angle's statistics of one run (a sweep), degrees, as SeriesPrediction.
@@ -85,7 +85,7 @@ struct StudyPrediction {
 [[nodiscard]] StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layout);
 
 /// The noise-free averaged readings of the session (every random term 0, no rounding), volts.
-[[nodiscard]] std::vector<Eigen::Vector3d> noise_free_session(const ErrorModel& model,
+[[nodiscard]] std::vector<Eigen::Vector3d> noise_free_session(const SensorModel& model,
                                                               const StudyLayout& layout);
 
 }  // namespace balcal::app

@@ -55,7 +55,7 @@ inline constexpr std::uint64_t max_monte_carlo_trials = 1'000'000'000;
 /// (design_prediction.hpp).
 struct StudyConfig {
   /// The simulator's error model (sensor and turntable).
-  ErrorModel model = default_error_model();
+  SensorModel model = default_sensor_model();
   /// The evaluated inclinations (set_inclinations_deg, each in (0°, 180°)), the toolface sweep
   /// of every set (start, stop, step) and readings_per_position. tc_positions is ignored: TC's
   /// positions are always recorded.

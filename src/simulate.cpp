@@ -172,9 +172,9 @@ double Rng::normal_ziggurat() noexcept { return ziggurat_normal(*this); }
 
 // --- Models and plans -------------------------------------------------------------------------
 
-ErrorModel default_error_model() {
+SensorModel default_sensor_model() {
   // docs/simulator.md explains each value and shows what the paper's evaluation gives with them.
-  ErrorModel m;
+  SensorModel m;
   m.sensitivity_v_per_g = 5.0;
   m.scale_error_ppm = {420, -310, 150};
   m.bias_mg = {1.2, 2.4, -1.2};
@@ -202,8 +202,8 @@ ErrorModel default_error_model() {
   return m;
 }
 
-ErrorModel model_at_temperature(const ErrorModel& model, double temperature_c) {
-  ErrorModel m = model;
+SensorModel model_at_temperature(const SensorModel& model, double temperature_c) {
+  SensorModel m = model;
   const double d = temperature_c - model.reference_temperature_c;
   if (d == 0) return m;
   const std::array<double, 3> powers{d, d * d, d * d * d};
@@ -219,8 +219,8 @@ ErrorModel model_at_temperature(const ErrorModel& model, double temperature_c) {
   return m;
 }
 
-ErrorModel ideal_error_model() {
-  ErrorModel m;
+SensorModel ideal_error_model() {
+  SensorModel m;
   m.encoder_resolution_deg = 0;
   m.wobble_harmonic = 0;
   return m;
@@ -311,7 +311,7 @@ Eigen::Matrix3d rotation_y_deg(double deg) noexcept {
 namespace {
 
 /// The turntable deviation of one position from its four standard normal deviates.
-TurntableDeviation deviation_from(const ErrorModel& model, double z0, double z1, double z2,
+TurntableDeviation deviation_from(const SensorModel& model, double z0, double z1, double z2,
                                   double z3) noexcept {
   TurntableDeviation d;
   d.inclination_error_deg = model.inclination_positioning_noise_deg * z0;
@@ -323,7 +323,7 @@ TurntableDeviation deviation_from(const ErrorModel& model, double z0, double z1,
 
 }  // namespace
 
-TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) noexcept {
+TurntableDeviation draw_turntable_deviation(const SensorModel& model, Rng& rng) noexcept {
   const double z0 = normal_of(rng);  // drawn in this order
   const double z1 = normal_of(rng);
   const double z2 = normal_of(rng);
@@ -334,14 +334,14 @@ TurntableDeviation draw_turntable_deviation(const ErrorModel& model, Rng& rng) n
 namespace {
 
 /// Up direction in the frame of the (tilted) base.
-Eigen::Vector3d base_up(const ErrorModel& model) noexcept {
+Eigen::Vector3d base_up(const SensorModel& model) noexcept {
   return Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
                          std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
       .normalized();
 }
 
 /// Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
-Eigen::Matrix3d sensitive_axes(const ErrorModel& model) noexcept {
+Eigen::Matrix3d sensitive_axes(const SensorModel& model) noexcept {
   Eigen::Matrix3d axes;
   for (int i = 0; i < 3; ++i) {
     Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
@@ -358,7 +358,7 @@ struct AxisAngles {
   double toolface_deg;
 };
 
-AxisAngles axis_angles(const ErrorModel& model, double nominal_inclination_deg,
+AxisAngles axis_angles(const SensorModel& model, double nominal_inclination_deg,
                        double nominal_toolface_deg, const TurntableDeviation& deviation) noexcept {
   return {
       quantise(nominal_inclination_deg, model.encoder_resolution_deg) +
@@ -366,7 +366,7 @@ AxisAngles axis_angles(const ErrorModel& model, double nominal_inclination_deg,
       quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg};
 }
 
-Eigen::Vector3d gravity_at(const ErrorModel& model, const Eigen::Vector3d& up_base,
+Eigen::Vector3d gravity_at(const SensorModel& model, const Eigen::Vector3d& up_base,
                            const AxisAngles& axis, const TurntableDeviation& deviation) noexcept {
   // Tilt of the toolface axis in the frame of the inclination axis: wobble plus bearing play.
   const SinCos<double> w = sincos_deg(
@@ -389,7 +389,7 @@ Eigen::Vector3d gravity_at(const ErrorModel& model, const Eigen::Vector3d& up_ba
 /// two agree to a few 1e-16 absolute. Beyond θ = π/4 (a tilt of 45°, not a turntable) the libm
 /// geometry. The products run right to left on the vector (three 3-vector rotations, not two
 /// 3×3 matrix products).
-Eigen::Vector3d gravity_at_polynomial(const ErrorModel& model, const Eigen::Vector3d& up_base,
+Eigen::Vector3d gravity_at_polynomial(const SensorModel& model, const Eigen::Vector3d& up_base,
                                       const AxisAngles& axis,
                                       const TurntableDeviation& deviation) noexcept {
   const SinCos<double> w = sincos_deg_poly(
@@ -419,7 +419,7 @@ Eigen::Vector3d gravity_at_polynomial(const ErrorModel& model, const Eigen::Vect
   return {t.cos * ux - t.sin * uy, t.sin * ux + t.cos * uy, uz};
 }
 
-Eigen::Vector3d sensor_output_with_axes(const ErrorModel& model, const Eigen::Matrix3d& axes,
+Eigen::Vector3d sensor_output_with_axes(const SensorModel& model, const Eigen::Matrix3d& axes,
                                         const Eigen::Vector3d& gravity_g) noexcept {
   // a = A·g written out: Eigen's product sums in an order that depends on its version and the
   // SIMD flags, and the vectorised session kernels (session_kernels.hpp) must repeat these
@@ -457,7 +457,7 @@ double reading_axis_v(double output_v, double noise_v, double z, int decimals,
 
 }  // namespace
 
-TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_deg,
                            double nominal_toolface_deg,
                            const TurntableDeviation& deviation) noexcept {
   TrueAttitude a;
@@ -472,13 +472,13 @@ TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_d
   return a;
 }
 
-TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_deg,
                            double nominal_toolface_deg, Rng& rng) noexcept {
   return true_attitude(model, nominal_inclination_deg, nominal_toolface_deg,
                        draw_turntable_deviation(model, rng));
 }
 
-Eigen::Vector3d sensor_output_v(const ErrorModel& model,
+Eigen::Vector3d sensor_output_v(const SensorModel& model,
                                 const Eigen::Vector3d& gravity_g) noexcept {
   return sensor_output_with_axes(model, sensitive_axes(model), gravity_g);
 }
@@ -498,13 +498,13 @@ Eigen::Vector3d noisy_rounded(Eigen::Vector3d v, double noise_v, int decimals, d
 
 }  // namespace
 
-Eigen::Vector3d simulate_reading_v(const ErrorModel& model, const Eigen::Vector3d& gravity_g,
+Eigen::Vector3d simulate_reading_v(const SensorModel& model, const Eigen::Vector3d& gravity_g,
                                    Rng& rng) noexcept {
   return noisy_rounded(sensor_output_v(model, gravity_g), 1e-6 * model.noise_uv_rms,
                        model.output_decimals, round_scale_of(model.output_decimals), rng);
 }
 
-PreparedModel::PreparedModel(const ErrorModel& m, TrigMethod trig_method) noexcept
+PreparedModel::PreparedModel(const SensorModel& m, TrigMethod trig_method) noexcept
     : model(m),
       trig(trig_method),
       axes(sensitive_axes(m)),
@@ -533,7 +533,7 @@ Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inc
       deviation);
 }
 
-double encoder_angle_deg(const ErrorModel& model, double nominal_deg) noexcept {
+double encoder_angle_deg(const SensorModel& model, double nominal_deg) noexcept {
   return quantise(nominal_deg, model.encoder_resolution_deg);
 }
 
@@ -560,7 +560,7 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
   // each deviate's log and square root in turn.
   constexpr int block = 8;
   std::array<double, 3 * block> z;
-  const ErrorModel& m = prepared.model;
+  const SensorModel& m = prepared.model;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int first = 0; first < readings; first += block) {
     const int n = std::min(block, readings - first);
@@ -592,7 +592,7 @@ struct PositionTemperature {
 /// position and the recorded one follows it with a first-order lag (r ← r + (t − r)·(1 − e^(−1/τ))
 /// per position, r = t at the start of each session).
 template <class Each>
-void for_each_simulated_reading(const ErrorModel& model, const SimulationPlan& plan,
+void for_each_simulated_reading(const SensorModel& model, const SimulationPlan& plan,
                                 std::uint64_t seed, const SimulationOptions& options, Each&& each) {
   validate(SimulationConfig{model, plan, seed}, "simulation");
   Rng rng(seed, options.normals);
@@ -632,7 +632,7 @@ void for_each_simulated_reading(const ErrorModel& model, const SimulationPlan& p
 
 }  // namespace
 
-std::vector<SimulatedReading> simulate(const ErrorModel& model, const SimulationPlan& plan,
+std::vector<SimulatedReading> simulate(const SensorModel& model, const SimulationPlan& plan,
                                        std::uint64_t seed, const SimulationOptions& options) {
   std::vector<SimulatedReading> out;
   for_each_simulated_reading(
@@ -643,7 +643,7 @@ std::vector<SimulatedReading> simulate(const ErrorModel& model, const Simulation
   return out;
 }
 
-void write_simulation_csv(std::ostream& out, const ErrorModel& model, const SimulationPlan& plan,
+void write_simulation_csv(std::ostream& out, const SensorModel& model, const SimulationPlan& plan,
                           std::uint64_t seed) {
   const SimulationConfig config{model, plan, seed};
   validate(config, "simulation");
@@ -689,7 +689,7 @@ void write_simulation_csv(std::ostream& out, const ErrorModel& model, const Simu
 // --- The session kernels' scalar side (session_kernels.hpp) -----------------------------------
 
 SessionModel session_model(const PreparedModel& prepared) noexcept {
-  const ErrorModel& m = prepared.model;
+  const SensorModel& m = prepared.model;
   SessionModel s;
   s.prepared = &prepared;
   s.inclination_noise_deg = m.inclination_positioning_noise_deg;
@@ -727,7 +727,7 @@ void detail::simulate_means_scalar(const SessionModel& session, const SessionBlo
                                    std::size_t begin, std::size_t end) noexcept {
   // simulate_position_mean_v(), operation for operation, with the deviates read from the block.
   const PreparedModel& prepared = *session.prepared;
-  const ErrorModel& m = prepared.model;
+  const SensorModel& m = prepared.model;
   for (std::size_t p = begin; p < end; ++p) {
     const auto z = [&](std::size_t k) { return block.normals[k * block.count + p]; };
     const TurntableDeviation d = deviation_from(m, z(0), z(1), z(2), z(3));

@@ -94,13 +94,13 @@ enum class TrigMethod {
 
 /// Error model of the accelerometer triad and of the turntable (docs/simulator.md gives the
 /// equations). Axis arrays are indexed x, y, z (0, 1, 2) in the tool (case) frame. Matrix entries
-/// [i][j] with i = j are unused and must be 0. All defaults are those of default_error_model().
+/// [i][j] with i = j are unused and must be 0. All defaults are those of default_sensor_model().
 ///
 /// Sensor, per axis i with true specific force a = A·g (A: unit sensitive axes as rows):
 ///   V_i = sensitivity·[(1 + s_i)·a_i + b_i + q_i·a_i² + Σ_{j≠i} c_ij·a_i·a_j] + n_i,
 /// rounded to output_decimals. Turntable: the true attitude is the nominal one quantised to the
 /// encoder resolution, plus positioning noise, seen through the base tilt and the axis wobble.
-struct ErrorModel {
+struct SensorModel {
   // Accelerometer triad.
   /// Nominal sensitivity of the analogue output, volts per g.
   double sensitivity_v_per_g = 5.0;
@@ -164,21 +164,21 @@ struct ErrorModel {
   /// lag; 0: the recorded temperature is the sensor's).
   double temperature_lag_positions = 0;
 
-  friend bool operator==(const ErrorModel&, const ErrorModel&) = default;
+  friend bool operator==(const SensorModel&, const SensorModel&) = default;
 };
 
 /// The default model, chosen so that the paper's evaluation of its output gives figures of the
 /// paper's order (docs/simulator.md has the table).
-[[nodiscard]] ErrorModel default_error_model();
+[[nodiscard]] SensorModel default_sensor_model();
 
 /// The model's static terms at sensor temperature `temperature_c`: scale errors, biases and
 /// misalignments moved by the temperature coefficients (the coefficients kept). At
 /// reference_temperature_c it equals `model`.
-[[nodiscard]] ErrorModel model_at_temperature(const ErrorModel& model, double temperature_c);
+[[nodiscard]] SensorModel model_at_temperature(const SensorModel& model, double temperature_c);
 
 /// An ideal sensor and turntable: sensitivity 5 V/g, every error term 0, rounding to 5
 /// decimals kept (set output_decimals = −1 to switch it off), encoder resolution 0.
-[[nodiscard]] ErrorModel ideal_error_model();
+[[nodiscard]] SensorModel ideal_error_model();
 
 // --- The turntable plan -----------------------------------------------------------------------
 
@@ -226,7 +226,7 @@ inline constexpr std::uint64_t sample_seed = 20240607;
 /// Everything that makes a file: model, plan and seed. This is what the comment header of a
 /// simulated file and a --model file hold.
 struct SimulationConfig {
-  ErrorModel model = default_error_model();
+  SensorModel model = default_sensor_model();
   SimulationPlan plan = default_simulation_plan();
   std::uint64_t seed = sample_seed;
 
@@ -244,7 +244,7 @@ struct TurntableDeviation {
 };
 
 /// Draws the positioning errors and bearing play of one position: always 4 normal deviates.
-[[nodiscard]] TurntableDeviation draw_turntable_deviation(const ErrorModel& model,
+[[nodiscard]] TurntableDeviation draw_turntable_deviation(const SensorModel& model,
                                                           Rng& rng) noexcept;
 
 /// The true attitude of the tool at a nominal position.
@@ -261,21 +261,21 @@ struct TrueAttitude {
 /// to the encoder resolution, plus positioning errors), u_base the up direction in the tilted
 /// base, W the toolface axis's wobble and play tilt. With every turntable term 0, g_tool equals
 /// balcal::gravity_vector_deg(I, T) (paper eq. 1).
-[[nodiscard]] TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+[[nodiscard]] TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_deg,
                                          double nominal_toolface_deg,
                                          const TurntableDeviation& deviation) noexcept;
 
 /// As above, drawing the deviation from `rng` (4 normal deviates).
-[[nodiscard]] TrueAttitude true_attitude(const ErrorModel& model, double nominal_inclination_deg,
+[[nodiscard]] TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_deg,
                                          double nominal_toolface_deg, Rng& rng) noexcept;
 
 /// The noise-free, unrounded sensor output, volts, for a true gravity vector in g (tool frame).
-[[nodiscard]] Eigen::Vector3d sensor_output_v(const ErrorModel& model,
+[[nodiscard]] Eigen::Vector3d sensor_output_v(const SensorModel& model,
                                               const Eigen::Vector3d& gravity_g) noexcept;
 
 /// One raw reading, volts: sensor_output_v() plus white noise (always 3 normal deviates from
 /// `rng`), rounded to model.output_decimals.
-[[nodiscard]] Eigen::Vector3d simulate_reading_v(const ErrorModel& model,
+[[nodiscard]] Eigen::Vector3d simulate_reading_v(const SensorModel& model,
                                                  const Eigen::Vector3d& gravity_g,
                                                  Rng& rng) noexcept;
 
@@ -286,9 +286,9 @@ struct TrueAttitude {
 /// same operations in the same order, as true_attitude(), sensor_output_v() and
 /// simulate_reading_v() (simulate() itself runs on them, so the sample file checks it).
 struct PreparedModel {
-  explicit PreparedModel(const ErrorModel& model, TrigMethod trig = TrigMethod::libm) noexcept;
+  explicit PreparedModel(const SensorModel& model, TrigMethod trig = TrigMethod::libm) noexcept;
 
-  ErrorModel model;
+  SensorModel model;
   TrigMethod trig = TrigMethod::libm;  ///< the geometry of true_gravity_g() (libm: as above)
   Eigen::Matrix3d axes;                ///< sensitive axes as rows, unit
   Eigen::Vector3d up_base;             ///< up in the frame of the tilted base, unit
@@ -306,7 +306,7 @@ struct PreparedModel {
 /// The angle an encoder axis reaches when commanded to `nominal_deg`: the nearest multiple of
 /// model.encoder_resolution_deg (halves away from zero), or nominal_deg when it is 0. The same
 /// for every trial, so the Monte Carlo computes it once (session_kernels.hpp).
-[[nodiscard]] double encoder_angle_deg(const ErrorModel& model, double nominal_deg) noexcept;
+[[nodiscard]] double encoder_angle_deg(const SensorModel& model, double nominal_deg) noexcept;
 
 /// sensor_output_v(prepared.model, gravity_g), volts.
 [[nodiscard]] Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
@@ -349,7 +349,7 @@ struct SimulationOptions {
 /// readings_per_position readings, all from Rng(seed, options.normals), the geometry by
 /// options.trig. Throws InputError when
 /// the configuration is invalid.
-[[nodiscard]] std::vector<SimulatedReading> simulate(const ErrorModel& model,
+[[nodiscard]] std::vector<SimulatedReading> simulate(const SensorModel& model,
                                                      const SimulationPlan& plan, std::uint64_t seed,
                                                      const SimulationOptions& options = {});
 
@@ -359,7 +359,7 @@ struct SimulationOptions {
 /// (`,temperature_c` with temperatures: the recorded temperature, 2 decimals), one row per
 /// reading. Throws InputError (before
 /// writing anything) when the configuration is invalid.
-void write_simulation_csv(std::ostream& out, const ErrorModel& model, const SimulationPlan& plan,
+void write_simulation_csv(std::ostream& out, const SensorModel& model, const SimulationPlan& plan,
                           std::uint64_t seed);
 
 // --- Model files ------------------------------------------------------------------------------

@@ -31,8 +31,8 @@ namespace {
 /// The default model with every random term off and no rounding: the deterministic sensor and
 /// stand (bias, scale, misalignment and their temperature terms, nonlinearity, base tilt,
 /// wobble, encoder).
-ErrorModel noise_free_model() {
-  ErrorModel m = default_error_model();
+SensorModel noise_free_model() {
+  SensorModel m = default_sensor_model();
   m.noise_uv_rms = 0;
   m.inclination_positioning_noise_deg = 0;
   m.toolface_positioning_noise_deg = 0;
@@ -43,9 +43,9 @@ ErrorModel noise_free_model() {
 
 /// The default sensor's affine terms and temperature coefficients on an ideal stand: M = K(t)·g
 /// + b(t) at every temperature, exactly.
-ErrorModel affine_thermal_model() {
-  const ErrorModel d = default_error_model();
-  ErrorModel m = ideal_error_model();
+SensorModel affine_thermal_model() {
+  const SensorModel d = default_sensor_model();
+  SensorModel m = ideal_error_model();
   m.scale_error_ppm = d.scale_error_ppm;
   m.bias_mg = d.bias_mg;
   m.misalignment_mrad = d.misalignment_mrad;
@@ -58,7 +58,7 @@ ErrorModel affine_thermal_model() {
   return m;
 }
 
-StudyConfig study_config(const ErrorModel& model, std::vector<Method> methods,
+StudyConfig study_config(const SensorModel& model, std::vector<Method> methods,
                          std::vector<double> inclinations) {
   StudyConfig c;
   c.model = model;
@@ -90,7 +90,7 @@ std::size_t temperature_index(const TemperatureStudy& s, double t_c) {
 }
 
 /// One noise-free simulated session at `temperature_c`, read back as `balcal stats` reads it.
-Dataset simulated_session(const ErrorModel& model, double temperature_c,
+Dataset simulated_session(const SensorModel& model, double temperature_c,
                           const std::vector<double>& sets_deg) {
   SimulationConfig c;
   c.model = model;
@@ -117,7 +117,7 @@ std::pair<double, double> sd_pp(const std::vector<double>& v) {
 
 /// C*(t) = (K(t) + b(t)·e_zᵀ·sec Ic)⁻¹: the correction exact at every toolface at Ic of the
 /// sensor M = K(t)·g + b(t) (docs/correction-table.md), volts → g.
-Eigen::Matrix3d exact_correction(const ErrorModel& model, double t_c, double ic_deg) {
+Eigen::Matrix3d exact_correction(const SensorModel& model, double t_c, double ic_deg) {
   const balcal::AffineSensorModel<double> s = affine_sensor(model_at_temperature(model, t_c));
   const Eigen::Matrix3d a =
       s.K + s.b * Eigen::RowVector3d(0, 0, 1) / std::cos(balcal::deg_to_rad(ic_deg));
@@ -130,7 +130,7 @@ TEST_CASE(
     "temperature: the tool calibrated at 25 degC only, against simulate -> calibrate -> "
     "apply",
     "[design_temperature]") {
-  const ErrorModel model = noise_free_model();
+  const SensorModel model = noise_free_model();
   const std::vector<double> sets{3.006, 0.612};
   const Run r = run(study_config(model, {Method::ABC, Method::EABC, Method::EABC_blend}, sets),
                     TemperatureStudyConfig{25, 150, std::nullopt, {2, 3}, 12.5, 0.1});
@@ -203,7 +203,7 @@ TEST_CASE(
 
 TEST_CASE("temperature: the midpoint error is h^2/8 * C*'' * M, and falls as 1/(n - 1)^2",
           "[design_temperature]") {
-  const ErrorModel model = affine_thermal_model();
+  const SensorModel model = affine_thermal_model();
   const std::vector<double> sets{5.004, 3.006, 1.206};
   const std::vector<int> counts{2, 3, 4, 5, 6, 8};
   const Run r = run(study_config(model, {Method::ABC, Method::EABC, Method::LS}, sets),
@@ -224,7 +224,7 @@ TEST_CASE("temperature: the midpoint error is h^2/8 * C*'' * M, and falls as 1/(
           const Eigen::Matrix3d c0 = exact_correction(model, tm, ic);
           const Eigen::Matrix3d c2 =
               exact_correction(model, tm + 1, ic) - 2 * c0 + exact_correction(model, tm - 1, ic);
-          const ErrorModel at = model_at_temperature(model, tm);
+          const SensorModel at = model_at_temperature(model, tm);
           std::vector<double> dT;
           for (const double t : tf) {
             const TrueAttitude truth = true_attitude(at, ic, t, TurntableDeviation{});
@@ -267,7 +267,7 @@ TEST_CASE("temperature: the first-order figure, and why the study does not use i
   // exact noise-free figure of the study: close, so either would do for the uncompensated tool;
   // the study stays exact because a table's interpolated correction has no linearisation in the
   // error model and the exact path costs the same.
-  const ErrorModel model = noise_free_model();
+  const SensorModel model = noise_free_model();
   const std::vector<double> sets{5.004, 3.006, 1.206, 0.612};
   const Run r = run(study_config(model, {Method::ABC, Method::EABC, Method::LS}, sets),
                     TemperatureStudyConfig{25, 150, std::nullopt, {2}, 25, 0.1});

@@ -104,7 +104,7 @@ TEST_CASE("a per-set trial is balcal simulate followed by balcal stats", "[monte
   const TrigMethod trig = GENERATE(TrigMethod::libm, TrigMethod::polynomial);
   INFO("normals " << to_string(normals) << ", trig " << to_string(trig));
   StudyConfig c;
-  c.model = default_error_model();
+  c.model = default_sensor_model();
   c.plan = default_simulation_plan();
   c.methods = all_methods();
   c.trials = 1;
@@ -304,7 +304,7 @@ TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[m
   INFO("normals " << to_string(normals));
   StudyConfig c;
   c.normals = normals;
-  c.model = default_error_model();
+  c.model = default_sensor_model();
   c.plan.set_inclinations_deg = {1.206};
   c.methods = {Method::TC, Method::ABC, Method::EABC_mean, Method::EABC, Method::LS};
   c.calibration_inclinations_deg = {std::nullopt, 3.006};
@@ -368,7 +368,7 @@ TEST_CASE("no trials: the prediction alone", "[monte_carlo]") {
 }
 
 TEST_CASE("analytic ingredients: affine sensor, rounding, design determinants", "[monte_carlo]") {
-  ErrorModel m = default_error_model();
+  SensorModel m = default_sensor_model();
   m.quadratic_ug_per_g2 = {0, 0, 0};
   m.cross_axis_ug_per_g2 = {};
   const auto sensor = affine_sensor(m);

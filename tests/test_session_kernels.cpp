@@ -19,9 +19,9 @@
 #include "simulate.hpp"
 
 using balcal::app::BatchSolver;
-using balcal::app::ErrorModel;
 using balcal::app::PreparedModel;
 using balcal::app::Rng;
+using balcal::app::SensorModel;
 using balcal::app::SessionBlock;
 using balcal::app::TrigMethod;
 
@@ -152,7 +152,7 @@ int differences_from_rows(const std::vector<Eigen::Vector3d>& session,
 /// back everywhere would give the reference's bits too: this checks that it did not.
 enum class Path { vector, some_scalar, all_scalar };
 
-void check_every_set(const ErrorModel& model, int readings, Extra extra, std::uint64_t seed,
+void check_every_set(const SensorModel& model, int readings, Extra extra, std::uint64_t seed,
                      Path path) {
   const PreparedModel prepared(model, TrigMethod::polynomial);
   const balcal::app::SessionModel session = balcal::app::session_model(prepared);
@@ -183,14 +183,14 @@ void check_every_set(const ErrorModel& model, int readings, Extra extra, std::ui
 
 TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every set") {
   SECTION("default model, 4 readings") {
-    check_every_set(balcal::app::default_error_model(), 4, Extra::none, 1, Path::vector);
+    check_every_set(balcal::app::default_sensor_model(), 4, Extra::none, 1, Path::vector);
   }
   SECTION("default model, 1 and 7 readings") {
-    check_every_set(balcal::app::default_error_model(), 1, Extra::none, 2, Path::vector);
-    check_every_set(balcal::app::default_error_model(), 7, Extra::none, 3, Path::vector);
+    check_every_set(balcal::app::default_sensor_model(), 1, Extra::none, 2, Path::vector);
+    check_every_set(balcal::app::default_sensor_model(), 7, Extra::none, 3, Path::vector);
   }
   SECTION("no encoder quantisation, no rounding, a negative harmonic") {
-    ErrorModel m = balcal::app::default_error_model();
+    SensorModel m = balcal::app::default_sensor_model();
     m.encoder_resolution_deg = 0;
     m.output_decimals = -1;
     m.wobble_harmonic = -3;
@@ -198,7 +198,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     check_every_set(m, 4, Extra::none, 4, Path::vector);
   }
   SECTION("no encoder, no positioning noise: the reduction's quadrant edges exactly") {
-    ErrorModel m = balcal::app::default_error_model();
+    SensorModel m = balcal::app::default_sensor_model();
     m.encoder_resolution_deg = 0;
     m.inclination_positioning_noise_deg = 0;
     m.toolface_positioning_noise_deg = 0;
@@ -210,7 +210,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     check_every_set(balcal::app::ideal_error_model(), 4, Extra::none, 5, Path::vector);
   }
   SECTION("large noise, coarse encoder, 2 decimals") {
-    ErrorModel m = balcal::app::default_error_model();
+    SensorModel m = balcal::app::default_sensor_model();
     m.noise_uv_rms = 5e5;
     m.encoder_resolution_deg = 0.5;
     m.output_decimals = 2;
@@ -218,15 +218,16 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     check_every_set(m, 4, Extra::none, 6, Path::vector);
   }
   SECTION("a tilt beyond 45°: the libm geometry, through the scalar fall-back") {
-    ErrorModel m = balcal::app::default_error_model();
+    SensorModel m = balcal::app::default_sensor_model();
     m.wobble_deg = 50;
     check_every_set(m, 4, Extra::none, 7, Path::all_scalar);
   }
   SECTION("non-finite positions and an angle beyond 2^44°: the scalar fall-back") {
-    check_every_set(balcal::app::default_error_model(), 4, Extra::fall_backs, 8, Path::some_scalar);
+    check_every_set(balcal::app::default_sensor_model(), 4, Extra::fall_backs, 8,
+                    Path::some_scalar);
   }
   SECTION("readings beyond 2^52 at the rounding scale: the scalar fall-back") {
-    ErrorModel m = balcal::app::default_error_model();
+    SensorModel m = balcal::app::default_sensor_model();
     m.sensitivity_v_per_g = 1e9;
     m.output_decimals = 12;
     check_every_set(m, 4, Extra::none, 10, Path::all_scalar);
@@ -235,7 +236,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
 
 TEST_CASE(
     "session kernels: the scalar reference is simulate_position_mean_v(), deviates in its order") {
-  const ErrorModel model = balcal::app::default_error_model();
+  const SensorModel model = balcal::app::default_sensor_model();
   const PreparedModel prepared(model, TrigMethod::polynomial);
   const balcal::app::SessionModel session = balcal::app::session_model(prepared);
   const Positions p = positions(Extra::none);

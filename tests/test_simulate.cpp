@@ -29,8 +29,8 @@
 
 namespace {
 
-using balcal::app::ErrorModel;
 using balcal::app::InputError;
+using balcal::app::SensorModel;
 using balcal::app::SimulationConfig;
 using balcal::app::SimulationPlan;
 
@@ -288,7 +288,7 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
   using balcal::app::TrigMethod;
   SimulationConfig c;
   // The default model (every turntable term on) and the plan's sets; several seeds.
-  const auto unrounded = [](ErrorModel m) {
+  const auto unrounded = [](SensorModel m) {
     m.output_decimals = -1;
     return m;
   };
@@ -356,7 +356,7 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
   }
   // Large tilts too (Rodrigues' polynomials up to θ = 45°, the libm geometry beyond): g within
   // 1e-15 of libm's for wobbles of 10° and bearing play of σ = 20°.
-  ErrorModel big = c.model;
+  SensorModel big = c.model;
   big.wobble_deg = 10;
   big.axis_play_deg = 20;
   const balcal::app::PreparedModel big_libm(big, TrigMethod::libm);
@@ -535,7 +535,7 @@ TEST_CASE("affine sensor (bias, scale, misalignment): balance methods still exac
 
 TEST_CASE("sensor_output_v: each term as documented") {
   const Eigen::Vector3d g(0.6, 0, 0.8);
-  ErrorModel m = balcal::app::ideal_error_model();
+  SensorModel m = balcal::app::ideal_error_model();
   CHECK((balcal::app::sensor_output_v(m, g) - 5 * g).norm() < 1e-15);
 
   m.bias_mg = {2, 0, 0};
@@ -568,7 +568,7 @@ TEST_CASE("sensor_output_v: each term as documented") {
 }
 
 TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobble") {
-  ErrorModel m = balcal::app::ideal_error_model();
+  SensorModel m = balcal::app::ideal_error_model();
   const balcal::app::TurntableDeviation none;
   auto a = balcal::app::true_attitude(m, 3.0, 100.0, none);
   CHECK((a.gravity_g - balcal::gravity_vector_deg(3.0, 100.0)).norm() < 1e-15);
@@ -614,7 +614,7 @@ TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobb
 
 TEST_CASE("PreparedModel: the same doubles as the per-call functions") {
   // The default model, and one without rounding, with other tilts and a negative harmonic.
-  ErrorModel other = balcal::app::default_error_model();
+  SensorModel other = balcal::app::default_sensor_model();
   other.output_decimals = -1;
   other.base_tilt_inclination_deg = -0.3;
   other.base_tilt_cross_deg = 0.07;
@@ -624,7 +624,7 @@ TEST_CASE("PreparedModel: the same doubles as the per-call functions") {
   const auto bits = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
   };
-  for (const ErrorModel& m : {balcal::app::default_error_model(), other}) {
+  for (const SensorModel& m : {balcal::app::default_sensor_model(), other}) {
     const balcal::app::PreparedModel prepared(m);
     balcal::app::Rng draws(11);
     for (const double inclination : {0.0, 0.612, 5.004, 90.0}) {
@@ -975,9 +975,9 @@ TEST_CASE("balcal simulate --help names every option with its unit") {
 
 TEST_CASE(
     "temperature: the model's terms at a temperature are the polynomials of docs/simulator.md") {
-  const ErrorModel m = balcal::app::default_error_model();
+  const SensorModel m = balcal::app::default_sensor_model();
   CHECK(balcal::app::model_at_temperature(m, 25) == m);  // the reference: the model itself
-  const ErrorModel hot = balcal::app::model_at_temperature(m, 125);
+  const SensorModel hot = balcal::app::model_at_temperature(m, 125);
   const double d = 100;
   for (int i = 0; i < 3; ++i) {
     INFO("axis " << i);
