@@ -8,15 +8,15 @@
 
 #include "balcal/stats.hpp"
 #include "balcal/temperature_table.hpp"
+#include "csv_fields.hpp"
 #include "input_error.hpp"
 
 namespace balcal::app {
 
 namespace {
 
-/// The simulator's temperature limits (docs/simulator.md), °C.
-constexpr double min_temperature_c = -60;
-constexpr double max_temperature_c = 300;
+using csv::max_temperature_c;  // the temperatures a reading may carry, as in the files
+using csv::min_temperature_c;
 
 /// Temperatures closer than this are one evaluation temperature, °C.
 constexpr double same_temperature_c = 1e-9;
@@ -58,12 +58,13 @@ void validate_temperature_study(const TemperatureStudyConfig& c) {
   };
   if (!in_limits(c.low_c) || !in_limits(c.high_c) || !(c.low_c < c.high_c)) {
     throw InputError("--temperature-range", 0, "",
-                     fmt::format("LOW:HIGH must satisfy -60 <= LOW < HIGH <= 300 degC, got {}:{}",
-                                 c.low_c, c.high_c));
+                     fmt::format("LOW:HIGH must satisfy {} <= LOW < HIGH <= {} degC, got {}:{}",
+                                 min_temperature_c, max_temperature_c, c.low_c, c.high_c));
   }
   if (c.single_c && !in_limits(*c.single_c)) {
     throw InputError("--single-temperature", 0, "",
-                     fmt::format("{} degC is outside -60 to 300 degC", *c.single_c));
+                     fmt::format("{} degC is outside {} to {} degC", *c.single_c, min_temperature_c,
+                                 max_temperature_c));
   }
   if (c.grid_counts.empty())
     throw InputError("--temperature-grids", 0, "", "at least one table is needed");

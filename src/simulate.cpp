@@ -219,7 +219,7 @@ SensorModel model_at_temperature(const SensorModel& model, double temperature_c)
   return m;
 }
 
-SensorModel ideal_error_model() {
+SensorModel ideal_sensor_model() {
   SensorModel m;
   m.encoder_resolution_deg = 0;
   m.wobble_harmonic = 0;
@@ -914,7 +914,8 @@ std::vector<Parameter> build_parameters() {
       "temperatures_c", "degC",
       "sensor temperatures of the sessions, comma-separated, -60 to 300: the whole plan once per "
       "temperature, with a temperature_c column; empty: no temperature column",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.temperatures_c; }, -60, 300);
+      [](SimulationConfig& c) -> ValueRef { return &c.plan.temperatures_c; },
+      csv::min_temperature_c, csv::max_temperature_c);
   add(
       "temperature_rate_c_per_position", "degC",
       "change of the sensor temperature per position within a session (negative: cooling "
@@ -928,7 +929,8 @@ std::vector<Parameter> build_parameters() {
   add(
       "reference_temperature_c", "degC",
       "temperature at which scale errors, biases and misalignments hold as given",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.reference_temperature_c; }, -60, 300);
+      [](SimulationConfig& c) -> ValueRef { return &c.model.reference_temperature_c; },
+      csv::min_temperature_c, csv::max_temperature_c);
   constexpr std::array<const char*, 3> per{"C", "C^2", "C^3"};
   for (int k = 0; k < 3; ++k) {
     for (int i = 0; i < 3; ++i) {

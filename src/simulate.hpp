@@ -178,7 +178,7 @@ struct SensorModel {
 
 /// An ideal sensor and turntable: sensitivity 5 V/g, every error term 0, rounding to 5
 /// decimals kept (set output_decimals = −1 to switch it off), encoder resolution 0.
-[[nodiscard]] SensorModel ideal_error_model();
+[[nodiscard]] SensorModel ideal_sensor_model();
 
 // --- The turntable plan -----------------------------------------------------------------------
 

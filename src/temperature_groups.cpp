@@ -32,8 +32,9 @@ std::vector<TemperatureGroup> group_by_temperature(const std::vector<TurntableDa
   if (with == nullptr) return {};
   if (without != nullptr) {
     throw InputError(without->source, 0, "temperature_c",
-                     fmt::format("no temperature_c column, while {} has one: calibrating over "
-                                 "temperature needs the temperature of every row",
+                     fmt::format("no temperature_c column, while {} has one: grouping the "
+                                 "rows by temperature needs the temperature of every row (give "
+                                 "every file the column, or none)",
                                  with->source));
   }
   std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {

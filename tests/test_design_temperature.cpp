@@ -45,7 +45,7 @@ SensorModel noise_free_model() {
 /// + b(t) at every temperature, exactly.
 SensorModel affine_thermal_model() {
   const SensorModel d = default_sensor_model();
-  SensorModel m = ideal_error_model();
+  SensorModel m = ideal_sensor_model();
   m.scale_error_ppm = d.scale_error_ppm;
   m.bias_mg = d.bias_mg;
   m.misalignment_mrad = d.misalignment_mrad;

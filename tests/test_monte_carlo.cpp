@@ -332,7 +332,7 @@ TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[m
 
 TEST_CASE("with every error term off every error is zero", "[monte_carlo]") {
   StudyConfig c;
-  c.model = ideal_error_model();
+  c.model = ideal_sensor_model();
   c.model.output_decimals = -1;
   c.plan.set_inclinations_deg = {2.0, 0.5};
   c.methods = all_methods();
@@ -432,7 +432,7 @@ TEST_CASE("bad study input is an InputError", "[monte_carlo]") {
   CHECK_THROWS_AS(validate_study(c), InputError);
   // A design that cannot calibrate (a balance design at Ic = 90°: the z components vanish).
   c = small_config();
-  c.model = ideal_error_model();
+  c.model = ideal_sensor_model();
   c.calibration_inclinations_deg = {90.0};
   const StudyLayout layout = build_study_layout(c);
   CHECK_THROWS_AS(predict_study(c, layout), InputError);

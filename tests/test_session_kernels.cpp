@@ -207,7 +207,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     check_every_set(m, 4, Extra::none, 9, Path::vector);
   }
   SECTION("ideal model") {
-    check_every_set(balcal::app::ideal_error_model(), 4, Extra::none, 5, Path::vector);
+    check_every_set(balcal::app::ideal_sensor_model(), 4, Extra::none, 5, Path::vector);
   }
   SECTION("large noise, coarse encoder, 2 decimals") {
     SensorModel m = balcal::app::default_sensor_model();

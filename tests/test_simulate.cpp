@@ -146,7 +146,7 @@ const double raw_inclination_deg = balcal::rad_to_deg(1.5e-6);
 /// Every error term off: an ideal sensor and turntable. Rounding as given.
 SimulationConfig ideal_config(int decimals) {
   SimulationConfig c;
-  c.model = balcal::app::ideal_error_model();
+  c.model = balcal::app::ideal_sensor_model();
   c.model.output_decimals = decimals;
   return c;
 }
@@ -535,27 +535,27 @@ TEST_CASE("affine sensor (bias, scale, misalignment): balance methods still exac
 
 TEST_CASE("sensor_output_v: each term as documented") {
   const Eigen::Vector3d g(0.6, 0, 0.8);
-  SensorModel m = balcal::app::ideal_error_model();
+  SensorModel m = balcal::app::ideal_sensor_model();
   CHECK((balcal::app::sensor_output_v(m, g) - 5 * g).norm() < 1e-15);
 
   m.bias_mg = {2, 0, 0};
   CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 0.002)).epsilon(1e-14));
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.scale_error_ppm = {0, 0, 1000};
   CHECK(balcal::app::sensor_output_v(m, g)(2) == Approx(5 * 0.8 * 1.001).epsilon(1e-14));
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.quadratic_ug_per_g2 = {100, 0, 0};
   CHECK(balcal::app::sensor_output_v(m, g)(0) == Approx(5 * (0.6 + 100e-6 * 0.36)).epsilon(1e-14));
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.cross_axis_ug_per_g2[0][2] = 50;  // x output gets 50 µg/g²·ax·az
   CHECK(balcal::app::sensor_output_v(m, g)(0) ==
         Approx(5 * (0.6 + 50e-6 * 0.6 * 0.8)).epsilon(1e-14));
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.misalignment_mrad[1][0] = 1;  // y axis tilted 1 mrad towards x: y sees 1e-3·gx
   CHECK(balcal::app::sensor_output_v(m, g)(1) ==
         Approx(5 * 0.6e-3 / std::sqrt(1 + 1e-6)).epsilon(1e-12));
 
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.noise_uv_rms = 100;
   m.output_decimals = -1;
   balcal::app::Rng rng(3);
@@ -568,7 +568,7 @@ TEST_CASE("sensor_output_v: each term as documented") {
 }
 
 TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobble") {
-  SensorModel m = balcal::app::ideal_error_model();
+  SensorModel m = balcal::app::ideal_sensor_model();
   const balcal::app::TurntableDeviation none;
   auto a = balcal::app::true_attitude(m, 3.0, 100.0, none);
   CHECK((a.gravity_g - balcal::gravity_vector_deg(3.0, 100.0)).norm() < 1e-15);
@@ -581,20 +581,20 @@ TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobb
   CHECK(a.axis_inclination_deg == Approx(1.998).epsilon(1e-13));  // 111 counts exactly
   CHECK(a.toolface_deg == Approx(5.004).epsilon(1e-12));
 
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.base_tilt_cross_deg = 0.01;  // near vertical the toolface turns by atan(tan 0.01°/sin I)
   a = balcal::app::true_attitude(m, 0.612, 40.0, none);
   const double expected_turn = balcal::rad_to_deg(
       std::atan(std::tan(balcal::deg_to_rad(0.01)) / std::sin(balcal::deg_to_rad(0.612))));
   CHECK(balcal::wrap_deg_180(a.toolface_deg - 40.0) == Approx(expected_turn).epsilon(1e-3));
   CHECK(a.inclination_deg == Approx(std::hypot(0.612, 0.01)).epsilon(1e-4));
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.base_tilt_inclination_deg = 0.01;  // adds to the inclination
   a = balcal::app::true_attitude(m, 0.612, 40.0, none);
   CHECK(a.inclination_deg == Approx(0.622).epsilon(1e-9));
   CHECK(a.toolface_deg == Approx(40.0).epsilon(1e-12));
 
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   m.wobble_deg = 0.002;  // the axis tilts by 0.002°, whatever the toolface
   m.wobble_harmonic = 2;
   for (const double t : {0.0, 33.0, 100.0, 271.0}) {
@@ -603,7 +603,7 @@ TEST_CASE("true_attitude: ideal turntable, encoder quantisation, base tilt, wobb
   }
 
   // Positioning errors add to the axis angles.
-  m = balcal::app::ideal_error_model();
+  m = balcal::app::ideal_sensor_model();
   balcal::app::TurntableDeviation d;
   d.inclination_error_deg = 0.001;
   d.toolface_error_deg = -0.003;

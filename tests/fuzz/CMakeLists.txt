@@ -16,7 +16,8 @@ target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
 # small). A link error here means the pipeline gained a source file: add it.
 find_package(fmt REQUIRED)
 set(balcal_fuzz_app_sources csv_fields.cpp csv_pieces.cpp output_file.cpp shortest_text.cpp
-    turntable_csv.cpp dataset.cpp evaluate.cpp report.cpp text_table.cpp calibration_export.cpp)
+    turntable_csv.cpp dataset.cpp evaluate.cpp report.cpp text_table.cpp calibration_export.cpp
+    temperature_groups.cpp)
 list(TRANSFORM balcal_fuzz_app_sources PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(fuzz_csv fuzz_csv.cpp ${balcal_fuzz_app_sources})
 target_include_directories(fuzz_csv PRIVATE ${PROJECT_SOURCE_DIR}/src)
