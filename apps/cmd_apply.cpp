@@ -216,12 +216,7 @@ void run_apply(const ApplyCommandOptions& o) {
       parse_count(o.threads, "--threads", balcal::max_batch_threads, "threads"));
   options.solver = &parse_isa(o.isa);
   options.keep = split_keep(o.keep);
-  if (!o.temperature.empty()) {
-    double t = 0;
-    if (std::string e = app::csv::temperature_error(o.temperature, t); !e.empty())
-      throw app::InputError("--temperature", 0, "", e);
-    options.temperature_c = t;
-  }
+  options.temperature_c = parse_temperature_option(o.temperature);
   if (o.scalar == "double") {
     options.scalar = app::ApplyScalar::f64;
   } else if (o.scalar == "float") {

@@ -57,15 +57,6 @@ std::vector<app::StoredSession> stored_session(const StatsOptions& o, const Data
   return session;
 }
 
-/// --temperature as a number of °C (docs/csv.md's range); nullopt when not given.
-std::optional<double> parse_temperature_option(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  double t = 0;
-  if (std::string e = app::csv::temperature_error(text, t); !e.empty())
-    throw app::InputError("--temperature", 0, "", e);
-  return t;
-}
-
 /// `stats SESSION.csv --cal tool.json`: the stored calibration on this session, held out.
 void run_stored(const StatsOptions& o, app::ReportFormat format) {
   app::StoredUse use = app::StoredUse::interpolate;

@@ -149,6 +149,14 @@ app::Evaluation load_and_evaluate(const DataOptions& options,
   return evaluate_loaded(options, methods, dataset, tc_source);
 }
 
+std::optional<double> parse_temperature_option(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  double t = 0;
+  if (std::string e = app::csv::temperature_error(text, t); !e.empty())
+    throw app::InputError("--temperature", 0, "", e);
+  return t;
+}
+
 std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& options,
                                                            double tolerance_c,
                                                            std::vector<app::TurntableData>& plain,

@@ -44,6 +44,10 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 
 /// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
 /// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").
+/// --temperature as a number of °C (docs/csv.md's range); nullopt when not given. Throws
+/// InputError naming the option.
+[[nodiscard]] std::optional<double> parse_temperature_option(const std::string& text);
+
 [[nodiscard]] std::uint64_t parse_count(const std::string& text, const std::string& option,
                                         std::uint64_t max, const std::string& unit);
 
