@@ -6,8 +6,11 @@
 #         -DBALCAL_TARGET_CASES_DIR=<dir of firmware_cases_data.hpp> [-DBALCAL_TARGET_OPT=-Os]
 #         -DBALCAL_TARGET_GENERATED_CPP=<header of calibrate --format cpp --scalar float>
 #         -DBALCAL_TARGET_GENERATED_C=<header of calibrate --format c --scalar float>
+#         -DBALCAL_TARGET_GENERATED_TEMPERATURE_CPP=<the same over temperature, --name
+#                                                  balcal_cal_temperature>
+#         -DBALCAL_TARGET_GENERATED_TEMPERATURE_C=<the same, --format c>
 #
-# Targets: firmware_test.elf (the QEMU test program, target_main.cpp, with both generated
+# Targets: firmware_test.elf (the QEMU test program, target_main.cpp, with the four generated
 # headers), the negative controls firmware_negative_{double,heap,exceptions}.elf (which the image
 # check must reject), and, with `--target firmware_sizes`, one image per entry point plus a
 # baseline.
@@ -29,10 +32,15 @@ set(BALCAL_TARGET_GENERATED_CPP "" CACHE FILEPATH
     "Header written by balcal calibrate --format cpp --scalar float")
 set(BALCAL_TARGET_GENERATED_C "" CACHE FILEPATH
     "Header written by balcal calibrate --format c --scalar float")
-foreach(format CPP C)
+set(BALCAL_TARGET_GENERATED_TEMPERATURE_CPP "" CACHE FILEPATH
+    "Header over temperature: calibrate --format cpp --scalar float --name balcal_cal_temperature")
+set(BALCAL_TARGET_GENERATED_TEMPERATURE_C "" CACHE FILEPATH
+    "Header over temperature: calibrate --format c --scalar float --name balcal_cal_temperature")
+foreach(format CPP C TEMPERATURE_CPP TEMPERATURE_C)
   if(NOT EXISTS "${BALCAL_TARGET_GENERATED_${format}}")
     message(FATAL_ERROR "BALCAL_TARGET_GENERATED_${format} must name the header of "
-                        "`balcal calibrate --format <cpp|c> --scalar float`")
+                        "`balcal calibrate --format <cpp|c> --scalar float` (over temperature: "
+                        "of data of several temperatures, --name balcal_cal_temperature)")
   endif()
 endforeach()
 # Eigen as Debian ships it, header-only, used as-is. EIGEN_NO_IO leaves out Eigen's stream
@@ -46,7 +54,9 @@ set(BALCAL_TARGET_EIGEN_DEFINITIONS "EIGEN_NO_IO;EIGEN_DONT_VECTORIZE;EIGEN_NO_M
     "Eigen settings of the firmware build")
 set(balcal_target_definitions NDEBUG BALCAL_FLOAT_ONLY ${BALCAL_TARGET_EIGEN_DEFINITIONS}
     "BALCAL_TARGET_GENERATED_CPP=\"${BALCAL_TARGET_GENERATED_CPP}\""
-    "BALCAL_TARGET_GENERATED_C=\"${BALCAL_TARGET_GENERATED_C}\"")
+    "BALCAL_TARGET_GENERATED_C=\"${BALCAL_TARGET_GENERATED_C}\""
+    "BALCAL_TARGET_GENERATED_TEMPERATURE_CPP=\"${BALCAL_TARGET_GENERATED_TEMPERATURE_CPP}\""
+    "BALCAL_TARGET_GENERATED_TEMPERATURE_C=\"${BALCAL_TARGET_GENERATED_TEMPERATURE_C}\"")
 find_path(BALCAL_EIGEN_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 NO_CMAKE_FIND_ROOT_PATH
           REQUIRED)
 
@@ -107,10 +117,12 @@ function(balcal_firmware_image name)
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
 
-# The QEMU test program, with both generated firmware headers (generated_cpp.cpp and
-# generated_c.c, compiled as C99).
+# The QEMU test program, with the generated firmware headers over inclination (generated_cpp.cpp
+# and generated_c.c, compiled as C99) and over temperature (generated_temperature_cpp.cpp and
+# generated_temperature_c.c).
 set(balcal_generated_sources ${CMAKE_CURRENT_SOURCE_DIR}/generated_cpp.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/generated_c.c)
+    ${CMAKE_CURRENT_SOURCE_DIR}/generated_c.c ${CMAKE_CURRENT_SOURCE_DIR}/generated_temperature_cpp.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/generated_temperature_c.c)
 balcal_firmware_image(firmware_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/target_main.cpp
                       ${balcal_generated_sources})
 
@@ -141,7 +153,9 @@ endforeach()
 add_custom_target(firmware_sizes)
 set(balcal_size_images "baseline:" "correction_from_matrices:BALCAL_FIRMWARE_SIZE_REBUILD=1"
     "generated_cpp:BALCAL_FIRMWARE_SIZE_GENERATED_CPP=1"
-    "generated_c:BALCAL_FIRMWARE_SIZE_GENERATED_C=1")
+    "generated_c:BALCAL_FIRMWARE_SIZE_GENERATED_C=1"
+    "generated_temperature_cpp:BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_CPP=1"
+    "generated_temperature_c:BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_C=1")
 foreach(entry IN LISTS balcal_entries)
   list(APPEND balcal_size_images "${entry}:BALCAL_FIRMWARE_SIZE_ENTRY=${entry}")
 endforeach()
@@ -154,12 +168,14 @@ foreach(image IN LISTS balcal_size_images)
     list(GET image 1 definition)
   endif()
   set(sources ${CMAKE_CURRENT_SOURCE_DIR}/size_main.cpp)
-  if(name MATCHES "^generated_")
-    list(APPEND sources ${balcal_generated_sources})
+  if(name MATCHES "^generated_(.*_)?c$")  # that header's source alone
+    list(APPEND sources ${CMAKE_CURRENT_SOURCE_DIR}/${name}.c)
+  elseif(name MATCHES "^generated_")
+    list(APPEND sources ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   endif()
   balcal_firmware_image(firmware_size_${name} EXCLUDE_FROM_ALL SOURCES ${sources}
                         DEFINITIONS ${definition})
   add_dependencies(firmware_sizes firmware_size_${name})
 endforeach()
 list(JOIN balcal_entries ";" balcal_entries_text)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/entries.txt "correction_from_matrices;${balcal_entries_text};generated_cpp;generated_c\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/entries.txt "correction_from_matrices;${balcal_entries_text};generated_cpp;generated_c;generated_temperature_cpp;generated_temperature_c\n")

@@ -10,7 +10,11 @@
 /// table G and sector of the first pass, passes, range (TableRange value) and converged (0/1) of
 /// the iteration, 0 0 0 elsewhere; temperature_range the TemperatureRange value, 0 elsewhere;
 /// status the AttitudeStatus value), or `R <entry> -1 invalid` when a stored correction is
-/// refused.
+/// refused. The generated firmware headers' results (generated_applier.h) are lines
+///   G <format> <case> <Gx> <Gy> <Gz> -1 <I_deg> <T_deg> <passes> <range> <temperature_range>
+///     <converged> <status>
+/// (format one of generated_formats; for a header over temperature case
+/// reading·temperature_cases + k, as for a temperature table).
 
 #include <bit>
 #include <cstdint>
@@ -18,6 +22,7 @@
 #include <span>
 
 #include "firmware_path.hpp"
+#include "generated_applier.h"
 
 namespace balcal::firmware {
 
@@ -31,10 +36,10 @@ using StoredTable = std::array<StoredTableSet<float>, table_set_count>;
 using StoredTemperatureTable =
     std::array<StoredTemperatureSet<float>, temperature_count * temperature_set_count>;
 
-/// The temperatures each reading is solved at through a temperature table, °C (the table's are
-/// 25, 85 and 150 °C, host_cases.cpp): below the range (clamped_below), at its ends and at the
-/// middle row (inside, one row's own matrices), between rows (interpolated), above the range
-/// (clamped_above), NaN (non_finite).
+/// The temperatures each reading is solved at through a temperature table, °C (the tables' are
+/// 25, 85 and 150 °C, host_cases.cpp, and so are the generated headers', firmware_tests.cmake):
+/// below the range (clamped_below), at its ends and at the middle row (inside, one row's own
+/// matrices), between rows (interpolated), above the range (clamped_above), NaN (non_finite).
 inline constexpr std::array<float, 8> solve_temperatures_c = {
     -20.0f, 25.0f, 60.0f, 85.0f, 110.0f, 150.0f, 175.0f, std::numeric_limits<float>::quiet_NaN()};
 inline constexpr int temperature_cases = static_cast<int>(solve_temperatures_c.size());
@@ -104,6 +109,32 @@ void run_on_readings(const FirmwareTemperatureTable& table, std::span<const Read
 }
 
 }  // namespace detail
+
+/// The generated firmware headers, in the order of their results (run_generated_cases): the
+/// tables over inclination of `--format cpp` and `c`, then those over temperature × inclination.
+inline constexpr std::array<const char*, 4> generated_formats = {"cpp", "c", "temperature_cpp",
+                                                                 "temperature_c"};
+
+/// Runs the generated firmware headers' appliers on every reading (generated_applier.h), those
+/// over temperature at every solve_temperatures_c; emit(format, case, balcal_generated_result)
+/// for each result, in the order of generated_formats.
+template <class Emit>
+void run_generated_cases(std::span<const ReadingBits> readings, Emit&& emit) {
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    const Vector3<float> m = reading_of(readings[i]);
+    emit(generated_formats[0], static_cast<int>(i), balcal_generated_cpp_run(m.data()));
+    emit(generated_formats[1], static_cast<int>(i), balcal_generated_c_run(m.data()));
+  }
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    const Vector3<float> m = reading_of(readings[i]);
+    for (int k = 0; k < temperature_cases; ++k) {
+      const float t = solve_temperatures_c[static_cast<std::size_t>(k)];
+      const int index = static_cast<int>(i) * temperature_cases + k;
+      emit(generated_formats[2], index, balcal_generated_temperature_cpp_run(m.data(), t));
+      emit(generated_formats[3], index, balcal_generated_temperature_c_run(m.data(), t));
+    }
+  }
+}
 
 /// Calls f() directly: run_cases()'s default way of calling an entry point.
 struct DirectCall {

@@ -43,10 +43,12 @@
 
 /// The temperature tables of the firmware path, one entry point each: X(name, design), the design
 /// calibrated at each of the table's temperature_count temperatures × temperature_set_count
-/// inclinations (host_cases.cpp), solved with balcal::solve(table, M, temperature_c). EABC-blend:
-/// the sector choice, the blend and the interpolation in temperature and inclination.
-#define BALCAL_FIRMWARE_TEMPERATURE_TABLES(X) \
-  X(temperature_table, ::balcal::eabc_blend_design<double>(ic))
+/// inclinations (host_cases.cpp), solved with balcal::solve(table, M, temperature_c), with the
+/// interpolation in temperature and inclination: EABC-blend (the sector choice and the blend) and
+/// EABC (each quadrant's matrix in its quadrant, the paper's rule).
+#define BALCAL_FIRMWARE_TEMPERATURE_TABLES(X)                         \
+  X(temperature_table_blend, ::balcal::eabc_blend_design<double>(ic)) \
+  X(temperature_table_sector, ::balcal::eabc_design<double>(ic))
 
 namespace balcal::firmware {
 

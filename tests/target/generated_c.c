@@ -7,21 +7,15 @@
 
 balcal_generated_result balcal_generated_c_run(const float m[3]) {
   balcal_generated_result r;
-  float c[balcal_cal_GROUP_COUNT][3][3], mean[3][3];
+  float c[balcal_cal_GROUP_COUNT][3][3], mean[3][3], corrected[3];
   /* The first pass's matrices, at the middle of the table, as balcal_cal_solve computes it. */
-  const float mid = balcal_cal_inclinations_deg[0] +
-                    (balcal_cal_inclinations_deg[balcal_cal_SET_COUNT - 1] -
-                     balcal_cal_inclinations_deg[0]) /
-                        2;
+  const float mid =
+      balcal_cal_inclinations_deg[0] +
+      (balcal_cal_inclinations_deg[balcal_cal_SET_COUNT - 1] - balcal_cal_inclinations_deg[0]) / 2;
   const balcal_cal_attitude a = balcal_cal_solve(m);
   (void)balcal_cal_correction_at(mid, c, mean);
-  balcal_cal_apply(c, mean, m, r.corrected);
-  r.inclination_deg = a.inclination_deg;
-  r.toolface_deg = a.toolface_deg;
-  r.status = a.status;
-  r.range = a.range;
-  r.passes = a.passes;
-  r.converged = a.converged;
+  balcal_cal_apply(c, mean, m, corrected);
+  BALCAL_GENERATED_RESULT_OF(r, a, corrected);
   return r;
 }
 

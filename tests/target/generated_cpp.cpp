@@ -12,18 +12,14 @@ extern "C" balcal_generated_result balcal_generated_cpp_run(const float m[3]) {
   balcal_generated_result r;
   float c[cal::GROUP_COUNT][3][3];
   float mean[3][3];
+  float corrected[3];
   // The first pass's matrices, at the middle of the table, as cal::solve computes it.
   const float mid = cal::inclinations_deg[0] +
                     (cal::inclinations_deg[cal::SET_COUNT - 1] - cal::inclinations_deg[0]) / 2;
   const cal::attitude a = cal::solve(m);
   (void)cal::correction_at(mid, c, mean);
-  cal::apply(c, mean, m, r.corrected);
-  r.inclination_deg = a.inclination_deg;
-  r.toolface_deg = a.toolface_deg;
-  r.status = a.status;
-  r.range = a.range;
-  r.passes = a.passes;
-  r.converged = a.converged;
+  cal::apply(c, mean, m, corrected);
+  BALCAL_GENERATED_RESULT_OF(r, a, corrected);
   return r;
 }
 

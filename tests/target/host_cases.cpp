@@ -16,8 +16,10 @@
 /// with inclination), at Ic = 1° (the tables: at table_inclinations_deg; the temperature tables
 /// at temperature_table_temperatures_c × temperature_table_inclinations_deg, the sensor's scale
 /// and bias drifting with temperature), and rounded to float as a firmware stores them. With the
-/// generated firmware headers compiled in (BALCAL_TARGET_GENERATED_CPP, _C: generated_cpp.cpp,
-/// generated_c.c), their appliers run on the same readings too (lines G <format> ...).
+/// generated firmware headers compiled in (BALCAL_TARGET_GENERATED_CPP, _C and
+/// BALCAL_TARGET_GENERATED_TEMPERATURE_CPP, _C: generated_cpp.cpp, generated_c.c,
+/// generated_temperature_cpp.cpp, generated_temperature_c.c), their appliers run on the same
+/// readings too, those over temperature at every solve_temperatures_c (lines G <format> ...).
 
 #include <algorithm>
 #include <cinttypes>
@@ -246,12 +248,13 @@ std::string result_line(Entry e, int i, const EntryResult<float>& r) {
 }
 
 /// One line of a generated header's applier, as target_main.cpp writes it: the R line's fields
-/// with the format's name for the entry, −1 for the sector and 0 for the temperature range.
+/// with the format's name for the entry and −1 for the sector.
 std::string generated_line(const char* format, int i, const balcal_generated_result& r) {
   std::ostringstream s;
   s << "G " << format << ' ' << i << ' ' << hex(r.corrected[0]) << ' ' << hex(r.corrected[1]) << ' '
     << hex(r.corrected[2]) << " -1 " << hex(r.inclination_deg) << ' ' << hex(r.toolface_deg) << ' '
-    << r.passes << ' ' << r.range << " 0 " << r.converged << ' ' << r.status;
+    << r.passes << ' ' << r.range << ' ' << r.temperature_range << ' ' << r.converged << ' '
+    << r.status;
   return s.str();
 }
 
@@ -269,12 +272,10 @@ std::vector<std::string> host_lines() {
       [&](Entry e) {
         lines.push_back("R " + std::to_string(static_cast<int>(e)) + " -1 invalid");
       });
-  for (std::size_t i = 0; i < rs.size(); ++i) {
-    const balcal::Vector3<float> m = balcal::firmware::reading_of(rs[i]);
-    const int k = static_cast<int>(i);
-    lines.push_back(generated_line("cpp", k, balcal_generated_cpp_run(m.data())));
-    lines.push_back(generated_line("c", k, balcal_generated_c_run(m.data())));
-  }
+  balcal::firmware::run_generated_cases(
+      rs, [&](const char* format, int i, const balcal_generated_result& r) {
+        lines.push_back(generated_line(format, i, r));
+      });
   return lines;
 }
 
@@ -412,7 +413,8 @@ int compare(const char* path) {
   // the corrected vector C·M (for a table and a generated header, that of the first pass: the
   // matrices interpolated at the table's middle, the rule applied), the sector chosen, the status
   // and, for a table and a generated header, the iteration's passes, range and convergence, and
-  // for a temperature table the temperature range (inside, clamped, non-finite)
+  // for a temperature table and a generated header over temperature the temperature range
+  // (inside, clamped, non-finite)
   // (required equal; each pass interpolates at the inclination of the one before, which comes
   // from the C library).
   // The angles come from each side's C library (glibc's atan2f and hypotf on the host, newlib's
@@ -446,8 +448,9 @@ int compare(const char* path) {
   }
   std::vector<Agreement> rows;
   for (const char* name : balcal::firmware::entry_names) rows.push_back({name});
-  rows.push_back({"generated cpp"});
-  rows.push_back({"generated c"});
+  for (const char* format : balcal::firmware::generated_formats) {
+    rows.push_back({std::string("generated ") + format});
+  }
   const std::size_t n = std::min(target.size(), host.size());
   for (std::size_t k = 0; k < n; ++k) {
     const Fields h = split(host[k]);
@@ -472,7 +475,9 @@ int compare(const char* path) {
     if (h.f[13] != t.f[13]) fail("different status", host[k], target[k]);
     std::size_t row = rows.size();
     if (h.f[0] == "G") {
-      row = h.f[1] == "cpp" ? rows.size() - 2 : h.f[1] == "c" ? rows.size() - 1 : rows.size();
+      const auto& formats = balcal::firmware::generated_formats;
+      const auto* format = std::find(formats.begin(), formats.end(), h.f[1]);
+      row = static_cast<std::size_t>(balcal::firmware::entry_count + (format - formats.begin()));
     } else if (const int e = std::stoi(h.f[1]); e >= 0 && e < balcal::firmware::entry_count) {
       row = static_cast<std::size_t>(e);
     }
@@ -498,10 +503,10 @@ int compare(const char* path) {
     a.worst_t_ulp = std::max(a.worst_t_ulp, dt / std::max(ulp_deg(h.f[8]), 1e-30));
   }
   std::printf(
-      "entry              results  I bit-identical  T bit-identical  max |dI| (deg, ulp)  "
+      "entry                      results  I bit-identical  T bit-identical  max |dI| (deg, ulp)  "
       "max |dT| (deg, ulp)\n");
   for (const Agreement& a : rows) {
-    std::printf("%-18s %7d  %15d  %15d  %10.3g %8.2g  %10.3g %8.2g\n", a.name.c_str(), a.compared,
+    std::printf("%-26s %7d  %15d  %15d  %10.3g %8.2g  %10.3g %8.2g\n", a.name.c_str(), a.compared,
                 a.same_i, a.same_t, a.worst_i, a.worst_i_ulp, a.worst_t, a.worst_t_ulp);
   }
   if (failures > 0) {

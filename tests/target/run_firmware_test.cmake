@@ -1,14 +1,16 @@
 # The Cortex-M4F firmware tests (docs/firmware.md), one step per ctest test:
 #
 #   cmake -DSTEP=build|images|qemu -DSOURCE_DIR=<repo> -DWORK=<dir> -DHOST_CASES=<firmware_host_cases>
-#         -DGENERATED_CPP=<header> -DGENERATED_C=<header> [-DOPT=-O2]
+#         -DGENERATED_CPP=<header> -DGENERATED_C=<header> -DGENERATED_TEMPERATURE_CPP=<header>
+#         -DGENERATED_TEMPERATURE_C=<header> [-DOPT=-O2]
 #         [-DEIGEN_INCLUDE=<dir of Eigen/Core>] -P run_firmware_test.cmake
 #
 #   build   the cases (firmware_host_cases data), then the cross build of tests/target/
 #           (arm-none-eabi-g++, -Wdouble-promotion -Werror; its configure step proves that a
 #           promoted double fails the build) with the generated firmware headers (`balcal
-#           calibrate --format cpp|c --scalar float`, written by the main build,
-#           firmware_tests.cmake), which firmware_host_cases has compiled for the host
+#           calibrate --format cpp|c --scalar float`, over inclination and over temperature,
+#           written by the main build, firmware_tests.cmake), which firmware_host_cases has
+#           compiled for the host
 #   images  the image check (check_image.cmake) on the test program: no soft double, no heap,
 #           no exception tables; and on the negative controls, which it must reject
 #   qemu    the test program on QEMU's MPS2 AN386 (Cortex-M4), semihosting, with a timeout; its
@@ -44,7 +46,8 @@ function(run what)
 endfunction()
 
 if(STEP STREQUAL "build")
-  foreach(var HOST_CASES GENERATED_CPP GENERATED_C)
+  foreach(var HOST_CASES GENERATED_CPP GENERATED_C GENERATED_TEMPERATURE_CPP
+              GENERATED_TEMPERATURE_C)
     if(NOT DEFINED ${var})
       message(FATAL_ERROR "run_firmware_test: ${var} not set")
     endif()
@@ -61,6 +64,8 @@ if(STEP STREQUAL "build")
       -B ${build_dir} -G Ninja -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/cmake/arm-none-eabi.cmake
       -DBALCAL_TARGET_CASES_DIR=${WORK}/cases -DBALCAL_TARGET_OPT=${OPT}
       -DBALCAL_TARGET_GENERATED_CPP=${GENERATED_CPP} -DBALCAL_TARGET_GENERATED_C=${GENERATED_C}
+      -DBALCAL_TARGET_GENERATED_TEMPERATURE_CPP=${GENERATED_TEMPERATURE_CPP}
+      -DBALCAL_TARGET_GENERATED_TEMPERATURE_C=${GENERATED_TEMPERATURE_C}
       ${eigen_args})
   message(STATUS "${run_output}")
   run("the firmware build" ${CMAKE_COMMAND} --build ${build_dir})
@@ -100,11 +105,18 @@ elseif(STEP STREQUAL "qemu")
   run("the comparison with the host" ${HOST_CASES} compare ${WORK}/target_output.txt)
   message(STATUS "${run_output}")
   # Negative controls: the same output with one status changed must fail the comparison, for a
-  # correction (entry 1, mean), the table (entry 5, table_blend), the temperature table (entry 6,
-  # temperature_table) and each generated header; and with the temperature table's temperature
-  # range changed (the third field from the end).
-  foreach(control IN ITEMS "R 1 0 :status" "R 5 0 :status" "R 6 0 :status"
-                           "R 6 0 :temperature range" "G cpp 0 :status" "G c 0 :status")
+  # correction (entry 1, mean), the table (entry 5, table_blend), each temperature table (entries
+  # 6 and 7, temperature_table_blend and _sector) and each generated header; and with the
+  # temperature range (the third field from the end) of a temperature table and of each generated
+  # header over temperature changed (case 0: the first reading at -20 degC, clamped below); and
+  # with a generated header over temperature's corrected vector (Gx: 1.0f) and inclination
+  # (100.0f) changed.
+  foreach(control IN ITEMS "R 1 0 :status" "R 5 0 :status" "R 6 0 :status" "R 7 0 :status"
+                           "R 6 0 :temperature range" "R 7 0 :temperature range"
+                           "G cpp 0 :status" "G c 0 :status" "G temperature_cpp 0 :status"
+                           "G temperature_c 0 :status" "G temperature_cpp 0 :temperature range"
+                           "G temperature_c 0 :temperature range"
+                           "G temperature_cpp 0 :corrected vector" "G temperature_c 0 :inclination")
     string(REPLACE ":" ";" control "${control}")
     list(GET control 0 prefix)
     list(GET control 1 field)
@@ -118,22 +130,39 @@ elseif(STEP STREQUAL "qemu")
     string(FIND "${rest}" "\n" eol)
     string(SUBSTRING "${rest}" 0 ${eol} line)
     string(SUBSTRING "${rest}" ${eol} -1 after)
+    # The field's index in the line (firmware_cases.hpp), its wrong value and the comparison's
+    # complaint.
     if(field STREQUAL "status")
-      string(REGEX REPLACE " [0-9]+$" " 2" wrong_line "${line}")
+      set(change 13 2 "different status")
+    elseif(field STREQUAL "temperature range")
+      set(change 11 9 "different temperature range")
+    elseif(field STREQUAL "corrected vector")
+      set(change 3 3f800000 "corrected vector not bit-identical")
     else()
-      string(REGEX REPLACE " [0-9]+ ([0-9]+ [0-9]+)$" " 9 \\1" wrong_line "${line}")
+      set(change 7 42c80000 "inclination differs")
+    endif()
+    list(GET change 0 index)
+    list(GET change 1 value)
+    list(GET change 2 complaint)
+    string(REPLACE " " ";" fields "${line}")
+    list(REMOVE_AT fields ${index})
+    list(INSERT fields ${index} ${value})
+    list(JOIN fields " " wrong_line)
+    if(wrong_line STREQUAL line)
+      message(FATAL_ERROR "negative control: could not change the ${field} of '${line}'")
     endif()
     file(WRITE ${WORK}/target_output_corrupted.txt "${before}\n${wrong_line}${after}")
     execute_process(COMMAND ${HOST_CASES} compare ${WORK}/target_output_corrupted.txt
                     RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-    if(rc EQUAL 0 OR NOT err MATCHES "different ${field}")
+    if(rc EQUAL 0 OR NOT err MATCHES "${complaint}")
       message(FATAL_ERROR "negative control: the comparison accepted a changed ${field} (${line} "
                           "-> ${wrong_line})")
     endif()
   endforeach()
   message(STATUS "negative control: a changed status fails the comparison, as it must (a "
-                 "correction, the table, the temperature table, each generated header), and so "
-                 "does a changed temperature range")
+                 "correction, the table, each temperature table, each generated header), and so "
+                 "does a changed temperature range (each temperature table, each generated "
+                 "header over temperature), corrected vector and inclination")
 else()
   message(FATAL_ERROR "run_firmware_test: STEP must be build, images or qemu")
 endif()

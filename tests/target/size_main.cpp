@@ -1,14 +1,16 @@
 /// \file size_main.cpp
 /// One entry point of the firmware path alone in an image, for its flash, RAM and stack
 /// (scripts/firmware-size, docs/firmware.md): compiled with BALCAL_FIRMWARE_SIZE_ENTRY set to
-/// an Entry enumerator (attitude, mean, ..., table_blend, temperature_table),
+/// an Entry enumerator (attitude, mean, ..., table_blend, temperature_table_blend, ...),
 /// BALCAL_FIRMWARE_SIZE_REBUILD (a correction rebuilt from stored matrices and nothing else),
 /// BALCAL_FIRMWARE_SIZE_GENERATED_CPP or _C (a generated firmware header's solve(), with
-/// generated_cpp.cpp or generated_c.c), or none of them for the baseline image (startup and an
-/// empty main), whose size the table subtracts. The reading comes from a volatile, so nothing is
-/// computed at compile time; the correction (the table) is rebuilt from stored matrices in flash,
-/// reached through a volatile pointer so that they are not folded into the code, into static
-/// storage, as a firmware keeps it (its RAM counts).
+/// generated_cpp.cpp or generated_c.c), BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_CPP or _C (a
+/// generated header over temperature's solve(m, temperature_c), with
+/// generated_temperature_cpp.cpp or generated_temperature_c.c), or none of them for the baseline
+/// image (startup and an empty main), whose size the table subtracts. The reading (and the
+/// temperature) comes from a volatile, so nothing is computed at compile time; the correction (the
+/// table) is rebuilt from stored matrices in flash, reached through a volatile pointer so that they
+/// are not folded into the code, into static storage, as a firmware keeps it (its RAM counts).
 
 #include "firmware_cases_data.hpp"
 #include "generated_applier.h"
@@ -104,7 +106,8 @@ extern "C" int firmware_main() {
   output[0] = c.ok() ? c.correction->matrix()(0, 0) : 0.0f;
   return 0;
 }
-#elif BALCAL_FIRMWARE_SIZE_GENERATED_CPP || BALCAL_FIRMWARE_SIZE_GENERATED_C
+#elif BALCAL_FIRMWARE_SIZE_GENERATED_CPP || BALCAL_FIRMWARE_SIZE_GENERATED_C || \
+    BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_CPP || BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_C
 extern "C" int firmware_main() {
   const float m[3] = {input[0], input[1], input[2]};
   float inclination = 0;
@@ -112,8 +115,12 @@ extern "C" int firmware_main() {
   int s = 0;
 #if BALCAL_FIRMWARE_SIZE_GENERATED_CPP
   balcal_generated_cpp_solve(m, &inclination, &toolface, &s);
-#else
+#elif BALCAL_FIRMWARE_SIZE_GENERATED_C
   balcal_generated_c_solve(m, &inclination, &toolface, &s);
+#elif BALCAL_FIRMWARE_SIZE_GENERATED_TEMPERATURE_CPP
+  balcal_generated_temperature_cpp_solve(m, temperature_c, &inclination, &toolface, &s);
+#else
+  balcal_generated_temperature_c_solve(m, temperature_c, &inclination, &toolface, &s);
 #endif
   output[0] = inclination;
   output[1] = toolface;

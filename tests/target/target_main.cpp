@@ -2,11 +2,13 @@
 /// The firmware test program for the Cortex-M4F under QEMU (docs/firmware.md): every entry
 /// point of firmware_path.hpp on the fixed cases (firmware_cases_data.hpp, written by
 /// firmware_host_cases), one line per result over semihosting, then the generated firmware
-/// headers' appliers (generated_applier.h) on the same readings, the deepest stack each entry
-/// point used (painted and scanned), then END. The host compares the lines with its own
+/// headers' appliers (generated_applier.h) on the same readings (those over temperature at every
+/// solve_temperatures_c), the deepest stack each entry point used (painted and scanned), then
+/// END. The host compares the lines with its own
 /// (host_cases.cpp, compare).
 
 #include <cstdint>
+#include <utility>
 
 #include "firmware_cases_data.hpp"
 #include "generated_applier.h"
@@ -97,11 +99,18 @@ void emit_generated(const char* format, int i, const balcal_generated_result& r)
       .integer(r.passes)
       .space()
       .integer(r.range)
-      .text(" 0 ")
+      .space()
+      .integer(r.temperature_range)
+      .space()
       .integer(r.converged)
       .space()
       .integer(r.status)
       .write();
+}
+
+/// One line `STACK <name> <bytes>`: the deepest stack of an entry point.
+void write_stack(const char* name, int bytes) {
+  Line().text("STACK ").text(name).space().integer(bytes).write();
 }
 
 /// The deepest stack of `f` over every reading, bytes.
@@ -130,11 +139,7 @@ extern "C" int firmware_main() {
       cases::readings, emit,
       [](Entry e) { Line().text("R ").integer(static_cast<int>(e)).text(" -1 invalid").write(); },
       MeasuredCall{});
-  for (std::size_t i = 0; i < cases::readings.size(); ++i) {
-    const balcal::Vector3<float> m = balcal::firmware::reading_of(cases::readings[i]);
-    emit_generated("cpp", static_cast<int>(i), balcal_generated_cpp_run(m.data()));
-    emit_generated("c", static_cast<int>(i), balcal_generated_c_run(m.data()));
-  }
+  balcal::firmware::run_generated_cases(cases::readings, emit_generated);
   // Rebuilding a correction from its stored matrices (correction_from_matrices), on its own.
   int rebuild_stack = 0;
   for (const auto& stored : cases::stored) {
@@ -145,31 +150,34 @@ extern "C" int firmware_main() {
     const int bytes = stack_bytes_of(rebuild);
     if (bytes > rebuild_stack) rebuild_stack = bytes;
   }
-  Line().text("STACK correction_from_matrices ").integer(rebuild_stack).write();
+  write_stack("correction_from_matrices", rebuild_stack);
   for (int e = 0; e < balcal::firmware::entry_count; ++e) {
-    Line()
-        .text("STACK ")
-        .text(balcal::firmware::entry_names[e])
-        .space()
-        .integer(deepest_stack[static_cast<std::size_t>(e)])
-        .write();
+    write_stack(balcal::firmware::entry_names[e], deepest_stack[static_cast<std::size_t>(e)]);
   }
-  // The generated headers' solve() alone.
+  // The generated headers' solve() alone; those over temperature at every temperature of the
+  // cases.
   float inclination = 0;
   float toolface = 0;
   int status = 0;
-  Line()
-      .text("STACK generated_cpp ")
-      .integer(deepest_stack_over_readings([&](const balcal::Vector3<float>& m) {
-        balcal_generated_cpp_solve(m.data(), &inclination, &toolface, &status);
-      }))
-      .write();
-  Line()
-      .text("STACK generated_c ")
-      .integer(deepest_stack_over_readings([&](const balcal::Vector3<float>& m) {
-        balcal_generated_c_solve(m.data(), &inclination, &toolface, &status);
-      }))
-      .write();
+  using Solve = void (*)(const float*, float*, float*, int*);
+  using TemperatureSolve = void (*)(const float*, float, float*, float*, int*);
+  for (const auto& [name, solve] :
+       {std::pair<const char*, Solve>{"generated_cpp", balcal_generated_cpp_solve},
+        {"generated_c", balcal_generated_c_solve}}) {
+    write_stack(name, deepest_stack_over_readings([&](const balcal::Vector3<float>& m) {
+                  solve(m.data(), &inclination, &toolface, &status);
+                }));
+  }
+  for (const auto& [name, solve] :
+       {std::pair<const char*, TemperatureSolve>{"generated_temperature_cpp",
+                                                 balcal_generated_temperature_cpp_solve},
+        {"generated_temperature_c", balcal_generated_temperature_c_solve}}) {
+    write_stack(name, deepest_stack_over_readings([&](const balcal::Vector3<float>& m) {
+                  for (const float t : balcal::firmware::solve_temperatures_c) {
+                    solve(m.data(), t, &inclination, &toolface, &status);
+                  }
+                }));
+  }
   Line().text("END").write();
   return 0;
 }
