@@ -357,6 +357,7 @@ TEMPLATE_TEST_CASE("TemperatureTable and solve(table, M, t) without heap", "[no_
   int added = 0;
   int solved = 0;
   int inside = 0;
+  int solved_polynomial = 0;
   S sum = 0;
   no_malloc_probe::reset();
   {
@@ -377,12 +378,22 @@ TEMPLATE_TEST_CASE("TemperatureTable and solve(table, M, t) without heap", "[no_
       inside += a.temperature_range == balcal::TemperatureRange::inside ? 1 : 0;
       sum += a.inclination_deg;
     }
+    no_malloc_probe::phase = "temperature table, polynomial fit";
+    if (table.use_polynomial(2) == balcal::TemperatureFitStatus::ok) {
+      for (int k = 0; k < 36; ++k) {
+        const S tc = S(10) + S(5) * static_cast<S>(k);
+        const Vector3<S> m =
+            sensor.at(static_cast<double>(tc)).reading_deg<S>(S(1), S(10) * static_cast<S>(k));
+        solved_polynomial += balcal::solve(table, m, tc).toolface_valid() ? 1 : 0;
+      }
+    }
   }
   INFO(no_malloc_probe::report());
   CHECK(no_malloc_probe::eigen_failures == 0);
   CHECK(no_malloc_probe::new_calls == 0);
   CHECK(added == 6);
   CHECK(solved == 36);
+  CHECK(solved_polynomial == 36);
   CHECK(inside == 26);  // 25…150 °C
   CHECK(std::isfinite(sum));
 }

@@ -307,3 +307,190 @@ TEMPLATE_TEST_CASE("a temperature table of one temperature is its inclination ta
           balcal_test::Tol<S>::affine_deg);
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The least-squares polynomial fit in temperature (use_polynomial).
+
+namespace {
+
+/// The least-squares polynomial of degree `degree` through (t_j, y_j), evaluated at t: solved
+/// independently of the table, by Eigen's complete orthogonal decomposition of the Vandermonde
+/// matrix in raw temperatures (°C, no centring or scaling).
+double least_squares_at(const std::vector<double>& t, const std::vector<double>& y, int degree,
+                        double at) {
+  Eigen::MatrixXd v(static_cast<Eigen::Index>(t.size()), degree + 1);
+  Eigen::VectorXd rhs(static_cast<Eigen::Index>(t.size()));
+  for (std::size_t j = 0; j < t.size(); ++j) {
+    const auto row = static_cast<Eigen::Index>(j);
+    for (int k = 0; k <= degree; ++k) v(row, k) = std::pow(t[j], k);
+    rhs(row) = y[j];
+  }
+  const Eigen::VectorXd c = v.completeOrthogonalDecomposition().solve(rhs);
+  double sum = 0;
+  for (int k = 0; k <= degree; ++k) sum += c(k) * std::pow(at, k);
+  return sum;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("use_polynomial refuses a degree the rows cannot carry", "[temperature_table]",
+                   float, double) {
+  using S = TestType;
+  using balcal::TemperatureFitStatus;
+  const ThermalSensor sensor = balcal_test::random_thermal_sensor(7, 2.5);
+  Table<S> table = table_of<S>(3, sensor);  // 4 temperatures
+  CHECK(table.polynomial_degree() == 0);
+  CHECK(table.use_polynomial(0) == TemperatureFitStatus::degree_out_of_range);
+  CHECK(table.use_polynomial(4) == TemperatureFitStatus::degree_out_of_range);
+  CHECK(table.polynomial_degree() == 0);
+  CHECK(table.use_polynomial(3) == TemperatureFitStatus::ok);
+  CHECK(table.polynomial_degree() == 3);
+  table.use_piecewise_linear();
+  CHECK(table.polynomial_degree() == 0);
+
+  Table<S> two;
+  const AffineSensor at_25 = sensor.at(25.0);
+  REQUIRE(two.add(S(25), S(2), calibrated<S>(balcal_test::table_design<S>(3, S(2)), at_25)) ==
+          TemperatureTableStatus::ok);
+  CHECK(two.use_polynomial(1) == TemperatureFitStatus::too_few_temperatures);
+  const AffineSensor at_90 = sensor.at(90.0);
+  REQUIRE(two.add(S(90), S(2), calibrated<S>(balcal_test::table_design<S>(3, S(2)), at_90)) ==
+          TemperatureTableStatus::ok);
+  CHECK(two.use_polynomial(2) == TemperatureFitStatus::too_few_temperatures);
+  CHECK(two.polynomial_degree() == 0);  // left as it was
+  CHECK(two.use_polynomial(1) == TemperatureFitStatus::ok);
+  for (const TemperatureFitStatus s :
+       {TemperatureFitStatus::ok, TemperatureFitStatus::degree_out_of_range,
+        TemperatureFitStatus::too_few_temperatures})
+    CHECK(std::string(balcal::to_string(s)) != "unknown");
+}
+
+TEMPLATE_TEST_CASE("the polynomial fit is the least-squares fit of every matrix element",
+                   "[temperature_table]", float, double) {
+  using S = TestType;
+  const ThermalSensor sensor = balcal_test::random_thermal_sensor(7, 2.5);
+  for (int which = 0; which < balcal_test::table_design_count; ++which) {
+    for (int degree = 1; degree <= 3; ++degree) {
+      Table<S> table = table_of<S>(which, sensor);
+      REQUIRE(table.use_polynomial(degree) == balcal::TemperatureFitStatus::ok);
+      for (const double tc : {25.0, 40.0, 87.5, 125.0, 149.0}) {
+        std::array<S, 6> weights{};
+        table.polynomial_weights(static_cast<S>(tc), weights);
+        S weight_sum = 0;
+        for (int j = 0; j < table.size(); ++j) weight_sum += weights[static_cast<std::size_t>(j)];
+        CHECK(std::abs(weight_sum - S(1)) <= (std::is_same_v<S, float> ? S(1e-5) : S(1e-13)));
+        for (const double j_deg : {0.612, 2.0, 17.5}) {
+          const auto c = table.at(static_cast<S>(tc), static_cast<S>(j_deg));
+          REQUIRE(c.temperature_range == TemperatureRange::inside);
+          const balcal::Correction<S>& got = c.correction;
+          for (int g = 0; g < std::max(1, got.group_count()); ++g) {
+            const auto element = [&](const balcal::Correction<S>& k, int r, int col) {
+              return static_cast<double>(got.group_count() > 0 ? k.group_matrix(g)(r, col)
+                                                               : k.matrix()(r, col));
+            };
+            double worst = 0;
+            for (int r = 0; r < 3; ++r) {
+              for (int col = 0; col < 3; ++col) {
+                std::vector<double> t;
+                std::vector<double> y;
+                for (int k = 0; k < table.size(); ++k) {
+                  t.push_back(static_cast<double>(table.temperature_c(k)));
+                  y.push_back(element(table.row(k).at(static_cast<S>(j_deg)).correction, r, col));
+                }
+                worst = std::max(
+                    worst, std::abs(element(got, r, col) - least_squares_at(t, y, degree, tc)));
+              }
+            }
+            INFO("design " << which << ", degree " << degree << ", " << tc << " °C, J " << j_deg
+                           << ", group " << g);
+            CHECK(worst <= (std::is_same_v<S, float> ? 2e-6 : 1e-13));
+          }
+        }
+      }
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("a polynomial through as many rows as coefficients passes through them",
+                   "[temperature_table]", float, double) {
+  using S = TestType;
+  const ThermalSensor sensor = balcal_test::random_thermal_sensor(7, 2.5);
+  Table<S> table = table_of<S>(3, sensor);  // 4 temperatures, degree 3: interpolation
+  REQUIRE(table.use_polynomial(3) == balcal::TemperatureFitStatus::ok);
+  for (const double tc : kTemperatures) {
+    const AffineSensor at_t = sensor.at(tc);
+    for (const double ic : kInclinations) {
+      S worst = 0;
+      for (int k = 0; k < 72; ++k) {
+        const S tf = S(5) * static_cast<S>(k);
+        const auto a = balcal::solve(table, at_t.reading_deg<S>(static_cast<S>(ic), tf), S(tc));
+        REQUIRE(a.status == balcal::AttitudeStatus::ok);
+        worst = std::max(worst, std::abs(balcal::toolface_error_deg(a.toolface_deg, tf)));
+      }
+      INFO(tc << " °C, " << ic << " deg: dT " << worst);
+      CHECK(worst <= (std::is_same_v<S, float> ? S(5e-4) : S(1e-9)));
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("the polynomial fit clamps outside the calibrated temperatures",
+                   "[temperature_table]", float, double) {
+  using S = TestType;
+  const ThermalSensor sensor = balcal_test::random_thermal_sensor(7, 1.0);
+  Table<S> table = table_of<S>(3, sensor);
+  REQUIRE(table.use_polynomial(2) == balcal::TemperatureFitStatus::ok);
+  const Vector3<S> m = sensor.at(0.0).reading_deg<S>(S(2), S(45));
+  const auto cold = balcal::solve(table, m, S(-20));
+  CHECK(cold.temperature_range == TemperatureRange::clamped_below);
+  CHECK(cold.temperature_used_c == S(25));
+  CHECK(cold.toolface_deg == balcal::solve(table, m, S(25)).toolface_deg);
+  const auto hot = balcal::solve(table, m, S(300));
+  CHECK(hot.temperature_range == TemperatureRange::clamped_above);
+  CHECK(hot.toolface_deg == balcal::solve(table, m, S(150)).toolface_deg);
+  CHECK(balcal::solve(table, m, std::numeric_limits<S>::quiet_NaN()).temperature_range ==
+        TemperatureRange::non_finite);
+}
+
+TEST_CASE("a polynomial fit follows a curved sensor between the rows; add() refits",
+          "[temperature_table]") {
+  // The sensor's K and b are quadratic in t, so C*(t) is smooth and curved: between the rows the
+  // piecewise-linear table misses it by h²/8·C*'' (above), a cubic through the same four rows by
+  // the cubic's remainder, orders of magnitude less. Held-out temperatures between every pair of
+  // rows, each inclination of the rows, the table's corrected reading against gravity.
+  const ThermalSensor sensor = balcal_test::random_thermal_sensor(7, 2.5);
+  Table<double> linear = table_of<double>(3, sensor);
+  Table<double> cubic = linear;
+  REQUIRE(cubic.use_polynomial(3) == balcal::TemperatureFitStatus::ok);
+  double worst_linear = 0;
+  double worst_cubic = 0;
+  for (const double tc : {37.5, 50.0, 62.5, 100.0, 112.0, 137.5, 143.0}) {
+    for (const double ic : kInclinations) {
+      for (const double t_deg : {10.0, 135.0, 250.0}) {
+        const Eigen::Vector3d g = balcal::gravity_vector_deg(ic, t_deg);
+        const Eigen::Vector3d m = sensor.at(tc).reading<double>(g);
+        worst_linear = std::max(worst_linear, (linear.at(tc, ic).correction.apply(m) - g).norm());
+        worst_cubic = std::max(worst_cubic, (cubic.at(tc, ic).correction.apply(m) - g).norm());
+      }
+    }
+  }
+  INFO("worst |δG|: piecewise linear " << worst_linear << " g, cubic " << worst_cubic << " g");
+  CHECK(worst_linear > 1e-5);
+  CHECK(worst_cubic < worst_linear / 100);
+
+  // A fit chosen before the rows are added is refitted by add(): bit for bit the fit made after.
+  Table<double> refitted;
+  REQUIRE(refitted.add(25.0, 3.006, linear.row(0).correction(1)) == TemperatureTableStatus::ok);
+  REQUIRE(refitted.add(75.0, 3.006, linear.row(1).correction(1)) == TemperatureTableStatus::ok);
+  REQUIRE(refitted.use_polynomial(1) == balcal::TemperatureFitStatus::ok);
+  REQUIRE(refitted.add(150.0, 3.006, linear.row(3).correction(1)) == TemperatureTableStatus::ok);
+  Table<double> after;
+  for (const int k : {0, 1, 3})
+    REQUIRE(after.add(kTemperatures[static_cast<std::size_t>(k)], 3.006,
+                      linear.row(k).correction(1)) == TemperatureTableStatus::ok);
+  REQUIRE(after.use_polynomial(1) == balcal::TemperatureFitStatus::ok);
+  for (const double tc : {30.0, 100.0, 149.0}) {
+    const auto a = refitted.at(tc, 3.006).correction.group_matrix(0);
+    const auto b = after.at(tc, 3.006).correction.group_matrix(0);
+    CHECK((a.array() == b.array()).all());
+  }
+}

@@ -1,10 +1,10 @@
 #pragma once
 /// \file temperature_table.hpp
 /// Corrections over temperature × inclination: at each calibration temperature T₁ < … < T_m a
-/// CorrectionTable over inclination, each group matrix interpolated piecewise-linearly in
-/// temperature (and in inclination, as the CorrectionTable does), and the one call a firmware
-/// makes per reading: solve(table, M, temperature_c) → {I, T, status, inclination range,
-/// temperature range}.
+/// CorrectionTable over inclination, each group matrix interpolated in temperature —
+/// piecewise-linearly (the default) or by a least-squares polynomial over all rows — and in
+/// inclination (as the CorrectionTable does), and the one call a firmware makes per reading:
+/// solve(table, M, temperature_c) → {I, T, status, inclination range, temperature range}.
 ///
 /// At a temperature t between T_j and T_{j+1}, w = (t − T_j)/(T_{j+1} − T_j), the correction at
 /// inclination J is C(t, J) = (1 − w)·C_j(J) + w·C_{j+1}(J), C_j(J) the inclination table of T_j
@@ -17,6 +17,15 @@
 /// δC(t) = ½·(t − T_j)(T_{j+1} − t)·∂²C*/∂t² + O(h³), at most h²/8·|∂²C*/∂t²| in the middle;
 /// the corrected reading is off by δC·M. At every grid temperature the correction is the grid's
 /// own bit for bit.
+///
+/// Polynomial fit (use_polynomial(d), d = 1…3): every element of every group matrix (and every
+/// figure) is fitted over the m rows by least squares with one polynomial of degree d < m in
+/// x = (t − T_c)/T_s, T_c = (T₁ + T_m)/2, T_s = (T_m − T₁)/2. All elements share the Vandermonde
+/// matrix V (m × (d+1), V_jk = x_j^k), so the fit at t is a fixed linear combination of the rows,
+/// C(t, J) = Σ_j ℓ_j(t)·C_j(J) with ℓ(t)ᵀ = v(t)ᵀ·(VᵀV)⁻¹Vᵀ, v(t) = (1, x, …, x^d): the same as
+/// fitting each element apart, and each row keeps its own inclinations. The fit smooths the
+/// calibration noise of the rows and follows a curved C*(t) between them; with m > d + 1 rows it
+/// does not pass through them (docs/temperature.md).
 ///
 /// Outside [T₁, T_m] the end row is used (clamped) and the result says so; a non-finite
 /// temperature gives no attitude (status non_finite_input, range non_finite). Fixed size, no
@@ -60,6 +69,27 @@ enum class TemperatureTableStatus {
   return "unknown";
 }
 
+/// The highest polynomial degree TemperatureTable::use_polynomial() takes (PX4 and ArduPilot
+/// fit third-order polynomials; higher orders oscillate between few soak temperatures).
+inline constexpr int max_temperature_polynomial_degree = 3;
+
+/// Outcome of TemperatureTable::use_polynomial().
+enum class TemperatureFitStatus {
+  ok,
+  degree_out_of_range,   ///< the degree is not in [1, max_temperature_polynomial_degree]
+  too_few_temperatures,  ///< the table holds no more rows than the degree (m ≤ d)
+};
+
+[[nodiscard]] constexpr const char* to_string(TemperatureFitStatus s) noexcept {
+  switch (s) {
+    case TemperatureFitStatus::ok: return "ok";
+    case TemperatureFitStatus::degree_out_of_range: return "polynomial degree not 1 to 3";
+    case TemperatureFitStatus::too_few_temperatures:
+      return "a polynomial of degree d needs at least d + 1 calibration temperatures";
+  }
+  return "unknown";
+}
+
 /// Where a temperature lies relative to the table's calibration temperatures.
 enum class TemperatureRange {
   inside,         ///< T₁ ≤ t ≤ T_m: interpolated between the neighbouring rows
@@ -93,9 +123,10 @@ struct TemperatureLocation {
 /// The correction a temperature table gives at one (temperature, inclination).
 template <class Scalar>
 struct TemperatureInterpolatedCorrection {
-  Correction<Scalar> correction;  ///< (1 − w)·C_lower(J) + w·C_lower+1(J), group by group
+  /// (1 − w)·C_lower(J) + w·C_lower+1(J), group by group; with a polynomial fit Σ_j ℓ_j·C_j(J).
+  Correction<Scalar> correction;
   /// Of the inclination interpolation: inside when every row used is inside; else the first
-  /// row's clamping (rows with different inclination spans may clamp at different J).
+  /// clamping row's (rows with different inclination spans may clamp at different J).
   TableRange range = TableRange::empty;
   TemperatureRange temperature_range = TemperatureRange::empty;
   int lower = -1;     ///< index of the lower neighbouring row (the end row when clamped)
@@ -124,8 +155,22 @@ class TemperatureTable {
 
   /// Adds the correction calibrated at `temperature_c` (°C, the sensor temperature during its
   /// positions) and `inclination_deg` (degrees, the inclination of its positions), in any order.
+  /// With a polynomial fit in use, a new temperature refits it over all rows.
   TemperatureTableStatus add(Scalar temperature_c, Scalar inclination_deg,
                              const Correction<Scalar>& c) noexcept;
+
+  /// Interpolates in temperature by the least-squares polynomial of `degree` (1 to
+  /// max_temperature_polynomial_degree) over all rows (see the file comment) instead of
+  /// piecewise-linearly. Needs more rows than the degree; otherwise the table is left as it was.
+  TemperatureFitStatus use_polynomial(int degree) noexcept;
+  /// Back to piecewise-linear interpolation in temperature (the default).
+  void use_piecewise_linear() noexcept { polynomial_degree_ = 0; }
+  /// The degree of the polynomial fit in temperature; 0: piecewise linear.
+  [[nodiscard]] int polynomial_degree() const noexcept { return polynomial_degree_; }
+  /// The fit's weights of the rows at `temperature_c` (°C, clamped to [T₁, T_m]): ℓ_j(t), which
+  /// sum to 1; `weights` holds size() of them. Precondition: polynomial_degree() > 0.
+  void polynomial_weights(Scalar temperature_c,
+                          std::array<Scalar, MaxTemperatures>& weights) const noexcept;
 
   /// Number of calibration temperatures (rows).
   [[nodiscard]] int size() const noexcept { return size_; }
@@ -164,9 +209,18 @@ class TemperatureTable {
   }
 
  private:
+  /// Solves the fit's hat matrix H = (VᵀV)⁻¹Vᵀ for the current rows. Precondition:
+  /// 1 ≤ polynomial_degree_ < size_.
+  void fit_polynomial() noexcept;
+
   std::array<Scalar, MaxTemperatures> temperature_{};
   std::array<Row, MaxTemperatures> rows_{};
   int size_ = 0;
+  int polynomial_degree_ = 0;
+  /// Polynomial fit: ℓ_j(t) = Σ_k x^k·hat_[k][j], x = (t − centre_c_)/half_span_c_.
+  std::array<std::array<Scalar, MaxTemperatures>, max_temperature_polynomial_degree + 1> hat_{};
+  Scalar centre_c_ = 0;
+  Scalar half_span_c_ = 1;
 };
 
 /// Reading and temperature to attitude (the firmware's one call): the temperature located once
@@ -180,6 +234,38 @@ template <class Scalar, int MaxTemperatures, int MaxSets>
     Scalar temperature_c, int max_passes = default_table_max_passes) noexcept;
 
 // ---------------------------------------------------------------------------------------------
+
+namespace detail {
+
+/// sum += w·c over every group matrix and figure (least squares: the matrix and its condition);
+/// `first` starts the sum with c's rule and sectors. The mean is recomputed when the sum is
+/// assembled. Precondition: same_layout(c, the first correction).
+template <class Scalar>
+void add_weighted(StoredMatrices<Scalar>& sum, const Correction<Scalar>& c, Scalar w,
+                  bool first) noexcept {
+  if (first) {
+    sum = stored_matrices_of(c);
+    sum.matrix *= w;
+    sum.condition *= w;
+    for (int g = 0; g < sum.group_count; ++g) {
+      sum.groups[g] *= w;
+      sum.group_condition[g] *= w;
+      sum.group_relative_det[g] *= w;
+    }
+    return;
+  }
+  if (c.rule() == CombineRule::least_squares) {
+    sum.matrix += w * c.matrix();
+    sum.condition += w * c.condition();
+  }
+  for (int g = 0; g < sum.group_count; ++g) {
+    sum.groups[g] += w * c.group_matrix(g);
+    sum.group_condition[g] += w * c.group_condition(g);
+    sum.group_relative_det[g] += w * c.group_relative_det(g);
+  }
+}
+
+}  // namespace detail
 
 template <class Scalar, int MaxTemperatures, int MaxSets>
 TemperatureTableStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::add(
@@ -199,6 +285,7 @@ TemperatureTableStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::add(
     temperature_[k] = temperature_c;
     rows_[k] = Row{};
     ++size_;
+    if (polynomial_degree_ > 0) fit_polynomial();
   }
   for (int i = 0; i < rows_[k].size(); ++i) {
     if (rows_[k].inclination_deg(i) == inclination_deg)
@@ -212,6 +299,66 @@ TemperatureTableStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::add(
     case TableStatus::mismatched_correction: return TemperatureTableStatus::mismatched_correction;
   }
   return TemperatureTableStatus::mismatched_correction;
+}
+
+template <class Scalar, int MaxTemperatures, int MaxSets>
+TemperatureFitStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::use_polynomial(
+    int degree) noexcept {
+  if (degree < 1 || degree > max_temperature_polynomial_degree)
+    return TemperatureFitStatus::degree_out_of_range;
+  if (size_ <= degree) return TemperatureFitStatus::too_few_temperatures;
+  polynomial_degree_ = degree;
+  fit_polynomial();
+  return TemperatureFitStatus::ok;
+}
+
+template <class Scalar, int MaxTemperatures, int MaxSets>
+void TemperatureTable<Scalar, MaxTemperatures, MaxSets>::fit_polynomial() noexcept {
+  constexpr int max_columns = max_temperature_polynomial_degree + 1;
+  const int m = size_;
+  const int n = polynomial_degree_ + 1;
+  centre_c_ = temperature_[0] + (temperature_[m - 1] - temperature_[0]) / Scalar(2);
+  half_span_c_ = (temperature_[m - 1] - temperature_[0]) / Scalar(2);
+  // V = Q·R by modified Gram–Schmidt (x in [−1, 1] and d ≤ 3: V is well conditioned, κ < 10 for
+  // the grids balcal writes), then H = R⁻¹·Qᵀ by back substitution.
+  std::array<std::array<Scalar, MaxTemperatures>, max_columns> q{};  // q[k][j]: column k of Q
+  std::array<std::array<Scalar, max_columns>, max_columns> r{};
+  for (int j = 0; j < m; ++j) {
+    const Scalar x = (temperature_[j] - centre_c_) / half_span_c_;
+    Scalar power = 1;
+    for (int k = 0; k < n; ++k, power *= x) q[k][j] = power;
+  }
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < k; ++i) {
+      Scalar dot = 0;
+      for (int j = 0; j < m; ++j) dot += q[i][j] * q[k][j];
+      r[i][k] = dot;
+      for (int j = 0; j < m; ++j) q[k][j] -= dot * q[i][j];
+    }
+    Scalar norm2 = 0;
+    for (int j = 0; j < m; ++j) norm2 += q[k][j] * q[k][j];
+    r[k][k] = std::sqrt(norm2);  // > 0: distinct temperatures and d < m
+    for (int j = 0; j < m; ++j) q[k][j] /= r[k][k];
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int k = n - 1; k >= 0; --k) {  // R·h = Qᵀe_j, column j of H
+      Scalar v = q[k][j];
+      for (int i = k + 1; i < n; ++i) v -= r[k][i] * hat_[i][j];
+      hat_[k][j] = v / r[k][k];
+    }
+  }
+}
+
+template <class Scalar, int MaxTemperatures, int MaxSets>
+void TemperatureTable<Scalar, MaxTemperatures, MaxSets>::polynomial_weights(
+    Scalar temperature_c, std::array<Scalar, MaxTemperatures>& weights) const noexcept {
+  const Scalar t = std::clamp(temperature_c, temperature_[0], temperature_[size_ - 1]);
+  const Scalar x = (t - centre_c_) / half_span_c_;
+  for (int j = 0; j < size_; ++j) {
+    Scalar w = 0;  // Σ_k x^k·H_kj by Horner
+    for (int k = polynomial_degree_; k >= 0; --k) w = w * x + hat_[k][j];
+    weights[j] = w;
+  }
 }
 
 template <class Scalar, int MaxTemperatures, int MaxSets>
@@ -265,6 +412,19 @@ TemperatureInterpolatedCorrection<Scalar> TemperatureTable<Scalar, MaxTemperatur
   r.weight = location.weight;
   r.temperature_used_c = location.used_c;
   if (location.lower < 0) return r;  // empty table or non-finite temperature: the identity
+  if (polynomial_degree_ > 0) {
+    std::array<Scalar, MaxTemperatures> weights{};
+    polynomial_weights(location.used_c, weights);
+    StoredMatrices<Scalar> sum;
+    r.range = TableRange::inside;
+    for (int j = 0; j < size_; ++j) {
+      const InterpolatedCorrection<Scalar> c = rows_[j].at(inclination_deg);
+      detail::add_weighted(sum, c.correction, weights[j], j == 0);
+      if (r.range == TableRange::inside) r.range = c.range;
+    }
+    r.correction = detail::CorrectionAssembler<Scalar>::assemble(sum);
+    return r;
+  }
   const InterpolatedCorrection<Scalar> a = rows_[location.lower].at(inclination_deg);
   r.range = a.range;
   if (location.weight == Scalar(0)) {  // at a row's temperature, or clamped: that row's own
