@@ -31,7 +31,18 @@ struct CalibrateOptions {
   std::string scalar = "double";
   std::string name = "balcal_cal";
   double temperature_tolerance_c = app::default_temperature_tolerance_c;
+  std::string temperature_fit = "linear";
 };
+
+/// --temperature-fit: 0 for "linear", D for "polyD" (D = 1 to 3).
+int temperature_polynomial_degree(const std::string& fit) {
+  if (app::equals_ignore_case(fit, "linear")) return 0;
+  for (int d = 1; d <= balcal::max_temperature_polynomial_degree; ++d) {
+    if (app::equals_ignore_case(fit, "poly" + std::to_string(d))) return d;
+  }
+  throw app::InputError("--temperature-fit", 0, "",
+                        "expected linear, poly1, poly2 or poly3, got '" + fit + "'");
+}
 
 /// The calibration file's content (the method on every set, with the unit and provenance) and the
 /// data's plausibility warnings.
@@ -63,7 +74,8 @@ std::optional<CalibrationFileRun> temperature_calibration_file(
                             warnings};
 }
 
-CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
+/// The calibration file of the options, before its fit in temperature is chosen.
+CalibrationFileRun calibration_file_as_calibrated(const CalibrateOptions& o) {
   if (o.unit.empty()) throw app::InputError("--unit", 0, "", "empty unit");
   const app::Method method = parse_one_method(o.method);
   app::CalibrationFileInfo info;
@@ -87,6 +99,14 @@ CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
   }
   const app::Evaluation evaluation = evaluate_loaded(o.data, {method}, dataset, tc_source);
   return {app::make_calibration_file(evaluation, method, info), evaluation.warnings};
+}
+
+/// The calibration file of the options (the fit in temperature of --temperature-fit).
+CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
+  const int degree = temperature_polynomial_degree(o.temperature_fit);  // fails before any read
+  CalibrationFileRun run = calibration_file_as_calibrated(o);
+  app::set_temperature_polynomial(run.file, degree, "--temperature-fit");
+  return run;
 }
 
 /// `text` to -o (all or nothing, never onto an input), or to stdout.
@@ -133,6 +153,10 @@ void run_calibrate(const CalibrateOptions& o) {
   if (!format) {
     throw app::InputError("--format", 0, "",
                           "unknown format '" + format_name + "' (text, json, cpp, c, cpp-data)");
+  }
+  if (temperature_polynomial_degree(o.temperature_fit) > 0) {
+    throw app::InputError("--temperature-fit", 0, "",
+                          "only with -o (the calibration file) or --format cpp|c");
   }
   const app::Method method = parse_one_method(o.method);
   const app::CalibrationExport calibration = calibrate_method(o.data, method);
@@ -186,6 +210,14 @@ void add_calibrate_command(CLI::App& app) {
                   "Tool or sensor serial number, stored in the calibration file");
   add_temperature_tolerance_option(*cmd, options->temperature_tolerance_c,
                                    "calibrated apart (with -o or --format cpp|c)");
+  cmd->add_option("--temperature-fit", options->temperature_fit,
+                  "Data of several soak temperatures, with -o or --format cpp|c: how the "
+                  "calibration combines them between and at the soak temperatures. linear: "
+                  "piecewise linear between neighbouring temperatures, exact at each; poly1, "
+                  "poly2, poly3: every matrix element a least-squares polynomial of that degree "
+                  "over all temperatures (needs degree + 1 or more temperatures; smooths the "
+                  "calibrations' noise, follows curvature; docs/temperature.md)")
+      ->capture_default_str();
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_calibrate(*options); });
 }

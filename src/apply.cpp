@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <ostream>
+#include <stdexcept>
 #include <string_view>
 #include <type_traits>
 
@@ -517,6 +518,11 @@ std::size_t apply_log(std::istream& in, const std::string& source,
                                          to_float_correction(row.correction(k)));
         }
       }
+      // The same rows: the fit the double table took is valid for them.
+      if (temperature_table->polynomial_degree() > 0 &&
+          temperature_table_f->use_polynomial(temperature_table->polynomial_degree()) !=
+              balcal::TemperatureFitStatus::ok)
+        throw std::logic_error("the float temperature table refused the polynomial fit");
     }
     if (table != nullptr) {
       table_f = std::make_unique<balcal::CorrectionTable<float, max_calibration_sets>>();

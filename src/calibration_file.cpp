@@ -547,7 +547,7 @@ CalibrationFile make_calibration_file(const std::vector<TemperatureEvaluation>& 
                                  by_temperature.size(), max_calibration_temperatures));
   }
   CalibrationFile file = file_header(method, info);
-  file.format_version = calibration_file_version;
+  file.format_version = calibration_file_version_with_temperature;
   file.temperature_tolerance_c = tolerance_c;
   for (const TemperatureEvaluation& t : by_temperature) {
     file.temperature_grid_c.push_back(t.temperature_c);
@@ -589,15 +589,25 @@ void write_calibration_file(std::ostream& out, const CalibrationFile& file) {
     for (const double t : file.temperature_grid_c) json.number(t);
     json.end_array();
     json.key("temperature_tolerance_c").number(file.temperature_tolerance_c);
+    if (file.temperature_polynomial_degree > 0)
+      json.key("temperature_polynomial_degree").integer(file.temperature_polynomial_degree);
   }
-  json.key("apply").string(
-      file.temperature_grid_c.empty()
-          ? std::string(apply_text)
-          : std::string(apply_text) +
-                " Temperature grid: the sets of each grid temperature (temperature_c, degrees C) "
-                "form a table over inclination; between two grid temperatures each group matrix "
-                "is interpolated linearly in temperature at the reading's temperature, outside "
-                "the grid the end temperature's (clamped; balcal::solve(TemperatureTable, M, t)).");
+  std::string apply = std::string(apply_text);
+  if (!file.temperature_grid_c.empty()) {
+    apply +=
+        " Temperature grid: the sets of each grid temperature (temperature_c, degrees C) form a "
+        "table over inclination; ";
+    apply += file.temperature_polynomial_degree == 0
+                 ? "between two grid temperatures each group matrix is interpolated linearly in "
+                   "temperature at the reading's temperature"
+                 : "at the reading's temperature each group matrix element is the least-squares "
+                   "polynomial of degree temperature_polynomial_degree over all grid "
+                   "temperatures, in x = (t - (T_first + T_last)/2) / ((T_last - T_first)/2)";
+    apply +=
+        ", outside the grid the end temperature's (clamped; balcal::solve(TemperatureTable, M, "
+        "t)).";
+  }
+  json.key("apply").string(apply);
   json.key("serial").string(file.serial);
   json.key("created_utc").string(file.created_utc);
   json.key("sources").begin_array();
@@ -685,6 +695,17 @@ CalibrationFile parse_calibration_file(std::string_view text, const std::string&
       file.temperature_grid_c.push_back(t.number);
     }
     file.temperature_tolerance_c = f.number("temperature_tolerance_c");
+    if (file.format_version >= 3) {
+      const Json& degree = f.get("temperature_polynomial_degree", Json::Kind::number);
+      const auto count = static_cast<double>(file.temperature_grid_c.size());
+      if (degree.number != std::floor(degree.number) || degree.number < 1 ||
+          degree.number > balcal::max_temperature_polynomial_degree || degree.number >= count)
+        f.fail(degree, "temperature_polynomial_degree",
+               fmt::format("expected a whole number from 1 to {} and below the {} grid "
+                           "temperatures, got {}",
+                           balcal::max_temperature_polynomial_degree, count, degree.text));
+      file.temperature_polynomial_degree = static_cast<int>(degree.number);
+    }
   }
   const Json& sets = f.get("sets", Json::Kind::array);
   if (sets.items.empty()) f.fail(sets, "sets", "no calibration set");
@@ -794,7 +815,32 @@ std::unique_ptr<AppTemperatureTable> make_temperature_table(const CalibrationFil
       }
     }
   }
+  if (file.temperature_polynomial_degree > 0) {
+    const balcal::TemperatureFitStatus status =
+        table->use_polynomial(file.temperature_polynomial_degree);
+    if (status != balcal::TemperatureFitStatus::ok)
+      throw InputError(path, 0, "temperature_polynomial_degree", balcal::to_string(status));
+  }
   return table;
+}
+
+void set_temperature_polynomial(CalibrationFile& file, int degree, const std::string& field) {
+  if (file.temperature_grid_c.empty()) {
+    if (degree == 0) return;
+    throw InputError(field, 0, "",
+                     "a polynomial in temperature needs turntable data at two or more soak "
+                     "temperatures (a temperature_c column), and this data has one or none");
+  }
+  const int count = static_cast<int>(file.temperature_grid_c.size());
+  if (degree < 0 || degree > balcal::max_temperature_polynomial_degree || degree >= count) {
+    throw InputError(field, 0, "",
+                     fmt::format("a polynomial of degree {} needs at least {} calibration "
+                                 "temperatures, and the data has {}",
+                                 degree, degree + 1, count));
+  }
+  file.temperature_polynomial_degree = degree;
+  file.format_version =
+      degree > 0 ? calibration_file_version : calibration_file_version_with_temperature;
 }
 
 const CalibrationFileSet& nearest_set(const CalibrationFile& file, double inclination_deg) {

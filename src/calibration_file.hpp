@@ -25,8 +25,11 @@ namespace balcal::app {
 /// The "format" field of every calibration file.
 inline constexpr std::string_view calibration_file_format = "balcal-calibration";
 /// The newest format version this balcal reads, and the one it writes for a calibration over
-/// temperature (a temperature grid: temperature_grid_c, each set's temperature_c).
-inline constexpr int calibration_file_version = 2;
+/// temperature fitted by a polynomial in temperature (temperature_polynomial_degree).
+inline constexpr int calibration_file_version = 3;
+/// The version written for a calibration over temperature interpolated piecewise-linearly (a
+/// temperature grid: temperature_grid_c, each set's temperature_c).
+inline constexpr int calibration_file_version_with_temperature = 2;
 /// The version written for a file without a temperature grid: version 1, byte for byte the file
 /// of earlier balcal versions, which read it.
 inline constexpr int calibration_file_version_without_temperature = 1;
@@ -78,6 +81,9 @@ struct CalibrationFile {
   std::vector<double> temperature_grid_c;
   /// The grouping tolerance the grid was found with, °C (with a grid only).
   double temperature_tolerance_c = 0;
+  /// With a grid: the degree of the least-squares polynomial in temperature the sets are
+  /// combined by (balcal::TemperatureTable::use_polynomial, version 3); 0: piecewise linear.
+  int temperature_polynomial_degree = 0;
   /// In the order written: by increasing temperature (with a grid), then decreasing set
   /// inclination.
   std::vector<CalibrationFileSet> sets;
@@ -101,9 +107,16 @@ struct CalibrationFileInfo {
 /// each with its group's temperature, and the grid. Precondition: at least two groups, in
 /// increasing temperature. Throws InputError when the method calibrated no set at some
 /// temperature, or the grid does not fit the app's table (max_calibration_temperatures).
+/// set_temperature_polynomial() then chooses a polynomial fit (version 3).
 [[nodiscard]] CalibrationFile make_calibration_file(
     const std::vector<TemperatureEvaluation>& by_temperature, Method method,
     const CalibrationFileInfo& info, double tolerance_c);
+
+/// Combines the file's grid temperatures by the least-squares polynomial of `degree` (1 to
+/// balcal::max_temperature_polynomial_degree; the file becomes version 3), or piecewise-linearly
+/// with 0 (version 2). Throws InputError (field `field`) when the file has no grid, the degree is
+/// out of range or not below the number of grid temperatures.
+void set_temperature_polynomial(CalibrationFile& file, int degree, const std::string& field);
 
 /// The file of one correction without error figures: TC from a file of x-up, y-up and z-up
 /// alone (no inclination set to evaluate), listed at I = 0°, TC's calibration inclination.
@@ -142,8 +155,9 @@ void require_unit(const CalibrationFile& file, const std::string& path,
                                                                         const std::string& path);
 
 /// The table over temperature × inclination of a file with a temperature grid (sets at the same
-/// temperature and inclination must hold the same matrices: one entry). Throws InputError as
-/// make_correction_table() does, and when the file has no temperature grid.
+/// temperature and inclination must hold the same matrices: one entry), with the file's
+/// polynomial fit in temperature if it has one. Throws InputError as make_correction_table()
+/// does, and when the file has no temperature grid.
 [[nodiscard]] std::unique_ptr<AppTemperatureTable> make_temperature_table(
     const CalibrationFile& file, const std::string& path);
 

@@ -292,7 +292,11 @@ constexpr std::string_view kApplierTemperature =
   return @P@TEMPERATURE_INSIDE;
 }
 
-/* The matrices at (temperature, inclination) (balcal::TemperatureTable::at): the lower row's at
+)";
+
+/// Piecewise linear in temperature (balcal::TemperatureTable::at).
+constexpr std::string_view kApplierTemperatureLinear =
+    R"(/* The matrices at (temperature, inclination) (balcal::TemperatureTable::at): the lower row's at
    the inclination, with weight > 0 blended linearly with the next row's; and their mean. */
 @L@ int @P@correction_at(int lower, @T@ weight, @T@ inclination_deg, @T@ c[@G@][3][3],
                          @T@ mean[3][3]) {
@@ -310,6 +314,43 @@ constexpr std::string_view kApplierTemperature =
 @MEAN@
 )";
 
+/// The least-squares polynomial in temperature (balcal::TemperatureTable::use_polynomial).
+constexpr std::string_view kApplierTemperaturePolynomial =
+    R"(/* The polynomial fit's weights of the rows at a temperature (balcal::TemperaturePolynomial::
+   weights): l_j = sum_k x^k * TEMPERATURE_HAT[k][j], x = (t - TEMPERATURE_CENTRE_C) /
+   TEMPERATURE_HALF_SPAN_C, t clamped to the grid. Precondition: t finite. */
+@L@ void @P@temperature_weights(@T@ temperature_c, @T@ weights[@P@TEMPERATURE_COUNT]) {
+  @T@ t = temperature_c, x, w;
+  int j, k;
+  if (t < @P@temperatures_c[0]) t = @P@temperatures_c[0];
+  if (t > @P@temperatures_c[@P@TEMPERATURE_COUNT - 1]) t = @P@temperatures_c[@P@TEMPERATURE_COUNT - 1];
+  x = (t - @P@TEMPERATURE_CENTRE_C) / @P@TEMPERATURE_HALF_SPAN_C;
+  for (j = 0; j < @P@TEMPERATURE_COUNT; ++j) {
+    w = 0;
+    for (k = @P@TEMPERATURE_POLYNOMIAL_DEGREE; k >= 0; --k) w = w * x + @P@temperature_hat[k][j];
+    weights[j] = w;
+  }
+}
+
+/* The matrices at (temperature, inclination) with the polynomial fit (balcal::TemperatureTable::
+   at): sum_j l_j * (row j at the inclination); and their mean. */
+@L@ int @P@correction_at(const @T@ weights[@P@TEMPERATURE_COUNT], @T@ inclination_deg,
+                         @T@ c[@G@][3][3], @T@ mean[3][3]) {
+  @T@ b[@G@][3][3];
+  int range = @P@RANGE_INSIDE, range_j, j, g, r, k;
+  for (j = 0; j < @P@TEMPERATURE_COUNT; ++j) {
+    range_j = @P@row_correction_at(j, inclination_deg, b);
+    for (g = 0; g < @G@; ++g) {
+      for (r = 0; r < 3; ++r) {
+        for (k = 0; k < 3; ++k)
+          c[g][r][k] = j == 0 ? b[g][r][k] * weights[0] : c[g][r][k] + weights[j] * b[g][r][k];
+      }
+    }
+    if (range == @P@RANGE_INSIDE) range = range_j;
+  }
+@MEAN@
+)";
+
 /// balcal::solve(TemperatureTable, M, t) up to its passes (kApplierPasses).
 constexpr std::string_view kApplierTemperatureSolve =
     R"(/* Reading and temperature to attitude (balcal::solve(TemperatureTable, M, t)): the temperature
@@ -319,7 +360,7 @@ constexpr std::string_view kApplierTemperatureSolve =
    in UNIT; temperature_c: the sensor temperature, degrees C. */
 @L@ @P@attitude @P@solve(const @T@ m[3], @T@ temperature_c) {
   @P@attitude out;
-  @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step, weight;
+  @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step, weight@WEIGHTS_DECL@;
   @T@ at = @P@START_INCLINATION_DEG;
   int p, status, range, lower;
   out.inclination_deg = 0;
@@ -340,7 +381,7 @@ constexpr std::string_view kApplierTemperatureSolve =
   out.temperature_range = @P@locate_temperature(temperature_c, &lower, &weight);
   if (out.temperature_range != @P@TEMPERATURE_INSIDE)
     out.temperature_used_c = @P@temperatures_c[lower];
-)";
+@WEIGHTS@)";
 
 void replace_all(std::string& s, std::string_view from, std::string_view to) {
   for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
@@ -428,6 +469,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   const bool c = language == FirmwareLanguage::c;
   const bool f32 = scalar == FirmwareScalar::f32;
   const bool over_temperature = !file.temperature_grid_c.empty();
+  const int polynomial_degree = over_temperature ? file.temperature_polynomial_degree : 0;
   std::unique_ptr<AppCorrectionTable> table;
   std::unique_ptr<AppTemperatureTable> temperature_table;
   std::vector<FirmwareRow> rows;
@@ -496,9 +538,15 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
            " * Inclination (0 to 180) and toolface ([0, 360), only when status is OK) in degrees.\n"
            " * At each calibration temperature the matrices are interpolated linearly in\n"
            " * inclination between its calibration sets (the end set's outside them, range says\n"
-           " * so), between two calibration temperatures linearly in temperature (the end\n"
-           " * temperature's outside the grid, temperature_range says so), solved iteratively;\n"
-           " * as balcal::solve(TemperatureTable, M, t) and `balcal apply --cal FILE`. Row-major.\n"
+        << (polynomial_degree == 0
+                ? " * so), between two calibration temperatures linearly in temperature (the end\n"
+                  " * temperature's outside the grid, temperature_range says so), solved\n"
+                : " * so), then combined over all calibration temperatures by the least-squares\n"
+                  " * polynomial in temperature of degree TEMPERATURE_POLYNOMIAL_DEGREE (at the "
+                  "end\n"
+                  " * temperature outside the grid, temperature_range says so), solved\n")
+        << " * iteratively; as balcal::solve(TemperatureTable, M, t) and `balcal apply --cal\n"
+           " * FILE`. Row-major.\n"
            " */\n";
   } else {
     out << " * Use: " << p << "attitude a = " << p
@@ -561,6 +609,8 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     constant("TEMPERATURE_CLAMPED_ABOVE", "2", "int");
     constant("TEMPERATURE_NON_FINITE", "3", "int");
     constant("INDEPENDENT_OF_INCLINATION", independent_of_inclination ? "1" : "0", "int");
+    if (polynomial_degree > 0)
+      constant("TEMPERATURE_POLYNOMIAL_DEGREE", std::to_string(polynomial_degree), "int");
   }
   constant("MAX_PASSES", std::to_string(balcal::default_table_max_passes), "int");
   // balcal::TemperatureTable::mid_inclination_deg in the scalar: the middle of all rows' spans.
@@ -574,6 +624,32 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     }
     return lo + (hi - lo) / S(2);
   };
+  // balcal::TemperaturePolynomial of the grid in the scalar: its centre, half span and hat matrix.
+  std::vector<std::vector<std::string>> hat;
+  const auto write_polynomial = [&](auto zero) {
+    using S = decltype(zero);
+    std::array<S, max_calibration_temperatures> grid{};
+    for (int t = 0; t < temperatures; ++t)
+      grid[static_cast<std::size_t>(t)] =
+          static_cast<S>(rows[static_cast<std::size_t>(t)].temperature_c);
+    balcal::TemperaturePolynomial<S, max_calibration_temperatures> fit;
+    fit.fit(grid, temperatures, polynomial_degree);
+    constant("TEMPERATURE_CENTRE_C", literal(fit.centre_c, scalar), type);
+    constant("TEMPERATURE_HALF_SPAN_C", literal(fit.half_span_c, scalar), type);
+    for (int k = 0; k <= polynomial_degree; ++k) {
+      hat.emplace_back();
+      for (int t = 0; t < temperatures; ++t)
+        hat.back().push_back(
+            literal(fit.hat[static_cast<std::size_t>(k)][static_cast<std::size_t>(t)], scalar));
+    }
+  };
+  if (polynomial_degree > 0) {
+    if (f32) {
+      write_polynomial(0.0f);
+    } else {
+      write_polynomial(0.0);
+    }
+  }
   if (f32) {
     constant("DEG_PER_RAD", literal(Constants<float>::deg_per_rad, scalar), type);
     constant("TOOLFACE_THRESHOLD", literal(Constants<float>::toolface_threshold, scalar), type);
@@ -624,6 +700,19 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     for (int t = 0; t < temperatures; ++t)
       out << (t ? ", " : "") << literal(rows[static_cast<std::size_t>(t)].temperature_c, scalar);
     out << "};\n";
+    if (polynomial_degree > 0) {
+      out << "/* The polynomial fit's hat matrix H[k][j]: row j's weight at temperature t is\n"
+             "   sum_k x^k * H[k][j], x = (t - TEMPERATURE_CENTRE_C) / TEMPERATURE_HALF_SPAN_C. "
+             "*/\n";
+      out << storage << type << " " << p << "temperature_hat[" << polynomial_degree + 1 << "]["
+          << temperatures << "] = {\n";
+      for (const std::vector<std::string>& row : hat) {
+        out << "  {";
+        for (std::size_t t = 0; t < row.size(); ++t) out << (t ? ", " : "") << row[t];
+        out << "},\n";
+      }
+      out << "};\n";
+    }
     out << "/* Per temperature, its number of calibration sets. */\n";
     out << storage << "int " << p << "set_counts[" << temperatures << "] = {";
     for (int t = 0; t < temperatures; ++t)
@@ -694,13 +783,20 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
 
   std::string code(kApplierVector);
   code += over_temperature ? kApplierTemperature : kApplierInclination;
+  if (over_temperature)
+    code += polynomial_degree > 0 ? kApplierTemperaturePolynomial : kApplierTemperatureLinear;
   code += kApplierRule;
   code += over_temperature ? kApplierTemperatureSolve : kApplierSolve;
   code += kApplierPasses;
   replace_all(code, "@MEAN@", kApplierMean);
   replace_all(code, "@CORRECTION_AT@",
-              over_temperature ? "@P@correction_at(lower, weight, at, c, mean)"
-                               : "@P@correction_at(at, c, mean)");
+              !over_temperature        ? "@P@correction_at(at, c, mean)"
+              : polynomial_degree == 0 ? "@P@correction_at(lower, weight, at, c, mean)"
+                                       : "@P@correction_at(weights, at, c, mean)");
+  replace_all(code, "@WEIGHTS_DECL@",
+              polynomial_degree == 0 ? "" : ", weights[@P@TEMPERATURE_COUNT]");
+  replace_all(code, "@WEIGHTS@",
+              polynomial_degree == 0 ? "" : "  @P@temperature_weights(temperature_c, weights);\n");
   replace_all(code, "@INDEPENDENT@",
               over_temperature ? "@P@INDEPENDENT_OF_INCLINATION" : "@P@SET_COUNT <= 1");
   replace_all(code, "@T@", type);

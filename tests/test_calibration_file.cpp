@@ -547,21 +547,30 @@ TEST_CASE("CLI: the firmware headers (C++ and C, double and float) compute what 
 
 TEST_CASE(
     "CLI: the firmware headers over temperature (C++ and C, double and float) compute what "
-    "apply computes at grid and off-grid temperatures",
+    "apply computes at grid and off-grid temperatures, piecewise linear and polynomial",
     "[calibration_file]") {
-  const std::string method = GENERATE(as<std::string>{}, "EABC", "EABC-blend");
-  CAPTURE(method);
+  // The polynomial fit: a quadratic over four temperatures (a least-squares fit, not through
+  // them).
+  const auto [method, fit] = GENERATE(table<std::string, std::string>(
+      {{"EABC", "linear"}, {"EABC-blend", "linear"}, {"EABC", "poly2"}}));
+  CAPTURE(method, fit);
+  const bool polynomial = fit != "linear";
   const auto dir = temp_dir("firmware_export_temperature");
   const std::string cal = (dir / "cal.csv").string();
   const std::string tool = (dir / "tool.json").string();
-  REQUIRE(balcal::test::run_balcal("simulate --seed 11 --temperatures 25,75,150 -o '" + cal + "'")
+  REQUIRE(balcal::test::run_balcal("simulate --seed 11 --temperatures " +
+                                   std::string(polynomial ? "25,75,125,150" : "25,75,150") +
+                                   " -o '" + cal + "'")
               .exit_code == 0);
-  auto r =
-      balcal::test::run_balcal("calibrate '" + cal + "' --method " + method + " -o '" + tool + "'");
+  const std::string calibrate_options = " --method " + method + " --temperature-fit " + fit;
+  auto r = balcal::test::run_balcal("calibrate '" + cal + "'" + calibrate_options + " -o '" + tool +
+                                    "'");
   REQUIRE(r.exit_code == 0);
   const CalibrationFile f = balcal::app::read_calibration_file(tool);
+  CHECK(f.format_version == (polynomial ? 3 : 2));
   const auto table = balcal::app::make_temperature_table(f, tool);
-  REQUIRE(table->size() == 3);
+  REQUIRE(table->size() == (polynomial ? 4 : 3));
+  CHECK(table->polynomial_degree() == (polynomial ? 2 : 0));
 
   // Readings at, between and outside the calibration inclinations, toolfaces at and beside the
   // quadrant edges, each at temperatures below the grid, at its temperatures, between them and
@@ -594,13 +603,16 @@ TEST_CASE(
     for (const bool f32 : {false, true}) {
       CAPTURE(c, f32);
       const std::string header = (dir / (c ? "gen.h" : "gen.hpp")).string();
-      r = balcal::test::run_balcal("calibrate '" + cal + "' --method " + method + " --format " +
+      r = balcal::test::run_balcal("calibrate '" + cal + "'" + calibrate_options + " --format " +
                                    (c ? "c" : "cpp") + " --scalar " + (f32 ? "float" : "double") +
                                    " -o '" + header + "'");
       INFO(r.err);
       REQUIRE(r.exit_code == 0);
       const std::string text = read_file(header);
-      CHECK_THAT(text, Catch::Contains("3 calibration temperatures (25, 75, 150 degC)"));
+      CHECK_THAT(text,
+                 Catch::Contains(polynomial ? "4 calibration temperatures (25, 75, 125, 150 degC)"
+                                            : "3 calibration temperatures (25, 75, 150 degC)"));
+      CHECK((text.find("temperature_hat[3][4]") != std::string::npos) == polynomial);
       CHECK(text.find("Eigen") == std::string::npos);
       const std::string got_text = run_driver(dir, c, driver(c, f32, true), plain_path);
       r = balcal::test::run_balcal("apply '" + log_path + "' --cal '" + tool + "' --scalar " +
@@ -619,7 +631,7 @@ TEST_CASE(
       }
       const auto [worst, compared] =
           compare_with_apply(got, want, f32 ? 1e-4 : 1e-9, f32 && method == "EABC", on_edge);
-      WARN(method << " firmware over temperature " << (c ? "C" : "C++")
+      WARN(method << " firmware over temperature, " << fit << ", " << (c ? "C" : "C++")
                   << (f32 ? " float" : " double") << ": worst difference from balcal apply "
                   << worst << " deg over " << compared << " readings");
     }

@@ -182,12 +182,12 @@ TEST_CASE(
 
   // A newer version is refused; commands that use one temperature refuse the grid.
   const std::string newer = (dir / "newer.json").string();
-  std::string v3 = text;
-  v3.replace(v3.find("\"format_version\": 2"), 19, "\"format_version\": 3");
-  write_file(newer, v3);
+  std::string v4 = text;
+  v4.replace(v4.find("\"format_version\": 2"), 19, "\"format_version\": 4");
+  write_file(newer, v4);
   r = run_balcal("apply '" + held + "' --cal '" + newer + "'");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("format version 3 is newer than this balcal"));
+  CHECK_THAT(r.err, Catch::Contains("format version 4 is newer than this balcal"));
   r = run_balcal("stats '" + held + "' --cal '" + tool + "' --interpolation nearest");
   CHECK(r.exit_code == 2);
   CHECK(r.out.empty());
@@ -233,6 +233,26 @@ TEST_CASE("calibration file version 2: grid refusals name the field", "[temperat
        at = all_hot.find("\"temperature_c\": 25,"))
     all_hot.replace(at, 19, "\"temperature_c\": 150");
   CHECK_THAT(refusal(all_hot), Catch::Contains("column 'temperature_grid_c': no set at 25 °C"));
+
+  // Version 3: the polynomial degree, a whole number 1 to 3 below the grid's count.
+  const std::string version3 =
+      replaced(replaced(good, "\"format_version\": 2", "\"format_version\": 3"),
+               "\"temperature_tolerance_c\": 5,",
+               "\"temperature_tolerance_c\": 5,\n  "
+               "\"temperature_polynomial_degree\": 1,");
+  CHECK(refusal(version3).empty());
+  CHECK(balcal::app::parse_calibration_file(version3, "tool.json").temperature_polynomial_degree ==
+        1);
+  for (const std::string bad : {"2", "0", "1.5", "4"}) {
+    CAPTURE(bad);
+    CHECK_THAT(refusal(replaced(version3, "\"temperature_polynomial_degree\": 1",
+                                "\"temperature_polynomial_degree\": " + bad)),
+               Catch::Contains("column 'temperature_polynomial_degree': expected a whole number "
+                               "from 1 to 3 and below the 2 grid temperatures, got " +
+                               bad));
+  }
+  CHECK_THAT(refusal(replaced(version3, "\"temperature_polynomial_degree\": 1,", "")),
+             Catch::Contains("temperature_polynomial_degree"));
   std::filesystem::remove_all(dir);
 }
 
@@ -598,5 +618,97 @@ TEST_CASE(
                  "' --temperature 100");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("the calibration has no temperature axis"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE(
+    "calibrate --temperature-fit: a polynomial over four soak temperatures reaches the "
+    "isothermal sigma_T between them, where the piecewise-linear table does not; its refusals",
+    "[temperature_calibration]") {
+  const auto dir = balcal::test::temp_dir("temperature_fit");
+  const auto path = [&](const std::string& name) { return (dir / name).string(); };
+  // Four equally spaced soak temperatures over 25-150 degC, a held-out session of another seed
+  // between them, and the isothermal reference: a calibration at the held-out temperatures
+  // themselves (what a table tends to as its spacing shrinks).
+  REQUIRE(run_balcal("simulate --seed 11 --temperatures 25,66.667,108.333,150 -o '" +
+                     path("cal.csv") + "'")
+              .exit_code == 0);
+  REQUIRE(run_balcal("simulate --seed 12 --temperatures 45,87.5,130 -o '" + path("held.csv") + "'")
+              .exit_code == 0);
+  REQUIRE(run_balcal("simulate --seed 11 --temperatures 45,87.5,130 -o '" + path("iso.csv") + "'")
+              .exit_code == 0);
+  REQUIRE(
+      run_balcal("calibrate '" + path("iso.csv") + "' -o '" + path("iso.json") + "'").exit_code ==
+      0);
+  for (const std::string fit : {"linear", "poly3"}) {
+    const auto r = run_balcal("calibrate '" + path("cal.csv") + "' --temperature-fit " + fit +
+                              " -o '" + path(fit + ".json") + "'");
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+  }
+  CHECK_THAT(read_file(path("poly3.json")),
+             Catch::Contains("\"format_version\": 3,") &&
+                 Catch::Contains("\"temperature_polynomial_degree\": 3,"));
+  CHECK_THAT(read_file(path("linear.json")), Catch::Contains("\"format_version\": 2,"));
+  const auto sigma_t = [&](const std::string& tool) {
+    const auto r =
+        run_balcal("stats '" + path("held.csv") + "' --cal '" + path(tool) + "' --format csv");
+    REQUIRE(r.exit_code == 0);
+    return r.out;
+  };
+  const std::string linear = sigma_t("linear.json");
+  const std::string cubic = sigma_t("poly3.json");
+  const std::string isothermal = sigma_t("iso.json");
+  double pooled_linear = 0;
+  double pooled_cubic = 0;
+  double pooled_isothermal = 0;
+  for (const std::string t : {"45", "87.5", "130"}) {
+    const auto column = [&](const std::string& csv) {
+      double sum = 0;
+      for (const auto& [set, value] :
+           csv_pairs(csv, "temperature_c", t, "set_inclination_deg", "held_out_std_dt_deg"))
+        sum += std::stod(value);
+      return sum / 5;  // the five sets
+    };
+    const double l = column(linear);
+    const double c = column(cubic);
+    const double i = column(isothermal);
+    WARN("held out at " << t << " degC, EABC sigma_T averaged over the five sets: " << l
+                        << " deg piecewise linear, " << c << " deg cubic, " << i
+                        << " deg isothermal");
+    CHECK(c < l);
+    pooled_linear += l / 3;
+    pooled_cubic += c / 3;
+    pooled_isothermal += i / 3;
+  }
+  // The isothermal reference is one noisy calibration per temperature, so the comparison is
+  // pooled over the three. Measured: cubic 1.03 x isothermal, piecewise linear 1.38 x.
+  WARN("pooled EABC sigma_T: " << pooled_linear << " deg piecewise linear, " << pooled_cubic
+                               << " deg cubic, " << pooled_isothermal << " deg isothermal");
+  CHECK(pooled_cubic < 0.85 * pooled_linear);
+  CHECK(pooled_cubic < 1.1 * pooled_isothermal);
+  CHECK(pooled_linear > 1.25 * pooled_isothermal);
+
+  // Refusals: exit 2, nothing written.
+  const auto refused = [&](const std::string& args, const std::string& message) {
+    const auto r = run_balcal(args);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Catch::Contains(message));
+    CHECK_FALSE(std::filesystem::exists(path("out.json")));
+  };
+  const std::string cal = " '" + path("cal.csv") + "'";
+  refused("calibrate" + cal + " --temperature-fit cubic -o '" + path("out.json") + "'",
+          "--temperature-fit: expected linear, poly1, poly2 or poly3, got 'cubic'");
+  REQUIRE(run_balcal("simulate --seed 11 --temperatures 25,150 -o '" + path("two.csv") + "'")
+              .exit_code == 0);
+  refused(
+      "calibrate '" + path("two.csv") + "' --temperature-fit poly2 -o '" + path("out.json") + "'",
+      "--temperature-fit: a polynomial of degree 2 needs at least 3 calibration "
+      "temperatures, and the data has 2");
+  refused("calibrate --temperature-fit poly1 -o '" + path("out.json") + "'",
+          "--temperature-fit: a polynomial in temperature needs turntable data at two or more "
+          "soak temperatures");
+  refused("calibrate" + cal + " --temperature-fit poly1", "only with -o");
   std::filesystem::remove_all(dir);
 }

@@ -375,7 +375,7 @@ TEMPLATE_TEST_CASE("the polynomial fit is the least-squares fit of every matrix 
       REQUIRE(table.use_polynomial(degree) == balcal::TemperatureFitStatus::ok);
       for (const double tc : {25.0, 40.0, 87.5, 125.0, 149.0}) {
         std::array<S, 6> weights{};
-        table.polynomial_weights(static_cast<S>(tc), weights);
+        table.polynomial().weights(static_cast<S>(tc), weights);
         S weight_sum = 0;
         for (int j = 0; j < table.size(); ++j) weight_sum += weights[static_cast<std::size_t>(j)];
         CHECK(std::abs(weight_sum - S(1)) <= (std::is_same_v<S, float> ? S(1e-5) : S(1e-13)));

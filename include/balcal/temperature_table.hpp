@@ -143,6 +143,75 @@ struct TemperatureTableAttitude : TableAttitude<Scalar> {
   Scalar temperature_used_c;           ///< the recorded t, or the end row's when clamped, °C
 };
 
+/// The least-squares polynomial of degree d over m temperatures T₁ < … < T_m as weights of the
+/// values: p(t) = Σ_j ℓ_j(t)·y_j is the polynomial fitted to (T_j, y_j), whatever the y_j (a
+/// matrix element, a figure). ℓ(t)ᵀ = v(t)ᵀ·H, v(t) = (1, x, …, x^d), x = (t − T_c)/T_s,
+/// T_c = T₁ + (T_m − T₁)/2, T_s = (T_m − T₁)/2, and H = (VᵀV)⁻¹Vᵀ the hat matrix of the
+/// Vandermonde matrix V_jk = x_j^k, solved by modified Gram–Schmidt. Fixed size, no heap.
+template <class Scalar, int MaxTemperatures>
+struct TemperaturePolynomial {
+  int degree = 0;
+  int count = 0;  ///< m
+  /// H_kj, k ≤ degree, j < count.
+  std::array<std::array<Scalar, MaxTemperatures>, max_temperature_polynomial_degree + 1> hat{};
+  Scalar first_c = 0;      ///< T₁, °C
+  Scalar last_c = 0;       ///< T_m, °C
+  Scalar centre_c = 0;     ///< T_c, °C
+  Scalar half_span_c = 1;  ///< T_s, °C
+
+  /// Fits degree `d` over temperatures_c[0, m), °C, strictly increasing. Preconditions:
+  /// 1 ≤ d ≤ max_temperature_polynomial_degree, d < m ≤ MaxTemperatures.
+  void fit(const std::array<Scalar, MaxTemperatures>& temperatures_c, int m, int d) noexcept {
+    constexpr int max_columns = max_temperature_polynomial_degree + 1;
+    degree = d;
+    count = m;
+    const int n = d + 1;
+    first_c = temperatures_c[0];
+    last_c = temperatures_c[m - 1];
+    centre_c = first_c + (last_c - first_c) / Scalar(2);
+    half_span_c = (last_c - first_c) / Scalar(2);
+    // V = Q·R (x in [−1, 1] and d ≤ 3: V is well conditioned), then H = R⁻¹·Qᵀ.
+    std::array<std::array<Scalar, MaxTemperatures>, max_columns> q{};  // q[k][j]: column k of Q
+    std::array<std::array<Scalar, max_columns>, max_columns> r{};
+    for (int j = 0; j < m; ++j) {
+      const Scalar x = (temperatures_c[j] - centre_c) / half_span_c;
+      Scalar power = 1;
+      for (int k = 0; k < n; ++k, power *= x) q[k][j] = power;
+    }
+    for (int k = 0; k < n; ++k) {
+      for (int i = 0; i < k; ++i) {
+        Scalar dot = 0;
+        for (int j = 0; j < m; ++j) dot += q[i][j] * q[k][j];
+        r[i][k] = dot;
+        for (int j = 0; j < m; ++j) q[k][j] -= dot * q[i][j];
+      }
+      Scalar norm2 = 0;
+      for (int j = 0; j < m; ++j) norm2 += q[k][j] * q[k][j];
+      r[k][k] = std::sqrt(norm2);  // > 0: distinct temperatures and d < m
+      for (int j = 0; j < m; ++j) q[k][j] /= r[k][k];
+    }
+    for (int j = 0; j < m; ++j) {
+      for (int k = n - 1; k >= 0; --k) {  // R·h = Qᵀe_j: column j of H
+        Scalar v = q[k][j];
+        for (int i = k + 1; i < n; ++i) v -= r[k][i] * hat[i][j];
+        hat[k][j] = v / r[k][k];
+      }
+    }
+  }
+
+  /// ℓ_j(t), j < count, at `temperature_c` (°C) clamped to [T₁, T_m]: Σ_k x^k·H_kj by Horner.
+  /// They sum to 1 (the fit reproduces constants) up to rounding.
+  void weights(Scalar temperature_c, std::array<Scalar, MaxTemperatures>& out) const noexcept {
+    const Scalar t = std::clamp(temperature_c, first_c, last_c);
+    const Scalar x = (t - centre_c) / half_span_c;
+    for (int j = 0; j < count; ++j) {
+      Scalar w = 0;
+      for (int k = degree; k >= 0; --k) w = w * x + hat[k][j];
+      out[j] = w;
+    }
+  }
+};
+
 /// Corrections at up to MaxTemperatures calibration temperatures, each with up to MaxSets
 /// calibration inclinations, rows kept in increasing temperature. All calibrations share the
 /// rule, group count, sector origin and blend band of the first one added.
@@ -167,10 +236,10 @@ class TemperatureTable {
   void use_piecewise_linear() noexcept { polynomial_degree_ = 0; }
   /// The degree of the polynomial fit in temperature; 0: piecewise linear.
   [[nodiscard]] int polynomial_degree() const noexcept { return polynomial_degree_; }
-  /// The fit's weights of the rows at `temperature_c` (°C, clamped to [T₁, T_m]): ℓ_j(t), which
-  /// sum to 1; `weights` holds size() of them. Precondition: polynomial_degree() > 0.
-  void polynomial_weights(Scalar temperature_c,
-                          std::array<Scalar, MaxTemperatures>& weights) const noexcept;
+  /// The polynomial fit over the rows' temperatures. Precondition: polynomial_degree() > 0.
+  [[nodiscard]] const TemperaturePolynomial<Scalar, MaxTemperatures>& polynomial() const noexcept {
+    return polynomial_;
+  }
 
   /// Number of calibration temperatures (rows).
   [[nodiscard]] int size() const noexcept { return size_; }
@@ -209,18 +278,11 @@ class TemperatureTable {
   }
 
  private:
-  /// Solves the fit's hat matrix H = (VᵀV)⁻¹Vᵀ for the current rows. Precondition:
-  /// 1 ≤ polynomial_degree_ < size_.
-  void fit_polynomial() noexcept;
-
   std::array<Scalar, MaxTemperatures> temperature_{};
   std::array<Row, MaxTemperatures> rows_{};
   int size_ = 0;
   int polynomial_degree_ = 0;
-  /// Polynomial fit: ℓ_j(t) = Σ_k x^k·hat_[k][j], x = (t − centre_c_)/half_span_c_.
-  std::array<std::array<Scalar, MaxTemperatures>, max_temperature_polynomial_degree + 1> hat_{};
-  Scalar centre_c_ = 0;
-  Scalar half_span_c_ = 1;
+  TemperaturePolynomial<Scalar, MaxTemperatures> polynomial_;
 };
 
 /// Reading and temperature to attitude (the firmware's one call): the temperature located once
@@ -285,7 +347,7 @@ TemperatureTableStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::add(
     temperature_[k] = temperature_c;
     rows_[k] = Row{};
     ++size_;
-    if (polynomial_degree_ > 0) fit_polynomial();
+    if (polynomial_degree_ > 0) polynomial_.fit(temperature_, size_, polynomial_degree_);
   }
   for (int i = 0; i < rows_[k].size(); ++i) {
     if (rows_[k].inclination_deg(i) == inclination_deg)
@@ -308,57 +370,8 @@ TemperatureFitStatus TemperatureTable<Scalar, MaxTemperatures, MaxSets>::use_pol
     return TemperatureFitStatus::degree_out_of_range;
   if (size_ <= degree) return TemperatureFitStatus::too_few_temperatures;
   polynomial_degree_ = degree;
-  fit_polynomial();
+  polynomial_.fit(temperature_, size_, degree);
   return TemperatureFitStatus::ok;
-}
-
-template <class Scalar, int MaxTemperatures, int MaxSets>
-void TemperatureTable<Scalar, MaxTemperatures, MaxSets>::fit_polynomial() noexcept {
-  constexpr int max_columns = max_temperature_polynomial_degree + 1;
-  const int m = size_;
-  const int n = polynomial_degree_ + 1;
-  centre_c_ = temperature_[0] + (temperature_[m - 1] - temperature_[0]) / Scalar(2);
-  half_span_c_ = (temperature_[m - 1] - temperature_[0]) / Scalar(2);
-  // V = Q·R by modified Gram–Schmidt (x in [−1, 1] and d ≤ 3: V is well conditioned, κ < 10 for
-  // the grids balcal writes), then H = R⁻¹·Qᵀ by back substitution.
-  std::array<std::array<Scalar, MaxTemperatures>, max_columns> q{};  // q[k][j]: column k of Q
-  std::array<std::array<Scalar, max_columns>, max_columns> r{};
-  for (int j = 0; j < m; ++j) {
-    const Scalar x = (temperature_[j] - centre_c_) / half_span_c_;
-    Scalar power = 1;
-    for (int k = 0; k < n; ++k, power *= x) q[k][j] = power;
-  }
-  for (int k = 0; k < n; ++k) {
-    for (int i = 0; i < k; ++i) {
-      Scalar dot = 0;
-      for (int j = 0; j < m; ++j) dot += q[i][j] * q[k][j];
-      r[i][k] = dot;
-      for (int j = 0; j < m; ++j) q[k][j] -= dot * q[i][j];
-    }
-    Scalar norm2 = 0;
-    for (int j = 0; j < m; ++j) norm2 += q[k][j] * q[k][j];
-    r[k][k] = std::sqrt(norm2);  // > 0: distinct temperatures and d < m
-    for (int j = 0; j < m; ++j) q[k][j] /= r[k][k];
-  }
-  for (int j = 0; j < m; ++j) {
-    for (int k = n - 1; k >= 0; --k) {  // R·h = Qᵀe_j, column j of H
-      Scalar v = q[k][j];
-      for (int i = k + 1; i < n; ++i) v -= r[k][i] * hat_[i][j];
-      hat_[k][j] = v / r[k][k];
-    }
-  }
-}
-
-template <class Scalar, int MaxTemperatures, int MaxSets>
-void TemperatureTable<Scalar, MaxTemperatures, MaxSets>::polynomial_weights(
-    Scalar temperature_c, std::array<Scalar, MaxTemperatures>& weights) const noexcept {
-  const Scalar t = std::clamp(temperature_c, temperature_[0], temperature_[size_ - 1]);
-  const Scalar x = (t - centre_c_) / half_span_c_;
-  for (int j = 0; j < size_; ++j) {
-    Scalar w = 0;  // Σ_k x^k·H_kj by Horner
-    for (int k = polynomial_degree_; k >= 0; --k) w = w * x + hat_[k][j];
-    weights[j] = w;
-  }
 }
 
 template <class Scalar, int MaxTemperatures, int MaxSets>
@@ -414,7 +427,7 @@ TemperatureInterpolatedCorrection<Scalar> TemperatureTable<Scalar, MaxTemperatur
   if (location.lower < 0) return r;  // empty table or non-finite temperature: the identity
   if (polynomial_degree_ > 0) {
     std::array<Scalar, MaxTemperatures> weights{};
-    polynomial_weights(location.used_c, weights);
+    polynomial_.weights(location.used_c, weights);
     StoredMatrices<Scalar> sum;
     r.range = TableRange::inside;
     for (int j = 0; j < size_; ++j) {
