@@ -34,16 +34,6 @@ struct CalibrateOptions {
   std::string temperature_fit = "linear";
 };
 
-/// --temperature-fit: 0 for "linear", D for "polyD" (D = 1 to 3).
-int temperature_polynomial_degree(const std::string& fit) {
-  if (app::equals_ignore_case(fit, "linear")) return 0;
-  for (int d = 1; d <= balcal::max_temperature_polynomial_degree; ++d) {
-    if (app::equals_ignore_case(fit, "poly" + std::to_string(d))) return d;
-  }
-  throw app::InputError("--temperature-fit", 0, "",
-                        "expected linear, poly1, poly2 or poly3, got '" + fit + "'");
-}
-
 /// The calibration file's content (the method on every set, with the unit and provenance) and the
 /// data's plausibility warnings.
 struct CalibrationFileRun {
@@ -103,7 +93,7 @@ CalibrationFileRun calibration_file_as_calibrated(const CalibrateOptions& o) {
 
 /// The calibration file of the options (the fit in temperature of --temperature-fit).
 CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
-  const int degree = temperature_polynomial_degree(o.temperature_fit);  // fails before any read
+  const int degree = parse_temperature_fit(o.temperature_fit);  // fails before any read
   CalibrationFileRun run = calibration_file_as_calibrated(o);
   app::set_temperature_polynomial(run.file, degree, "--temperature-fit");
   return run;
@@ -154,7 +144,7 @@ void run_calibrate(const CalibrateOptions& o) {
     throw app::InputError("--format", 0, "",
                           "unknown format '" + format_name + "' (text, json, cpp, c, cpp-data)");
   }
-  if (temperature_polynomial_degree(o.temperature_fit) > 0) {
+  if (parse_temperature_fit(o.temperature_fit) > 0) {
     throw app::InputError("--temperature-fit", 0, "",
                           "only with -o (the calibration file) or --format cpp|c");
   }

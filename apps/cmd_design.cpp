@@ -42,6 +42,7 @@ struct DesignOptions {
   std::string temperature_step = "2.5";
   std::string temperature_tolerance = "10";
   std::string temperature_plot;
+  std::string temperature_fit = "linear";
 };
 
 /// The temperature study's options, or nullopt without --temperature-range (the other
@@ -53,8 +54,8 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
     if (others_given) {
       throw app::InputError("--temperature-range", 0, "",
                             "--single-temperature, --temperature-grids, --temperature-step, "
-                            "--temperature-tolerance and --temperature-plot need "
-                            "--temperature-range LOW:HIGH");
+                            "--temperature-tolerance, --temperature-fit and --temperature-plot "
+                            "need --temperature-range LOW:HIGH");
     }
     return std::nullopt;
   }
@@ -65,6 +66,7 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
   t.grid_counts = app::parse_temperature_grid_counts(o.temperature_grids);
   t.step_c = app::parse_option_number(o.temperature_step, "--temperature-step");
   t.tolerance = app::parse_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
+  t.polynomial_degree = parse_temperature_fit(o.temperature_fit);
   app::validate_temperature_study(t);
   if (!o.temperature_plot.empty()) {
     app::check_output_target(o.temperature_plot);
@@ -252,9 +254,16 @@ void add_design_command(CLI::App& app) {
                       "first --methods method at the smallest --inclinations, first protocol; "
                       "the isothermal tool, the single temperature and every table")
           ->type_name("FILE.svg");
-  cmd->callback([options, single, grids, step, tolerance, temperature_plot] {
+  const auto* fit =
+      cmd->add_option("--temperature-fit", options->temperature_fit,
+                      "The tables' fit in temperature: linear (piecewise, exact at each "
+                      "calibration temperature) or poly1, poly2, poly3 (every matrix element a "
+                      "least-squares polynomial over the table's temperatures; a table of n <= D "
+                      "temperatures takes degree n - 1), as `calibrate --temperature-fit`")
+          ->capture_default_str();
+  cmd->callback([options, single, grids, step, tolerance, temperature_plot, fit] {
     const std::size_t given = single->count() + grids->count() + step->count() +
-                              tolerance->count() + temperature_plot->count();
+                              tolerance->count() + temperature_plot->count() + fit->count();
     run_design(*options, given > 0);
   });
 }

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "balcal/temperature_table.hpp"
 #include "csv_fields.hpp"
 #include "input_error.hpp"
 #include "report.hpp"
@@ -155,6 +156,15 @@ std::optional<double> parse_temperature_option(const std::string& text) {
   if (std::string e = app::csv::temperature_error(text, t); !e.empty())
     throw app::InputError("--temperature", 0, "", e);
   return t;
+}
+
+int parse_temperature_fit(const std::string& text) {
+  if (app::equals_ignore_case(text, "linear")) return 0;
+  for (int d = 1; d <= balcal::max_temperature_polynomial_degree; ++d) {
+    if (app::equals_ignore_case(text, "poly" + std::to_string(d))) return d;
+  }
+  throw app::InputError("--temperature-fit", 0, "",
+                        "expected linear, poly1, poly2 or poly3, got '" + text + "'");
 }
 
 std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& options,

@@ -42,12 +42,17 @@ void add_tolerance_options(CLI::App& cmd, DataOptions& options);
 CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, double& target,
                                     const std::string& unit, const std::string& help);
 
-/// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
-/// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").
 /// --temperature as a number of °C (docs/csv.md's range); nullopt when not given. Throws
 /// InputError naming the option.
 [[nodiscard]] std::optional<double> parse_temperature_option(const std::string& text);
 
+/// --temperature-fit: 0 for "linear" (piecewise linear in temperature), D for "polyD", the
+/// least-squares polynomial of degree D = 1 to 3 (balcal::TemperatureTable::use_polynomial).
+/// Throws InputError naming the option.
+[[nodiscard]] int parse_temperature_fit(const std::string& text);
+
+/// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
+/// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").
 [[nodiscard]] std::uint64_t parse_count(const std::string& text, const std::string& option,
                                         std::uint64_t max, const std::string& unit);
 

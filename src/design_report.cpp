@@ -152,7 +152,11 @@ void write_temperature_human(std::ostream& out, const DesignStudy& s, bool md) {
         << " °C, degrees\n";
   out << bullet << "Calibrated at " << celsius(ts.single_c)
       << " °C only, against temperature tables of n equally spaced calibration temperatures "
-         "interpolated linearly in temperature:";
+      << (ts.config.polynomial_degree == 0
+              ? std::string("interpolated linearly in temperature:")
+              : fmt::format("fitted by the least-squares polynomial of degree {} in temperature "
+                            "(n − 1 for n ≤ {}):",
+                            ts.config.polynomial_degree, ts.config.polynomial_degree));
   for (std::size_t k = 1; k < ts.cells.front().curves.size(); ++k) {
     const TemperatureCurve& g = ts.cells.front().curves[k];
     out << (k == 1 ? " " : "; ") << g.grid_count << ": " << grid_text(g.grid_c) << " °C";
@@ -515,6 +519,7 @@ void temperature_json(JsonWriter& j, const DesignStudy& s) {
   j.key("single_temperature_c").number(ts.single_c);
   j.key("step_c").number(ts.config.step_c);
   j.key("tolerance").number(ts.config.tolerance);
+  j.key("polynomial_degree").integer(ts.config.polynomial_degree);
   j.key("grid_counts").begin_array(true);
   for (const int n : ts.config.grid_counts) j.integer(n);
   j.end_array();

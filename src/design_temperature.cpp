@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -193,6 +194,11 @@ TemperatureStudy predict_temperature_study(const StudyConfig& config, const Stud
       } else {
         *table = Table{};
         for (std::size_t j = 0; j < grid.size(); ++j) calibrate_row(cal, at_grid[j], grid[j]);
+        const int degree =
+            std::min(temperature.polynomial_degree, static_cast<int>(grid.size()) - 1);
+        if (temperature.polynomial_degree > 0 && degree > 0 &&  // not the single temperature
+            table->use_polynomial(degree) != balcal::TemperatureFitStatus::ok)
+          throw std::logic_error("a temperature grid refused its polynomial fit");
         for (std::size_t q = 0; q < ts.size(); ++q)
           for (std::size_t c = 0; c < cells.size(); ++c)
             curves[c].points.push_back(point(cells[c], q));

@@ -5,7 +5,8 @@
 /// study (protocol, method, inclination), σ_T and dT p-p, degrees, over a temperature range for
 ///  - a tool calibrated at one temperature and used across the range, and
 ///  - a temperature table (include/balcal/temperature_table.hpp) of n equally spaced calibration
-///    temperatures over the range, interpolated linearly in temperature,
+///    temperatures over the range, interpolated linearly in temperature or fitted by a
+///    least-squares polynomial,
 /// each evaluated at every `step_c` of the range and at every table's grid points and midpoints.
 ///
 /// The thermal error is computed exactly, not to first order: each calibration is balcal::
@@ -42,6 +43,9 @@ struct TemperatureStudyConfig {
   std::vector<int> grid_counts{2, 3, 4, 5, 6};
   double step_c = 2.5;      ///< evaluation step over the range, °C, > 0
   double tolerance = 0.10;  ///< "within tolerance": worst σ_T ≤ (1 + tolerance)·isothermal σ_T
+  /// The tables' fit in temperature: 0 piecewise linear; D (1 to 3) the least-squares
+  /// polynomial of degree D, of degree n − 1 (through every point) for a table of n ≤ D.
+  int polynomial_degree = 0;
 };
 
 /// Throws InputError (naming the option) when `config` cannot run.

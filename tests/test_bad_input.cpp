@@ -174,6 +174,8 @@ TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, st
            {"--temperature-range 25:150 --temperature-tolerance x", "--temperature-tolerance"},
            {"--temperature-grids 2,3", "--temperature-range"},
            {"--temperature-plot t.svg", "--temperature-range"},
+           {"--temperature-fit poly3", "--temperature-range"},
+           {"--temperature-range 25:150 --temperature-fit cubic", "--temperature-fit"},
            {"--temperature-range 25:150 --plot same.svg --temperature-plot same.svg",
             "--temperature-plot"}}) {
     const auto r = balcal::test::run_balcal("design --trials 0 " + args);

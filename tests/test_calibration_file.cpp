@@ -165,8 +165,8 @@ TEST_CASE("calibration file: refusals name the file, line and field", "[calibrat
   const std::string good = text_of(sample_file(Method::EABC));
   CHECK(refusal(good).empty());
 
-  CHECK_THAT(refusal(replaced(good, "\"format_version\": 1", "\"format_version\": 3")),
-             Catch::Contains("tool.json:3: column 'format_version': format version 3 is newer"));
+  CHECK_THAT(refusal(replaced(good, "\"format_version\": 1", "\"format_version\": 4")),
+             Catch::Contains("tool.json:3: column 'format_version': format version 4 is newer"));
   CHECK_THAT(refusal(replaced(good, "\"format_version\": 1", "\"format_version\": 0")),
              Catch::Contains("unknown format version 0"));
   CHECK_THAT(refusal(replaced(good, "\"format_version\": 1", "\"format_version\": 1.5")),

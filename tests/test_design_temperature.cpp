@@ -201,6 +201,47 @@ TEST_CASE(
   CHECK(largest_between > 0.1);  // and not exact between the grid temperatures
 }
 
+TEST_CASE(
+    "temperature: a polynomial fit passes through n <= D + 1 points, follows a cubic sensor, and "
+    "a too-low degree leaves a floor that more temperatures do not remove",
+    "[design_temperature]") {
+  // The affine-thermal sensor's bias and scale factor are cubic in temperature, so C*(t) is
+  // nearly cubic.
+  const StudyConfig c =
+      study_config(affine_thermal_model(), {Method::ABC, Method::EABC, Method::LS}, {5.004, 0.612});
+  const auto worst = [](const TemperatureCell& cell, std::size_t table) {
+    const TemperatureCurve& curve = cell.curves[table + 1];  // [0]: the single temperature
+    return curve.points[curve.worst].sigma_T_deg;
+  };
+  const std::vector<int> grids{2, 3, 4, 8};
+  const Run linear = run(c, TemperatureStudyConfig{25, 150, std::nullopt, grids, 5, 0.1, 0});
+  const Run quadratic = run(c, TemperatureStudyConfig{25, 150, std::nullopt, grids, 5, 0.1, 2});
+  const Run cubic = run(c, TemperatureStudyConfig{25, 150, std::nullopt, grids, 5, 0.1, 3});
+  for (std::size_t i = 0; i < cubic.study.cells.size(); ++i) {
+    const TemperatureCell& l = linear.study.cells[i];
+    const TemperatureCell& q = quadratic.study.cells[i];
+    const TemperatureCell& k = cubic.study.cells[i];
+    INFO("cell " << i << ": worst sigma_T of 4 and 8 temperatures, linear " << worst(l, 2) << ", "
+                 << worst(l, 3) << "; quadratic " << worst(q, 2) << ", " << worst(q, 3)
+                 << "; cubic " << worst(k, 2) << ", " << worst(k, 3));
+    // Tables of 2, 3 and 4 temperatures take degree 1, 2 and 3: through every point, exact there.
+    for (std::size_t g = 0; g < 3; ++g) {
+      const TemperatureCurve& curve = k.curves[g + 1];
+      for (const double t_c : curve.grid_c)
+        CHECK(curve.points[temperature_index(cubic.study, t_c)].sigma_T_deg < 1e-9);
+    }
+    // Two temperatures: degree 1, the piecewise-linear table.
+    CHECK(std::abs(worst(k, 0) - worst(l, 0)) < 1e-9);
+    // A cubic through four temperatures: measured 1/200 of the linear table's worst sigma_T.
+    CHECK(worst(k, 2) < worst(l, 2) / 50);
+    // A quadratic leaves the cubic term: from 4 to 8 temperatures its worst sigma_T falls by a
+    // quarter (measured 0.75x), the linear table's by a factor of five (0.20x), below it.
+    CHECK(worst(q, 3) > 0.6 * worst(q, 2));
+    CHECK(worst(l, 3) < 0.25 * worst(l, 2));
+    CHECK(worst(q, 3) > 1.5 * worst(l, 3));
+  }
+}
+
 TEST_CASE("temperature: the midpoint error is h^2/8 * C*'' * M, and falls as 1/(n - 1)^2",
           "[design_temperature]") {
   const SensorModel model = affine_thermal_model();

@@ -255,9 +255,11 @@ class TemperatureTable {
   [[nodiscard]] TemperatureLocation<Scalar> locate(Scalar temperature_c) const noexcept;
 
   /// The correction at (temperature_c, inclination_deg): each row's at(inclination_deg), then
-  /// each group matrix and figure interpolated linearly between the neighbouring rows. At a row's
-  /// own temperature it is that row's at() bit for bit. Clamped to the end rows outside
-  /// [T₁, T_m]; a non-finite temperature gives range non_finite and the identity.
+  /// each group matrix and figure interpolated linearly between the neighbouring rows (at a
+  /// row's own temperature that row's at() bit for bit), or with a polynomial fit the sum of
+  /// every row's weighted by polynomial().weights() (`lower` and `weight` then still name the
+  /// bracketing rows). Clamped to the end temperatures outside [T₁, T_m]; a non-finite
+  /// temperature gives range non_finite and the identity.
   [[nodiscard]] TemperatureInterpolatedCorrection<Scalar> at(
       Scalar temperature_c, Scalar inclination_deg) const noexcept {
     return at(locate(temperature_c), inclination_deg);
