@@ -31,6 +31,7 @@ struct CalibrateOptions {
   std::string scalar = "double";
   std::string name = "balcal_cal";
   double temperature_tolerance_c = app::default_temperature_tolerance_c;
+  std::string temperature_fit = "linear";
 };
 
 /// The calibration file's content (the method on every set, with the unit and provenance) and the
@@ -63,7 +64,8 @@ std::optional<CalibrationFileRun> temperature_calibration_file(
                             warnings};
 }
 
-CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
+/// The calibration file of the options, before its fit in temperature is chosen.
+CalibrationFileRun calibration_file_as_calibrated(const CalibrateOptions& o) {
   if (o.unit.empty()) throw app::InputError("--unit", 0, "", "empty unit");
   const app::Method method = parse_one_method(o.method);
   app::CalibrationFileInfo info;
@@ -87,6 +89,14 @@ CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
   }
   const app::Evaluation evaluation = evaluate_loaded(o.data, {method}, dataset, tc_source);
   return {app::make_calibration_file(evaluation, method, info), evaluation.warnings};
+}
+
+/// The calibration file of the options (the fit in temperature of --temperature-fit).
+CalibrationFileRun calibration_file_of(const CalibrateOptions& o) {
+  const int degree = parse_temperature_fit(o.temperature_fit);  // fails before any read
+  CalibrationFileRun run = calibration_file_as_calibrated(o);
+  app::set_temperature_polynomial(run.file, degree, "--temperature-fit");
+  return run;
 }
 
 /// `text` to -o (all or nothing, never onto an input), or to stdout.
@@ -133,6 +143,10 @@ void run_calibrate(const CalibrateOptions& o) {
   if (!format) {
     throw app::InputError("--format", 0, "",
                           "unknown format '" + format_name + "' (text, json, cpp, c, cpp-data)");
+  }
+  if (parse_temperature_fit(o.temperature_fit) > 0) {
+    throw app::InputError("--temperature-fit", 0, "",
+                          "only with -o (the calibration file) or --format cpp|c");
   }
   const app::Method method = parse_one_method(o.method);
   const app::CalibrationExport calibration = calibrate_method(o.data, method);
@@ -186,6 +200,14 @@ void add_calibrate_command(CLI::App& app) {
                   "Tool or sensor serial number, stored in the calibration file");
   add_temperature_tolerance_option(*cmd, options->temperature_tolerance_c,
                                    "calibrated apart (with -o or --format cpp|c)");
+  cmd->add_option("--temperature-fit", options->temperature_fit,
+                  "Data of several soak temperatures, with -o or --format cpp|c: how the "
+                  "calibration combines them between and at the soak temperatures. linear: "
+                  "piecewise linear between neighbouring temperatures, exact at each; poly1, "
+                  "poly2, poly3: every matrix element a least-squares polynomial of that degree "
+                  "over all temperatures (needs degree + 1 or more temperatures; smooths the "
+                  "calibrations' noise, follows curvature; docs/temperature.md)")
+      ->capture_default_str();
   add_data_options(*cmd, options->data);
   cmd->callback([options] { run_calibrate(*options); });
 }
