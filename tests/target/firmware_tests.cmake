@@ -23,6 +23,8 @@ endif()
 # simulated at 25, 85 and 150 °C (`balcal simulate --temperatures 25,85,150`, the default model
 # and seed: a table of 3 temperatures × five sets; the grid of the library's temperature tables,
 # host_cases.cpp, so that the same temperatures of the cases lie on, between and outside it).
+# The C++ header interpolates linearly in temperature, the C header by the polynomial fit
+# (--temperature-fit poly2, through the three temperatures): both appliers run on the target.
 enable_language(C)
 set(balcal_generated_dir ${CMAKE_CURRENT_BINARY_DIR}/firmware_generated)
 set(balcal_sample ${PROJECT_SOURCE_DIR}/data/sample_turntable.csv)
@@ -34,6 +36,8 @@ add_custom_command(OUTPUT ${balcal_sample_temperatures}
                    DEPENDS balcal_cli
                    COMMENT "balcal simulate --temperatures 25,85,150 (firmware test)")
 set(balcal_generated_headers "")
+set(balcal_temperature_fit_cpp linear)
+set(balcal_temperature_fit_c poly2)
 foreach(format IN ITEMS cpp c)
   set(header ${balcal_generated_dir}/calibration_${format}.h)
   set(temperature_header ${balcal_generated_dir}/calibration_temperature_${format}.h)
@@ -46,6 +50,7 @@ foreach(format IN ITEMS cpp c)
   add_custom_command(OUTPUT ${temperature_header}
                      COMMAND balcal_cli calibrate ${balcal_sample_temperatures}
                              --method EABC-blend --format ${format} --scalar float
+                             --temperature-fit ${balcal_temperature_fit_${format}}
                              --name balcal_cal_temperature -o ${temperature_header}
                      DEPENDS balcal_cli ${balcal_sample_temperatures}
                      COMMENT "balcal calibrate --format ${format} --scalar float, over temperature (firmware test)")
