@@ -43,11 +43,10 @@ struct CalibrationFileRun {
 
 /// The calibration over temperature (docs/calibration-file.md) when the turntable files have a
 /// temperature_c column holding two or more soak temperatures: each temperature's positions
-/// evaluated apart, the grid named on stderr. nullopt: no temperature column, one temperature,
-/// or a file read from standard input (read once, by the caller: its rows at one (I, T) are
-/// averaged over temperature, with the dataset's temperature-spread warning). When no file has
-/// the column, the files as read are left in `plain` (they read the same without the split), so
-/// that the caller does not read them again.
+/// evaluated apart, the grid named on stderr. nullopt: no temperature column or one
+/// temperature. The files as read are then left in `plain` when they read the same without the
+/// split (or standard input was among them: read_temperature_groups()), so that the caller does
+/// not read them again.
 std::optional<CalibrationFileRun> temperature_calibration_file(
     const CalibrateOptions& o, app::Method method, const app::CalibrationFileInfo& info,
     std::vector<app::TurntableData>& plain) {
@@ -73,6 +72,10 @@ CalibrationFileRun calibration_file_as_calibrated(const CalibrateOptions& o) {
   info.serial = o.serial;
   info.sources = o.data.files.empty() ? std::vector<std::string>{sample_data_path()} : o.data.files;
   if (!o.data.cal_file.empty()) info.sources.push_back(o.data.cal_file);
+  for (const std::string& source : info.sources)
+    app::refuse_stdin(source, "calibrate -o, --format cpp|c",
+                      "the calibration file and the firmware header record "
+                      "the SHA-256 of every source file");
   (void)parse_cal_inclination(o.data.cal_inclination);  // a bad option fails before any read
   std::vector<app::TurntableData> plain;
   if (std::optional<CalibrationFileRun> run = temperature_calibration_file(o, method, info, plain))

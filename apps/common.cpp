@@ -7,12 +7,14 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "balcal/temperature_table.hpp"
 #include "csv_fields.hpp"
 #include "input_error.hpp"
+#include "output_file.hpp"
 #include "report.hpp"
 #include "turntable_csv.hpp"
 
@@ -173,11 +175,27 @@ std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& op
                                                            const std::string& label) {
   const std::vector<std::string> files =
       options.files.empty() ? std::vector<std::string>{sample_data_path()} : options.files;
-  if (std::find(files.begin(), files.end(), "-") != files.end()) return {};
+  // Standard input can be read once only: its text is kept, to be read again without the split.
+  std::optional<std::string> stdin_text;
+  const auto read = [&](const std::string& f, std::optional<double> split_temperature_c) {
+    if (f != "-") return app::read_turntable_csv_file(f, split_temperature_c);
+    if (!stdin_text) {
+      app::InputFile in(f);
+      std::ostringstream text;
+      text << in.stream().rdbuf();
+      if (in.stream().bad()) throw std::runtime_error("stdin: read error");
+      stdin_text = text.str();
+    }
+    std::istringstream text(*stdin_text);
+    return app::read_turntable_csv(text, "stdin", split_temperature_c);
+  };
   std::vector<app::TurntableData> parts;
-  for (const std::string& f : files) parts.push_back(app::read_turntable_csv_file(f, tolerance_c));
+  for (const std::string& f : files) parts.push_back(read(f, tolerance_c));
   std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance_c);
   if (groups.empty()) plain = std::move(parts);
+  if (groups.size() == 1 && stdin_text) {  // one soak temperature: read as one data set
+    for (const std::string& f : files) plain.push_back(read(f, std::nullopt));
+  }
   if (groups.size() >= 2) {
     std::cerr << fmt::format(
         "balcal: note: {} of {} temperatures (positions grouped within {} °C): {}\n", label,

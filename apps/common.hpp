@@ -92,8 +92,10 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 /// or more groups they are named on stderr ("balcal: note: LABEL of 2 temperatures (positions
 /// grouped within 5 °C): 25 °C (rows 25 to 25 °C), ...", `label` e.g. "temperature grid"). Empty
 /// when no file has a temperature_c column — the files as read are then left in `plain` (they
-/// read the same without the split), for build_checked_dataset() — and when a file is standard
-/// input ("-", read once by the caller: not grouped). Throws InputError.
+/// read the same without the split), for build_checked_dataset(). With one group the caller
+/// reads the files again without the split, except standard input ("-", read once: its text is
+/// kept and its data with one group left in `plain`, read without the split, as every file).
+/// Throws InputError.
 [[nodiscard]] std::vector<app::TemperatureGroup> read_temperature_groups(
     const DataOptions& options, double tolerance_c, std::vector<app::TurntableData>& plain,
     const std::string& label);

@@ -65,14 +65,16 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   return dir;
 }
 
-/// Runs `BALCAL_CLI args` through the shell (arguments are passed as written).
-inline CommandResult run_balcal(const std::string& args) {
+/// Runs `BALCAL_CLI args` through the shell (arguments are passed as written), standard input
+/// from the file `stdin_path`.
+inline CommandResult run_balcal(const std::string& args,
+                                const std::string& stdin_path = "/dev/null") {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string tag = std::to_string(::getpid());  // ctest runs test programs in parallel
   const auto out = dir / ("balcal_cli_stdout_" + tag + ".txt");
   const auto err = dir / ("balcal_cli_stderr_" + tag + ".txt");
   const std::string cmd = std::string("'") + BALCAL_CLI + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "' </dev/null";
+                          "' 2>'" + err.string() + "' <'" + stdin_path + "'";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -443,6 +443,22 @@ TEST_CASE(
   CHECK(svg.find("data-temperature=\"150\" data-value=\"" + eabc[5].second + "\"", series) !=
         std::string::npos);
 
+  // Standard input is grouped as a file is: the same report but for the source's name.
+  for (const std::string format : {"text", "csv"}) {
+    const auto from_file = run_balcal("stats '" + cal + "'" + methods + " --format " + format);
+    const auto from_stdin = run_balcal("stats -" + methods + " --format " + format, cal);
+    REQUIRE(from_stdin.exit_code == 0);
+    std::string expected = from_file.out;
+    if (format == "text") expected.replace(expected.find(cal), cal.size(), "stdin");
+    CHECK(from_stdin.out == expected);
+    CHECK_THAT(from_stdin.err, Catch::Contains("data of 2 temperatures"));
+  }
+  // calibrate records every source's SHA-256: standard input is refused there.
+  r = run_balcal("calibrate - -o '" + (dir / "tool.json").string() + "'", cal);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("'-' (standard input) is not accepted here"));
+  CHECK_FALSE(std::filesystem::exists(dir / "tool.json"));
+
   // One soak temperature: exactly the report of the file without its temperature column.
   const std::string one = (dir / "alone25.csv").string();
   const std::string bare = (dir / "bare25.csv").string();
