@@ -190,7 +190,10 @@ std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& op
     return app::read_turntable_csv(text, "stdin", split_temperature_c);
   };
   std::vector<app::TurntableData> parts;
-  for (const std::string& f : files) parts.push_back(read(f, tolerance_c));
+  for (const std::string& f : files) {
+    if (f == "-" && stdin_text) app::InputFile again(f);  // '-' twice: refused as anywhere
+    parts.push_back(read(f, tolerance_c));
+  }
   std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance_c);
   if (groups.empty()) plain = std::move(parts);
   if (groups.size() == 1 && stdin_text) {  // one soak temperature: read as one data set
