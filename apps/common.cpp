@@ -229,24 +229,10 @@ app::Method parse_one_method(const std::string& name) {
   return *method;
 }
 
-namespace {
-
-template <class Names>
-std::string join_names(const Names& names) {
-  std::string text;
-  for (const auto& n : names) {
-    if (!text.empty()) text += ", ";
-    text += n;
-  }
-  return text;
-}
-
-}  // namespace
-
 void add_isa_option(CLI::App& cmd, std::string& isa) {
   cmd.add_option("--isa", isa,
                  "Instruction set of the batch solver: auto (the widest this CPU runs) or one of " +
-                     join_names(app::built_batch_solver_names()) +
+                     app::join_isa_names(app::built_isa_sets) +
                      ". The sets agree to about 1e-12 deg (the rounding of C*M near vertical); "
                      "only the last bits differ (sse2 has no FMA: the same bits on every x86-64 "
                      "CPU tested)")
@@ -255,14 +241,7 @@ void add_isa_option(CLI::App& cmd, std::string& isa) {
 
 const app::BatchSolver& parse_isa(const std::string& name) {
   if (const app::BatchSolver* s = app::find_batch_solver(name)) return *s;
-  std::vector<std::string_view> runnable;
-  for (const app::BatchSolver* s : app::available_batch_solvers()) runnable.push_back(s->name);
-  const auto built = app::built_batch_solver_names();
-  const bool is_built = std::find(built.begin(), built.end(), name) != built.end();
-  throw app::InputError(
-      "--isa", 0, "",
-      (is_built ? "this CPU cannot run '" + name + "'" : "unknown instruction set '" + name + "'") +
-          " (it runs: auto, " + join_names(runnable) + ")");
+  throw app::InputError("--isa", 0, "", app::batch_solvers().refusal(name));
 }
 
 app::CalibrationExport calibrate_method(const DataOptions& options, app::Method method) {

@@ -6,20 +6,17 @@
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
-# --- Batch kernels, one translation unit per instruction set -------------------------------
-set(balcal_bench_kernel_sources kernels_scalar.cpp)
-set(balcal_bench_kernel_defs "")
-if(balcal_isa_kernels)
-  list(APPEND balcal_bench_kernel_sources kernels_sse2.cpp kernels_avx2.cpp kernels_avx512.cpp)
-  list(APPEND balcal_bench_kernel_defs BALCAL_BENCH_HAVE_SSE2 BALCAL_BENCH_HAVE_AVX2 BALCAL_BENCH_HAVE_AVX512)
-  set_source_files_properties(kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx2}")
-  set_source_files_properties(kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "${balcal_flags_avx512}")
-endif()
+# --- Batch kernels, one translation unit per instruction set (cmake/BalcalIsa.cmake) ---------
+set(balcal_bench_kernel_sources "")
+balcal_isa_units(balcal_bench_kernel_sources TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/kernels.cpp.in
+                 PREFIX kernels)
 
 add_library(balcal_bench_kernels STATIC ${balcal_bench_kernel_sources})
 target_link_libraries(balcal_bench_kernels PUBLIC balcal::balcal Threads::Threads PRIVATE balcal_warnings)
 target_include_directories(balcal_bench_kernels SYSTEM PUBLIC ${balcal_xsimd_includes})
-target_include_directories(balcal_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# src/isa: the dispatcher, its CPU tests and the per-set unit check; the generated set list.
+target_include_directories(balcal_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/src/isa ${balcal_isa_header_dir})
 
 # kernels.cpp (run-time choice, baseline flags) is compiled into each binary so that it is linked
 # before the per-ISA objects of the static library: for an inline function emitted by several of
@@ -32,8 +29,6 @@ endfunction()
 
 balcal_add_benchmark(bench_solve kernels.cpp)
 target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
-target_include_directories(bench_solve PRIVATE ${PROJECT_SOURCE_DIR}/src)  # cpu_features.hpp
-target_compile_definitions(bench_solve PRIVATE ${balcal_bench_kernel_defs})
 balcal_add_benchmark(bench_calibrate)
 balcal_add_benchmark(bench_stats)
 if(TARGET balcal_app)
@@ -67,32 +62,24 @@ if(BALCAL_BUILD_TESTS)
   # tests/test_batch.cpp again with the scalar fallback and with every instruction set the
   # benchmarks dispatch to that this machine can run.
   if(TARGET balcal_catch_main)
-    set(balcal_cpuinfo "")
-    if(EXISTS /proc/cpuinfo)
-      file(READ /proc/cpuinfo balcal_cpuinfo)
-    endif()
     function(balcal_add_batch_test suffix)
-      cmake_parse_arguments(ARG "" "" "OPTIONS;DEFINITIONS" ${ARGN})
+      cmake_parse_arguments(ARG "" "" "OPTIONS" ${ARGN})
       add_executable(test_batch_${suffix} ${PROJECT_SOURCE_DIR}/tests/test_batch.cpp)
       target_link_libraries(test_batch_${suffix} PRIVATE balcal::balcal balcal_core_instances
         balcal_catch_main balcal_warnings)
       target_include_directories(test_batch_${suffix} SYSTEM PRIVATE ${balcal_xsimd_includes})
       target_compile_options(test_batch_${suffix} PRIVATE ${ARG_OPTIONS})
-      target_compile_definitions(test_batch_${suffix} PRIVATE ${ARG_DEFINITIONS})
       add_test(NAME test_batch_${suffix} COMMAND test_batch_${suffix})
       balcal_release_check(test_batch_${suffix} test_batch_${suffix})
     endfunction()
-    balcal_add_batch_test(scalar DEFINITIONS BALCAL_BATCH_SIMD=0)
-    if(balcal_isa_kernels)
-      if(balcal_cpuinfo MATCHES "[ \t]avx2[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]fma[ \t\n]")
-        balcal_add_batch_test(avx2 OPTIONS ${balcal_flags_avx2})
+    # Every set but the one the project's own flags give (the plain test_batch), where this host
+    # runs it.
+    foreach(isa IN LISTS balcal_isa_sets)
+      balcal_isa_host_runs(${isa} runs)
+      if(runs AND NOT balcal_isa_${isa}_DEFAULT)
+        balcal_isa_options(${isa} options)
+        balcal_add_batch_test(${isa} OPTIONS ${options})
       endif()
-      if(balcal_cpuinfo MATCHES "[ \t]avx512bw[ \t\n]" AND balcal_cpuinfo MATCHES "[ \t]avx512vl[ \t\n]"
-         AND balcal_cpuinfo MATCHES "[ \t]avx512dq[ \t\n]")
-        # GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet loads of small matrices.
-        balcal_add_batch_test(avx512 OPTIONS ${balcal_flags_avx512} -Wno-uninitialized -Wno-maybe-uninitialized
-                              -Wno-array-bounds -Wno-stringop-overflow)
-      endif()
-    endif()
+    endforeach()
   endif()
 endif()

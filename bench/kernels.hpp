@@ -1,14 +1,13 @@
 #pragma once
 /// \file kernels.hpp
-/// Run-time dispatch of the batch kernels for the benchmarks (and, later, the app).
+/// The batch kernels of every instruction set for the benchmarks, chosen at run time by the app's
+/// dispatcher (src/isa/isa_dispatch.hpp).
 ///
 /// include/balcal/batch.hpp compiles for the flags of the translation unit that includes it and
 /// puts its functions in an inline namespace named after that instruction set. Here the same
-/// source (kernels_impl.hpp) is compiled once per instruction set — kernels_scalar.cpp
-/// (BALCAL_BATCH_SIMD=0), kernels_sse2.cpp (baseline x86-64), kernels_avx2.cpp
-/// (-march=x86-64-v3: AVX2, FMA) and kernels_avx512.cpp (-march=x86-64-v4: AVX-512
-/// F/CD/DQ/BW/VL) — and best_kernels() picks the widest one the CPU has, with
-/// __builtin_cpu_supports. One binary runs everywhere; no exported target gets any flag.
+/// source (kernels_impl.hpp) is compiled once per set of cmake/BalcalIsa.cmake, with that set's
+/// flags (kernels_<isa>.cpp, generated from kernels.cpp.in), and best_kernels() picks the widest
+/// one the CPU runs. One binary runs everywhere; no exported target gets any flag.
 ///
 /// One-definition rule: inline functions outside balcal's batch namespace (Eigen, the scalar
 /// solve, the standard library) are emitted by several of these translation units with
@@ -42,7 +41,7 @@ using CopyAosFn = void (*)(const S* xyz, S* a, S* b, balcal::AttitudeStatus* st,
 
 /// The kernels of one instruction set.
 struct Kernels {
-  const char* name = nullptr;  ///< "avx512", "avx2", "sse2", "scalar"
+  const char* name = nullptr;  ///< the set's name in cmake/BalcalIsa.cmake
   const char* isa = nullptr;   ///< balcal::batch_isa() of that translation unit
   std::size_t width_double = 0;
   std::size_t width_float = 0;
@@ -69,16 +68,11 @@ struct Kernels {
   [[nodiscard]] CopyAosFn<float> copy_aos(float) const { return copy_aos_f; }
 };
 
-const Kernels& kernels_scalar();
-const Kernels& kernels_sse2();
-const Kernels& kernels_avx2();
-const Kernels& kernels_avx512();
-
 /// Kernel sets this CPU can run, widest first.
 std::span<const Kernels* const> available_kernels();
 
-/// The widest kernel set this CPU runs; BALCAL_ISA=avx2|sse2|scalar|avx512 in the environment
-/// overrides (when the CPU has it).
+/// The widest kernel set this CPU runs; BALCAL_ISA=<a set's name> in the environment overrides
+/// (when the CPU runs that set).
 const Kernels& best_kernels();
 
 }  // namespace balcal_bench

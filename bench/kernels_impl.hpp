@@ -1,11 +1,15 @@
-// Included once per instruction set by kernels_<isa>.cpp, which defines BALCAL_BENCH_KERNELS_FN
-// (the accessor's name) and BALCAL_BENCH_KERNELS_NAME, and is compiled with that set's flags.
+// Included once per instruction set by kernels_<isa>.cpp (generated from kernels.cpp.in), which
+// defines BALCAL_BENCH_KERNELS_FN (the accessor's name) and BALCAL_BENCH_KERNELS_NAME, and is
+// compiled with that set's flags (cmake/BalcalIsa.cmake).
 #include "kernels.hpp"
 
 #include <algorithm>
 #include <cstdint>
 
 namespace balcal_bench {
+
+const Kernels& BALCAL_BENCH_KERNELS_FN();
+
 namespace {
 
 template <class S>

@@ -1,14 +1,17 @@
-# Flags of the instruction sets the batch kernels are compiled for, once per set, in the app
-# (src/batch_isa/) and the benchmarks (bench/kernels_*.cpp). Only single source files get them:
-# no exported target carries a target flag. Included once, by the top CMakeLists.txt (its
-# variables are then visible in every subdirectory).
+# The instruction sets the batch kernels are compiled for, once: their list (balcal_isa_set()
+# below, widest first), their flags, and balcal_isa_units(), which generates one translation unit
+# per set from a template for the app (src/isa/), the benchmarks (bench/) and the per-set tests.
+# Only single source files get the flags: no exported target carries a target flag. Included
+# once, by the top CMakeLists.txt (its variables are then visible in every subdirectory).
 #
-#   balcal_isa_kernels  ON when the per-set kernels are built (x86-64 and xsimd found)
-#   balcal_baseline_simd ON when xsimd is found on another architecture (a baseline SIMD set)
-#   balcal_flags_baseline  the x86-64 baseline (SSE2), undoing wider flags of CMAKE_CXX_FLAGS
-#   balcal_flags_avx2   x86-64-v3: AVX2, FMA, BMI1/2 (never AVX-512, whatever CMAKE_CXX_FLAGS says)
-#   balcal_flags_avx512 x86-64-v4: v3 and AVX-512 F/CD/DQ/BW/VL
+# Adding a set: one balcal_isa_set() line here (its flags, what /proc/cpuinfo must show for the
+# native per-set tests) and one line of {name, CPU test} in src/isa/cpu_features.hpp.
+#
+#   balcal_isa_sets        the sets this build has, widest first (always ends with "scalar")
+#   balcal_isa_kernels     ON when the per-set kernels are built (x86-64 and xsimd found)
+#   balcal_baseline_simd   ON when xsimd is found on another architecture (a baseline SIMD set)
 #   balcal_xsimd_includes  xsimd's include directories (empty when not found)
+#   balcal_isa_header_dir  where isa_sets.hpp is generated (the list for C++: BALCAL_ISA_SETS)
 include(CheckCXXCompilerFlag)
 
 find_package(xsimd QUIET)
@@ -31,7 +34,7 @@ elseif(xsimd_FOUND)
   set(balcal_baseline_simd ON)
 endif()
 
-# The flags must allow no more than src/cpu_features.hpp checks at run time. GCC checks the
+# The flags must allow no more than src/isa/cpu_features.hpp checks at run time. GCC checks the
 # levels themselves (-march=x86-64-v3/-v4); clang 14 can check only AVX2, FMA, BMI1/2 and the
 # AVX-512 subsets, so it gets exactly those.
 check_cxx_compiler_flag(-march=x86-64-v3 balcal_has_march_v3)
@@ -44,3 +47,110 @@ else()
 endif()
 # -mno-avx also drops AVX2, FMA and AVX-512; -mno-sse3 drops SSSE3 and SSE4.
 set(balcal_flags_baseline -march=x86-64 -mtune=generic -mno-avx -mno-sse3)
+
+# Options of every unit of a set that not every CPU runs. -O3 (as Release) whatever the build
+# type: at -O0/-Og the compiler leaves small inline functions out of line in these objects, each
+# one more copy the linker could keep for the whole program (src/isa/batch_solver.hpp); at -O3
+# they are inlined. Never instrumented by the sanitizers: under ASan at -O3 the AVX2 and AVX-512
+# solver objects took 230 and 160 s to compile (half the CI run), and the same kernel source runs
+# under ASan in test_batch (docs/reliability.md).
+set(balcal_isa_wider_options -O3 -fno-sanitize=all)
+# GCC 12 reports false -Warray-bounds in Eigen's AVX-512 packet code of small matrices, and
+# (under the sanitizers) -Wuninitialized inside its own avx512fintrin.h.
+set(balcal_avx512_quiet -Wno-uninitialized -Wno-array-bounds)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND balcal_avx512_quiet -Wno-maybe-uninitialized -Wno-stringop-overflow)
+endif()
+
+# balcal_isa_set(<name> KERNELS <balcal::batch_isa() it must give> [DEFAULT] [CPUINFO flags...]
+#                [OWN_SYMBOLS regex] [FLAGS options...])
+#   DEFAULT      the set the project's own flags compile (the plain test_batch tests it)
+#   CPUINFO      /proc/cpuinfo flags this set needs: such a set is "wider" (not every CPU runs
+#                it; its units get balcal_isa_wider_options), its test_batch_<name> is built
+#                only on a host that has them
+#   OWN_SYMBOLS  inline symbols only this set's objects define (tests/cmake/check_isa_symbols.cmake)
+set(balcal_isa_sets "")
+macro(balcal_isa_set name)
+  cmake_parse_arguments(balcal_isa_${name} "DEFAULT" "KERNELS;OWN_SYMBOLS" "CPUINFO;FLAGS" ${ARGN})
+  list(APPEND balcal_isa_sets ${name})
+endmacro()
+
+if(balcal_isa_kernels)
+  balcal_isa_set(avx512 KERNELS avx512_fma CPUINFO avx512bw avx512vl avx512dq
+                 OWN_SYMBOLS "batch_v1_avx512_fma|8avx512bwE" FLAGS ${balcal_flags_avx512} ${balcal_avx512_quiet})
+  balcal_isa_set(avx2 KERNELS avx2_fma CPUINFO avx2 fma OWN_SYMBOLS "batch_v1_avx2_fma|4fma3INS_4avx2E"
+                 FLAGS ${balcal_flags_avx2})
+  # Pinned to the x86-64 baseline whatever CMAKE_CXX_FLAGS asks (-march=native, -mavx2, ...):
+  # "sse2" has no FMA and promises the same bits on every x86-64 CPU.
+  balcal_isa_set(sse2 KERNELS sse2_nofma DEFAULT FLAGS ${balcal_flags_baseline})
+elseif(balcal_baseline_simd)
+  balcal_isa_set(baseline DEFAULT)  # the architecture's baseline SIMD set, e.g. NEON
+endif()
+balcal_isa_set(scalar KERNELS scalar_nofma FLAGS -DBALCAL_BATCH_SIMD=0)
+
+# The list for C++ (src/isa/isa_dispatch.hpp): BALCAL_ISA_SETS(X) expands X(name) for each set.
+set(balcal_isa_header_dir ${PROJECT_BINARY_DIR}/balcal_isa)
+list(JOIN balcal_isa_sets ") X(" balcal_isa_x)
+file(CONFIGURE OUTPUT ${balcal_isa_header_dir}/isa_sets.hpp CONTENT
+     "#pragma once\n// Generated by cmake/BalcalIsa.cmake: the instruction sets of this build, widest first.\n#define BALCAL_ISA_SETS(X) X(${balcal_isa_x})\n")
+# The same for tests/cmake/check_isa_symbols.cmake: the wider sets and their own symbols.
+set(balcal_isa_symbols_file ${balcal_isa_header_dir}/isa_sets.cmake)
+set(balcal_isa_cmake_text "set(WIDER_SETS \"\")\n")
+foreach(isa IN LISTS balcal_isa_sets)
+  if(balcal_isa_${isa}_CPUINFO)
+    string(APPEND balcal_isa_cmake_text "list(APPEND WIDER_SETS ${isa})\n"
+           "set(OWN_SYMBOLS_${isa} \"${balcal_isa_${isa}_OWN_SYMBOLS}\")\n")
+  endif()
+endforeach()
+file(CONFIGURE OUTPUT ${balcal_isa_symbols_file} CONTENT "${balcal_isa_cmake_text}")
+
+# The compile options of set `isa`'s units.
+function(balcal_isa_options isa out)
+  set(options ${balcal_isa_${isa}_FLAGS})
+  if(balcal_isa_${isa}_CPUINFO)
+    list(APPEND options ${balcal_isa_wider_options})
+  endif()
+  set(${out} "${options}" PARENT_SCOPE)
+endfunction()
+
+# True when this host's /proc/cpuinfo shows every flag set `isa` needs.
+set(balcal_host_cpuinfo "")
+if(EXISTS /proc/cpuinfo)
+  file(READ /proc/cpuinfo balcal_host_cpuinfo)
+endif()
+function(balcal_isa_host_runs isa out)
+  set(runs ON)
+  foreach(flag IN LISTS balcal_isa_${isa}_CPUINFO)
+    if(NOT balcal_host_cpuinfo MATCHES "[ \t]${flag}[ \t\n]")
+      set(runs OFF)
+    endif()
+  endforeach()
+  set(${out} ${runs} PARENT_SCOPE)
+endfunction()
+
+# balcal_isa_units(<out> TEMPLATE <file.cpp.in> PREFIX <name> [SIMD_ONLY] [OPTIONS options...])
+# Generates ${CMAKE_CURRENT_BINARY_DIR}/<PREFIX>_<isa>.cpp for every set (SIMD_ONLY: not the
+# scalar one) from TEMPLATE, where @BALCAL_ISA@ is the set's name, @BALCAL_ISA_KERNELS@ what
+# balcal::batch_isa() must give there (empty: unchecked) and @BALCAL_ISA_SESSION@ the suffix
+# of its session kernels (src/session_kernels.hpp); sets the set's options plus OPTIONS on each
+# and appends the files to <out>, widest first.
+function(balcal_isa_units out)
+  cmake_parse_arguments(ARG "SIMD_ONLY" "TEMPLATE;PREFIX" "OPTIONS" ${ARGN})
+  set(files ${${out}})
+  foreach(BALCAL_ISA IN LISTS balcal_isa_sets)
+    if(ARG_SIMD_ONLY AND BALCAL_ISA STREQUAL "scalar")
+      continue()
+    endif()
+    set(BALCAL_ISA_KERNELS "${balcal_isa_${BALCAL_ISA}_KERNELS}")
+    set(BALCAL_ISA_SESSION ${BALCAL_ISA})
+    if(BALCAL_ISA STREQUAL "scalar")
+      set(BALCAL_ISA_SESSION scalar_set)
+    endif()
+    set(file ${CMAKE_CURRENT_BINARY_DIR}/${ARG_PREFIX}_${BALCAL_ISA}.cpp)
+    configure_file(${ARG_TEMPLATE} ${file} @ONLY)
+    balcal_isa_options(${BALCAL_ISA} options)
+    set_source_files_properties(${file} PROPERTIES COMPILE_OPTIONS "${options};${ARG_OPTIONS}")
+    list(APPEND files ${file})
+  endforeach()
+  set(${out} "${files}" PARENT_SCOPE)
+endfunction()

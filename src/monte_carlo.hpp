@@ -80,7 +80,7 @@ struct StudyConfig {
   TrigMethod trig = TrigMethod::polynomial;
   /// Worker threads; 0 = std::thread::hardware_concurrency().
   unsigned threads = 0;
-  /// The evaluation's batch solver (src/batch_solver.hpp); nullptr: the widest instruction set
+  /// The evaluation's batch solver (src/isa/batch_solver.hpp); nullptr: the widest instruction set
   /// this CPU runs. The statistics' last bits depend on it (never on `threads`); "sse2" has no
   /// FMA and gives the same bits on every x86-64 CPU tested (docs/batch.md).
   const BatchSolver* solver = nullptr;

@@ -1,7 +1,8 @@
 #pragma once
 /// \file session_kernels.hpp
 /// Two stages of a Monte Carlo trial, vectorised and compiled once per instruction set like the
-/// batch solver (batch_solver.hpp; src/batch_isa/session_*.cpp, built with -ffp-contract=off).
+/// batch solver (src/isa/batch_solver.hpp; session_<isa>.cpp generated from src/isa/session.cpp.in,
+/// built with -ffp-contract=off).
 /// Every lane runs the scalar code's operations in the same order, so the results are the scalar
 /// ones bit for bit on every set (tests/test_session_kernels.cpp):
 ///
@@ -121,9 +122,6 @@ using AccumulateSweepsFn = void (*)(const SweepBlock&) noexcept;
 namespace detail {
 /// The "scalar" set's AccumulateSweepsFn: ErrorAccumulator itself (session_kernels.cpp).
 void accumulate_sweeps_scalar_set(const SweepBlock& block) noexcept;
-void accumulate_sweeps_sse2(const SweepBlock& block) noexcept;
-void accumulate_sweeps_avx2(const SweepBlock& block) noexcept;
-void accumulate_sweeps_avx512(const SweepBlock& block) noexcept;
 
 /// The scalar reference, positions [begin, end) of the block (simulate.cpp: the app's own flags
 /// with -ffp-contract=off, never those of a wider instruction set).
@@ -132,10 +130,8 @@ void simulate_means_scalar(const SessionModel& model, const SessionBlock& block,
 /// The whole block by the scalar reference: the "scalar" set's kernel.
 std::size_t simulate_means_scalar_set(const SessionModel& model,
                                       const SessionBlock& block) noexcept;
-/// The per-ISA kernels (src/batch_isa/session_<isa>.cpp).
-std::size_t simulate_means_sse2(const SessionModel& model, const SessionBlock& block) noexcept;
-std::size_t simulate_means_avx2(const SessionModel& model, const SessionBlock& block) noexcept;
-std::size_t simulate_means_avx512(const SessionModel& model, const SessionBlock& block) noexcept;
+// The SIMD sets' kernels, simulate_means_<isa> and accumulate_sweeps_<isa>, are declared where
+// they are used: src/isa/session_impl.hpp and solver_impl.hpp (generated once per set).
 }  // namespace detail
 
 }  // namespace balcal::app

@@ -2,7 +2,7 @@
 // widest first; each set of the app library solves as the scalar path does (double within
 // 1e-12° plus the rounding of C·M, equal statuses; float statuses equal); the parallel front end
 // bit-identical to one thread; --isa in `balcal apply` and `balcal design`. The kernels
-// themselves are tested per instruction set by test_batch_{scalar,avx2,avx512}.
+// themselves are tested per instruction set by test_batch_<isa> (bench/CMakeLists.txt).
 
 #include <catch2/catch.hpp>
 
@@ -14,6 +14,7 @@
 #include <limits>
 #include <numbers>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -120,13 +121,11 @@ TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]"
   CHECK(find_batch_solver("auto") == available_batch_solvers().front());
   CHECK(find_batch_solver("avx") == nullptr);
   CHECK(find_batch_solver("") == nullptr);
-  const auto built = balcal::app::built_batch_solver_names();
+  const std::span<const std::string_view> built = balcal::app::built_isa_sets;
+  CHECK(built.back() == "scalar");
   std::vector<std::string_view> expected;
   for (std::string_view n : built) {
-    const bool runs = n == "avx512" ? balcal::app::cpu_has_x86_64_v4()
-                      : n == "avx2" ? balcal::app::cpu_has_x86_64_v3()
-                                    : true;
-    if (runs) expected.push_back(n);
+    if (balcal::app::cpu_runs_isa(n)) expected.push_back(n);
   }
   CHECK(names == expected);
   // The CPU check against the kernel's own view of the CPU (/proc/cpuinfo's flags, which also
@@ -141,25 +140,27 @@ TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]"
     CHECK(balcal::app::cpu_has_x86_64_v4() == v4);
   }
 #if defined(__x86_64__) && __has_include(<xsimd/xsimd.hpp>)
-  // An x86-64 build with xsimd (which the bootstrap installs) carries every set.
-  CHECK(built.size() == 4);
+  // An x86-64 build with xsimd (which the bootstrap installs) carries every set: each one with a
+  // CPU test (src/isa/cpu_features.hpp), then sse2 and scalar (cmake/BalcalIsa.cmake).
+  CHECK(built.size() == std::size(balcal::app::isa_cpu_tests) + 2);
+  for (const balcal::app::IsaCpuTest& t : balcal::app::isa_cpu_tests) {
+    CAPTURE(t.name);
+    CHECK(std::find(built.begin(), built.end(), t.name) != built.end());
+  }
 #endif
+  std::size_t wider_lanes = 0;
   for (const BatchSolver* s : available_batch_solvers()) {
     CAPTURE(s->name, s->isa);
     CHECK(find_batch_solver(s->name) == s);
-    // The translation unit really was built for the set it is named after.
-    const std::string_view isa_name = s->name == "avx512" ? "avx512_fma"
-                                      : s->name == "avx2" ? "avx2_fma"
-                                      : s->name == "sse2" ? "sse2_nofma"
-                                                          : "scalar_nofma";
-    CHECK(s->isa == isa_name);
-    const std::size_t lanes = s->name == "avx512" ? 8
-                              : s->name == "avx2" ? 4
-                              : s->name == "sse2" ? 2
-                                                  : 1;
-    CHECK(s->width_double == lanes);
-    CHECK(s->width_float == (lanes == 1 ? 1 : 2 * lanes));
+    // The translation unit really was built for the set it is named after (batch_isa() is
+    // "<set>_fma" or "<set>_nofma"; each generated unit also checks this at compile time).
+    CHECK(s->isa.substr(0, s->name.size() + 1) == std::string(s->name) + "_");
+    // Widest first: fewer lanes down the list, a float vector twice as wide as a double one.
+    if (wider_lanes != 0) CHECK(s->width_double < wider_lanes);
+    wider_lanes = s->width_double;
+    CHECK(s->width_float == (s->width_double == 1 ? 1 : 2 * s->width_double));
   }
+  CHECK(wider_lanes == 1);
 }
 
 TEST_CASE("batch solver: every set solves as the scalar path", "[batch_solver]") {

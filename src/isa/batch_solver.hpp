@@ -1,10 +1,10 @@
 #pragma once
 /// \file batch_solver.hpp
 /// The app's batch solver, chosen at run time: include/balcal/batch.hpp compiled once per
-/// instruction set (src/batch_isa/solver_<isa>.cpp: scalar, sse2 = the x86-64 baseline, avx2 =
-/// -march=x86-64-v3, avx512 = -march=x86-64-v4) and the widest one the CPU runs picked when the
-/// program asks (cpu_features.hpp). One binary runs everywhere and uses what it finds; the
-/// exported library target still gets no flag.
+/// instruction set of cmake/BalcalIsa.cmake (solver_<isa>.cpp, generated from solver.cpp.in:
+/// avx512 = -march=x86-64-v4, avx2 = -march=x86-64-v3, sse2 = the x86-64 baseline, scalar) and
+/// the widest one the CPU runs picked when the program asks (isa_dispatch.hpp). One binary runs
+/// everywhere and uses what it finds; the exported library target still gets no flag.
 ///
 /// Results: every set gives the scalar path's statuses exactly and its angles within 1e-12° plus
 /// the rounding of G = C·M, 8ε·|G|/hypot(gx, gy) rad (tests/test_batch_solver.cpp): ~1e-12° a
@@ -24,6 +24,7 @@
 
 #include "balcal/batch.hpp"
 #include "balcal/correction.hpp"
+#include "isa_dispatch.hpp"
 #include "session_kernels.hpp"
 
 namespace balcal::app {
@@ -37,7 +38,7 @@ struct BatchSolver {
   using AosFn = BatchCounts (*)(const Correction<S>&, std::span<const Vector3<S>>,
                                 AttitudeColumns<S>);
 
-  std::string_view name;         ///< "avx512", "avx2", "sse2" or "scalar" (what --isa takes)
+  std::string_view name;         ///< the set's name in cmake/BalcalIsa.cmake (what --isa takes)
   std::string_view isa;          ///< balcal::batch_isa() of its translation unit, e.g. "avx512_fma"
   std::size_t width_double = 1;  ///< samples per vector
   std::size_t width_float = 1;
@@ -81,27 +82,24 @@ struct BatchSolver {
   }
 };
 
+/// The batch solvers of every set this build has and the run-time choice among them (--isa:
+/// find(), refusal()).
+[[nodiscard]] const IsaDispatch<BatchSolver>& batch_solvers() noexcept;
+
 /// The sets this CPU runs, widest first (the scalar fallback always last).
-[[nodiscard]] std::span<const BatchSolver* const> available_batch_solvers() noexcept;
+[[nodiscard]] inline std::span<const BatchSolver* const> available_batch_solvers() noexcept {
+  return batch_solvers().available();
+}
 
 /// The widest set this CPU runs.
-[[nodiscard]] const BatchSolver& widest_batch_solver() noexcept;
+[[nodiscard]] inline const BatchSolver& widest_batch_solver() noexcept {
+  return batch_solvers().widest();
+}
 
-/// The set called `name` ("avx512", "avx2", "sse2", "scalar"), or the widest for "auto";
-/// nullptr when the name is unknown or this CPU cannot run that set.
-[[nodiscard]] const BatchSolver* find_batch_solver(std::string_view name) noexcept;
-
-/// The names of every set this build has, runnable here or not, widest first.
-[[nodiscard]] std::span<const std::string_view> built_batch_solver_names() noexcept;
-
-namespace detail {
-/// The per-ISA accessors (src/batch_isa/), for batch_solver.cpp's table only: a set the CPU
-/// lacks may contain instructions it cannot run, and a call from elsewhere could also change
-/// which archive member the linker loads first (the one-definition rule above).
-const BatchSolver& batch_solver_scalar() noexcept;
-const BatchSolver& batch_solver_sse2() noexcept;
-const BatchSolver& batch_solver_avx2() noexcept;
-const BatchSolver& batch_solver_avx512() noexcept;
-}  // namespace detail
+/// The set called `name`, or the widest for "auto"; nullptr when the name is unknown or this CPU
+/// cannot run that set.
+[[nodiscard]] inline const BatchSolver* find_batch_solver(std::string_view name) noexcept {
+  return batch_solvers().find(name);
+}
 
 }  // namespace balcal::app

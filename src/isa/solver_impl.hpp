@@ -1,11 +1,19 @@
-// Included once per instruction set by solver_<isa>.cpp, which defines BALCAL_APP_SOLVER_FN (the
-// accessor's name), BALCAL_APP_SOLVER_NAME and BALCAL_APP_SESSION_FN and BALCAL_APP_SWEEPS_FN
-// (its session kernels, session_kernels.hpp) and is compiled with that set's flags
-// (src/CMakeLists.txt). Everything batch.hpp defines here lands in its per-ISA namespace.
+// Included once per instruction set by solver_<isa>.cpp (generated from solver.cpp.in), which
+// defines BALCAL_APP_SOLVER_FN (the accessor's name), BALCAL_APP_SOLVER_NAME and
+// BALCAL_APP_SESSION_FN and BALCAL_APP_SWEEPS_FN (its session kernels, session_kernels.hpp) and is
+// compiled with that set's flags (cmake/BalcalIsa.cmake). Everything batch.hpp defines here lands
+// in its per-ISA namespace.
 #include "balcal/batch.hpp"
 #include "batch_solver.hpp"
 
 namespace balcal::app {
+
+namespace detail {
+const BatchSolver& BALCAL_APP_SOLVER_FN() noexcept;
+std::size_t BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept;
+void BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept;
+}  // namespace detail
+
 namespace {
 
 template <class S>

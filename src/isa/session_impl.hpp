@@ -1,9 +1,10 @@
-// Included once per instruction set by session_<isa>.cpp, which defines BALCAL_APP_SESSION_FN and
-// BALCAL_APP_SWEEPS_FN (the kernels' names in balcal::app::detail) and is compiled with that set's
-// flags and -ffp-contract=off (src/CMakeLists.txt): no multiply-add may be fused, or the lanes
-// would not repeat the scalar simulator's roundings. Everything but the kernel itself has internal
-// linkage, so no inline function of this file can stand in for another object's
-// (batch_solver.hpp, "One-definition rule").
+// Included once per instruction set by session_<isa>.cpp (generated from session.cpp.in), which
+// defines BALCAL_APP_SESSION_FN and BALCAL_APP_SWEEPS_FN (the kernels' names in
+// balcal::app::detail) and is compiled with that set's flags and -ffp-contract=off
+// (src/CMakeLists.txt): no multiply-add may be fused, or the lanes would not repeat the scalar
+// simulator's roundings. Everything but the kernel itself has internal linkage, so no inline
+// function of this file can stand in for another object's (batch_solver.hpp, "One-definition
+// rule").
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -17,6 +18,12 @@
 #include "session_kernels.hpp"
 
 namespace balcal::app {
+
+namespace detail {
+std::size_t BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept;
+void BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept;
+}  // namespace detail
+
 namespace {
 
 using V = xsimd::batch<double>;

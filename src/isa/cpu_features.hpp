@@ -1,11 +1,13 @@
 #pragma once
 /// \file cpu_features.hpp
 /// What the running CPU can execute, for the run-time choice of the batch kernels
-/// (src/batch_solver.cpp for the app, bench/kernels.cpp for the benchmarks). The kernels are
+/// (isa_dispatch.hpp), and the list of the instruction sets that need a CPU test. The kernels are
 /// compiled for the x86-64 micro-architecture levels: v3 (-march=x86-64-v3: AVX, AVX2, FMA,
 /// BMI1/2, F16C, LZCNT, MOVBE) and v4 (-march=x86-64-v4: v3 and AVX-512 F/CD/DQ/BW/VL). A level
 /// counts only when the operating system saves its registers, which the compiler's CPU check
 /// includes (XGETBV).
+
+#include <string_view>
 
 namespace balcal::app {
 
@@ -40,5 +42,18 @@ namespace balcal::app {
   return false;
 #endif
 }
+
+/// An instruction set of cmake/BalcalIsa.cmake and the CPU test it needs.
+struct IsaCpuTest {
+  std::string_view name;    ///< the set's name (what --isa takes)
+  bool (*runs)() noexcept;  ///< true when this CPU and its OS run the set's code
+};
+
+/// The sets not every CPU runs, with their tests (the others, e.g. sse2 and scalar, run on every
+/// CPU the build targets). One line per set of cmake/BalcalIsa.cmake that has CPUINFO flags.
+inline constexpr IsaCpuTest isa_cpu_tests[] = {
+    {"avx512", cpu_has_x86_64_v4},
+    {"avx2", cpu_has_x86_64_v3},
+};
 
 }  // namespace balcal::app
