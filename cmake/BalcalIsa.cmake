@@ -62,16 +62,18 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND balcal_avx512_quiet -Wno-maybe-uninitialized -Wno-stringop-overflow)
 endif()
 
-# balcal_isa_set(<name> KERNELS <balcal::batch_isa() it must give> [DEFAULT] [CPUINFO flags...]
-#                [OWN_SYMBOLS regex] [FLAGS options...])
+# balcal_isa_set(<name> KERNELS <balcal::batch_isa() it must give> [DEFAULT] [NO_SIMD]
+#                [CPUINFO flags...] [OWN_SYMBOLS regex] [FLAGS options...])
 #   DEFAULT      the set the project's own flags compile (the plain test_batch tests it)
+#   NO_SIMD      the scalar fallback: no SIMD session-kernel unit; its session kernels are the
+#                scalar code's (simulate_means_scalar_set, src/session_kernels.hpp)
 #   CPUINFO      /proc/cpuinfo flags this set needs: such a set is "wider" (not every CPU runs
 #                it; its units get balcal_isa_wider_options), its test_batch_<name> is built
 #                only on a host that has them
 #   OWN_SYMBOLS  inline symbols only this set's objects define (tests/cmake/check_isa_symbols.cmake)
 set(balcal_isa_sets "")
 macro(balcal_isa_set name)
-  cmake_parse_arguments(balcal_isa_${name} "DEFAULT" "KERNELS;OWN_SYMBOLS" "CPUINFO;FLAGS" ${ARGN})
+  cmake_parse_arguments(balcal_isa_${name} "DEFAULT;NO_SIMD" "KERNELS;OWN_SYMBOLS" "CPUINFO;FLAGS" ${ARGN})
   list(APPEND balcal_isa_sets ${name})
 endmacro()
 
@@ -86,7 +88,7 @@ if(balcal_isa_kernels)
 elseif(balcal_baseline_simd)
   balcal_isa_set(baseline DEFAULT)  # the architecture's baseline SIMD set, e.g. NEON
 endif()
-balcal_isa_set(scalar KERNELS scalar_nofma FLAGS -DBALCAL_BATCH_SIMD=0)
+balcal_isa_set(scalar KERNELS scalar_nofma NO_SIMD FLAGS -DBALCAL_BATCH_SIMD=0)
 
 # The list for C++ (src/isa/isa_dispatch.hpp): BALCAL_ISA_SETS(X) expands X(name) for each set.
 set(balcal_isa_header_dir ${PROJECT_BINARY_DIR}/balcal_isa)
@@ -130,7 +132,7 @@ endfunction()
 
 # balcal_isa_units(<out> TEMPLATE <file.cpp.in> PREFIX <name> [SIMD_ONLY] [OPTIONS options...])
 # Generates ${CMAKE_CURRENT_BINARY_DIR}/<PREFIX>_<isa>.cpp for every set (SIMD_ONLY: not the
-# scalar one) from TEMPLATE, where @BALCAL_ISA@ is the set's name, @BALCAL_ISA_KERNELS@ what
+# NO_SIMD one) from TEMPLATE, where @BALCAL_ISA@ is the set's name, @BALCAL_ISA_KERNELS@ what
 # balcal::batch_isa() must give there (empty: unchecked) and @BALCAL_ISA_SESSION@ the suffix
 # of its session kernels (src/session_kernels.hpp); sets the set's options plus OPTIONS on each
 # and appends the files to <out>, widest first.
@@ -138,12 +140,12 @@ function(balcal_isa_units out)
   cmake_parse_arguments(ARG "SIMD_ONLY" "TEMPLATE;PREFIX" "OPTIONS" ${ARGN})
   set(files ${${out}})
   foreach(BALCAL_ISA IN LISTS balcal_isa_sets)
-    if(ARG_SIMD_ONLY AND BALCAL_ISA STREQUAL "scalar")
+    if(ARG_SIMD_ONLY AND balcal_isa_${BALCAL_ISA}_NO_SIMD)
       continue()
     endif()
     set(BALCAL_ISA_KERNELS "${balcal_isa_${BALCAL_ISA}_KERNELS}")
     set(BALCAL_ISA_SESSION ${BALCAL_ISA})
-    if(BALCAL_ISA STREQUAL "scalar")
+    if(balcal_isa_${BALCAL_ISA}_NO_SIMD)
       set(BALCAL_ISA_SESSION scalar_set)
     endif()
     set(file ${CMAKE_CURRENT_BINARY_DIR}/${ARG_PREFIX}_${BALCAL_ISA}.cpp)

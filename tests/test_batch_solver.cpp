@@ -149,18 +149,20 @@ TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]"
   }
 #endif
   std::size_t wider_lanes = 0;
+  std::set<std::string_view> kernels;
   for (const BatchSolver* s : available_batch_solvers()) {
     CAPTURE(s->name, s->isa);
     CHECK(find_batch_solver(s->name) == s);
-    // The translation unit really was built for the set it is named after (batch_isa() is
-    // "<set>_fma" or "<set>_nofma"; each generated unit also checks this at compile time).
-    CHECK(s->isa.substr(0, s->name.size() + 1) == std::string(s->name) + "_");
-    // Widest first: fewer lanes down the list, a float vector twice as wide as a double one.
-    if (wider_lanes != 0) CHECK(s->width_double < wider_lanes);
+    // Each set's units were built with flags of their own (each generated unit checks at compile
+    // time that they give the kernels cmake/BalcalIsa.cmake names for it).
+    CHECK(kernels.insert(s->isa).second);
+    // Widest first: no more lanes down the list, a float vector twice as wide as a double one.
+    if (wider_lanes != 0) CHECK(s->width_double <= wider_lanes);
     wider_lanes = s->width_double;
     CHECK(s->width_float == (s->width_double == 1 ? 1 : 2 * s->width_double));
   }
   CHECK(wider_lanes == 1);
+  CHECK(available_batch_solvers().back()->isa == std::string_view("scalar_nofma"));
 }
 
 TEST_CASE("batch solver: every set solves as the scalar path", "[batch_solver]") {
