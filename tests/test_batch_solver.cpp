@@ -1,4 +1,4 @@
-// The app's run-time choice of the batch solver (src/batch_solver.hpp): the sets this CPU runs,
+// The app's run-time choice of the batch solver (src/isa/batch_solver.hpp): the sets this CPU runs,
 // widest first; each set of the app library solves as the scalar path does (double within
 // 1e-12° plus the rounding of C·M, equal statuses; float statuses equal); the parallel front end
 // bit-identical to one thread; --isa in `balcal apply` and `balcal design`. The kernels

@@ -2,7 +2,7 @@
 /// \file batch_baseline_copies.hpp
 /// Baseline copies of the inline functions outside batch.hpp's per-ISA namespace that the per-ISA
 /// kernels call out of line. Included by exactly one translation unit per program, compiled with
-/// the baseline flags and linked before the per-ISA objects (src/batch_solver.cpp for the app,
+/// the baseline flags and linked before the per-ISA objects (src/isa/batch_solver.cpp for the app,
 /// bench/kernels.cpp for bench_solve), so the linker keeps these copies for the whole program
 /// (batch_solver.hpp, "One-definition rule"). The test batch_solver_symbols fails when one is
 /// missing here.
