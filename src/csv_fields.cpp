@@ -105,6 +105,22 @@ bool parse_plain_fields(std::string_view line, std::span<double> out) noexcept {
   return p == end;
 }
 
+const char* parse_plain_line(const char* p, const char* const end, std::span<double> out) noexcept {
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    p = plain_decimal(p, end, out[k]);
+    if (p == nullptr || p == end) return k + 1 == out.size() ? p : nullptr;
+    const char c = *p++;
+    if (c == ',') {
+      if (k + 1 < out.size()) continue;
+      return nullptr;
+    }
+    if (k + 1 < out.size()) return nullptr;
+    if (c == '\n') return p;
+    return c == '\r' && p != end && *p == '\n' ? p + 1 : nullptr;
+  }
+  return nullptr;
+}
+
 std::string quote(std::string_view s) {
   constexpr std::size_t kMax = 40;
   // Appends only: GCC 12's -Wrestrict misfires on `"x" + std::string` at -O3.

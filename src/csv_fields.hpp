@@ -52,6 +52,14 @@ enum class NumberStatus { ok, empty, not_a_number, non_finite, out_of_range };
 /// other line (the reader then splits and parses it field by field, which also words the error).
 [[nodiscard]] bool parse_plain_fields(std::string_view line, std::span<double> out) noexcept;
 
+/// parse_plain_fields() on the line that starts at `p` in [p, end), found in the same pass: when
+/// it is exactly out.size() comma-separated plain decimals followed by its line end ('\n', a
+/// CR LF, or `end`), out holds them and the return is the start of the next line; else null
+/// (the caller then takes the line apart as usual). Such a line is a content line
+/// (classify_line) whose text parse_plain_fields() accepts, with the same values.
+[[nodiscard]] const char* parse_plain_line(const char* p, const char* end,
+                                           std::span<double> out) noexcept;
+
 /// The message for a field that did not parse (docs/csv.md), empty for NumberStatus::ok.
 [[nodiscard]] std::string number_error(NumberStatus status, std::string_view field);
 

@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <istream>
@@ -174,7 +175,33 @@ struct Header {
   /// Per header field: the index in kRequired, kTemp for temperature_c, or −1 for an extra
   /// column.
   std::vector<int> role;
+  bool has_temperature = false;  ///< a temperature_c column
 };
+
+/// The most fields a row may have for the one-pass parse (csv::parse_plain_fields).
+constexpr std::size_t kPlainFields = 12;
+
+/// A row's values `v` (indexed as kRequired; −0 stored as +0) from its fields `all`, parsed in
+/// one pass; false when one fails a range check (then the caller parses the row field by field,
+/// which words the error).
+[[nodiscard]] bool plain_row_values(const std::array<double, kPlainFields>& all,
+                                    const Header& header, std::array<double, kValues>& v) noexcept {
+  v[kTemp] = std::numeric_limits<double>::quiet_NaN();
+  bool plausible = true;
+  for (std::size_t i = 0; i < header.names.size(); ++i) {
+    if (header.role[i] < 0) continue;
+    const auto r = static_cast<std::size_t>(header.role[i]);
+    double x = all[i];
+    if (x == 0) x = 0;  // −0 → +0: equal keys must hash equally (temperature_c as parsed)
+    if (r == kTemp) {
+      x = all[i];
+      plausible = plausible && x >= csv::min_temperature_c && x <= csv::max_temperature_c;
+    }
+    if (r == kIncl) plausible = plausible && x >= 0 && x <= 180;
+    v[r] = x;
+  }
+  return plausible;
+}
 
 /// Parses one data line (a content line after the header) into the required values `v`
 /// (indexed as kRequired; −0 stored as +0). Throws InputError naming line `line_no`.
@@ -182,25 +209,11 @@ void parse_row(std::string_view line, long line_no, const Header& header, const 
                std::vector<std::string_view>& fields, std::array<double, kValues>& v) {
   // The usual row, numbers only: one pass, then the range checks (a row that fails one takes the
   // general path below, which words the error).
-  if (std::array<double, 12> all;
+  if (std::array<double, kPlainFields> all;
       header.names.size() <= all.size() &&
-      csv::parse_plain_fields(line, std::span(all.data(), header.names.size()))) {
-    v[kTemp] = std::numeric_limits<double>::quiet_NaN();
-    bool plausible = true;
-    for (std::size_t i = 0; i < header.names.size(); ++i) {
-      if (header.role[i] < 0) continue;
-      const auto r = static_cast<std::size_t>(header.role[i]);
-      double x = all[i];
-      if (x == 0) x = 0;  // −0 → +0: equal keys must hash equally (temperature_c as parsed)
-      if (r == kTemp) {
-        x = all[i];
-        plausible = plausible && x >= csv::min_temperature_c && x <= csv::max_temperature_c;
-      }
-      if (r == kIncl) plausible = plausible && x >= 0 && x <= 180;
-      v[r] = x;
-    }
-    if (plausible) return;
-  }
+      csv::parse_plain_fields(line, std::span(all.data(), header.names.size())) &&
+      plain_row_values(all, header, v))
+    return;
   split(line, fields);
   const std::vector<std::string>& header_names = header.names;
   if (fields.size() != header_names.size()) {
@@ -231,33 +244,121 @@ void parse_row(std::string_view line, long line_no, const Header& header, const 
   }
 }
 
-/// One piece's rows, parsed on a worker thread and averaged in file order on the calling one.
+/// One piece's rows, parsed on a worker thread and added to their positions in file order on the
+/// calling one. Consecutive rows at one (I, T) form a run: the calling thread looks the position
+/// up once per run and adds the run's readings to the position's sums one by one, in file order
+/// (the serial sums, bit for bit, for any thread count).
 struct alignas(64) PieceRows {  // one cache line apart: written by different threads
   struct Row {
-    std::array<double, kValues> v;
-    long line;  // 0-based line within the piece
+    Eigen::Vector3d reading;
+    std::int32_t line;  // 0-based line within the piece (a piece is at most a chunk's lines)
+  };
+  struct Run {
+    PositionKey key;
+    std::uint32_t begin, end;  // its rows: rows[begin, end)
   };
   std::vector<Row> rows;
+  std::vector<double> temperatures_c;  // per row, in a file with a temperature_c column
+  std::vector<Run> runs;
   std::vector<std::string_view> comments;  // views into the chunk, copied at the commit
   long lines = 0;                          // lines of the piece (all kinds)
   long bad_line = -1;                      // 0-based line that failed to parse; −1: none
   std::string_view bad_text;
   std::exception_ptr error;
+
+  /// Appends a row with values `v` at 0-based line `line` of the piece to its run.
+  void add(const std::array<double, kValues>& v, long line, bool has_temperature) {
+    const auto i = static_cast<std::uint32_t>(rows.size());
+    rows.push_back({Eigen::Vector3d(v[kAx], v[kAy], v[kAz]), static_cast<std::int32_t>(line)});
+    if (has_temperature) temperatures_c.push_back(v[kTemp]);
+    const PositionKey key{v[kIncl], v[kTool]};
+    if (runs.empty() || !(runs.back().key == key)) {
+      runs.push_back({key, i, i + 1});
+      return;
+    }
+    runs.back().end = i + 1;
+  }
+  [[nodiscard]] double temperature_c(std::size_t i) const noexcept {
+    return temperatures_c.empty() ? std::numeric_limits<double>::quiet_NaN() : temperatures_c[i];
+  }
 };
+
+/// The rows' fields that lie before a header's first field neither inclination_deg nor
+/// toolface_deg: when a row's text up to there equals the row before it, so do their values
+/// (rows at one position usually follow each other), and only the rest is parsed. 0 when the
+/// key columns are not at the start or the last field is one of them.
+[[nodiscard]] std::size_t key_prefix_fields(const Header& header) noexcept {
+  const auto is_key = [&](std::size_t i) {
+    return header.role[i] == kIncl || header.role[i] == kTool;
+  };
+  std::size_t n = 0;
+  std::size_t keys = 0;
+  while (n < header.role.size() && keys < 2) keys += is_key(n++) ? 1 : 0;
+  return keys == 2 && n < header.role.size() ? n : 0;
+}
+
+/// Whether the bytes at `p` (at least key.size() + 1 of them) begin with `key`.
+[[nodiscard]] bool same_bytes(const char* p, std::string_view key) noexcept {
+  std::size_t i = 0;
+  for (; i + 8 <= key.size(); i += 8) {
+    std::uint64_t a = 0, b = 0;
+    std::memcpy(&a, p + i, 8);
+    std::memcpy(&b, key.data() + i, 8);
+    if (a != b) return false;
+  }
+  for (; i < key.size(); ++i)
+    if (p[i] != key[i]) return false;
+  return true;
+}
 
 /// Parses the lines of one piece. A line that fails stops the piece: its text and exception are
 /// kept for the calling thread, which knows the line's number.
 void parse_piece(std::string_view text, const Header& header, const std::string& source,
                  std::vector<std::string_view>& fields, PieceRows& piece) noexcept {
   piece.rows.clear();
+  piece.temperatures_c.clear();
+  piece.runs.clear();
   piece.comments.clear();
   piece.lines = 0;
   piece.bad_line = -1;
   piece.error = nullptr;
+  const std::size_t n = header.names.size();
+  const bool one_pass = n <= kPlainFields;
+  const std::size_t prefix = key_prefix_fields(header);
+  std::array<double, kPlainFields> all{};
+  std::array<double, kValues> v{};
+  // The text of the last row parsed in one pass up to its first `prefix` fields (and comma).
+  std::string_view key_text;
   try {
+    const char* const end = text.data() + text.size();
     while (!text.empty()) {
-      const std::string_view raw = csv::take_line(text);
       ++piece.lines;
+      if (one_pass) {
+        // The usual row, numbers only, in one pass over the bytes (its fields up to the key
+        // columns' taken from the row before when their text is the same).
+        const char* p = text.data();
+        const char* next = nullptr;
+        if (!key_text.empty() && text.size() > key_text.size() && same_bytes(p, key_text)) {
+          next = csv::parse_plain_line(p + key_text.size(), end,
+                                       std::span(all.data() + prefix, n - prefix));
+        } else {
+          next = csv::parse_plain_line(p, end, std::span(all.data(), n));
+          if (next != nullptr && prefix > 0) {
+            // The prefix's text: up to and including the comma after field `prefix`.
+            const char* q = p;
+            for (std::size_t f = 0; f < prefix; ++q)
+              if (*q == ',') ++f;
+            key_text = std::string_view(p, static_cast<std::size_t>(q - p));
+          }
+        }
+        if (next != nullptr && plain_row_values(all, header, v)) {
+          piece.add(v, piece.lines - 1, header.has_temperature);
+          text.remove_prefix(static_cast<std::size_t>(next - p));
+          continue;
+        }
+        key_text = {};
+      }
+      const std::string_view raw = csv::take_line(text);
       try {
         const csv::Line classified = csv::classify_line(raw, csv::worker_line_no, source);
         if (classified.kind == csv::Line::Kind::blank) continue;
@@ -265,9 +366,8 @@ void parse_piece(std::string_view text, const Header& header, const std::string&
           piece.comments.push_back(classified.text);
           continue;
         }
-        PieceRows::Row row{{}, piece.lines - 1};
-        parse_row(classified.text, csv::worker_line_no, header, source, fields, row.v);
-        piece.rows.push_back(row);
+        parse_row(classified.text, csv::worker_line_no, header, source, fields, v);
+        piece.add(v, piece.lines - 1, header.has_temperature);
       } catch (...) {
         piece.bad_line = piece.lines - 1;
         piece.bad_text = raw;
@@ -319,7 +419,7 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
           }
         }
         header.role[i] = static_cast<int>(kTemp);
-        data.has_temperature = true;
+        header.has_temperature = data.has_temperature = true;
       }
       have_header = true;
     }
@@ -337,17 +437,17 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
   std::unordered_map<PositionKey, int, PositionKeyHash> index_of;
   std::vector<int> earlier_same_key;
   std::vector<Eigen::Vector3d> sums;
-  const auto add_row = [&](const std::array<double, kValues>& v, long row_line) {
+  const auto add_row = [&](const PositionKey& key, const Eigen::Vector3d& reading, double t_c,
+                           long row_line) {
     ++data.row_count;
-    const Eigen::Vector3d reading(v[kAx], v[kAy], v[kAz]);
     const int next = static_cast<int>(data.positions.size());
-    const auto [it, inserted] = index_of.try_emplace(PositionKey{v[kIncl], v[kTool]}, next);
+    const auto [it, inserted] = index_of.try_emplace(key, next);
     int k = inserted ? -1 : it->second;
-    if (k >= 0 && split_temperature_c && !std::isnan(v[kTemp])) {
+    if (k >= 0 && split_temperature_c && !std::isnan(t_c)) {
       // The position at this (I, T) whose rows so far average within the tolerance, or a new one.
       while (k >= 0) {
         const TurntablePosition& q = data.positions[static_cast<std::size_t>(k)];
-        if (std::abs(v[kTemp] - q.temperature_sum_c / q.temperature_count) <= *split_temperature_c)
+        if (std::abs(t_c - q.temperature_sum_c / q.temperature_count) <= *split_temperature_c)
           break;
         k = earlier_same_key[static_cast<std::size_t>(k)];
       }
@@ -360,8 +460,8 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
     }
     if (k < 0) {
       TurntablePosition p;
-      p.inclination_deg = v[kIncl];
-      p.toolface_deg = v[kTool];
+      p.inclination_deg = key.inclination;
+      p.toolface_deg = key.toolface;
       p.reading_count = 1;
       p.first_line = row_line;
       p.min_reading = reading;
@@ -369,7 +469,7 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
       p.min_line.fill(row_line);
       p.max_line.fill(row_line);
       p.keep_reading(reading);
-      p.add_temperature(v[kTemp], row_line);
+      p.add_temperature(t_c, row_line);
       data.positions.push_back(p);
       sums.push_back(reading);
     } else {
@@ -377,7 +477,7 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
       ++p.reading_count;
       sums[static_cast<std::size_t>(k)] += reading;
       p.keep_reading(reading);
-      p.add_temperature(v[kTemp], row_line);
+      p.add_temperature(t_c, row_line);
       for (int a = 0; a < 3; ++a) {
         const auto au = static_cast<std::size_t>(a);
         if (reading[a] < p.min_reading[a]) {
@@ -391,6 +491,99 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
       }
     }
   };
+  // A run of rows at one (I, T) (PieceRows) as add_row() adds them one by one, when a row's
+  // position depends on its (I, T) alone (not on the temperatures of the rows before it): one
+  // look-up, the sums row by row. `line0`: the line of the piece's first line.
+  int last_k = -1;  // the position of the run before
+  PositionKey last_key{};
+  const auto add_run = [&](const PieceRows& piece, const PieceRows::Run& run, long line0) {
+    const PieceRows::Row* const rows = piece.rows.data();
+    const auto count = static_cast<int>(run.end - run.begin);
+    data.row_count += count;
+    int k = last_k;
+    if (k < 0 || !(run.key == last_key)) {
+      const int next = static_cast<int>(data.positions.size());
+      const auto [it, inserted] = index_of.try_emplace(run.key, next);
+      k = it->second;
+      if (inserted) {
+        earlier_same_key.push_back(-1);
+        TurntablePosition p;
+        p.inclination_deg = run.key.inclination;
+        p.toolface_deg = run.key.toolface;
+        p.first_line = line0 + rows[run.begin].line;
+        p.min_reading = p.max_reading = rows[run.begin].reading;
+        p.min_line.fill(p.first_line);
+        p.max_line.fill(p.first_line);
+        data.positions.push_back(p);
+        sums.push_back(rows[run.begin].reading);  // as add_row() starts a position's sum
+      }
+      last_key = run.key;
+      last_k = k;
+    }
+    TurntablePosition& p = data.positions[static_cast<std::size_t>(k)];
+    std::size_t i = run.begin;
+    if (p.reading_count == 0) ++i;  // a new position: its sum starts with the first reading
+    p.reading_count += count;
+    Eigen::Vector3d sum = sums[static_cast<std::size_t>(k)];
+    Eigen::Vector3d low = rows[run.begin].reading;
+    Eigen::Vector3d high = low;
+    for (; i < run.end; ++i) {
+      const Eigen::Vector3d& r = rows[i].reading;
+      sum += r;
+      low = low.cwiseMin(r);
+      high = high.cwiseMax(r);
+    }
+    sums[static_cast<std::size_t>(k)] = sum;
+    for (std::size_t r = run.begin; r < run.end && p.kept_reading_count < p.kept_reading_limit; ++r)
+      p.keep_reading(rows[r].reading);
+    // A value beyond the position's: the run's first row holding it (add_row()'s rule: the first
+    // row in file order at the extreme).
+    const auto first_row_at = [&](auto of, double value) {
+      std::size_t r = run.begin;
+      while (r + 1 < run.end && !(of(r) == value)) ++r;
+      return r;
+    };
+    for (int a = 0; a < 3; ++a) {
+      const auto au = static_cast<std::size_t>(a);
+      const auto axis = [&](std::size_t r) { return rows[r].reading[a]; };
+      if (low[a] < p.min_reading[a]) {
+        const std::size_t r = first_row_at(axis, low[a]);
+        p.min_reading[a] = axis(r);
+        p.min_line[au] = line0 + rows[r].line;
+      }
+      if (high[a] > p.max_reading[a]) {
+        const std::size_t r = first_row_at(axis, high[a]);
+        p.max_reading[a] = axis(r);
+        p.max_line[au] = line0 + rows[r].line;
+      }
+    }
+    if (piece.temperatures_c.empty()) return;  // no temperature_c column
+    const double* const t_c = piece.temperatures_c.data();
+    double t_sum = p.temperature_sum_c;
+    double t_low = t_c[run.begin];
+    double t_high = t_low;
+    for (std::size_t r = run.begin; r < run.end; ++r) {
+      t_sum += t_c[r];
+      t_low = std::min(t_low, t_c[r]);
+      t_high = std::max(t_high, t_c[r]);
+    }
+    const auto temperature = [&](std::size_t r) { return t_c[r]; };
+    if (p.temperature_count == 0 || t_low < p.min_temperature_c) {
+      const std::size_t r = first_row_at(temperature, t_low);
+      p.min_temperature_c = t_c[r];
+      p.min_temperature_line = line0 + rows[r].line;
+    }
+    if (p.temperature_count == 0 || t_high > p.max_temperature_c) {
+      const std::size_t r = first_row_at(temperature, t_high);
+      p.max_temperature_c = t_c[r];
+      p.max_temperature_line = line0 + rows[r].line;
+    }
+    p.temperature_count += count;
+    p.temperature_sum_c = t_sum;
+  };
+  // With split_temperature_c and a temperature_c column, a row's position depends on the
+  // temperatures of the rows before it: the rows are added one by one.
+  const bool row_by_row = split_temperature_c.has_value() && data.has_temperature;
 
   // The data lines: parsed in pieces on several threads, averaged here in file order (the sums
   // are the serial ones, bit for bit, for any thread count).
@@ -408,7 +601,15 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
     for (std::size_t k = first; k < first + count; ++k) {
       const PieceRows& piece = pieces[k];
       for (const std::string_view c : piece.comments) data.comments.emplace_back(c);
-      for (const PieceRows::Row& row : piece.rows) add_row(row.v, line_no + row.line + 1);
+      for (const PieceRows::Run& run : piece.runs) {
+        if (!row_by_row) {
+          add_run(piece, run, line_no + 1);
+          continue;
+        }
+        for (std::size_t i = run.begin; i < run.end; ++i)
+          add_row(run.key, piece.rows[i].reading, piece.temperature_c(i),
+                  line_no + piece.rows[i].line + 1);
+      }
       if (piece.error) {
         // The same parse again with the line's number, for the message; an error that does not
         // come back (out of memory) is thrown as it was.

@@ -8,6 +8,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <map>
 #include <random>
 #include <span>
 #include <sstream>
@@ -559,6 +561,22 @@ TEST_CASE("csv: the one-pass row parser gives parse_number's values or declines"
     std::array<double, 5> got{};
     const bool ok = balcal::app::csv::parse_plain_fields(
         line, std::span(got.data(), static_cast<std::size_t>(fields)));
+    // The same line found in a text (parse_plain_line): ending in LF, CR LF or the text's end,
+    // followed by another line; accepted exactly when parse_plain_fields accepts it, with the
+    // same values, returning the start of the next line.
+    for (const std::string_view line_end : {"\n", "\r\n", ""}) {
+      const std::string text = line + std::string(line_end) + (line_end.empty() ? "" : "9,9\n");
+      std::array<double, 5> again{};
+      const char* next = balcal::app::csv::parse_plain_line(
+          text.data(), text.data() + text.size(),
+          std::span(again.data(), static_cast<std::size_t>(fields)));
+      INFO(line);
+      REQUIRE((next != nullptr) == ok);
+      if (!ok) continue;
+      CHECK(next == text.data() + line.size() + line_end.size());
+      CHECK(std::memcmp(again.data(), got.data(),
+                        sizeof(double) * static_cast<std::size_t>(fields)) == 0);
+    }
     // What split + parse_number make of the same line.
     std::vector<std::string_view> parts;
     balcal::app::csv::split(line, parts);
@@ -577,4 +595,115 @@ TEST_CASE("csv: the one-pass row parser gives parse_number's values or declines"
     }
   }
   CHECK(accepted > 50000);  // the generator makes mostly plain rows
+}
+
+TEST_CASE("csv: positions, sums, extremes and kept readings as the rows give them one by one") {
+  // Random files read against a reference computed here row by row (docs/csv.md): rows at one
+  // (I, T) in runs of any length, positions coming back later, one number in several texts
+  // ("90", "90.0", "+90", "9e1": the one-pass parse and the field-by-field one), -0, comments,
+  // blank lines and CR LF between rows, with and without a temperature_c column; the mean is the
+  // serial sum over the count, bit for bit, the extremes at the first row holding them.
+  std::mt19937_64 rng(17);
+  const std::array<std::array<const char*, 4>, 3> inclinations{
+      {{"90", "90.0", "+90", "9e1"},
+       {"0.612", "0.6120", "0.612", ".612"},
+       {"45", "45", "45.", "45"}}};
+  const std::array<std::array<const char*, 4>, 2> toolfaces{
+      {{"0", "-0", "0.0", "0"}, {"135", "135", "135.00", "135"}}};
+  for (int trial = 0; trial < 40; ++trial) {
+    const bool with_temperature = trial % 2 == 1;
+    struct Expected {
+      int count = 0;
+      Eigen::Vector3d sum, min, max;
+      std::array<long, 3> min_line{}, max_line{};
+      long first_line = 0;
+      std::vector<double> kept;
+      double t_sum = 0, t_min = 0, t_max = 0;
+      long t_min_line = 0, t_max_line = 0;
+    };
+    std::map<std::pair<int, int>, std::size_t> order;  // (I, T) → index of first appearance
+    std::vector<Expected> expected;
+    std::string text =
+        with_temperature ? "inclination_deg,toolface_deg,ax,ay,az,temperature_c\n" : kHeader;
+    long line = 1;
+    const int runs = 1 + static_cast<int>(rng() % 400);
+    for (int r = 0; r < runs; ++r) {
+      const int i = static_cast<int>(rng() % 3), t = static_cast<int>(rng() % 2);
+      const int length = 1 + static_cast<int>(rng() % (rng() % 2 ? 3 : 40));
+      for (int k = 0; k < length; ++k) {
+        if (rng() % 30 == 0) {
+          text += rng() % 2 ? "# note\n" : "\n";
+          ++line;
+        }
+        ++line;
+        // Readings of few distinct values (ties at the extremes), -0 among them.
+        std::array<double, 3> reading{};
+        for (double& x : reading)
+          x = (rng() % 7 == 0) ? -0.0 : 0.25 * static_cast<double>(static_cast<int>(rng() % 9) - 4);
+        const double t_c = 20 + 0.5 * static_cast<double>(rng() % 5);
+        text += fmt::format("{},{},{},{},{}", inclinations[i][rng() % 4], toolfaces[t][rng() % 4],
+                            reading[0], reading[1], reading[2]);
+        if (with_temperature) text += fmt::format(",{}", t_c);
+        text += rng() % 5 == 0 ? "\r\n" : "\n";
+        const auto [it, inserted] = order.try_emplace({i, t}, expected.size());
+        if (inserted) expected.emplace_back();
+        Expected& e = expected[it->second];
+        const Eigen::Vector3d m(reading[0] == 0 ? 0.0 : reading[0],
+                                reading[1] == 0 ? 0.0 : reading[1],
+                                reading[2] == 0 ? 0.0 : reading[2]);
+        if (e.count == 0) {
+          e.sum = e.min = e.max = m;
+          e.min_line.fill(line);
+          e.max_line.fill(line);
+          e.first_line = line;
+          e.t_min = e.t_max = t_c;
+          e.t_min_line = e.t_max_line = line;
+        } else {
+          e.sum += m;
+          for (int a = 0; a < 3; ++a) {
+            if (m[a] < e.min[a]) e.min[a] = m[a], e.min_line[static_cast<std::size_t>(a)] = line;
+            if (m[a] > e.max[a]) e.max[a] = m[a], e.max_line[static_cast<std::size_t>(a)] = line;
+          }
+          if (t_c < e.t_min) e.t_min = t_c, e.t_min_line = line;
+          if (t_c > e.t_max) e.t_max = t_c, e.t_max_line = line;
+        }
+        e.t_sum += t_c;
+        if (e.kept.size() < 15) e.kept.insert(e.kept.end(), m.data(), m.data() + 3);
+        ++e.count;
+      }
+    }
+    INFO("trial " << trial);
+    std::istringstream in(text);
+    // With a split tolerance wider than the temperatures: the same positions, row by row.
+    const auto d = trial % 4 == 3 ? read_turntable_csv(in, "t.csv", 100.0) : read(text);
+    REQUIRE(d.positions.size() == expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      const auto& p = d.positions[k];
+      const Expected& e = expected[k];
+      REQUIRE(p.reading_count == e.count);
+      CHECK(p.first_line == e.first_line);
+      for (int a = 0; a < 3; ++a) {
+        CHECK(std::bit_cast<std::uint64_t>(p.mean_reading[a]) ==
+              std::bit_cast<std::uint64_t>(e.sum[a] / e.count));
+        CHECK(std::bit_cast<std::uint64_t>(p.min_reading[a]) ==
+              std::bit_cast<std::uint64_t>(e.min[a]));
+        CHECK(std::bit_cast<std::uint64_t>(p.max_reading[a]) ==
+              std::bit_cast<std::uint64_t>(e.max[a]));
+        CHECK(p.min_line[static_cast<std::size_t>(a)] == e.min_line[static_cast<std::size_t>(a)]);
+        CHECK(p.max_line[static_cast<std::size_t>(a)] == e.max_line[static_cast<std::size_t>(a)]);
+      }
+      REQUIRE(p.kept_reading_count * 3 == static_cast<int>(e.kept.size()));
+      CHECK(std::equal(e.kept.begin(), e.kept.end(), p.kept_readings.begin()));
+      if (!with_temperature) {
+        CHECK(p.temperature_count == 0);
+        continue;
+      }
+      CHECK(p.temperature_count == e.count);
+      CHECK(p.temperature_sum_c == e.t_sum);
+      CHECK(p.min_temperature_c == e.t_min);
+      CHECK(p.max_temperature_c == e.t_max);
+      CHECK(p.min_temperature_line == e.t_min_line);
+      CHECK(p.max_temperature_line == e.t_max_line);
+    }
+  }
 }
