@@ -26,8 +26,9 @@ namespace {
 /// one std::from_chars gives (Clinger's fast path; leading zeros count as digits, so that w
 /// cannot overflow). Returns the end of the number, or null for anything else (the caller then
 /// asks std::from_chars).
-[[nodiscard]] const char* plain_decimal(const char* p, const char* const end,
-                                        double& value) noexcept {
+[[nodiscard, gnu::always_inline]] inline const char* plain_decimal(const char* p,
+                                                                   const char* const end,
+                                                                   double& value) noexcept {
   static constexpr std::array<double, 23> kPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                                  1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};

@@ -176,6 +176,9 @@ struct Header {
   /// column.
   std::vector<int> role;
   bool has_temperature = false;  ///< a temperature_c column
+  /// Per value (indexed as kRequired, then kTemp): its field (without a temperature_c column,
+  /// kTemp's is 0 and unused).
+  std::array<std::size_t, kValues> field{};
 };
 
 /// The most fields a row may have for the one-pass parse (csv::parse_plain_fields).
@@ -186,19 +189,14 @@ constexpr std::size_t kPlainFields = 12;
 /// which words the error).
 [[nodiscard]] bool plain_row_values(const std::array<double, kPlainFields>& all,
                                     const Header& header, std::array<double, kValues>& v) noexcept {
+  // x + 0.0 is x, but +0 for −0: equal keys must hash equally (temperature_c as parsed).
+  for (std::size_t r = 0; r < kRequired.size(); ++r) v[r] = all[header.field[r]] + 0.0;
+  bool plausible = v[kIncl] >= 0 && v[kIncl] <= 180;
   v[kTemp] = std::numeric_limits<double>::quiet_NaN();
-  bool plausible = true;
-  for (std::size_t i = 0; i < header.names.size(); ++i) {
-    if (header.role[i] < 0) continue;
-    const auto r = static_cast<std::size_t>(header.role[i]);
-    double x = all[i];
-    if (x == 0) x = 0;  // −0 → +0: equal keys must hash equally (temperature_c as parsed)
-    if (r == kTemp) {
-      x = all[i];
-      plausible = plausible && x >= csv::min_temperature_c && x <= csv::max_temperature_c;
-    }
-    if (r == kIncl) plausible = plausible && x >= 0 && x <= 180;
-    v[r] = x;
+  if (header.has_temperature) {
+    v[kTemp] = all[header.field[kTemp]];
+    plausible =
+        plausible && v[kTemp] >= csv::min_temperature_c && v[kTemp] <= csv::max_temperature_c;
   }
   return plausible;
 }
@@ -408,7 +406,10 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
       const auto col = map_header(fields, source, line_no);
       header.names.assign(fields.begin(), fields.end());
       header.role.assign(fields.size(), -1);
-      for (std::size_t r = 0; r < kRequired.size(); ++r) header.role[col[r]] = static_cast<int>(r);
+      for (std::size_t r = 0; r < kRequired.size(); ++r) {
+        header.role[col[r]] = static_cast<int>(r);
+        header.field[r] = col[r];
+      }
       for (std::size_t i = 0; i < fields.size(); ++i) {
         if (fields[i] != csv::temperature_column) continue;
         for (std::size_t j = 0; j < i; ++j) {
@@ -419,6 +420,7 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
           }
         }
         header.role[i] = static_cast<int>(kTemp);
+        header.field[kTemp] = i;
         header.has_temperature = data.has_temperature = true;
       }
       have_header = true;
@@ -494,14 +496,24 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
   // A run of rows at one (I, T) (PieceRows) as add_row() adds them one by one, when a row's
   // position depends on its (I, T) alone (not on the temperatures of the rows before it): one
   // look-up, the sums row by row. `line0`: the line of the piece's first line.
-  int last_k = -1;  // the position of the run before
-  PositionKey last_key{};
+  // The position of the run before, and per position the one whose run came after it last
+  // (−1: none yet): a file that sweeps the positions again in the same order needs no look-up.
+  int last_k = -1;
+  std::vector<int> followed_by;
+  const auto key_of = [&](int k) {
+    const TurntablePosition& p = data.positions[static_cast<std::size_t>(k)];
+    return PositionKey{p.inclination_deg, p.toolface_deg};
+  };
   const auto add_run = [&](const PieceRows& piece, const PieceRows::Run& run, long line0) {
     const PieceRows::Row* const rows = piece.rows.data();
     const auto count = static_cast<int>(run.end - run.begin);
     data.row_count += count;
     int k = last_k;
-    if (k < 0 || !(run.key == last_key)) {
+    if (k >= 0 && !(run.key == key_of(k))) {
+      k = followed_by[static_cast<std::size_t>(last_k)];
+      if (k < 0 || !(run.key == key_of(k))) k = -1;
+    }
+    if (k < 0) {
       const int next = static_cast<int>(data.positions.size());
       const auto [it, inserted] = index_of.try_emplace(run.key, next);
       k = it->second;
@@ -516,10 +528,11 @@ TurntableData read_turntable_csv(std::istream& in, const std::string& source,
         p.max_line.fill(p.first_line);
         data.positions.push_back(p);
         sums.push_back(rows[run.begin].reading);  // as add_row() starts a position's sum
+        followed_by.push_back(-1);
       }
-      last_key = run.key;
-      last_k = k;
     }
+    if (last_k >= 0) followed_by[static_cast<std::size_t>(last_k)] = k;
+    last_k = k;
     TurntablePosition& p = data.positions[static_cast<std::size_t>(k)];
     std::size_t i = run.begin;
     if (p.reading_count == 0) ++i;  // a new position: its sum starts with the first reading
