@@ -139,6 +139,23 @@ class LogHeader {
   long line_ = 0;
 };
 
+/// The most fields a row may have for the one-pass parse (csv::parse_plain_fields).
+constexpr std::size_t kPlainFields = 8;
+
+/// A row's ax, ay, az `v` and temperature `temperature_c` from its fields `all`, parsed in one
+/// pass; false when the temperature fails its range check (then the caller parses the row field
+/// by field, which words the error).
+[[nodiscard]] bool plain_row_values(const std::array<double, kPlainFields>& all,
+                                    const Layout& layout, std::array<double, 3>& v,
+                                    double& temperature_c) noexcept {
+  temperature_c = layout.temperature == std::string::npos ? std::numeric_limits<double>::quiet_NaN()
+                                                          : all[layout.temperature];
+  if (temperature_c < csv::min_temperature_c || temperature_c > csv::max_temperature_c)
+    return false;
+  for (std::size_t r = 0; r < 3; ++r) v[r] = all[layout.required[r]];
+  return true;
+}
+
 /// Parses one data line (a content line after the header): ax, ay, az into `v`, the --keep
 /// fields appended to `kept` (views into `line`). Throws InputError naming line `line_no`.
 void parse_row(std::string_view line, long line_no, const Layout& layout, const std::string& source,
@@ -146,17 +163,11 @@ void parse_row(std::string_view line, long line_no, const Layout& layout, const 
                std::vector<std::string_view>& kept, double& temperature_c) {
   const std::vector<std::string>& names = layout.names;
   // The usual row, numbers only and nothing kept: one pass (the general path below words errors).
-  if (std::array<double, 8> all;
+  if (std::array<double, kPlainFields> all;
       layout.keep.empty() && names.size() <= all.size() &&
-      csv::parse_plain_fields(line, std::span(all.data(), names.size()))) {
-    temperature_c = layout.temperature == std::string::npos
-                        ? std::numeric_limits<double>::quiet_NaN()
-                        : all[layout.temperature];
-    if (!(temperature_c < csv::min_temperature_c || temperature_c > csv::max_temperature_c)) {
-      for (std::size_t r = 0; r < 3; ++r) v[r] = all[layout.required[r]];
-      return;
-    }
-  }
+      csv::parse_plain_fields(line, std::span(all.data(), names.size())) &&
+      plain_row_values(all, layout, v, temperature_c))
+    return;
   split(line, fields);
   if (fields.size() != names.size()) {
     const std::string column = fields.size() < names.size() ? names[fields.size()] : "";
@@ -371,19 +382,31 @@ void run_piece(const Job<Scalar>& job, Workspace<Scalar>& w, std::string_view te
     w.z.clear();
     w.t.clear();
     w.kept.clear();
+    const char* const end = text.data() + text.size();
+    const bool one_pass = job.layout.keep.empty() && job.layout.names.size() <= kPlainFields;
+    std::array<double, kPlainFields> all{};
     while (!text.empty()) {
-      const std::string_view raw = csv::take_line(text);
       ++result.lines;
-      try {
-        const csv::Line line = csv::classify_line(raw, csv::worker_line_no, job.source);
-        if (line.kind != csv::Line::Kind::content) continue;
-        parse_row(line.text, csv::worker_line_no, job.layout, job.source, w.fields, v, w.kept,
-                  temperature_c);
-      } catch (...) {
-        result.bad_line = result.lines - 1;
-        result.bad_text = raw;
-        result.error = std::current_exception();
-        return;
+      // The usual row, numbers only and nothing kept: parsed straight from the piece.
+      const char* const next =
+          one_pass ? csv::parse_plain_line(text.data(), end,
+                                           std::span(all.data(), job.layout.names.size()))
+                   : nullptr;
+      if (next != nullptr && plain_row_values(all, job.layout, v, temperature_c)) {
+        text.remove_prefix(static_cast<std::size_t>(next - text.data()));
+      } else {
+        const std::string_view raw = csv::take_line(text);
+        try {
+          const csv::Line line = csv::classify_line(raw, csv::worker_line_no, job.source);
+          if (line.kind != csv::Line::Kind::content) continue;
+          parse_row(line.text, csv::worker_line_no, job.layout, job.source, w.fields, v, w.kept,
+                    temperature_c);
+        } catch (...) {
+          result.bad_line = result.lines - 1;
+          result.bad_text = raw;
+          result.error = std::current_exception();
+          return;
+        }
       }
       ++result.rows;
       if (job.correction == nullptr) {
