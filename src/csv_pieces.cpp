@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <condition_variable>
 #include <cstring>
+#include <functional>
 #include <istream>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -95,6 +98,73 @@ void cut_pieces(std::string_view text, std::size_t piece_bytes, std::size_t piec
   }
 }
 
+/// Threads kept for the whole read: each start() has every one call job(worker) once; wait()
+/// returns when all have. (Starting threads per chunk cost about 70 µs each on a busy 2-core
+/// VM: 2 × 170 chunks of a 173 MB turntable file.)
+class WorkerPool {
+ public:
+  WorkerPool(unsigned threads, std::function<void(unsigned)> job) : job_(std::move(job)) {
+    threads_.reserve(threads);
+    for (unsigned w = 0; w < threads; ++w) {
+      try {
+        threads_.emplace_back([this, w] { loop(w); });
+      } catch (...) {
+        break;  // fewer threads: the pieces left run on the others
+      }
+    }
+  }
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+  ~WorkerPool() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+  [[nodiscard]] std::size_t size() const noexcept { return threads_.size(); }
+
+  void start() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      running_ = threads_.size();
+      ++generation_;
+    }
+    wake_.notify_all();
+  }
+
+  void wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return running_ == 0; });
+  }
+
+ private:
+  void loop(unsigned worker) {
+    unsigned seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+      }
+      job_(worker);
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (--running_ == 0) done_.notify_one();
+    }
+  }
+
+  std::function<void(unsigned)> job_;
+  std::vector<std::thread> threads_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::size_t running_ = 0;
+  unsigned generation_ = 0;
+  bool stop_ = false;
+};
+
 }  // namespace
 
 bool read_pieces(std::istream& in, const PieceOptions& options, const PieceWork& work,
@@ -104,52 +174,47 @@ bool read_pieces(std::istream& in, const PieceOptions& options, const PieceWork&
   const unsigned threads = std::clamp(options.threads, 1u, balcal::max_batch_threads);
   ChunkSource source(in, piece_bytes * pieces_max);
   std::array<std::vector<std::string_view>, 2> pieces;
-  std::vector<std::thread> pool;
-  pool.reserve(threads);
   std::atomic<std::size_t> next{0};
+  const std::vector<std::string_view>* chunk = nullptr;  // the chunk being parsed
+  std::size_t base = 0;                                  // its first result slot
+  const auto run = [&](unsigned worker) {
+    for (std::size_t k = next.fetch_add(1); k < chunk->size(); k = next.fetch_add(1))
+      work(worker, base + k, (*chunk)[k]);
+  };
   int current = 0;
   std::size_t whole = source.fill(current);
+  if (source.at_end()) {
+    // The whole stream in one chunk: parsed with the calling thread's help.
+    cut_pieces(source.bytes(current, whole), piece_bytes, pieces_max, pieces[current]);
+    chunk = &pieces[current];
+    std::vector<std::thread> helpers;
+    for (unsigned w = 1; w < std::min<std::size_t>(threads, chunk->size()); ++w) {
+      try {
+        helpers.emplace_back(run, w);
+      } catch (...) {
+        break;  // fewer threads: the pieces left run on the others
+      }
+    }
+    run(0);
+    for (std::thread& t : helpers) t.join();
+    if (!chunk->empty()) commit(0, chunk->size());
+    return !source.failed();
+  }
+  // The calling thread writes the previous chunk's results and reads the next chunk while
+  // `threads` threads parse this one.
+  WorkerPool pool(threads, run);
   bool pending = false;  // the other buffer's pieces are parsed, not yet committed
   for (;;) {
     cut_pieces(source.bytes(current, whole), piece_bytes, pieces_max, pieces[current]);
-    const std::vector<std::string_view>& chunk = pieces[current];
-    const std::size_t base = static_cast<std::size_t>(current) * pieces_max;
+    chunk = &pieces[current];
+    base = static_cast<std::size_t>(current) * pieces_max;
     const bool last = source.at_end();
     next = 0;
-    const auto run = [&, base](unsigned worker) {
-      for (std::size_t k = next.fetch_add(1); k < chunk.size(); k = next.fetch_add(1))
-        work(worker, base + k, chunk[k]);
-    };
-    if (!pending && last) {  // the whole stream in one chunk: no thread needed for one piece
-      if (chunk.size() > 1) {
-        for (unsigned w = 1; w < std::min<std::size_t>(threads, chunk.size()); ++w) {
-          try {
-            pool.emplace_back(run, w);
-          } catch (...) {
-            break;  // fewer threads: the pieces left run on the others
-          }
-        }
-      }
+    if (pool.size() == 0) {
       run(0);
-      for (std::thread& t : pool) t.join();
-      if (!chunk.empty()) commit(base, chunk.size());
-      break;
+    } else {
+      pool.start();
     }
-    // The calling thread writes the previous chunk's results and reads the next chunk while
-    // `threads` threads parse this one.
-    pool.clear();
-    for (unsigned w = 0; w < std::min<std::size_t>(threads, chunk.size()); ++w) {
-      try {
-        pool.emplace_back(run, w);
-      } catch (...) {
-        break;
-      }
-    }
-    if (pool.empty()) run(0);
-    const auto join = [&pool] {
-      for (std::thread& t : pool)
-        if (t.joinable()) t.join();
-    };
     try {
       const int previous = 1 - current;
       if (pending) commit(static_cast<std::size_t>(previous) * pieces_max, pieces[previous].size());
@@ -159,12 +224,12 @@ bool read_pieces(std::istream& in, const PieceOptions& options, const PieceWork&
         whole = source.fill(1 - current);
       }
     } catch (...) {
-      join();
+      pool.wait();
       throw;
     }
-    join();
+    pool.wait();
     if (last) {
-      if (!chunk.empty()) commit(base, chunk.size());
+      if (!chunk->empty()) commit(base, chunk->size());
       break;
     }
     pending = true;

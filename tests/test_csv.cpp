@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "csv_fields.hpp"
+#include "csv_pieces.hpp"
 #include "input_error.hpp"
 #include "turntable_csv.hpp"
 
@@ -704,6 +705,54 @@ TEST_CASE("csv: positions, sums, extremes and kept readings as the rows give the
       CHECK(p.max_temperature_c == e.t_max);
       CHECK(p.min_temperature_line == e.t_min_line);
       CHECK(p.max_temperature_line == e.t_max_line);
+    }
+  }
+}
+
+TEST_CASE("csv: read_pieces hands every line to one piece and commits the pieces in file order") {
+  // Many small chunks (the threads kept over the whole read), one chunk, and an empty stream,
+  // on 1 to 4 threads: the committed pieces, joined in commit order, are the stream's bytes, and
+  // every piece is whole lines.
+  std::string text;
+  for (int i = 0; i < 5000; ++i)
+    text += fmt::format("{},{}\n", i, std::string(static_cast<std::size_t>(i % 37), 'x'));
+  for (const std::size_t size : {text.size(), std::size_t{300}, std::size_t{0}}) {
+    const std::string input = text.substr(0, size);
+    for (unsigned threads = 1; threads <= 4; ++threads) {
+      balcal::app::csv::PieceOptions options;
+      options.threads = threads;
+      options.piece_bytes = 64;
+      options.pieces_per_chunk = 5;
+      std::vector<std::string> slots(2 * options.pieces_per_chunk);
+      std::vector<int> used(slots.size(), 0);
+      std::string joined;
+      std::size_t commits = 0;
+      std::istringstream in(input);
+      const bool ok = balcal::app::csv::read_pieces(
+          in, options,
+          [&](unsigned worker, std::size_t slot, std::string_view piece) {
+            // Checked on the calling thread, at the commit (Catch's macros are not thread-safe).
+            slots[slot] = std::string(piece) + (worker < threads ? "" : "!");
+            ++used[slot];
+          },
+          [&](std::size_t first, std::size_t count) {
+            ++commits;
+            for (std::size_t k = first; k < first + count; ++k) {
+              REQUIRE(used[k] == 1);
+              used[k] = 0;
+              REQUIRE(!slots[k].empty());
+              CHECK(slots[k].find('!') == std::string::npos);  // a worker index out of range
+              joined += slots[k];
+              // Whole lines; only the stream's last line may lack its '\n'.
+              if (joined.size() < input.size()) CHECK(slots[k].back() == '\n');
+            }
+          });
+      INFO("bytes " << size << ", threads " << threads);
+      CHECK(ok);
+      CHECK(joined == input);
+      CHECK(commits >= (size == text.size() ? 100u
+                        : input.empty()     ? 0u
+                                            : 1u));  // chunks of ~320 bytes
     }
   }
 }
