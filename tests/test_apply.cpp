@@ -2,10 +2,12 @@
 // toolfaces, bad input without partial output, and a 2·10⁵-row log (docs/apply.md).
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -472,3 +474,38 @@ TEST_CASE("apply CLI: a method that cannot calibrate, bad options", "[apply]") {
 }
 
 #endif
+
+TEST_CASE("apply: rows parsed in one pass and field by field give the same bytes", "[apply]") {
+  // The same readings written as plain decimals (the one-pass parse straight from the piece,
+  // csv::parse_plain_line) and with a space or an exponent (split and parsed field by field),
+  // with CR LF and LF line ends, comments and blank lines between, the last line without its
+  // line end: the output is byte for byte the same.
+  const auto dir = temp_dir("apply_paths");
+  const balcal::Correction<double> c = sample_correction(balcal::app::Method::ABC, 0.612);
+  std::mt19937_64 rng(3);
+  std::string plain = "ax,ay,az\n";
+  std::string general = plain;
+  for (int i = 0; i < 30000; ++i) {
+    std::array<double, 3> m{};
+    for (double& x : m)
+      x = std::uniform_real_distribution<double>(-5, 5)(rng) * (rng() % 50 == 0 ? 0.0 : 1.0);
+    const std::string end = i + 1 == 30000 ? "" : rng() % 3 == 0 ? "\r\n" : "\n";
+    plain += fmt::format("{:.6f},{:.6f},{:.6f}{}", m[0], m[1], m[2], end);
+    general += fmt::format(" {:.6f},{:.6f}e0,{:.6f}{}", m[0], m[1], m[2], end);
+    if (rng() % 1000 == 0) {
+      plain += "# note\n\n";
+      general += "# note\n\n";
+    }
+  }
+  write_file(dir / "plain.csv", plain);
+  write_file(dir / "general.csv", general);
+  for (const unsigned threads : {1u, 2u}) {
+    balcal::app::ApplyOptions options;
+    options.threads = threads;
+    const std::string a = run_apply_lib((dir / "plain.csv").string(), c, options);
+    const std::string b = run_apply_lib((dir / "general.csv").string(), c, options);
+    CHECK(count_lines(a) == 30001);
+    CHECK(a == b);
+  }
+  std::filesystem::remove_all(dir);
+}
