@@ -41,14 +41,28 @@ void put_pair(char* out, std::uint64_t v) noexcept {
   std::memcpy(out, &kDigitPairs[static_cast<std::size_t>(2 * v)], 2);
 }
 
-/// The 8 digits of v < 10⁸, zero-padded, at [out, out + 8): four independent pairs.
+/// The 8 digits of v < 10⁸, zero-padded, as ASCII in one word, the first digit in the lowest
+/// byte: computed side by side (two halves of 4 digits, then pairs, then single digits).
+[[nodiscard]] std::uint64_t ascii_8_digits(std::uint64_t v) noexcept {
+  const std::uint64_t halves = v / 10000 | (v % 10000) << 32;
+  const std::uint64_t high2 = (halves * 10486 >> 20) & 0x0000007F0000007FULL;  // /100 each half
+  const std::uint64_t pairs = (halves - 100 * high2) << 16 | high2;
+  const std::uint64_t tens = (pairs * 103 >> 10) & 0x000F000F000F000FULL;  // /10 in each pair
+  return (tens | (pairs - 10 * tens) << 8) + 0x3030303030303030ULL;
+}
+
+/// The 8 digits of v < 10⁸, zero-padded, at [out, out + 8).
 void put_8_digits(char* out, std::uint64_t v) noexcept {
-  const std::uint64_t high = v / 10000;
-  const std::uint64_t low = v % 10000;
-  put_pair(out, high / 100);
-  put_pair(out + 2, high % 100);
-  put_pair(out + 4, low / 100);
-  put_pair(out + 6, low % 100);
+  const std::uint64_t text = ascii_8_digits(v);
+  std::memcpy(out, &text, 8);
+}
+
+/// The m ≤ 8 digits of x < 10^m, zero-padded, at [out, out + m); writes 8 bytes. Returns them
+/// as ASCII, the first in the lowest byte.
+std::uint64_t put_head(char* out, std::uint64_t x, int m) noexcept {
+  const std::uint64_t text = ascii_8_digits(x) >> (8 * (8 - m));
+  std::memcpy(out, &text, 8);
+  return text;
 }
 
 /// The m ≤ 8 digits of x < 10^m, zero-padded, at [out, out + m).
@@ -61,21 +75,26 @@ void put_short(char* out, std::uint64_t x, int m) noexcept {
   if (m == 1) end[-1] = static_cast<char>('0' + x);
 }
 
-/// The n digits of v (n = digit_count(v)) at [out, out + n), written where they belong: a
-/// digit read back soon after from a wider store would stall on store forwarding.
-void put_digits(char* out, std::uint64_t v, int n) noexcept {
+/// The n digits of v (n = digit_count(v)) at [out, out + n), 8 at a time, written where they
+/// belong; writes up to 8 bytes more (scratch, at most max_shortest_chars in all). Returns the
+/// first min(n, 8) digits as ASCII, the first in the lowest byte.
+std::uint64_t put_digits(char* out, std::uint64_t v, int n) noexcept {
+  if (n <= 8) return put_head(out, v, n);
+  int m = n - 8;  // digits before the last 8
+  std::uint64_t first = 0;
   if (n > 16) {
-    put_short(out, v / 10000000000000000u, n - 16);
+    m = n - 16;
+    first = put_head(out, v / 10000000000000000u, m);
     v %= 10000000000000000u;
-    out += n - 16;
-    n = 16;
+    const std::uint64_t next = ascii_8_digits(v / 100000000);
+    std::memcpy(out + m, &next, 8);
+    put_8_digits(out + m + 8, v % 100000000);
+    return first | next << (8 * m);
   }
-  if (n > 8) {
-    put_short(out, v / 100000000, n - 8);
-    put_8_digits(out + (n - 8), v % 100000000);
-    return;
-  }
-  put_short(out, v, n);
+  first = put_head(out, v / 100000000, m);
+  const std::uint64_t last = ascii_8_digits(v % 100000000);
+  std::memcpy(out + m, &last, 8);
+  return m == 8 ? first : first | last << (8 * m);
 }
 
 template <class Scalar>
@@ -95,8 +114,7 @@ char* write_shortest_of(char* out, Scalar value) {
   const int exponent = decimal.exponent;  // value = significand · 10^exponent
   const int leading = exponent + n - 1;   // decimal exponent of the leading digit
   if (leading < -4 || leading >= 16) {    // d.ddde±XX
-    put_digits(out + 1, significand, n);
-    out[0] = out[1];
+    out[0] = static_cast<char>(put_digits(out + 1, significand, n));
     if (n > 1) out[1] = '.';
     out += n > 1 ? n + 1 : 1;
     *out++ = 'e';
@@ -113,8 +131,12 @@ char* write_shortest_of(char* out, Scalar value) {
   }
   const int integral = n + exponent;
   if (integral > 0) {  // 1234e-2 -> 12.34: the digits one place on, the integral ones moved back
-    put_digits(out + 1, significand, n);
-    for (int i = 0; i < integral; ++i) out[i] = out[i + 1];
+    std::uint64_t first = put_digits(out + 1, significand, n);
+    if (integral <= 8) {  // from the register: bytes read back from a wider store would wait
+      for (int i = 0; i < integral; ++i, first >>= 8) out[i] = static_cast<char>(first);
+    } else {
+      for (int i = 0; i < integral; ++i) out[i] = out[i + 1];
+    }
     out[integral] = '.';
     return out + n + 1;
   }
