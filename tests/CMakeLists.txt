@@ -3,6 +3,14 @@ find_package(Catch2 2.13 REQUIRED)
 # One Catch2 executable per test source; each registered with ctest under its own name.
 add_library(balcal_catch_main STATIC catch_main.cpp)
 target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
+# The runner (Catch2's main, reporters, assertion handling) is not what the tests check: outside
+# a sanitizer build it is compiled without optimisation, in half the time (Release: 38 s of
+# compile CPU at -O3, 18 s at -O0). The noexcept runner below as well.
+set(balcal_catch_main_options "")
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  set(balcal_catch_main_options -O0)
+endif()
+target_compile_options(balcal_catch_main PRIVATE ${balcal_catch_main_options})
 
 # The headers every test parses (Catch2, the core with Eigen, fmt, the standard library: about
 # 5 s of each test object's compile time, most of it for the light tests) precompiled once and
@@ -147,7 +155,8 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
   add_library(balcal_catch_main_noexcept STATIC catch_main.cpp)
   target_link_libraries(balcal_catch_main_noexcept PUBLIC Catch2::Catch2)
   target_compile_definitions(balcal_catch_main_noexcept PUBLIC CATCH_CONFIG_DISABLE_EXCEPTIONS)
-  target_compile_options(balcal_catch_main_noexcept PUBLIC -fno-exceptions)
+  target_compile_options(balcal_catch_main_noexcept PUBLIC -fno-exceptions
+    PRIVATE ${balcal_catch_main_options})
   # The core's extern templates, compiled without exceptions too (see the top CMakeLists.txt).
   add_library(balcal_core_instances_noexcept STATIC ${PROJECT_SOURCE_DIR}/src/instances/core_instances.cpp)
   target_link_libraries(balcal_core_instances_noexcept PUBLIC balcal::balcal PRIVATE balcal_warnings)
