@@ -144,6 +144,15 @@ add_test(NAME format_check
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.cmake)
 set_tests_properties(format_check PROPERTIES SKIP_REGULAR_EXPRESSION "format check skipped")
 
+# The longest tests start first (ctest runs in decreasing COST before it has timings of its own,
+# as in a fresh clone), so that none of them holds up the end of a parallel run: under ASan
+# test_error_model takes about 200 s, test_batch 130 s, install_consumer 80 s.
+foreach(t IN ITEMS test_error_model test_batch install_consumer)
+  if(TEST ${t})
+    set_tests_properties(${t} PROPERTIES COST 100)
+  endif()
+endforeach()
+
 # The core without exceptions: the core tests again, each its own executable, compiled with
 # -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS and linking only the core.
 # noexcept/test_core_noexcept.cpp also switches Eigen's heap off around every core call, in float
