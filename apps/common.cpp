@@ -175,23 +175,24 @@ std::vector<app::TemperatureGroup> read_temperature_groups(const DataOptions& op
                                                            const std::string& label) {
   const std::vector<std::string> files =
       options.files.empty() ? std::vector<std::string>{sample_data_path()} : options.files;
-  // Standard input can be read once only: its text is kept, to be read again without the split.
+  // Standard input can be read once only (InputFile refuses a second '-'): its text is kept, to
+  // be read again without the split.
   std::optional<std::string> stdin_text;
+  const auto read_stdin = [&]() {
+    app::InputFile in("-");
+    std::ostringstream text;
+    text << in.stream().rdbuf();
+    if (in.stream().bad()) throw std::runtime_error("stdin: read error");
+    stdin_text = text.str();
+  };
   const auto read = [&](const std::string& f, std::optional<double> split_temperature_c) {
     if (f != "-") return app::read_turntable_csv_file(f, split_temperature_c);
-    if (!stdin_text) {
-      app::InputFile in(f);
-      std::ostringstream text;
-      text << in.stream().rdbuf();
-      if (in.stream().bad()) throw std::runtime_error("stdin: read error");
-      stdin_text = text.str();
-    }
     std::istringstream text(*stdin_text);
     return app::read_turntable_csv(text, "stdin", split_temperature_c);
   };
   std::vector<app::TurntableData> parts;
   for (const std::string& f : files) {
-    if (f == "-" && stdin_text) app::InputFile again(f);  // '-' twice: refused as anywhere
+    if (f == "-") read_stdin();
     parts.push_back(read(f, tolerance_c));
   }
   std::vector<app::TemperatureGroup> groups = app::group_by_temperature(parts, tolerance_c);
