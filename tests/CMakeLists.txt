@@ -3,12 +3,13 @@ find_package(Catch2 2.13 REQUIRED)
 # One Catch2 executable per test source; each registered with ctest under its own name.
 add_library(balcal_catch_main STATIC catch_main.cpp)
 target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
-# The runner (Catch2's main, reporters, assertion handling) is not what the tests check: outside
-# a sanitizer build it is compiled without optimisation, in half the time (Release: 38 s of
-# compile CPU at -O3, 18 s at -O0). The noexcept runner below as well.
-set(balcal_catch_main_options "")
-if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
-  set(balcal_catch_main_options -O0)
+# The runner (Catch2's main, reporters, assertion handling) is not what the tests check: it is
+# compiled without optimisation, and in a sanitizer build without instrumentation (Release: 38 s
+# of compile CPU at -O3, 18 s at -O0; ASan + UBSan at -Og: XXX s). The noexcept runner below as
+# well.
+set(balcal_catch_main_options -O0)
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  list(APPEND balcal_catch_main_options -fno-sanitize=all)
 endif()
 target_compile_options(balcal_catch_main PRIVATE ${balcal_catch_main_options})
 
@@ -51,7 +52,21 @@ function(balcal_add_test name)
       target_precompile_headers(${name} REUSE_FROM balcal_test_pch)
     endif()
   endif()
-  add_test(NAME ${name} COMMAND ${name})
+  # Test cases tagged [heavy] (large Monte Carlo runs, dense sweeps: numbers, not memory
+  # handling) are left out under the sanitizers, where they take minutes; the test joins the
+  # Release half of scripts/test instead, which runs it whole.
+  set(filter "")
+  list(GET ARG_SOURCES 0 src)
+  file(READ ${src} text)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+  if(text MATCHES "\\[heavy\\]")
+    if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+      set(filter "~[heavy]")
+    else()
+      set(balcal_heavy_tests ${balcal_heavy_tests} ${name} PARENT_SCOPE)
+    endif()
+  endif()
+  add_test(NAME ${name} COMMAND ${name} ${filter})
 endfunction()
 
 # Every tests/test_*.cpp is one test executable; all link the app library when it exists, so a
@@ -69,7 +84,8 @@ endforeach()
 # In the Release half of scripts/test as well: operator new is counted only without ASan, the
 # 10⁶-row file's memory bound is the Release one, the golden outputs are checked on the
 # Release app users run, and the session kernels' bits against the optimised scalar code.
-foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_session_kernels)
+foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_session_kernels
+        ${balcal_heavy_tests})
   if(TARGET ${t})
     balcal_release_check(${t} ${t})
   endif()
@@ -120,23 +136,36 @@ if(TARGET balcal_cli AND BALCAL_QEMU_X86_64 AND balcal_isa_kernels
   balcal_release_check(cpu_emulation balcal_cli)
 endif()
 
-# The installed package works for a consumer project (find_package(balcal 0.1)).
-add_test(NAME install_consumer
-         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+# The installed package and the README's example are checked in the Release half of scripts/test
+# only: what they check (packaging, that the example compiles and runs) is the same under the
+# sanitizers, which would only make them slower.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  # The installed package works for a consumer project (find_package(balcal 0.1)).
+  add_test(NAME install_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+  # cmake --install installs the app as well.
+  if(TARGET balcal_cli)
+    balcal_release_check(install_consumer balcal_cli)
+  else()
+    set_tests_properties(install_consumer PROPERTIES LABELS release)
+  endif()
 
-# The README's C++ example compiles and runs: its first ```cpp block is extracted at configure time.
-file(READ ${PROJECT_SOURCE_DIR}/README.md balcal_readme)
-string(REGEX MATCH "```cpp\n([^`]*)```" balcal_readme_block "${balcal_readme}")
-if(NOT CMAKE_MATCH_1)
-  message(FATAL_ERROR "README.md has no ```cpp example block")
+  # The README's C++ example compiles and runs: its first ```cpp block, extracted at configure
+  # time.
+  file(READ ${PROJECT_SOURCE_DIR}/README.md balcal_readme)
+  string(REGEX MATCH "```cpp\n([^`]*)```" balcal_readme_block "${balcal_readme}")
+  if(NOT CMAKE_MATCH_1)
+    message(FATAL_ERROR "README.md has no ```cpp example block")
+  endif()
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp "${CMAKE_MATCH_1}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+  add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
+  target_link_libraries(readme_example PRIVATE balcal::balcal balcal_warnings)
+  add_test(NAME readme_example COMMAND readme_example)
+  balcal_release_check(readme_example readme_example)
 endif()
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp "${CMAKE_MATCH_1}")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
-add_executable(readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
-target_link_libraries(readme_example PRIVATE balcal::balcal balcal_warnings)
-add_test(NAME readme_example COMMAND readme_example)
 
 # The format check: every tracked C++ source formatted as .clang-format says (clang-format 14;
 # skipped with a message where it is missing). scripts/format fixes drift.
@@ -145,9 +174,9 @@ add_test(NAME format_check
 set_tests_properties(format_check PROPERTIES SKIP_REGULAR_EXPRESSION "format check skipped")
 
 # The longest tests start first (ctest runs in decreasing COST before it has timings of its own,
-# as in a fresh clone), so that none of them holds up the end of a parallel run: under ASan
-# test_error_model takes about 200 s, test_batch 130 s, install_consumer 80 s.
-foreach(t IN ITEMS test_error_model test_batch install_consumer)
+# as in a fresh clone), so that none of them holds up the end of a parallel run: test_batch
+# under ASan, install_consumer (a whole consumer build) in Release.
+foreach(t IN ITEMS test_batch install_consumer)
   if(TEST ${t})
     set_tests_properties(${t} PROPERTIES COST 100)
   endif()

@@ -546,7 +546,7 @@ TEST_CASE("batch: Eigen N×3 columns", "[batch]") {
   CHECK(out2.tf == out.tf);
 }
 
-TEST_CASE("batch: atan2 polynomial error over a dense sweep", "[batch]") {
+TEST_CASE("batch: atan2 polynomial error over a dense sweep", "[batch][heavy]") {
   // atan on [0, 1] against long double, 2·10⁶ points plus the ends; atan2 over a dense ring of
   // directions against std::atan2 (correctly rounded to within an ulp in glibc).
   const auto sweep = [](auto tag, double& max_rel01, double& max_abs2) {
@@ -586,7 +586,7 @@ TEST_CASE("batch: atan2 polynomial error over a dense sweep", "[batch]") {
   CHECK(abs_f < 4 * std::numeric_limits<float>::epsilon() * std::numbers::pi);
 }
 
-TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch]") {
+TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch][heavy]") {
   // Toolface over a ring of 2·10⁶ directions (gz = 0.3) and inclination over 10⁶ tilts from 0 to
   // 180°, against long double atan2 of the same (rounded) vector, degrees.
   const auto sweep = [](auto tag, double& max_t, double& max_i) {

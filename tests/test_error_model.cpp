@@ -423,7 +423,7 @@ void check_monte_carlo(const Design<double>& d, const AffineSensorModel<double>&
 }  // namespace
 
 TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations",
-          "[error_model][monte_carlo]") {
+          "[error_model][monte_carlo][heavy]") {
   // Noise of a few µg (volts at 5 V/g): small enough against σ_min(S_g) (≈ 3e-3 V for an EABC
   // quadrant at 0.612°) that the second-order term is far below the 0.67% the test resolves.
   // Correlated axes, different for calibration and evaluation readings.
@@ -455,7 +455,7 @@ TEST_CASE("sigma_I and sigma_T agree with a Monte Carlo of 1e5 calibrations",
 }
 
 TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps",
-          "[error_model][monte_carlo]") {
+          "[error_model][monte_carlo][heavy]") {
   // One run = one calibration and one 73-point sweep 0°..360°; the prediction is E[s²] of the
   // sample variance over the sweep and the σ of the sweep mean. Both protocols: new evaluation
   // readings, and the paper's (calibration positions taken from the evaluated sweep).
