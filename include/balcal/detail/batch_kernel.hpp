@@ -708,9 +708,10 @@ struct Outs {
 
 /// Solves n ≤ width samples from x, y, z (each readable for `width` values) into the outputs
 /// (each writable for n values, or null). Lanes the fast path does not cover are redone by
-/// solve_one(). kOut ≥ 0: the outputs written (Outs bits; the others are null) and kStream the
-/// streamed ones (bit 0 I, bit 1 T), known at compile time; Outs::runtime: from the pointers and
-/// `stream`.
+/// solve_one() (fix_lanes(): one less in counts.ok, their status counted); the caller adds the n
+/// samples to counts.ok. kOut ≥ 0: the outputs written (Outs bits; the others are null) and kStream
+/// the streamed ones (bit 0 I, bit 1 T), known at compile time; Outs::runtime: from the pointers
+/// and `stream`.
 template <class S, Mode mode, int kOut = Outs::runtime, int kStream = Outs::runtime>
 BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::array<Vec<S>, 9>& cv,
                                              const std::array<Vec<S>, 9>* gv, const S* x,
@@ -886,7 +887,6 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
       if (st != nullptr) st[j] = AttitudeStatus::ok;
     }
   }
-  counts.ok += n;
   if (all_of<S>(regular)) [[likely]]
     return;
   std::array<bool, W> lanes;
@@ -934,6 +934,7 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
     solve_vector<S, mode>(p, cv, gv.data(), bx.data(), by.data(), bz.data(),
                           inc ? inc + i : nullptr, tf ? tf + i : nullptr, st ? st + i : nullptr, k,
                           false, 0u, counts);
+    counts.ok += k;
   };
   std::size_t i = 0;
   unsigned stream = 0;
@@ -956,12 +957,30 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
   // The full vectors. The loop is compiled separately for the usual outputs (I and T, with or
   // without the statuses, all streamed or none): testing the pointers and the stream flags per
   // vector cost up to 14 % with AVX2. Other combinations take the run-time tests.
-  const auto full_vectors = [&](std::size_t i, auto out_tag, auto stream_tag) {
+  // The loop reads only its own locals: through the closure's references the compiler reloaded
+  // every pointer, flag and count on each vector (fix_lanes(), an opaque call, might change them),
+  // about 30 scalar instructions per vector. The counts of a vector's ok samples are added after
+  // the loop (fix_lanes() subtracts those it redoes).
+  const auto full_vectors = [&](const std::size_t i0, auto out_tag, auto stream_tag) {
     constexpr int kOut = decltype(out_tag)::value;
     constexpr int kStream = decltype(stream_tag)::value;
-    for (; i + W <= n; i += W) {
+    const Params<S>& pl = p;
+    const std::array<Vec<S>, 9>& cl = cv;
+    const std::array<Vec<S>, 9>* const gl = gv.data();
+    const S* const xl = x;
+    const S* const yl = y;
+    const S* const zl = z;
+    S* const il = inc;
+    S* const tl = tf;
+    AttitudeStatus* const sl = st;
+    const std::size_t nl = n;
+    const unsigned streaml = stream;
+    BatchCounts& cnt = counts;
+    [[maybe_unused]] const bool ahead_wanted = prefetch && n > BALCAL_BATCH_PREFETCH;
+    std::size_t i = i0;
+    for (; i + W <= nl; i += W) {
 #if BALCAL_BATCH_PREFETCH > 0 && (defined(__GNUC__) || defined(__clang__))
-      if (prefetch && n > BALCAL_BATCH_PREFETCH) {  // a small batch: nothing ahead to fetch
+      if (ahead_wanted) {  // a small batch: nothing ahead to fetch
         // Inputs a few kilobytes ahead: the loop is busy enough that the hardware prefetcher alone
         // falls behind on large batches (measured: computing and loading then hardly overlap).
         // Past the end a prefetch is harmless (a hint, no fault); the address is computed as an
@@ -970,21 +989,21 @@ inline BatchCounts solve_soa(const Params<S>& p, const S* x, const S* y, const S
           return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
                                                BALCAL_BATCH_PREFETCH * sizeof(S));
         };
-        __builtin_prefetch(ahead(x + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
-        __builtin_prefetch(ahead(y + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
-        __builtin_prefetch(ahead(z + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
+        __builtin_prefetch(ahead(xl + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
+        __builtin_prefetch(ahead(yl + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
+        __builtin_prefetch(ahead(zl + i), 0, BALCAL_BATCH_PREFETCH_LOCALITY);
       }
 #endif
       if constexpr (kOut == Outs::runtime) {
-        solve_vector<S, mode>(p, cv, gv.data(), x + i, y + i, z + i, inc ? inc + i : nullptr,
-                              tf ? tf + i : nullptr, st ? st + i : nullptr, W, true, stream,
-                              counts);
+        solve_vector<S, mode>(pl, cl, gl, xl + i, yl + i, zl + i, il ? il + i : nullptr,
+                              tl ? tl + i : nullptr, sl ? sl + i : nullptr, W, true, streaml, cnt);
       } else {
-        solve_vector<S, mode, kOut, kStream>(p, cv, gv.data(), x + i, y + i, z + i, inc + i, tf + i,
-                                             (kOut & Outs::st) ? st + i : nullptr, W, true, stream,
-                                             counts);
+        solve_vector<S, mode, kOut, kStream>(pl, cl, gl, xl + i, yl + i, zl + i, il + i, tl + i,
+                                             (kOut & Outs::st) ? sl + i : nullptr, W, true, streaml,
+                                             cnt);
       }
     }
+    cnt.ok += i - i0;
     return i;
   };
   using IT = std::integral_constant<int, Outs::inc | Outs::tf>;
