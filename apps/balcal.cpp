@@ -13,9 +13,9 @@
 
 #include "balcal/version.hpp"
 #include "commands.hpp"
-#include "csv_fields.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
+#include "io/csv_fields.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
 
 namespace {
 

@@ -15,13 +15,13 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include "apply.hpp"
 #include "balcal/batch.hpp"
+#include "calibration/apply.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "csv_fields.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
+#include "io/csv_fields.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
 
 namespace balcal::cli {
 

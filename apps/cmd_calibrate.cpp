@@ -7,15 +7,15 @@
 
 #include <fmt/format.h>
 
-#include "calibration_export.hpp"
-#include "calibration_file.hpp"
+#include "calibration/calibration_export.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/firmware_export.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "firmware_export.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
-#include "report.hpp"
-#include "temperature_groups.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "io/temperature_groups.hpp"
+#include "report/report.hpp"
 
 namespace balcal::cli {
 

@@ -13,10 +13,10 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "design_plot.hpp"
-#include "design_report.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "report/design_plot.hpp"
+#include "report/design_report.hpp"
 
 namespace balcal::cli {
 

@@ -9,9 +9,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
-#include "simulate.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "sim/simulate.hpp"
 
 namespace balcal::cli {
 

@@ -3,15 +3,15 @@
 #include <iostream>
 #include <sstream>
 
-#include "calibration_file.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/stored_evaluation.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "csv_fields.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
-#include "plot_svg.hpp"
-#include "report.hpp"
-#include "stored_evaluation.hpp"
+#include "io/csv_fields.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "report/plot_svg.hpp"
+#include "report/report.hpp"
 
 namespace balcal::cli {
 

@@ -12,11 +12,11 @@
 #include <fmt/format.h>
 
 #include "balcal/temperature_table.hpp"
-#include "csv_fields.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
-#include "report.hpp"
-#include "turntable_csv.hpp"
+#include "io/csv_fields.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "io/turntable_csv.hpp"
+#include "report/report.hpp"
 
 namespace balcal::cli {
 

@@ -9,12 +9,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include "batch_solver.hpp"
-#include "calibration_export.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "temperature_groups.hpp"
+#include "calibration/calibration_export.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/temperature_groups.hpp"
+#include "isa/batch_solver.hpp"
+#include "study/evaluate.hpp"
 
 namespace balcal::cli {
 

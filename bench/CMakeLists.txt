@@ -32,7 +32,7 @@ target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
 balcal_add_benchmark(bench_calibrate)
 balcal_add_benchmark(bench_stats)
 if(TARGET balcal_app)
-  # The Monte Carlo engine is app code (src/monte_carlo.hpp).
+  # The Monte Carlo engine is app code (src/study/monte_carlo.hpp).
   find_package(fmt REQUIRED)
   balcal_add_benchmark(bench_montecarlo)
   target_link_libraries(bench_montecarlo PRIVATE balcal_app fmt::fmt)

@@ -1,4 +1,4 @@
-// bench_montecarlo: trials per second of the Monte Carlo engine (src/monte_carlo.hpp), i.e.
+// bench_montecarlo: trials per second of the Monte Carlo engine (src/study/monte_carlo.hpp), i.e.
 // simulate → calibrate → evaluate of one turntable session per trial, and the three stages
 // separately so that the profile split shows in the output itself, with the floor of the first:
 // the normal deviates a session draws, and the simulate stage with the libm trigonometry.
@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "monte_carlo.hpp"
+#include "study/monte_carlo.hpp"
 
 namespace {
 

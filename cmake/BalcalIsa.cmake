@@ -66,7 +66,7 @@ endif()
 #                [CPUINFO flags...] [OWN_SYMBOLS regex] [FLAGS options...])
 #   DEFAULT      the set the project's own flags compile (the plain test_batch tests it)
 #   NO_SIMD      the scalar fallback: no SIMD session-kernel unit; its session kernels are the
-#                scalar code's (simulate_means_scalar_set, src/session_kernels.hpp)
+#                scalar code's (simulate_means_scalar_set, src/sim/session_kernels.hpp)
 #   CPUINFO      /proc/cpuinfo flags this set needs: such a set is "wider" (not every CPU runs
 #                it; its units get balcal_isa_wider_options), its test_batch_<name> is built
 #                only on a host that has them
@@ -134,7 +134,7 @@ endfunction()
 # Generates ${CMAKE_CURRENT_BINARY_DIR}/<PREFIX>_<isa>.cpp for every set (SIMD_ONLY: not the
 # NO_SIMD one) from TEMPLATE, where @BALCAL_ISA@ is the set's name, @BALCAL_ISA_KERNELS@ what
 # balcal::batch_isa() must give there (empty: unchecked) and @BALCAL_ISA_SESSION@ the suffix
-# of its session kernels (src/session_kernels.hpp); sets the set's options plus OPTIONS on each
+# of its session kernels (src/sim/session_kernels.hpp); sets the set's options plus OPTIONS on each
 # and appends the files to <out>, widest first.
 function(balcal_isa_units out)
   cmake_parse_arguments(ARG "SIMD_ONLY" "TEMPLATE;PREFIX" "OPTIONS" ${ARGN})

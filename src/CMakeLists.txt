@@ -1,15 +1,21 @@
-# Non-template code the app needs: CSV, data sets, evaluation, reports, plots, simulator.
-file(GLOB balcal_app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Non-template code the app needs, in rooms (src/README.md): io, sim, study, report, calibration;
+# isa below.
+set(balcal_app_rooms io sim study report calibration)
+set(balcal_app_sources "")
+foreach(room IN LISTS balcal_app_rooms)
+  file(GLOB room_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp)
+  list(APPEND balcal_app_sources ${room_sources})
+endforeach()
 if(balcal_app_sources)
   find_package(fmt REQUIRED)
   find_package(Threads REQUIRED)
 
-  # The session kernels (session_kernels.hpp) repeat the scalar simulator's roundings lane by
+  # The session kernels (sim/session_kernels.hpp) repeat the scalar simulator's roundings lane by
   # lane: no multiply-add may be fused in them, nor in the simulator itself (whatever
   # CMAKE_CXX_FLAGS enables).
   set(balcal_no_contract -ffp-contract=off)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/session_kernels.cpp PROPERTIES COMPILE_OPTIONS "${balcal_no_contract}")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sim/simulate.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/sim/session_kernels.cpp PROPERTIES COMPILE_OPTIONS "${balcal_no_contract}")
   # The batch solver and the session kernels once per instruction set (cmake/BalcalIsa.cmake),
   # chosen at run time (isa/batch_solver.hpp). After the glob's sources, batch_solver.cpp first:
   # in the archive the baseline object comes before the per-set ones.
@@ -20,8 +26,10 @@ if(balcal_app_sources)
                    PREFIX isa/session SIMD_ONLY OPTIONS ${balcal_no_contract})
 
   add_library(balcal_app STATIC ${balcal_app_sources} ${balcal_isa_sources})
-  target_include_directories(balcal_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-    ${CMAKE_CURRENT_SOURCE_DIR}/isa ${balcal_isa_header_dir})
+  # src/ is the include root: includes name the room ("io/csv_fields.hpp"). src/isa is on the
+  # path only for the generated per-set units (and the bench's kernels, bench/CMakeLists.txt).
+  target_include_directories(balcal_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${balcal_isa_header_dir}
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/isa)
   target_include_directories(balcal_app SYSTEM PUBLIC ${balcal_xsimd_includes})
   target_link_libraries(balcal_app PUBLIC balcal::balcal balcal_core_instances fmt::fmt Threads::Threads
     PRIVATE balcal_warnings)

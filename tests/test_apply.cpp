@@ -15,16 +15,16 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
-#include "apply.hpp"
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
-#include "batch_solver.hpp"
-#include "calibration_export.hpp"
+#include "calibration/apply.hpp"
+#include "calibration/calibration_export.hpp"
 #include "cli_support.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
+#include "isa/batch_solver.hpp"
+#include "study/evaluate.hpp"
 
 using balcal::test::read_file;
 using balcal::test::run_balcal;

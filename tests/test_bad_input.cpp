@@ -1,6 +1,6 @@
 // The bad-input corpus (tests/data/bad/cases.tsv): every file through `balcal stats`, with its
 // exit code and message; on failure nothing may reach stdout. Also the rule for rows at one
-// position whose readings conflict (src/dataset.cpp, docs/csv.md "Plausibility checks").
+// position whose readings conflict (src/io/dataset.cpp, docs/csv.md "Plausibility checks").
 
 #include <algorithm>
 #include <array>
@@ -13,9 +13,9 @@
 #include <catch2/catch.hpp>
 
 #include "cli_support.hpp"
-#include "dataset.hpp"
-#include "input_error.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
 
 namespace {
 

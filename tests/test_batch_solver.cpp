@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "balcal/balcal.hpp"
-#include "batch_solver.hpp"
 #include "core_test_support.hpp"
-#include "cpu_features.hpp"
+#include "isa/batch_solver.hpp"
+#include "isa/cpu_features.hpp"
 
 using balcal::AttitudeStatus;
 using balcal::Correction;

@@ -1,4 +1,4 @@
-// `balcal calibrate` export: text, JSON and C++ header (src/calibration_export.hpp).
+// `balcal calibrate` export: text, JSON and C++ header (src/calibration/calibration_export.hpp).
 
 #include <catch2/catch.hpp>
 
@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 
 #include "balcal/balcal.hpp"
-#include "calibration_export.hpp"
-#include "calibration_file.hpp"
-#include "evaluate.hpp"
-#include "firmware_export.hpp"
-#include "input_error.hpp"
-#include "report.hpp"
+#include "calibration/calibration_export.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/firmware_export.hpp"
+#include "io/input_error.hpp"
+#include "report/report.hpp"
+#include "study/evaluate.hpp"
 
 using balcal::app::CalibrationExport;
 using balcal::app::CalibrationFormat;

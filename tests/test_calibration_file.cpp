@@ -1,6 +1,6 @@
-// The calibration file (src/calibration_file.hpp) and SHA-256 (src/sha256.hpp): the standard test
-// vectors, bit-exact round trips of every method's corrections, every refusal with its message,
-// and through the CLI: calibrate -o, apply --cal tool.json, stats --cal tool.json.
+// The calibration file (src/calibration/calibration_file.hpp) and SHA-256 (src/io/sha256.hpp): the
+// standard test vectors, bit-exact round trips of every method's corrections, every refusal with
+// its message, and through the CLI: calibrate -o, apply --cal tool.json, stats --cal tool.json.
 
 #include <catch2/catch.hpp>
 
@@ -16,13 +16,13 @@
 #include <fmt/format.h>
 
 #include "balcal/balcal.hpp"
-#include "calibration_file.hpp"
+#include "calibration/calibration_file.hpp"
 #include "cli_support.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "sha256.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/sha256.hpp"
+#include "io/turntable_csv.hpp"
+#include "study/evaluate.hpp"
 
 using balcal::app::CalibrationFile;
 using balcal::app::InputError;

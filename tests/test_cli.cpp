@@ -11,8 +11,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "batch_solver.hpp"
 #include "cli_support.hpp"
+#include "isa/batch_solver.hpp"
 
 using balcal::test::run_balcal;
 using balcal::test::sample_path;

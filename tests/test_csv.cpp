@@ -1,4 +1,4 @@
-// Tests of the turntable CSV reader (src/turntable_csv.cpp, docs/csv.md).
+// Tests of the turntable CSV reader (src/io/turntable_csv.cpp, docs/csv.md).
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "csv_fields.hpp"
-#include "csv_pieces.hpp"
-#include "input_error.hpp"
-#include "turntable_csv.hpp"
+#include "io/csv_fields.hpp"
+#include "io/csv_pieces.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
 
 using balcal::app::InputError;
 using balcal::app::read_turntable_csv;

@@ -1,12 +1,12 @@
-// Tests of inclination sets and TC positions (src/dataset.cpp, docs/csv.md).
+// Tests of inclination sets and TC positions (src/io/dataset.cpp, docs/csv.md).
 #include <catch2/catch.hpp>
 
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "dataset.hpp"
-#include "input_error.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
 
 using balcal::app::build_dataset;
 using balcal::app::Dataset;

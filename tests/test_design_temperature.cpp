@@ -1,4 +1,4 @@
-// The temperature part of `balcal design` (src/design_temperature.hpp, docs/temperature.md):
+// The temperature part of `balcal design` (src/study/design_temperature.hpp, docs/temperature.md):
 // the uncompensated tool against an independent simulate → calibrate → apply chain, the tables
 // exact at their grid temperatures on a sensor affine at each temperature, the midpoint error
 // against h²/8·C*″·M, the ~1/(n − 1)² decrease, the first-order figure against the exact one,
@@ -14,15 +14,15 @@
 
 #include "balcal/balcal.hpp"
 #include "balcal/error_model.hpp"
-#include "dataset.hpp"
-#include "design_plot.hpp"
-#include "design_prediction.hpp"
-#include "design_report.hpp"
-#include "design_temperature.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "simulate.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
+#include "report/design_plot.hpp"
+#include "report/design_report.hpp"
+#include "sim/simulate.hpp"
+#include "study/design_prediction.hpp"
+#include "study/design_temperature.hpp"
+#include "study/evaluate.hpp"
 
 using namespace balcal::app;
 

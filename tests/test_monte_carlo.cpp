@@ -1,6 +1,6 @@
-// The Monte Carlo engine (src/monte_carlo.hpp), the analytic prediction beside it
-// (src/design_prediction.hpp) and what `balcal design` prints (src/design_report.hpp,
-// src/design_plot.hpp).
+// The Monte Carlo engine (src/study/monte_carlo.hpp), the analytic prediction beside it
+// (src/study/design_prediction.hpp) and what `balcal design` prints (src/report/design_report.hpp,
+// src/report/design_plot.hpp).
 
 #include <bit>
 #include <cmath>
@@ -13,15 +13,15 @@
 #include <catch2/catch.hpp>
 
 #include "balcal/batch.hpp"
-#include "dataset.hpp"
-#include "design_plot.hpp"
-#include "design_prediction.hpp"
-#include "design_report.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "monte_carlo.hpp"
-#include "simulate.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
+#include "report/design_plot.hpp"
+#include "report/design_report.hpp"
+#include "sim/simulate.hpp"
+#include "study/design_prediction.hpp"
+#include "study/evaluate.hpp"
+#include "study/monte_carlo.hpp"
 
 using namespace balcal::app;
 

@@ -1,4 +1,4 @@
-// Every file writer goes through src/output_file.hpp (issue 11): never onto an input of the run
+// Every file writer goes through src/io/output_file.hpp (issue 11): never onto an input of the run
 // (by device and inode: hard links and symbolic links count), never replacing a link, device,
 // fifo or directory, all or nothing; every command's stdout is checked (a full disk is exit 1);
 // odd input files and options get messages that name what was given (docs/reliability.md).

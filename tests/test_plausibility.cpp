@@ -12,8 +12,8 @@
 #include <catch2/catch.hpp>
 
 #include "cli_support.hpp"
-#include "dataset.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/turntable_csv.hpp"
 
 namespace fs = std::filesystem;
 using balcal::test::contains;

@@ -1,4 +1,4 @@
-// SVG plots of an evaluation (src/plot_svg.hpp, docs/output.md).
+// SVG plots of an evaluation (src/report/plot_svg.hpp, docs/output.md).
 
 #include <catch2/catch.hpp>
 
@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "balcal/balcal.hpp"
-#include "plot_svg.hpp"
+#include "report/plot_svg.hpp"
 
 using balcal::app::Evaluation;
 using balcal::app::Figure;

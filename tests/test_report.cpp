@@ -1,4 +1,4 @@
-// Stats reports: text, markdown, CSV and JSON (src/report.hpp, docs/output.md).
+// Stats reports: text, markdown, CSV and JSON (src/report/report.hpp, docs/output.md).
 
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "balcal/balcal.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "report.hpp"
-#include "shortest_text.hpp"
+#include "io/input_error.hpp"
+#include "io/shortest_text.hpp"
+#include "report/report.hpp"
+#include "study/evaluate.hpp"
 
 using balcal::app::Evaluation;
 using balcal::app::Figure;

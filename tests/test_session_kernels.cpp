@@ -1,4 +1,4 @@
-// The Monte Carlo's vectorised session simulation (src/session_kernels.hpp): every instruction
+// The Monte Carlo's vectorised session simulation (src/sim/session_kernels.hpp): every instruction
 // set this CPU runs gives the scalar simulator's means bit for bit, on the default model and on
 // models that reach the kernels' corners (angles beyond ±360°, no encoder, no rounding, a tilt
 // beyond the polynomial geometry, non-finite positions), and the deviates are drawn in the
@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "batch_solver.hpp"
-#include "monte_carlo.hpp"
-#include "session_kernels.hpp"
-#include "simulate.hpp"
+#include "isa/batch_solver.hpp"
+#include "sim/session_kernels.hpp"
+#include "sim/simulate.hpp"
+#include "study/monte_carlo.hpp"
 
 using balcal::app::BatchSolver;
 using balcal::app::PreparedModel;

@@ -1,4 +1,4 @@
-// The turntable simulator (src/simulate.hpp, apps/cmd_simulate.cpp, docs/simulator.md).
+// The turntable simulator (src/sim/simulate.hpp, apps/cmd_simulate.cpp, docs/simulator.md).
 
 #include <catch2/catch.hpp>
 
@@ -17,11 +17,11 @@
 #include <fmt/format.h>
 
 #include "balcal/balcal.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "simulate.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
+#include "sim/simulate.hpp"
+#include "study/evaluate.hpp"
 
 // The command itself is compiled into this test (apps/*.cpp belong to the executable, not to a
 // library the tests link): the CLI is exercised in-process through CLI11.

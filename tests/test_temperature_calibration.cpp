@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
+#include "calibration/calibration_file.hpp"
 #include "cli_support.hpp"
-#include "input_error.hpp"
-#include "temperature_groups.hpp"
-#include "turntable_csv.hpp"
+#include "io/input_error.hpp"
+#include "io/temperature_groups.hpp"
+#include "io/turntable_csv.hpp"
 
 using balcal::test::contains;
 using balcal::test::read_file;

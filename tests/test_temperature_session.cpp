@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "balcal/balcal.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "simulate.hpp"
-#include "turntable_csv.hpp"
+#include "io/dataset.hpp"
+#include "io/turntable_csv.hpp"
+#include "sim/simulate.hpp"
+#include "study/evaluate.hpp"
 
 namespace {
 

@@ -25,7 +25,7 @@
 #include "balcal/batch.hpp"
 #include "balcal/correction.hpp"
 #include "isa_dispatch.hpp"
-#include "session_kernels.hpp"
+#include "sim/session_kernels.hpp"
 
 namespace balcal::app {
 

@@ -15,7 +15,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "balcal/angles.hpp"
-#include "session_kernels.hpp"
+#include "sim/session_kernels.hpp"
 
 namespace balcal::app {
 

@@ -71,7 +71,7 @@ foreach(object IN LISTS ISA_OBJECTS)
   symbols(${object} "W" weak)
   # The session kernels (-ffp-contract=off) must inline everything: an inline function they
   # called out of line would be emitted here too, and the linker could keep the solver object's
-  # copy of it, compiled with contraction (src/session_kernels.hpp promises the scalar bits).
+  # copy of it, compiled with contraction (src/sim/session_kernels.hpp promises the scalar bits).
   if(file MATCHES "^session_" AND weak)
     list(JOIN weak "\n  " text)
     message(FATAL_ERROR "${object} defines weak (inline) functions; the session kernels must "

@@ -15,9 +15,9 @@ target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
 # Only the app sources the stats pipeline needs (not the whole balcal_app: the fuzz build stays
 # small). A link error here means the pipeline gained a source file: add it.
 find_package(fmt REQUIRED)
-set(balcal_fuzz_app_sources csv_fields.cpp csv_pieces.cpp output_file.cpp shortest_text.cpp
-    turntable_csv.cpp dataset.cpp evaluate.cpp report.cpp text_table.cpp calibration_export.cpp
-    temperature_groups.cpp)
+set(balcal_fuzz_app_sources io/csv_fields.cpp io/csv_pieces.cpp io/output_file.cpp
+    io/shortest_text.cpp io/turntable_csv.cpp io/dataset.cpp io/temperature_groups.cpp
+    study/evaluate.cpp report/report.cpp report/text_table.cpp calibration/calibration_export.cpp)
 list(TRANSFORM balcal_fuzz_app_sources PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(fuzz_csv fuzz_csv.cpp ${balcal_fuzz_app_sources})
 target_include_directories(fuzz_csv PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -13,12 +13,12 @@
 #include <string>
 #include <string_view>
 
-#include "calibration_export.hpp"
-#include "dataset.hpp"
-#include "evaluate.hpp"
-#include "input_error.hpp"
-#include "report.hpp"
-#include "turntable_csv.hpp"
+#include "calibration/calibration_export.hpp"
+#include "io/dataset.hpp"
+#include "io/input_error.hpp"
+#include "io/turntable_csv.hpp"
+#include "report/report.hpp"
+#include "study/evaluate.hpp"
 
 namespace {
 

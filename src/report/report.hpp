@@ -1,0 +1,136 @@
+#pragma once
+/// \file report.hpp
+/// `balcal stats` reports (docs/output.md): the paper's error tables per method and inclination
+/// set as aligned text, GitHub markdown, CSV or JSON, plus a comparison of each method against a
+/// baseline in percent. Also the small toolkit the plots and the calibration export share: the
+/// figures of a table and a JSON writer with stable key order (the number formatting that never
+/// prints "nan"/"inf" is io/shortest_text.hpp's).
+
+#include <array>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "balcal/correction.hpp"
+#include "balcal/stats.hpp"
+#include "io/shortest_text.hpp"
+#include "study/evaluate.hpp"
+
+namespace balcal::app {
+
+// --- Report options -----------------------------------------------------------------------------
+
+/// Output format of `balcal stats --format`.
+enum class ReportFormat { text, md, csv, json };
+
+/// "text", "md", "csv", "json".
+[[nodiscard]] std::string_view report_format_name(ReportFormat f) noexcept;
+/// Parses a format name (case-insensitive; "markdown" is accepted for md); nullopt when unknown.
+[[nodiscard]] std::optional<ReportFormat> parse_report_format(std::string_view name) noexcept;
+
+struct ReportOptions {
+  ReportFormat format = ReportFormat::text;
+  /// Comparison baseline (text and md only). nullopt: each method against the method listed
+  /// before it in Evaluation::methods (TC, ABC, EABC gives ABC vs TC and EABC vs ABC, as the
+  /// paper does). A method: every other method against that one; it must be among
+  /// Evaluation::methods.
+  std::optional<Method> baseline;
+};
+
+/// Writes the report of `evaluation` in `options.format` (docs/output.md).
+/// Throws InputError when options.baseline is set but not among evaluation.methods.
+void write_stats_report(std::ostream& out, const Evaluation& evaluation,
+                        const ReportOptions& options);
+
+/// The report of an evaluation per soak temperature (docs/output.md, "Several temperatures"):
+/// the same tables as write_stats_report() for each temperature in turn, each titled with its
+/// temperature, °C; csv and json with a temperature_c field. Precondition: `by_temperature` in
+/// increasing temperature, all with the same methods. Throws InputError as write_stats_report().
+void write_stats_report(std::ostream& out, const std::vector<TemperatureEvaluation>& by_temperature,
+                        const ReportOptions& options);
+
+// --- The figures of the paper's tables ----------------------------------------------------------
+
+/// The six figures of the paper's Tables 1–3, in their column order.
+enum class Figure { dI_aver, dI_pp, dT_aver, dT_pp, sigma_I, sigma_T };
+
+inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_pp,
+                                                   Figure::dT_aver, Figure::dT_pp,
+                                                   Figure::sigma_I, Figure::sigma_T};
+
+/// Machine name, as in the CSV header: "dI_aver", "dI_pp", "dT_aver", "dT_pp", "sigma_I",
+/// "sigma_T".
+[[nodiscard]] std::string_view figure_key(Figure f) noexcept;
+/// Human label, as in the paper: "dI_aver", "dI_p-p", "dT_aver", "dT_p-p", "σ_I", "σ_T".
+[[nodiscard]] std::string_view figure_label(Figure f) noexcept;
+/// Longer description for plot titles, e.g. "toolface error peak-to-peak dT_p-p".
+[[nodiscard]] std::string_view figure_description(Figure f) noexcept;
+/// The figure's value in degrees (NaN when the series has too few points).
+[[nodiscard]] double figure_value(const balcal::ErrorStats<double>& stats, Figure f) noexcept;
+
+/// |figure| / |baseline| × 100; nullopt when either is not finite or the baseline is 0.
+[[nodiscard]] std::optional<double> percentage_of(double figure, double baseline) noexcept;
+
+/// The results that are compared in the report: (method index, baseline method index) pairs
+/// into evaluation.methods, following the rule of ReportOptions::baseline.
+/// Throws InputError when `baseline` is set but not among evaluation.methods.
+[[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(
+    const Evaluation& evaluation, std::optional<Method> baseline);
+
+// --- Text and number formatting -----------------------------------------------------------------
+
+/// ASCII case-insensitive equality (for format and method names).
+[[nodiscard]] bool equals_ignore_case(std::string_view a, std::string_view b) noexcept;
+
+// format_fixed() and format_shortest(): io/shortest_text.hpp.
+
+// --- JSON writer --------------------------------------------------------------------------------
+
+/// Writes JSON with a 2-space indent, in the order of the calls (stable key order). Strings are
+/// escaped per RFC 8259; non-finite numbers are written as null. Arrays begun with
+/// `inline_array = true` print their elements on one line (for matrix rows).
+/// Misuse (a value where a key is due, unbalanced end calls) is a programming error: asserted.
+class JsonWriter {
+ public:
+  explicit JsonWriter(std::ostream& out) : out_(out) {}
+
+  JsonWriter& begin_object();
+  JsonWriter& end_object();
+  JsonWriter& begin_array(bool inline_array = false);
+  JsonWriter& end_array();
+  /// The key of the next value; only inside an object.
+  JsonWriter& key(std::string_view name);
+  JsonWriter& string(std::string_view value);
+  JsonWriter& number(double value);
+  JsonWriter& integer(long long value);
+  JsonWriter& boolean(bool value);
+  JsonWriter& null();
+  /// A 3×3 matrix as row-major nested arrays, one row per line.
+  JsonWriter& matrix(const balcal::Matrix3<double>& m);
+
+  /// `s` quoted and escaped as a JSON string.
+  [[nodiscard]] static std::string quote(std::string_view s);
+
+ private:
+  struct Level {
+    bool array = false;
+    bool inline_array = false;
+    int count = 0;
+  };
+  void before_value();
+  void newline_indent();
+
+  std::ostream& out_;
+  std::vector<Level> stack_;
+  bool key_pending_ = false;
+};
+
+/// Writes a correction as a JSON object: rule, matrix (row-major), condition, the calibration
+/// inclination, sector origin and width (sector rule), and each group's matrix, condition number
+/// and relative determinant. Shared by the stats report and the calibration export.
+void write_correction_json(JsonWriter& json, const balcal::Correction<double>& correction,
+                           double calibration_inclination_deg);
+
+}  // namespace balcal::app

@@ -1,0 +1,91 @@
+#pragma once
+/// \file design_prediction.hpp
+/// The analytic side of `balcal design` (docs/design.md): what the error model of
+/// include/balcal/error_model.hpp predicts for the simulator's error model, cell by cell of a
+/// StudyLayout, to set beside the Monte Carlo engine (monte_carlo.hpp).
+///
+/// Deterministic part, exact: the noise-free session (every random term 0: true_attitude() with
+/// a zero deviation, sensor_output_v() unrounded) is calibrated and evaluated through the core,
+/// so bias, scale, misalignment, nonlinearity, base tilt, wobble and the encoder quantisation
+/// enter exactly, not linearised. Random part, first order: the design is linearised at those
+/// noise-free readings (linearize_design()) and the reading covariances are propagated as
+/// ErrorPredictor::sweep() does:
+///   per averaged reading  Σ = [(noise_uv·1e-6)² + q²/12·(1 + (n−1)·ρ)]/n · I,   q = 10^−decimals
+///   V, ρ = (6/π²)·Σ_{k≥1} exp(−4π²k²σ²/q²)/k²  (correlation of the rounding errors of the n
+///   readings of one position: 1 without noise, < 1e-4 once σ > q/2),
+/// plus each position's positioning noise and bearing play through K (position_noise_covariance()).
+/// A sweep point that is a calibration position (the per-set protocol) is that calibration
+/// reading (ReadingSharing::same_sweep). The sector rule uses the sector of the noise-free
+/// reading; at a sector boundary the Monte Carlo result is the one to trust.
+
+#include <string>
+#include <vector>
+
+#include "balcal/error_model.hpp"
+#include "study/monte_carlo.hpp"
+
+namespace balcal::app {
+
+/// The affine part of the simulator's sensor, M = K·g + b (volts):
+/// K = sensitivity·diag(1 + 1e-6·scale_error_ppm)·A (A: the unit sensitive axes as rows),
+/// b = sensitivity·1e-3·bias_mg. The nonlinear terms are left out (they enter the exact
+/// deterministic part only).
+[[nodiscard]] balcal::AffineSensorModel<double> affine_sensor(const SensorModel& model);
+
+/// Variance, V², of the rounding error of the mean of n readings rounded to a step q (V), each
+/// with white noise σ (V): q²/12·(1 + (n − 1)·ρ)/n, ρ as in the file comment. 0 when q = 0.
+[[nodiscard]] double rounding_variance(double step_v, double noise_v, int readings) noexcept;
+
+/// The reading noise of one averaged position (readings_per_position readings): white noise
+/// and rounding (calibration and evaluation alike) and the turntable's positioning noise and
+/// bearing play.
+[[nodiscard]] balcal::ReadingNoise<double> reading_noise(const SensorModel& model,
+                                                         int readings_per_position);
+
+/// Prediction of one angle's statistics of one run (a sweep), degrees, as SeriesPrediction.
+struct SeriesForecast {
+  double systematic_mean_deg = 0;  ///< aver of the deterministic error
+  double systematic_pp_deg = 0;    ///< its p-p
+  double systematic_sd_deg = 0;    ///< its σ over the sweep
+  double noise_sd_deg = 0;         ///< sqrt(E[s²]) of the random part
+  double std_dev_deg = 0;          ///< sqrt(systematic² + noise²): the RMS σ of a run
+  double mean_sigma_deg = 0;       ///< σ of the run's aver from run to run
+  double point_sigma_rms_deg = 0;  ///< pointwise σ, RMS over the sweep
+};
+
+/// The prediction of one cell of the layout.
+struct CellForecast {
+  SeriesForecast inclination;  ///< dI
+  SeriesForecast toolface;     ///< dT
+  int count = 0;               ///< sweep points with a defined toolface
+};
+
+/// Geometry of one triplet of a calibration.
+struct GroupGeometry {
+  double det_w = 0;         ///< |det W_g|, the determinant of the ideal readings in g (g³)
+  double relative_det = 0;  ///< |det S_g|/(‖s₁‖‖s₂‖‖s₃‖) of the noise-free readings
+  double condition = 0;     ///< 2-norm condition number of S_g
+};
+
+/// Geometry of one calibration (a method at one Ic) at the noise-free readings.
+struct CalibrationGeometry {
+  std::vector<GroupGeometry> groups;  ///< empty for least squares
+  double condition = 0;               ///< worst group's condition number, or cond(S) (3×N) for LS
+};
+
+/// The analytic prediction of a study: one CellForecast per layout cell, one geometry per
+/// layout calibration.
+struct StudyPrediction {
+  std::vector<CellForecast> cells;
+  std::vector<CalibrationGeometry> calibrations;
+};
+
+/// Predicts every cell of `layout` (built from `config`). Throws InputError when a calibration
+/// fails on the noise-free readings (e.g. a singular design at that Ic), naming method and Ic.
+[[nodiscard]] StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layout);
+
+/// The noise-free averaged readings of the session (every random term 0, no rounding), volts.
+[[nodiscard]] std::vector<Eigen::Vector3d> noise_free_session(const SensorModel& model,
+                                                              const StudyLayout& layout);
+
+}  // namespace balcal::app
