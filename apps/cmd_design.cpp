@@ -17,6 +17,7 @@
 #include "io/output_file.hpp"
 #include "report/design_plot.hpp"
 #include "report/design_report.hpp"
+#include "sim/model_file.hpp"
 
 namespace balcal::cli {
 

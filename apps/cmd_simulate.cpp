@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "io/input_error.hpp"
 #include "io/output_file.hpp"
+#include "sim/model_file.hpp"
 #include "sim/simulate.hpp"
 
 namespace balcal::cli {

@@ -11,11 +11,11 @@ if(balcal_app_sources)
   find_package(Threads REQUIRED)
 
   # The session kernels (sim/session_kernels.hpp) repeat the scalar simulator's roundings lane by
-  # lane: no multiply-add may be fused in them, nor in the simulator itself (whatever
-  # CMAKE_CXX_FLAGS enables).
+  # lane: no multiply-add may be fused in them, nor anywhere in the simulator's room (random
+  # numbers, physics, model file; whatever CMAKE_CXX_FLAGS enables).
   set(balcal_no_contract -ffp-contract=off)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sim/simulate.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/sim/session_kernels.cpp PROPERTIES COMPILE_OPTIONS "${balcal_no_contract}")
+  file(GLOB balcal_sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+  set_source_files_properties(${balcal_sim_sources} PROPERTIES COMPILE_OPTIONS "${balcal_no_contract}")
   # The batch solver and the session kernels once per instruction set (cmake/BalcalIsa.cmake),
   # chosen at run time (isa/batch_solver.hpp). After the glob's sources, batch_solver.cpp first:
   # in the archive the baseline object comes before the per-set ones.

@@ -20,6 +20,7 @@
 #include "io/dataset.hpp"
 #include "io/input_error.hpp"
 #include "io/turntable_csv.hpp"
+#include "sim/model_file.hpp"
 #include "sim/simulate.hpp"
 #include "study/evaluate.hpp"
 

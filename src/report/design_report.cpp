@@ -11,6 +11,7 @@
 #include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "report/text_table.hpp"
+#include "sim/model_file.hpp"
 
 namespace balcal::app {
 

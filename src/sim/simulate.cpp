@@ -1,176 +1,25 @@
 #include "sim/simulate.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <functional>
-#include <istream>
 #include <numbers>
 #include <ostream>
-#include <set>
-#include <sstream>
-#include <variant>
 
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
-#include "io/csv_fields.hpp"
-#include "io/input_error.hpp"
-#include "io/output_file.hpp"
+#include "sim/model_file.hpp"
 #include "sim/session_kernels.hpp"
 
 namespace balcal::app {
-
-// --- Rng --------------------------------------------------------------------------------------
-
-namespace {
-
-std::uint64_t splitmix64(std::uint64_t& x) noexcept {
-  std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
-
-}  // namespace
-
-const char* to_string(NormalMethod method) noexcept {
-  return method == NormalMethod::ziggurat ? "ziggurat" : "polar";
-}
 
 const char* to_string(TrigMethod method) noexcept {
   return method == TrigMethod::polynomial ? "polynomial" : "libm";
 }
 
-Rng::Rng(std::uint64_t seed, NormalMethod normals) noexcept : normals_(normals) {
-  std::uint64_t x = seed;
-  for (std::uint64_t& s : state_) s = splitmix64(x);
-}
-
-std::uint64_t Rng::next_u64() noexcept {
-  const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
-  const std::uint64_t t = state_[1] << 17;
-  state_[2] ^= state_[0];
-  state_[3] ^= state_[1];
-  state_[1] ^= state_[2];
-  state_[0] ^= state_[3];
-  state_[2] ^= t;
-  state_[3] = rotl(state_[3], 45);
-  return result;
-}
-
-double Rng::uniform() noexcept { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
-
-double Rng::normal_polar() noexcept {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  double u = 0;
-  double v = 0;
-  double s = 0;
-  do {
-    u = 2 * uniform() - 1;
-    v = 2 * uniform() - 1;
-    s = u * u + v * v;
-  } while (s >= 1 || s == 0);
-  const double f = std::sqrt(-2 * std::log(s) / s);
-  spare_ = v * f;
-  has_spare_ = true;
-  return u * f;
-}
-
-namespace {
-
-/// The ziggurat's layers (Marsaglia & Tsang 2000, 256 layers; Doornik 2005's layout): layer i
-/// spans |x| < x[i] between the heights f(x[i]) and f(x[i+1]), f(x) = exp(−x²/2), all of area V;
-/// x[1] = R is where the tail starts, x[0] = V/f(R) the width of a rectangle of the base
-/// layer's area (its rectangle below f(R) up to R plus the tail beyond), x[256] = 0. Computed
-/// once with the C library's exp, log and sqrt, as the polar method depends on its log.
-struct ZigguratTables {
-  static constexpr int layers = 256;
-  static constexpr double r = 3.6541528853610088;
-  static constexpr double v = 0.00492867323399;
-  std::array<double, layers + 1> x{};
-  std::array<double, layers + 1> f{};
-  std::array<double, layers> ratio{};  ///< x[i+1]/x[i]: |u| below it is inside the rectangle
-
-  ZigguratTables() noexcept {
-    const auto density = [](double t) { return std::exp(-0.5 * t * t); };
-    x[0] = v / density(r);
-    x[1] = r;
-    x[layers] = 0;
-    for (int i = 2; i < layers; ++i)
-      x[i] = std::sqrt(-2 * std::log(v / x[i - 1] + density(x[i - 1])));
-    for (int i = 0; i <= layers; ++i) f[i] = density(x[i]);
-    for (int i = 0; i < layers; ++i) ratio[i] = x[i + 1] / x[i];
-  }
-};
-
-const ZigguratTables& ziggurat_tables() noexcept {
-  static const ZigguratTables tables;
-  return tables;
-}
-
-}  // namespace
-
-namespace {
-
-/// The ziggurat beyond its rectangles (0.7 % of the draws): the tail or a wedge for the first
-/// draw (layer i, u), then whole draws until one is accepted. Out of line, so that the common
-/// case inlines.
-[[gnu::noinline]] double ziggurat_outside_rectangles(Rng& rng, int i, double u) noexcept {
-  const ZigguratTables& t = ziggurat_tables();
-  for (;;) {
-    if (i == 0) {
-      // The tail beyond R (Marsaglia 1964): R − log(U₁)/R, accepted with probability
-      // exp(−(x − R)²/2); U in (0, 1].
-      double x = 0;
-      double y = 0;
-      do {
-        x = std::log(1 - rng.uniform()) / ZigguratTables::r;
-        y = std::log(1 - rng.uniform());
-      } while (-2 * y < x * x);
-      return u < 0 ? x - ZigguratTables::r : ZigguratTables::r - x;
-    }
-    // The wedge between the rectangle and the curve: a uniform height in the layer.
-    const double z = u * t.x[i];
-    if (t.f[i] + rng.uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * z * z)) return z;
-    // Rejected: a new draw, as below.
-    const std::uint64_t bits = rng.next_u64();
-    i = static_cast<int>(bits & 0xff);
-    u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
-    if (std::abs(u) < t.ratio[i]) return u * t.x[i];
-  }
-}
-
-/// Rng::normal_ziggurat(), inlined into the simulator's loops.
-[[gnu::always_inline]] inline double ziggurat_normal(Rng& rng) noexcept {
-  const ZigguratTables& t = ziggurat_tables();
-  // One draw: the layer from the low 8 bits, u uniform in [−1, 1) from the top 53 (disjoint
-  // bits: independent).
-  const std::uint64_t bits = rng.next_u64();
-  const int i = static_cast<int>(bits & 0xff);
-  const double u = 2 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1;
-  if (std::abs(u) < t.ratio[i]) return u * t.x[i];  // inside the layer's rectangle: 99.3 %
-  return ziggurat_outside_rectangles(rng, i, u);
-}
-
-/// Rng::normal(), with the ziggurat inlined.
-[[gnu::always_inline]] inline double normal_of(Rng& rng) noexcept {
-  return rng.normals() == NormalMethod::ziggurat ? ziggurat_normal(rng) : rng.normal_polar();
-}
-
-}  // namespace
-
-double Rng::normal_ziggurat() noexcept { return ziggurat_normal(*this); }
-
-// --- Models and plans -------------------------------------------------------------------------
+// --- Models and plans ----------------------------------------------------------------------------
 
 SensorModel default_sensor_model() {
   // docs/simulator.md explains each value and shows what the paper's evaluation gives with them.
@@ -228,10 +77,6 @@ SensorModel ideal_sensor_model() {
 
 SimulationPlan default_simulation_plan() { return SimulationPlan{}; }
 
-namespace {
-
-/// Number of toolfaces in the plan's sweep: start + k·step ≤ stop (with a tolerance of 1e-9
-/// steps so that 360 is reached from 0 in 5° steps).
 long toolface_count(const SimulationPlan& plan) noexcept {
   if (!(plan.toolface_step_deg > 0) || !(plan.toolface_stop_deg >= plan.toolface_start_deg))
     return 0;
@@ -240,8 +85,6 @@ long toolface_count(const SimulationPlan& plan) noexcept {
   if (!(n < 1e7)) return 10'000'000;
   return static_cast<long>(n) + 1;
 }
-
-}  // namespace
 
 namespace {
 
@@ -270,7 +113,7 @@ std::vector<NominalPosition> plan_positions(const SimulationPlan& plan) {
   return out;
 }
 
-// --- The simulation ---------------------------------------------------------------------------
+// --- The simulation ------------------------------------------------------------------------------
 
 namespace {
 
@@ -324,10 +167,10 @@ TurntableDeviation deviation_from(const SensorModel& model, double z0, double z1
 }  // namespace
 
 TurntableDeviation draw_turntable_deviation(const SensorModel& model, Rng& rng) noexcept {
-  const double z0 = normal_of(rng);  // drawn in this order
-  const double z1 = normal_of(rng);
-  const double z2 = normal_of(rng);
-  const double z3 = normal_of(rng);
+  const double z0 = rng.normal();  // drawn in this order
+  const double z1 = rng.normal();
+  const double z2 = rng.normal();
+  const double z3 = rng.normal();
   return deviation_from(model, z0, z1, z2, z3);
 }
 
@@ -492,7 +335,7 @@ double round_scale_of(int decimals) noexcept {
 /// The noise (noise_v·N(0, 1) per axis) and the rounding of one reading.
 Eigen::Vector3d noisy_rounded(Eigen::Vector3d v, double noise_v, int decimals, double scale,
                               Rng& rng) noexcept {
-  for (int i = 0; i < 3; ++i) v(i) = reading_axis_v(v(i), noise_v, normal_of(rng), decimals, scale);
+  for (int i = 0; i < 3; ++i) v(i) = reading_axis_v(v(i), noise_v, rng.normal(), decimals, scale);
   return v;
 }
 
@@ -564,7 +407,7 @@ Eigen::Vector3d simulate_position_mean_v(const PreparedModel& prepared,
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int first = 0; first < readings; first += block) {
     const int n = std::min(block, readings - first);
-    for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = normal_of(rng);
+    for (int k = 0; k < 3 * n; ++k) z[static_cast<std::size_t>(k)] = rng.normal();
     for (int r = 0; r < n; ++r) {
       Eigen::Vector3d v;
       for (int i = 0; i < 3; ++i) {
@@ -686,7 +529,7 @@ void write_simulation_csv(std::ostream& out, const SensorModel& model, const Sim
   drain();
 }
 
-// --- The session kernels' scalar side (session_kernels.hpp) -----------------------------------
+// --- The session kernels' scalar side (session_kernels.hpp) --------------------------------------
 
 SessionModel session_model(const PreparedModel& prepared) noexcept {
   const SensorModel& m = prepared.model;
@@ -714,13 +557,6 @@ SessionModel session_model(const PreparedModel& prepared) noexcept {
   s.round_scale = prepared.round_scale;
   s.output_decimals = m.output_decimals;
   return s;
-}
-
-void draw_position_normals(Rng& rng, int readings, std::size_t positions, double* out) noexcept {
-  const std::size_t per = normals_per_position(readings);
-  for (std::size_t p = 0; p < positions; ++p) {
-    for (std::size_t k = 0; k < per; ++k) out[k * positions + p] = normal_of(rng);
-  }
 }
 
 void detail::simulate_means_scalar(const SessionModel& session, const SessionBlock& block,
@@ -755,518 +591,6 @@ std::size_t detail::simulate_means_scalar_set(const SessionModel& session,
                                               const SessionBlock& block) noexcept {
   simulate_means_scalar(session, block, 0, block.count);
   return block.count;
-}
-
-// --- Model files ------------------------------------------------------------------------------
-
-namespace {
-
-using ValueRef = std::variant<double*, int*, bool*, std::uint64_t*, std::vector<double>*>;
-
-struct Parameter {
-  ParameterInfo info;
-  std::function<ValueRef(SimulationConfig&)> ref;
-  double min = -1e300;  ///< accepted range of a number or of each list element
-  double max = 1e300;
-};
-
-/// The group of the temperature keys: written into a CSV header only when the plan has
-/// temperatures (files without keep their bytes), optional in a header read back.
-constexpr std::string_view temperature_group = "Temperature";
-
-constexpr std::array<char, 3> axis_names{'x', 'y', 'z'};
-
-std::vector<Parameter> build_parameters() {
-  std::vector<Parameter> p;
-  std::string group;
-  const auto add = [&p, &group](std::string key, std::string unit, std::string help,
-                                std::function<ValueRef(SimulationConfig&)> ref, double min,
-                                double max) {
-    p.push_back(
-        {{std::move(key), std::move(unit), std::move(help), group}, std::move(ref), min, max});
-  };
-  group = "Run";
-  add(
-      "seed", "", "seed of the random generator (splitmix64-seeded xoshiro256**), 0 to 2^64-1",
-      [](SimulationConfig& c) -> ValueRef { return &c.seed; }, 0, 0);
-
-  group = "Accelerometer";
-  add(
-      "sensitivity_v_per_g", "V/g", "nominal sensitivity of the analogue output",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.sensitivity_v_per_g; }, 1e-9, 1e9);
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("scale_error_{}_ppm", a), "ppm",
-        fmt::format("scale-factor error of the {} axis", a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.scale_error_ppm[i]; }, -1e5, 1e5);
-  }
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("bias_{}_mg", a), "mg",
-        fmt::format("bias of the {} axis, 5 mV per mg at 5 V/g", a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.bias_mg[i]; }, -1000, 1000);
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("misalignment_{}{}_mrad", a, b), "mrad",
-          fmt::format("tilt of the {} sensitive axis towards case axis {}", a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.misalignment_mrad[i][j]; },
-          -100, 100);
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("quadratic_{}_ug_per_g2", a), "ug/g^2",
-        fmt::format("quadratic nonlinearity K2 of the {} axis: adds K2*a{}^2", a, a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.quadratic_ug_per_g2[i]; }, -1e5,
-        1e5);
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("cross_axis_{}{}_ug_per_g2", a, b), "ug/g^2",
-          fmt::format("cross-axis nonlinearity of the {} axis: adds K*a{}*a{}", a, a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.cross_axis_ug_per_g2[i][j]; },
-          -1e5, 1e5);
-    }
-  }
-  add(
-      "noise_uv_rms", "uV",
-      "white noise of every reading of every axis, rms at the analogue output",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.noise_uv_rms; }, 0, 1e6);
-  add(
-      "output_decimals", "", "decimal places of the recorded volts (paper: 5); -1: no rounding",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.output_decimals; }, -1, 12);
-
-  group = "Turntable";
-  add(
-      "encoder_resolution_deg", "deg",
-      "turntable encoder resolution, both axes: the table reaches the nearest multiple; 0: "
-      "continuous",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.encoder_resolution_deg; }, 0, 10);
-  add(
-      "inclination_positioning_noise_deg", "deg",
-      "random positioning error (sigma) of the inclination axis",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.inclination_positioning_noise_deg; }, 0,
-      10);
-  add(
-      "toolface_positioning_noise_deg", "deg",
-      "random positioning error (sigma) of the toolface axis",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.toolface_positioning_noise_deg; }, 0,
-      10);
-  add(
-      "axis_play_deg", "deg",
-      "random tilt (sigma per component) of the toolface axis in its bearings at each position",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.axis_play_deg; }, 0, 10);
-  add(
-      "base_tilt_inclination_deg", "deg",
-      "tilt of the turntable base from level that adds to the inclination",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_inclination_deg; }, -10, 10);
-  add(
-      "base_tilt_cross_deg", "deg",
-      "tilt of the turntable base across the inclination plane (turns T by ~atan(tilt/sin I) near "
-      "vertical)",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.base_tilt_cross_deg; }, -10, 10);
-  add(
-      "wobble_deg", "deg", "amplitude of the wobble (tilt) of the toolface axis",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_deg; }, -10, 10);
-  add(
-      "wobble_harmonic", "",
-      "times the wobble turns per revolution of the toolface axis (-100 to 100)",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_harmonic; }, -100, 100);
-  add(
-      "wobble_phase_deg", "deg", "phase of the wobble at toolface 0",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.wobble_phase_deg; }, -1e6, 1e6);
-
-  group = "Plan";
-  add(
-      "sets_deg", "deg", "inclinations of the test sets, comma-separated, each 0 to 180",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.set_inclinations_deg; }, 0, 180);
-  add(
-      "toolface_start_deg", "deg", "first toolface of every set's sweep",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_start_deg; }, -3600, 3600);
-  add(
-      "toolface_stop_deg", "deg", "last toolface of the sweep (inclusive)",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_stop_deg; }, -3600, 3600);
-  add(
-      "toolface_step_deg", "deg", "toolface step of the sweep",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.toolface_step_deg; }, 1e-6, 3600);
-  add(
-      "tc_positions", "",
-      "also record TC's x-up (90,0), y-up (90,90), z-up (0,0) positions first: true/false",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.tc_positions; }, 0, 0);
-  add(
-      "readings_per_position", "", "consecutive readings recorded at each position (paper: 4)",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.readings_per_position; }, 1, 10000);
-
-  group = std::string(temperature_group);
-  add(
-      "temperatures_c", "degC",
-      "sensor temperatures of the sessions, comma-separated, -60 to 300: the whole plan once per "
-      "temperature, with a temperature_c column; empty: no temperature column",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.temperatures_c; },
-      csv::min_temperature_c, csv::max_temperature_c);
-  add(
-      "temperature_rate_c_per_position", "degC",
-      "change of the sensor temperature per position within a session (negative: cooling "
-      "sweep); 0: soaked",
-      [](SimulationConfig& c) -> ValueRef { return &c.plan.temperature_rate_c_per_position; }, -10,
-      10);
-  add(
-      "temperature_lag_positions", "positions",
-      "time constant of the recorded temperature behind the sensor's (first-order lag); 0: none",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.temperature_lag_positions; }, 0, 1e6);
-  add(
-      "reference_temperature_c", "degC",
-      "temperature at which scale errors, biases and misalignments hold as given",
-      [](SimulationConfig& c) -> ValueRef { return &c.model.reference_temperature_c; },
-      csv::min_temperature_c, csv::max_temperature_c);
-  constexpr std::array<const char*, 3> per{"C", "C^2", "C^3"};
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      const char a = axis_names[i];
-      add(
-          fmt::format("scale_tc{}_{}_ppm", k + 1, a), fmt::format("ppm/deg{}", per[k]),
-          fmt::format("scale-factor temperature coefficient of order {} of the {} axis", k + 1, a),
-          [i, k](SimulationConfig& c) -> ValueRef { return &c.model.scale_tc_ppm[k][i]; }, -1e4,
-          1e4);
-    }
-  }
-  for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      const char a = axis_names[i];
-      add(
-          fmt::format("bias_tc{}_{}_ug", k + 1, a), fmt::format("ug/deg{}", per[k]),
-          fmt::format("bias temperature coefficient of order {} of the {} axis", k + 1, a),
-          [i, k](SimulationConfig& c) -> ValueRef { return &c.model.bias_tc_ug[k][i]; }, -1e4, 1e4);
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("misalignment_tc_{}{}_urad_per_c", a, b), "urad/degC",
-          fmt::format("drift of the {} axis's tilt towards case axis {} with temperature", a, b),
-          [i, j](SimulationConfig& c) -> ValueRef {
-            return &c.model.misalignment_tc_urad_per_c[i][j];
-          },
-          -1e4, 1e4);
-    }
-  }
-  return p;
-}
-
-const std::vector<Parameter>& parameters() {
-  static const std::vector<Parameter> p = build_parameters();
-  return p;
-}
-
-const Parameter* find_parameter(std::string_view key) {
-  for (const Parameter& p : parameters()) {
-    if (p.info.key == key) return &p;
-  }
-  return nullptr;
-}
-
-/// `s` without surrounding spaces, tabs and line-end bytes: model-file lines come from getline(),
-/// which leaves a CRLF file's '\r' on the line (csv::trim takes spaces and tabs only).
-std::string_view trim(std::string_view s) {
-  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::string format_double(double v) { return fmt::format("{}", v); }
-
-/// Parses a finite double; returns an error message or "".
-std::string parse_double(std::string_view text, double& out) {
-  std::string_view t = trim(text);
-  if (t.empty()) return "missing value";
-  double v = 0;
-  if (csv::parse_number(t, v) != csv::NumberStatus::ok)
-    return fmt::format("{} is not a finite number", csv::quote(t));
-  out = v;
-  return "";
-}
-
-std::string check_range(const Parameter& p, double v) {
-  if (v < p.min || v > p.max) {
-    return fmt::format("{} is out of range [{}, {}]", format_double(v), format_double(p.min),
-                       format_double(p.max));
-  }
-  return "";
-}
-
-/// Sets the parameter; returns an error message or "".
-std::string assign(const Parameter& p, SimulationConfig& config, std::string_view text) {
-  const std::string_view t = trim(text);
-  return std::visit(
-      [&](auto* target) -> std::string {
-        using T = std::remove_pointer_t<decltype(target)>;
-        if constexpr (std::is_same_v<T, double>) {
-          double v = 0;
-          if (std::string e = parse_double(t, v); !e.empty()) return e;
-          if (std::string e = check_range(p, v); !e.empty()) return e;
-          *target = v;
-        } else if constexpr (std::is_same_v<T, int>) {
-          if (t.empty()) return "missing value";
-          int v = 0;
-          std::string_view digits = t;
-          if (digits.front() == '+') digits.remove_prefix(1);
-          const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-          if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty()) {
-            return fmt::format("{} is not an integer", csv::quote(t));
-          }
-          if (std::string e = check_range(p, v); !e.empty()) return e;
-          *target = v;
-        } else if constexpr (std::is_same_v<T, bool>) {
-          std::string lower(t);
-          std::transform(lower.begin(), lower.end(), lower.begin(),
-                         [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-          if (lower == "true" || lower == "yes" || lower == "on" || lower == "1") {
-            *target = true;
-          } else if (lower == "false" || lower == "no" || lower == "off" || lower == "0") {
-            *target = false;
-          } else {
-            return fmt::format("{} is not true or false", csv::quote(t));
-          }
-        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
-          if (t.empty()) return "missing value";
-          std::uint64_t v = 0;
-          const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-          if (ec != std::errc() || end != t.data() + t.size()) {
-            return fmt::format("{} is not an integer from 0 to 18446744073709551615",
-                               csv::quote(t));
-          }
-          *target = v;
-        } else {
-          // Comma-separated, at least one number: an empty list would make a file of TC
-          // positions only, which has nothing to evaluate.
-          std::vector<double> values;
-          if (t.empty() && p.info.group == temperature_group) {  // no temperatures
-            *target = std::move(values);
-            return "";
-          }
-          if (t.empty())
-            return fmt::format("empty list: give at least one value ({})", p.info.unit);
-          {
-            std::string_view rest = t;
-            while (true) {
-              const std::size_t cut = rest.find(',');
-              double v = 0;
-              if (std::string e = parse_double(rest.substr(0, cut), v); !e.empty()) return e;
-              if (std::string e = check_range(p, v); !e.empty()) return e;
-              values.push_back(v);
-              if (cut == std::string_view::npos) break;
-              rest = rest.substr(cut + 1);
-            }
-          }
-          *target = std::move(values);
-        }
-        return "";
-      },
-      p.ref(config));
-}
-
-}  // namespace
-
-const std::vector<ParameterInfo>& model_parameters() {
-  static const std::vector<ParameterInfo> infos = [] {
-    std::vector<ParameterInfo> v;
-    for (const Parameter& p : parameters()) v.push_back(p.info);
-    return v;
-  }();
-  return infos;
-}
-
-std::string parameter_value(const SimulationConfig& config, std::string_view key) {
-  const Parameter* p = find_parameter(key);
-  if (p == nullptr) return "";
-  SimulationConfig copy = config;
-  return std::visit(
-      [](auto* value) -> std::string {
-        using T = std::remove_pointer_t<decltype(value)>;
-        if constexpr (std::is_same_v<T, double>) {
-          return format_double(*value);
-        } else if constexpr (std::is_same_v<T, bool>) {
-          return *value ? "true" : "false";
-        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-          std::string s;
-          for (const double v : *value) s += (s.empty() ? "" : ", ") + format_double(v);
-          return s;
-        } else {
-          return fmt::format("{}", *value);
-        }
-      },
-      p->ref(copy));
-}
-
-std::string try_set_parameter(SimulationConfig& config, std::string_view key,
-                              std::string_view text) {
-  const Parameter* p = find_parameter(key);
-  if (p == nullptr) return "unknown key (docs/simulator.md lists the keys)";
-  return assign(*p, config, text);
-}
-
-void set_parameter(SimulationConfig& config, std::string_view key, std::string_view text,
-                   const std::string& source, long line) {
-  if (std::string e = try_set_parameter(config, key, text); !e.empty()) {
-    throw InputError(source, line, csv::escape(key), e);
-  }
-}
-
-void validate(const SimulationConfig& config, const std::string& source) {
-  const SimulationPlan& plan = config.plan;
-  if (!(plan.toolface_stop_deg >= plan.toolface_start_deg)) {
-    throw InputError(
-        source, 0, "toolface_stop_deg",
-        fmt::format("stop {} is before start {}", format_double(plan.toolface_stop_deg),
-                    format_double(plan.toolface_start_deg)));
-  }
-  const long toolfaces = toolface_count(plan);
-  const double rows =
-      (static_cast<double>(toolfaces) * static_cast<double>(plan.set_inclinations_deg.size()) +
-       (plan.tc_positions ? 3.0 : 0.0)) *
-      plan.readings_per_position;
-  if (rows < 1)
-    throw InputError(source, 0, "sets_deg",
-                     "the plan has no positions (no sets and no TC positions)");
-  if (rows > 1e7) {
-    throw InputError(source, 0, "toolface_step_deg",
-                     fmt::format("the plan would write {} rows (at most 10000000)", rows));
-  }
-  if (!plan.temperatures_c.empty()) {
-    const double span =
-        plan.temperature_rate_c_per_position * (rows / plan.readings_per_position - 1);
-    for (const double t : plan.temperatures_c) {
-      if (!(t + span >= -60 && t + span <= 300)) {
-        throw InputError(
-            source, 0, "temperature_rate_c_per_position",
-            fmt::format("the session at {} degC would end at {} degC (at most -60 to 300)",
-                        format_double(t), format_double(t + span)));
-      }
-    }
-    if (rows * static_cast<double>(plan.temperatures_c.size()) > 1e7) {
-      throw InputError(source, 0, "temperatures_c",
-                       fmt::format("the plan would write {} rows (at most 10000000)",
-                                   rows * static_cast<double>(plan.temperatures_c.size())));
-    }
-  }
-  SimulationConfig copy = config;  // the accessors take a mutable config; nothing is changed
-  for (const Parameter& p : parameters()) {  // values set directly in the struct, not parsed
-    const std::string bad = std::visit(
-        [&p](auto* value) -> std::string {
-          using T = std::remove_pointer_t<decltype(value)>;
-          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
-            const auto v = static_cast<double>(*value);
-            if (!std::isfinite(v)) return "not a finite number";
-            return check_range(p, v);
-          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-            for (const double v : *value) {
-              if (!std::isfinite(v)) return "not a finite number";
-              if (std::string e = check_range(p, v); !e.empty()) return e;
-            }
-            return "";
-          } else {
-            return "";
-          }
-        },
-        p.ref(copy));
-    if (!bad.empty()) throw InputError(source, 0, std::string(p.info.key), bad);
-  }
-}
-
-std::string format_model(const SimulationConfig& config, std::string_view prefix) {
-  std::string out;
-  const bool temperatures = !config.plan.temperatures_c.empty();
-  for (const Parameter& p : parameters()) {
-    if (!temperatures && p.info.group == temperature_group) continue;
-    out += fmt::format("{}{} = {}\n", prefix, p.info.key, parameter_value(config, p.info.key));
-  }
-  return out;
-}
-
-namespace {
-
-/// Line 1 without a UTF-8 byte-order mark, accepted in model files as in CSV files.
-std::string_view without_bom(std::string_view line) {
-  return line.starts_with(csv::bom) ? trim(line.substr(csv::bom.size())) : line;
-}
-
-/// Parses one "key = value" line (already stripped of any comment prefix).
-void parse_model_line(SimulationConfig& config, std::string_view text, const std::string& source,
-                      long line, std::set<std::string, std::less<>>& seen) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string_view::npos) {
-    throw InputError(source, line, "",
-                     fmt::format("expected 'key = value', got {}", csv::quote(trim(text))));
-  }
-  const std::string key(trim(text.substr(0, eq)));
-  if (key.empty()) throw InputError(source, line, "", "missing key before '='");
-  if (!seen.insert(key).second) throw InputError(source, line, csv::escape(key), "key given twice");
-  set_parameter(config, key, text.substr(eq + 1), source, line);
-}
-
-}  // namespace
-
-SimulationConfig read_model_text(std::istream& in, const std::string& source,
-                                 const SimulationConfig& base) {
-  SimulationConfig config = base;
-  std::set<std::string, std::less<>> seen;
-  std::string raw;
-  long line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    std::string_view t = trim(raw);
-    if (line == 1) t = without_bom(t);
-    if (t.empty() || t.front() == '#') continue;
-    parse_model_line(config, t, source, line, seen);
-  }
-  validate(config, source);
-  return config;
-}
-
-SimulationConfig read_model_file(const std::string& path, const SimulationConfig& base) {
-  InputFile in(path);
-  return read_model_text(in.stream(), in.name(), base);
-}
-
-SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string& source) {
-  SimulationConfig config;
-  std::set<std::string, std::less<>> seen;
-  std::string raw;
-  long line = 0;
-  while (std::getline(csv, raw)) {
-    ++line;
-    std::string_view t = trim(raw);
-    if (line == 1) t = without_bom(t);
-    if (t.empty()) continue;
-    if (t.front() != '#') break;  // the header row: the comment header is over
-    t.remove_prefix(1);
-    if (t.find('=') == std::string_view::npos) continue;  // prose
-    parse_model_line(config, trim(t), source, line, seen);
-  }
-  for (const Parameter& p : parameters()) {
-    if (!seen.contains(p.info.key) && p.info.group != temperature_group) {
-      throw InputError(source, 0, std::string(p.info.key),
-                       "missing from the comment header: not a file written by balcal simulate?");
-    }
-  }
-  validate(config, source);
-  return config;
 }
 
 }  // namespace balcal::app

@@ -5,9 +5,8 @@
 /// model of a triaxial quartz-flexure accelerometer with analogue 5 V/g output and of a test
 /// turntable (encoder quantisation, positioning noise, a tilted base and a wobbling toolface axis).
 ///
-/// Everything is deterministic: a seeded xoshiro256** generator and a polar normal deviate of our
-/// own (never std::normal_distribution, whose output differs between standard libraries), so a
-/// file is regenerable byte for byte from the model and seed written into its comment header.
+/// Everything is deterministic (the random numbers: random.hpp), so a file is regenerable byte for
+/// byte from the model and seed written into its comment header (the model file: model_file.hpp).
 ///
 /// Every position draws the same number of random deviates whatever the parameter values
 /// (a term switched off is multiplied by zero, not skipped): two models run with one seed share
@@ -24,52 +23,9 @@
 
 #include <Eigen/Core>
 
+#include "sim/random.hpp"
+
 namespace balcal::app {
-
-// --- Random numbers ---------------------------------------------------------------------------
-
-/// How Rng::normal() turns uniform bits into standard normal deviates. Both give the exact
-/// normal distribution (to the resolution of the 53-bit uniforms), from the same xoshiro256**
-/// stream, but different numbers.
-enum class NormalMethod {
-  /// Marsaglia's polar method (pairs; a log and a square root per pair; 1.27 pairs of uniforms
-  /// per pair on average): what `balcal simulate` and the bundled sample data use.
-  polar,
-  /// Marsaglia & Tsang's ziggurat with 256 layers (Doornik's formulation): one 64-bit draw and a
-  /// multiplication 99.3 % of the time, a wedge test (one exp) or the tail (two logs) otherwise.
-  /// About 3× faster; the Monte Carlo's default (docs/design.md).
-  ziggurat,
-};
-
-/// "polar" or "ziggurat".
-[[nodiscard]] const char* to_string(NormalMethod method) noexcept;
-
-/// xoshiro256** (Blackman & Vigna), its 256-bit state seeded by splitmix64 from a 64-bit seed,
-/// with uniform and standard normal deviates of our own. Same seed, same sequence, everywhere.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed, NormalMethod normals = NormalMethod::polar) noexcept;
-  /// The next 64 random bits.
-  std::uint64_t next_u64() noexcept;
-  /// Uniform in [0, 1), 53 random bits.
-  double uniform() noexcept;
-  /// Standard normal N(0, 1) by the method given to the constructor.
-  double normal() noexcept {
-    return normals_ == NormalMethod::ziggurat ? normal_ziggurat() : normal_polar();
-  }
-  /// Standard normal N(0, 1): Marsaglia's polar method; the second deviate of each pair is kept
-  /// for the next call.
-  double normal_polar() noexcept;
-  /// Standard normal N(0, 1): the ziggurat (NormalMethod::ziggurat); no state besides the bits.
-  double normal_ziggurat() noexcept;
-  [[nodiscard]] NormalMethod normals() const noexcept { return normals_; }
-
- private:
-  std::array<std::uint64_t, 4> state_{};
-  double spare_ = 0;
-  bool has_spare_ = false;
-  NormalMethod normals_ = NormalMethod::polar;
-};
 
 // --- Turntable geometry -----------------------------------------------------------------------
 
@@ -220,6 +176,10 @@ struct SimulationPlan {
 /// set's toolface sweep in the order of set_inclinations_deg.
 [[nodiscard]] std::vector<NominalPosition> plan_positions(const SimulationPlan& plan);
 
+/// Number of toolfaces in the plan's sweep: start + k·step ≤ stop (with a tolerance of 1e-9
+/// steps so that 360 is reached from 0 in 5° steps); 0 for an empty sweep, at most 10⁷ + 1.
+[[nodiscard]] long toolface_count(const SimulationPlan& plan) noexcept;
+
 /// The seed of the bundled data/sample_turntable.csv, and the default seed.
 inline constexpr std::uint64_t sample_seed = 20240607;
 
@@ -361,57 +321,5 @@ struct SimulationOptions {
 /// writing anything) when the configuration is invalid.
 void write_simulation_csv(std::ostream& out, const SensorModel& model, const SimulationPlan& plan,
                           std::uint64_t seed);
-
-// --- Model files ------------------------------------------------------------------------------
-
-/// One parameter of a model file: its key, unit and meaning (for --help and docs).
-struct ParameterInfo {
-  std::string key;    ///< e.g. "bias_x_mg"
-  std::string unit;   ///< e.g. "mg"; empty for counts and flags
-  std::string help;   ///< one line
-  std::string group;  ///< "Run", "Accelerometer", "Turntable", "Plan" or "Temperature"
-};
-
-/// Every key a model file (and a simulated file's header) may hold, in the order they are written.
-[[nodiscard]] const std::vector<ParameterInfo>& model_parameters();
-
-/// The value of `key` in `config` as model-file text (doubles in shortest round-trip form).
-/// Precondition: key is one of model_parameters().
-[[nodiscard]] std::string parameter_value(const SimulationConfig& config, std::string_view key);
-
-/// Sets `key` from `text`; returns "" when done, else why not ("unknown key", "'abc' is not a
-/// finite number", "... out of range [min, max]"), leaving `config` unchanged.
-[[nodiscard]] std::string try_set_parameter(SimulationConfig& config, std::string_view key,
-                                            std::string_view text);
-
-/// Sets `key` from `text`. Throws InputError(source, line, key, message) for an unknown key or a
-/// bad value (not a number, out of range).
-void set_parameter(SimulationConfig& config, std::string_view key, std::string_view text,
-                   const std::string& source, long line);
-
-/// Checks the whole configuration (ranges that involve several keys, plan size). Throws
-/// InputError(source, 0, key, message) naming the offending key.
-void validate(const SimulationConfig& config, const std::string& source);
-
-/// The model file text of `config`: one "key = value" line per parameter, each line prefixed
-/// with `prefix` ("# " in a CSV header).
-[[nodiscard]] std::string format_model(const SimulationConfig& config,
-                                       std::string_view prefix = "");
-
-/// Parses a model file: "key = value" lines; '#' starts a comment line; blank lines skipped;
-/// CRLF accepted. Keys not in the file keep their values from `base`. A key given twice is an
-/// error. Throws InputError naming source, line and key; validates the result.
-[[nodiscard]] SimulationConfig read_model_text(std::istream& in, const std::string& source,
-                                               const SimulationConfig& base = {});
-
-/// Opens and parses a model file; throws InputError when it cannot be opened.
-[[nodiscard]] SimulationConfig read_model_file(const std::string& path,
-                                               const SimulationConfig& base = {});
-
-/// The configuration recorded in a simulated CSV's comment header: the "# key = value" lines
-/// before the header row, parsed as a model file (other comment lines are ignored). Throws
-/// InputError (with the CSV's line numbers) when a header line is bad or a key is missing.
-[[nodiscard]] SimulationConfig read_model_from_csv_header(std::istream& csv,
-                                                          const std::string& source);
 
 }  // namespace balcal::app

@@ -23,6 +23,7 @@
 #include "balcal/correction.hpp"
 #include "balcal/stats.hpp"
 #include "io/input_error.hpp"
+#include "sim/model_file.hpp"
 
 namespace balcal::app {
 
