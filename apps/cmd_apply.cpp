@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -60,12 +59,11 @@ std::vector<std::string> split_keep(const std::string& text) {
   return names;
 }
 
-/// A number of degrees in [0, 180], the whole text.
-bool is_inclination(const std::string& text) {
-  double value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  return ec == std::errc() && ptr == end && std::isfinite(value) && value >= 0 && value <= 180;
+/// The whole text as a number of degrees in [0, 180]; nullopt when it is not one.
+std::optional<double> inclination_of(const std::string& text) {
+  const std::optional<double> value = parse_option_number(text);
+  if (!value || *value < 0 || *value > 180) return std::nullopt;
+  return value;
 }
 
 /// The one correction of the run. --cal-inclination 'lowest' (the default) picks the lowest set
@@ -94,7 +92,7 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
     double lowest = dataset.sets.front().inclination_deg;
     for (const auto& set : dataset.sets) lowest = std::min(lowest, set.inclination_deg);
     data.cal_inclination = fmt::format("{:.17g}", lowest);
-  } else if (!is_inclination(data.cal_inclination)) {
+  } else if (!inclination_of(data.cal_inclination)) {
     throw app::InputError("--cal-inclination", 0, "",
                           "expected an inclination in degrees (0 to 180) or 'lowest', got '" +
                               data.cal_inclination + "'");
@@ -141,8 +139,8 @@ ApplyCorrection obtain_correction(const ApplyCommandOptions& o, const DataOption
     double x = 0;
     if (data.cal_inclination == "lowest") {
       x = -1;
-    } else if (is_inclination(data.cal_inclination)) {
-      x = std::stod(data.cal_inclination);
+    } else if (const std::optional<double> inclination = inclination_of(data.cal_inclination)) {
+      x = *inclination;
     } else {
       throw app::InputError("--cal-inclination", 0, "",
                             "expected an inclination in degrees (0 to 180) or 'lowest', got '" +

@@ -50,20 +50,24 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
       .add_option_function<std::string>(
           name,
           [&target, name, unit](const std::string& text) {
-            double value = 0;
-            const char* end = text.data() + text.size();
-            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-            if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) ||
-                value < 0) {
+            const std::optional<double> value = parse_option_number(text);
+            if (!value || *value < 0) {
               throw app::InputError(
                   name, 0, "",
                   "expected a number of " + unit + " >= 0, got " + app::csv::quote(text));
             }
-            target = value;
+            target = *value;
           },
           help)
       ->type_name("NUMBER")
       ->default_str(fmt::format("{}", target));
+}
+
+std::optional<double> parse_option_number(std::string_view text) noexcept {
+  double value = 0;
+  if (text.starts_with('+') || app::csv::parse_number(text, value) != app::csv::NumberStatus::ok)
+    return std::nullopt;
+  return value;
 }
 
 std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
@@ -133,15 +137,13 @@ std::optional<app::Dataset> load_tc_source(const DataOptions& options) {
 
 std::optional<double> parse_cal_inclination(const std::string& text) {
   if (text == "per-set") return std::nullopt;
-  double value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !std::isfinite(value) || value < 0 || value > 180) {
+  const std::optional<double> value = parse_option_number(text);
+  if (!value || *value < 0 || *value > 180) {
     throw app::InputError(
         "--cal-inclination", 0, "",
         "expected 'per-set' or an inclination in degrees (0 to 180), got '" + text + "'");
   }
-  return value;
+  return *value;
 }
 
 app::Evaluation load_and_evaluate(const DataOptions& options,

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -50,6 +51,10 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 /// least-squares polynomial of degree D = 1 to 3 (balcal::TemperatureTable::use_polynomial).
 /// Throws InputError naming the option.
 [[nodiscard]] int parse_temperature_fit(const std::string& text);
+
+/// The whole of `text` as a finite number: app::csv::parse_number() (the app's one number
+/// parser), without the leading '+' it takes in a CSV field; nullopt when it is not one.
+[[nodiscard]] std::optional<double> parse_option_number(std::string_view text) noexcept;
 
 /// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
 /// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").

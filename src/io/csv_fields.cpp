@@ -58,12 +58,20 @@ namespace {
   return plain_decimal(s.data(), end, value) == end;
 }
 
+/// `s` without the leading and trailing characters `space` accepts.
+template <class Space>
+[[nodiscard]] std::string_view trim_if(std::string_view s, Space space) noexcept {
+  while (!s.empty() && space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
 }  // namespace
 
-std::string_view trim(std::string_view s) noexcept {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
+std::string_view trim(std::string_view s) noexcept { return trim_if(s, is_space); }
+
+std::string_view trim_line(std::string_view s) noexcept {
+  return trim_if(s, [](char c) { return is_space(c) || c == '\r' || c == '\n'; });
 }
 
 void split(std::string_view line, std::vector<std::string_view>& out) {

@@ -17,6 +17,9 @@ inline constexpr std::string_view bom = "\xEF\xBB\xBF";
 
 /// `s` without leading and trailing spaces and tabs.
 [[nodiscard]] std::string_view trim(std::string_view s) noexcept;
+/// `s` without leading and trailing spaces, tabs, '\r' and '\n': a line from getline(), which
+/// leaves a CRLF file's '\r' on it (model files).
+[[nodiscard]] std::string_view trim_line(std::string_view s) noexcept;
 
 /// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
 void split(std::string_view line, std::vector<std::string_view>& out);

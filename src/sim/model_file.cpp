@@ -245,20 +245,11 @@ const Parameter* find_parameter(std::string_view key) {
   return nullptr;
 }
 
-/// `s` without surrounding spaces, tabs and line-end bytes: model-file lines come from getline(),
-/// which leaves a CRLF file's '\r' on the line (csv::trim takes spaces and tabs only).
-std::string_view trim(std::string_view s) {
-  const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
 std::string format_double(double v) { return fmt::format("{}", v); }
 
 /// Parses a finite double; returns an error message or "".
 std::string parse_double(std::string_view text, double& out) {
-  std::string_view t = trim(text);
+  std::string_view t = csv::trim_line(text);
   if (t.empty()) return "missing value";
   double v = 0;
   if (csv::parse_number(t, v) != csv::NumberStatus::ok)
@@ -277,7 +268,7 @@ std::string check_range(const Parameter& p, double v) {
 
 /// Sets the parameter; returns an error message or "".
 std::string assign(const Parameter& p, SimulationConfig& config, std::string_view text) {
-  const std::string_view t = trim(text);
+  const std::string_view t = csv::trim_line(text);
   return std::visit(
       [&](auto* target) -> std::string {
         using T = std::remove_pointer_t<decltype(target)>;
@@ -468,7 +459,7 @@ namespace {
 
 /// Line 1 without a UTF-8 byte-order mark, accepted in model files as in CSV files.
 std::string_view without_bom(std::string_view line) {
-  return line.starts_with(csv::bom) ? trim(line.substr(csv::bom.size())) : line;
+  return line.starts_with(csv::bom) ? csv::trim_line(line.substr(csv::bom.size())) : line;
 }
 
 /// Parses one "key = value" line (already stripped of any comment prefix).
@@ -476,10 +467,11 @@ void parse_model_line(SimulationConfig& config, std::string_view text, const std
                       long line, std::set<std::string, std::less<>>& seen) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos) {
-    throw InputError(source, line, "",
-                     fmt::format("expected 'key = value', got {}", csv::quote(trim(text))));
+    throw InputError(
+        source, line, "",
+        fmt::format("expected 'key = value', got {}", csv::quote(csv::trim_line(text))));
   }
-  const std::string key(trim(text.substr(0, eq)));
+  const std::string key(csv::trim_line(text.substr(0, eq)));
   if (key.empty()) throw InputError(source, line, "", "missing key before '='");
   if (!seen.insert(key).second) throw InputError(source, line, csv::escape(key), "key given twice");
   set_parameter(config, key, text.substr(eq + 1), source, line);
@@ -495,7 +487,7 @@ SimulationConfig read_model_text(std::istream& in, const std::string& source,
   long line = 0;
   while (std::getline(in, raw)) {
     ++line;
-    std::string_view t = trim(raw);
+    std::string_view t = csv::trim_line(raw);
     if (line == 1) t = without_bom(t);
     if (t.empty() || t.front() == '#') continue;
     parse_model_line(config, t, source, line, seen);
@@ -516,13 +508,13 @@ SimulationConfig read_model_from_csv_header(std::istream& csv, const std::string
   long line = 0;
   while (std::getline(csv, raw)) {
     ++line;
-    std::string_view t = trim(raw);
+    std::string_view t = csv::trim_line(raw);
     if (line == 1) t = without_bom(t);
     if (t.empty()) continue;
     if (t.front() != '#') break;  // the header row: the comment header is over
     t.remove_prefix(1);
     if (t.find('=') == std::string_view::npos) continue;  // prose
-    parse_model_line(config, trim(t), source, line, seen);
+    parse_model_line(config, csv::trim_line(t), source, line, seen);
   }
   for (const Parameter& p : parameters()) {
     if (!seen.contains(p.info.key) && p.info.group != temperature_group) {
