@@ -12,6 +12,7 @@
 #include "calibration/firmware_export.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "io/output_file.hpp"
 #include "io/temperature_groups.hpp"
@@ -119,8 +120,8 @@ void run_calibrate(const CalibrateOptions& o) {
     emit(o, text.str());
     return;
   }
-  const bool firmware_c = app::equals_ignore_case(o.format, "c");
-  const bool firmware_cpp = !firmware_c && !app::equals_ignore_case(o.format, "cpp-data") &&
+  const bool firmware_c = app::csv::equals_ignore_case(o.format, "c");
+  const bool firmware_cpp = !firmware_c && !app::csv::equals_ignore_case(o.format, "cpp-data") &&
                             app::parse_calibration_format(o.format) == app::CalibrationFormat::cpp;
   if (firmware_c || firmware_cpp) {
     app::FirmwareScalar scalar = app::FirmwareScalar::f64;
@@ -139,9 +140,9 @@ void run_calibrate(const CalibrateOptions& o) {
     emit(o, text.str());
     return;
   }
-  const std::string format_name = o.format.empty()                                ? "text"
-                                  : app::equals_ignore_case(o.format, "cpp-data") ? "cpp"
-                                                                                  : o.format;
+  const std::string format_name = o.format.empty()                                     ? "text"
+                                  : app::csv::equals_ignore_case(o.format, "cpp-data") ? "cpp"
+                                                                                       : o.format;
   const auto format = app::parse_calibration_format(format_name);
   if (!format) {
     throw app::InputError("--format", 0, "",

@@ -163,9 +163,9 @@ std::optional<double> parse_temperature_option(const std::string& text) {
 }
 
 int parse_temperature_fit(const std::string& text) {
-  if (app::equals_ignore_case(text, "linear")) return 0;
+  if (app::csv::equals_ignore_case(text, "linear")) return 0;
   for (int d = 1; d <= balcal::max_temperature_polynomial_degree; ++d) {
-    if (app::equals_ignore_case(text, "poly" + std::to_string(d))) return d;
+    if (app::csv::equals_ignore_case(text, "poly" + std::to_string(d))) return d;
   }
   throw app::InputError("--temperature-fit", 0, "",
                         "expected linear, poly1, poly2 or poly3, got '" + text + "'");

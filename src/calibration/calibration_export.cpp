@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "report/report.hpp"
 
@@ -160,10 +161,10 @@ std::string_view calibration_format_name(CalibrationFormat f) noexcept {
 std::optional<CalibrationFormat> parse_calibration_format(std::string_view name) noexcept {
   for (CalibrationFormat f :
        {CalibrationFormat::text, CalibrationFormat::json, CalibrationFormat::cpp}) {
-    if (equals_ignore_case(name, calibration_format_name(f))) return f;
+    if (csv::equals_ignore_case(name, calibration_format_name(f))) return f;
   }
-  if (equals_ignore_case(name, "c++") || equals_ignore_case(name, "hpp") ||
-      equals_ignore_case(name, "header"))
+  if (csv::equals_ignore_case(name, "c++") || csv::equals_ignore_case(name, "hpp") ||
+      csv::equals_ignore_case(name, "header"))
     return CalibrationFormat::cpp;
   return std::nullopt;
 }

@@ -74,6 +74,14 @@ std::string_view trim_line(std::string_view s) noexcept {
   return trim_if(s, [](char c) { return is_space(c) || c == '\r' || c == '\n'; });
 }
 
+bool equals_ignore_case(std::string_view a, std::string_view b) noexcept {
+  const auto lower = [](char c) {
+    return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+  };
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(),
+                                            [&](char x, char y) { return lower(x) == lower(y); });
+}
+
 void split(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
   const char* const begin = line.data();

@@ -21,6 +21,9 @@ inline constexpr std::string_view bom = "\xEF\xBB\xBF";
 /// leaves a CRLF file's '\r' on it (model files).
 [[nodiscard]] std::string_view trim_line(std::string_view s) noexcept;
 
+/// ASCII case-insensitive equality (column, format and method names).
+[[nodiscard]] bool equals_ignore_case(std::string_view a, std::string_view b) noexcept;
+
 /// Splits `line` at every comma into trimmed fields (views into `line`), reusing `out`.
 void split(std::string_view line, std::vector<std::string_view>& out);
 

@@ -81,17 +81,6 @@ struct PositionKeyHash {
   return s;
 }
 
-[[nodiscard]] char ascii_lower(char c) noexcept {
-  return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
-}
-
-[[nodiscard]] bool iequals(std::string_view a, std::string_view b) noexcept {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (ascii_lower(a[i]) != ascii_lower(b[i])) return false;
-  return true;
-}
-
 /// Finds the required columns in the header fields; throws InputError on a missing or duplicated
 /// required column, or on a line that holds numbers instead of names.
 [[nodiscard]] std::array<std::size_t, kRequired.size()> map_header(
@@ -128,7 +117,7 @@ struct PositionKeyHash {
     for (std::size_t i = 0; i < names.size(); ++i) message += (i ? ", " : "") + quote(names[i]);
     message += ")";
     for (const auto f : names) {
-      if (iequals(f, kRequired[r])) {
+      if (csv::equals_ignore_case(f, kRequired[r])) {
         message += "; found " + quote(f) + ", but column names are case-sensitive";
         break;
       }

@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "io/shortest_text.hpp"
 #include "io/temperature_groups.hpp"
@@ -349,9 +350,9 @@ std::string_view report_format_name(ReportFormat f) noexcept {
 std::optional<ReportFormat> parse_report_format(std::string_view name) noexcept {
   for (ReportFormat f :
        {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
-    if (equals_ignore_case(name, report_format_name(f))) return f;
+    if (csv::equals_ignore_case(name, report_format_name(f))) return f;
   }
-  if (equals_ignore_case(name, "markdown")) return ReportFormat::md;
+  if (csv::equals_ignore_case(name, "markdown")) return ReportFormat::md;
   return std::nullopt;
 }
 
@@ -457,13 +458,6 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const Evaluati
 }
 
 // --- Numbers ------------------------------------------------------------------------------------
-
-bool equals_ignore_case(std::string_view a, std::string_view b) noexcept {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
 
 // --- JSON ---------------------------------------------------------------------------------------
 

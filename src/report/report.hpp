@@ -79,12 +79,8 @@ inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_p
 [[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(
     const Evaluation& evaluation, std::optional<Method> baseline);
 
-// --- Text and number formatting -----------------------------------------------------------------
-
-/// ASCII case-insensitive equality (for format and method names).
-[[nodiscard]] bool equals_ignore_case(std::string_view a, std::string_view b) noexcept;
-
-// format_fixed() and format_shortest(): io/shortest_text.hpp.
+// format_fixed() and format_shortest(): io/shortest_text.hpp; equals_ignore_case():
+// io/csv_fields.hpp.
 
 // --- JSON writer --------------------------------------------------------------------------------
 

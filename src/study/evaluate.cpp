@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "balcal/attitude.hpp"
+#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 
 namespace balcal::app {
@@ -24,13 +25,6 @@ constexpr std::array<std::pair<Method, std::string_view>, 7> method_names{{
     {Method::EABC_mean, "EABC-mean"},
     {Method::LS, "LS"},
 }};
-
-bool iequals(std::string_view a, std::string_view b) noexcept {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) ==
-                  std::tolower(static_cast<unsigned char>(y));
-         });
-}
 
 /// A calibration attempt: the correction, or why there is none.
 struct Calibration {
@@ -147,7 +141,7 @@ std::string_view method_name(Method m) noexcept {
 
 std::optional<Method> parse_method(std::string_view name) noexcept {
   for (const auto& [method, n] : method_names) {
-    if (iequals(n, name)) return method;
+    if (csv::equals_ignore_case(n, name)) return method;
   }
   return std::nullopt;
 }
