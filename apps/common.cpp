@@ -12,11 +12,11 @@
 #include <fmt/format.h>
 
 #include "balcal/temperature_table.hpp"
-#include "csv_fields.hpp"
-#include "input_error.hpp"
-#include "output_file.hpp"
-#include "report.hpp"
-#include "turntable_csv.hpp"
+#include "io/csv_fields.hpp"
+#include "io/input_error.hpp"
+#include "io/output_file.hpp"
+#include "io/turntable_csv.hpp"
+#include "report/report.hpp"
 
 namespace balcal::cli {
 
@@ -50,20 +50,24 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
       .add_option_function<std::string>(
           name,
           [&target, name, unit](const std::string& text) {
-            double value = 0;
-            const char* end = text.data() + text.size();
-            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-            if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) ||
-                value < 0) {
+            const std::optional<double> value = parse_option_number(text);
+            if (!value || *value < 0) {
               throw app::InputError(
                   name, 0, "",
                   "expected a number of " + unit + " >= 0, got " + app::csv::quote(text));
             }
-            target = value;
+            target = *value;
           },
           help)
       ->type_name("NUMBER")
       ->default_str(fmt::format("{}", target));
+}
+
+std::optional<double> parse_option_number(std::string_view text) noexcept {
+  double value = 0;
+  if (text.starts_with('+') || app::csv::parse_number(text, value) != app::csv::NumberStatus::ok)
+    return std::nullopt;
+  return value;
 }
 
 std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
@@ -133,15 +137,13 @@ std::optional<app::Dataset> load_tc_source(const DataOptions& options) {
 
 std::optional<double> parse_cal_inclination(const std::string& text) {
   if (text == "per-set") return std::nullopt;
-  double value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !std::isfinite(value) || value < 0 || value > 180) {
+  const std::optional<double> value = parse_option_number(text);
+  if (!value || *value < 0 || *value > 180) {
     throw app::InputError(
         "--cal-inclination", 0, "",
         "expected 'per-set' or an inclination in degrees (0 to 180), got '" + text + "'");
   }
-  return value;
+  return *value;
 }
 
 app::Evaluation load_and_evaluate(const DataOptions& options,
@@ -161,9 +163,9 @@ std::optional<double> parse_temperature_option(const std::string& text) {
 }
 
 int parse_temperature_fit(const std::string& text) {
-  if (app::equals_ignore_case(text, "linear")) return 0;
+  if (app::csv::equals_ignore_case(text, "linear")) return 0;
   for (int d = 1; d <= balcal::max_temperature_polynomial_degree; ++d) {
-    if (app::equals_ignore_case(text, "poly" + std::to_string(d))) return d;
+    if (app::csv::equals_ignore_case(text, "poly" + std::to_string(d))) return d;
   }
   throw app::InputError("--temperature-fit", 0, "",
                         "expected linear, poly1, poly2 or poly3, got '" + text + "'");
