@@ -167,6 +167,9 @@ if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   balcal_release_check(readme_example readme_example)
 endif()
 
+# No include in src/ runs from a lower room to a higher one (src/README.md).
+add_test(NAME room_order COMMAND ${PROJECT_SOURCE_DIR}/scripts/room-order)
+
 # The format check: every tracked C++ source formatted as .clang-format says (clang-format 14;
 # skipped with a message where it is missing). scripts/format fixes drift.
 add_test(NAME format_check

@@ -529,7 +529,7 @@ TEST_CASE("sweep statistics agree with a Monte Carlo of whole sweeps",
 
 namespace {
 
-/// The simulator's geometry (src/simulate.hpp) exactly: g = R_z(T)·tilt(θ)·R_y(I)·e_z.
+/// The simulator's geometry (src/sim/simulate.hpp) exactly: g = R_z(T)·tilt(θ)·R_y(I)·e_z.
 Vec3 tilted_gravity(double i_deg, double t_deg, double tx, double ty) {
   const Vec3 theta(tx, ty, 0);
   const Mat3 tilt = theta.norm() > 0
