@@ -43,8 +43,8 @@ template <class Scalar>
 [[nodiscard]] SinCos<Scalar> sincos_deg(Scalar deg) noexcept;
 
 /// sincos_deg() with the sine and cosine of the reduced angle by minimax polynomials instead of
-/// the C library (double only; what the Monte Carlo's simulator uses, docs/simulator.md): the
-/// same exact reduction to r in [−45°, 45°] and the same conversion x = deg_to_rad(r), then
+/// the C library (double only; no libm call, for a program that evaluates many angles): the same
+/// exact reduction to r in [−45°, 45°] and the same conversion x = deg_to_rad(r), then
 /// sin_kernel(x) and cos_kernel(x), each within 1 ulp of the true sine and cosine of x (the C
 /// library's are within 1 ulp too: the two differ by at most 2 ulp; measured: 1).
 /// Multiples of 90° still give exact 0 and ±1. No branch on the data but the |deg| ≥ 360 and

@@ -264,10 +264,10 @@ struct ReadingNoise {
   /// Covariance of each evaluation reading (likewise Σ/n for a mean of n).
   Matrix3<Scalar> evaluation = Matrix3<Scalar>::Zero();
   /// Random turntable errors, independent from position to position and common to all readings
-  /// of one position (so not reduced by averaging), σ in degrees — the simulator's terms:
-  /// positioning error of the inclination axis, of the toolface axis, and bearing play (a random
-  /// tilt of the toolface axis, σ per horizontal component). They act on calibration and
-  /// evaluation positions alike, through K (see position_noise_covariance()).
+  /// of one position (so not reduced by averaging), σ in degrees — the turntable terms of
+  /// docs/simulator.md: positioning error of the inclination axis, of the toolface axis, and
+  /// bearing play (a random tilt of the toolface axis, σ per horizontal component). They act on
+  /// calibration and evaluation positions alike, through K (see position_noise_covariance()).
   Scalar inclination_positioning_deg = 0;
   Scalar toolface_positioning_deg = 0;
   Scalar axis_play_deg = 0;
@@ -364,7 +364,7 @@ struct SystematicErrors {
   Scalar calibration_inclination_offset_deg = 0;
   /// Turntable: true minus nominal toolface at every calibration position, degrees.
   Scalar calibration_toolface_offset_deg = 0;
-  /// Wobble of the toolface axis (the simulator's definition): a tilt of amplitude wobble_deg
+  /// Wobble of the toolface axis (as docs/simulator.md defines it): a tilt of amplitude wobble_deg
   /// whose direction turns wobble_harmonic times per revolution, θ = wobble·(cos φ, sin φ),
   /// φ = wobble_harmonic·T + wobble_phase_deg (0 = a fixed tilt; −1 = fixed in the tool).
   Scalar wobble_deg = 0;
@@ -481,7 +481,7 @@ class ErrorPredictor {
   /// Prediction of the statistics of one sweep at inclination I over the given toolfaces
   /// (e.g. the paper's 73 points 0°, 5°, …, 360°), degrees. Sector rule: each point uses the
   /// sector of its unperturbed reading; at a sector boundary the true error switches between two
-  /// sectors' and is not linear (the Monte Carlo engine covers it).
+  /// sectors' and is not linear (a simulation, not this first-order model, gives it there).
   [[nodiscard]] SweepPrediction<Scalar> sweep(Scalar inclination_deg,
                                               std::span<const Scalar> toolfaces_deg) const noexcept;
 

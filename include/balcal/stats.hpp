@@ -36,10 +36,13 @@ class SeriesAccumulator {
   [[nodiscard]] int count() const noexcept { return count_; }
   [[nodiscard]] SeriesStats<Scalar> result() const noexcept;
 
-  /// The accumulator that add() calls leave in this state: the count, the running mean, the sum
-  /// of squared deviations from it, the sum of squares, the minimum and maximum (+∞ and −∞ before
-  /// the first value). For code that runs the same updates elsewhere, e.g. several series at
-  /// once in SIMD lanes (the app's Monte Carlo).
+  /// The accumulator that add() calls leave in this state, for moments accumulated elsewhere by
+  /// the same updates (another processor, several series at once in vector lanes) whose
+  /// statistics result() is to give. The arguments, in the series' unit (degrees for errors):
+  /// the number of values, their running mean, the sum of squared deviations from it (Welford's
+  /// M2: m2 += δ·(x − mean) after mean += δ/count, δ = x − old mean), the sum of squares x², the
+  /// minimum and the maximum. Precondition: count ≥ 0; with count == 0 mean, m2 and sum_squares
+  /// 0, min +∞ and max −∞ (the state before the first add()).
   [[nodiscard]] static SeriesAccumulator from_state(int count, Scalar mean, Scalar m2,
                                                     Scalar sum_squares, Scalar min,
                                                     Scalar max) noexcept {
