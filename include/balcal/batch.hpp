@@ -69,23 +69,6 @@
 #endif
 #endif
 
-/// Software prefetch distance of the inputs, in samples (0: none). Into L1 (prefetcht0): on the
-/// machine of bench/README.md a batch beyond the caches then runs 1.3–1.7× faster on one thread;
-/// the non-temporal hint (prefetchnta) was slower than none.
-#ifndef BALCAL_BATCH_PREFETCH
-#define BALCAL_BATCH_PREFETCH 1024
-#endif
-/// The prefetch's locality hint (__builtin_prefetch: 3 = L1 ... 0 = non-temporal).
-#ifndef BALCAL_BATCH_PREFETCH_LOCALITY
-#define BALCAL_BATCH_PREFETCH_LOCALITY 3
-#endif
-
-/// Batches of at least this many samples (per thread) write I and T with streaming stores
-/// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
-#ifndef BALCAL_BATCH_STREAM_MIN_SAMPLES
-#define BALCAL_BATCH_STREAM_MIN_SAMPLES (1u << 18)
-#endif
-
 // The inline namespace that holds the batch kernels: one per instruction set (and FMA or not).
 #if !BALCAL_BATCH_SIMD
 #define BALCAL_DETAIL_BATCH_ISA scalar
@@ -220,7 +203,7 @@ inline constexpr unsigned max_batch_threads = 64;
 struct ParallelOptions {
   unsigned threads = 1;  ///< threads to use, the calling one included (clamped to [1, 64])
   /// A batch is split only so far that every thread gets at least this many samples: below about
-  /// 2·10⁴ samples in all, starting a thread costs more than it saves (bench/README.md).
+  /// 2·10⁴ samples in all, starting a thread costs more than it saves (docs/batch.md).
   std::size_t min_samples_per_thread = 10000;
 };
 

@@ -10,6 +10,20 @@
 #error "balcal/detail/batch_kernel.hpp is part of balcal/batch.hpp: include that instead"
 #endif
 
+// The loops' memory tuning (docs/batch.md, "Large batches"; bench/README.md has the figures).
+/// Software prefetch distance of the inputs, in samples (0: none), into L1.
+#ifndef BALCAL_BATCH_PREFETCH
+#define BALCAL_BATCH_PREFETCH 1024
+#endif
+/// The prefetch's locality hint (__builtin_prefetch): 3, into L1 (prefetcht0); the non-temporal
+/// hint 0 (prefetchnta) was slower than no prefetch.
+#define BALCAL_BATCH_PREFETCH_LOCALITY 3
+/// Batches of at least this many samples (per thread) write I and T with streaming stores
+/// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
+#ifndef BALCAL_BATCH_STREAM_MIN_SAMPLES
+#define BALCAL_BATCH_STREAM_MIN_SAMPLES (1u << 18)
+#endif
+
 namespace balcal {
 inline namespace BALCAL_DETAIL_BATCH_NS {
 namespace batch_detail {
