@@ -33,4 +33,16 @@ if(balcal_app_sources)
   target_include_directories(balcal_app SYSTEM PUBLIC ${balcal_xsimd_includes})
   target_link_libraries(balcal_app PUBLIC balcal::balcal balcal_core_instances fmt::fmt Threads::Threads
     PRIVATE balcal_warnings)
+  # Unity build: the sources of one room compiled as one translation unit each, so that the
+  # templates they share (fmt, the core, the standard library) are compiled once per room. The
+  # units with their own flags (the sim room's -ffp-contract=off, the per-set ISA units) are
+  # compiled alone, as CMake does for sources with COMPILE_OPTIONS.
+  set_target_properties(balcal_app PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  foreach(room IN ITEMS io study report calibration)
+    file(GLOB room_sources ${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp)
+    set_source_files_properties(${room_sources} PROPERTIES UNITY_GROUP ${room})
+  endforeach()
+  # Each plot has its own layout constants (width, legend_left, dashes) under the same names.
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/report/design_plot.cpp
+    PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()

@@ -406,7 +406,7 @@ struct Constants {
 /// The sector layout of `first` in the scalar S, as balcal::Correction::set_layout computes it:
 /// the unit start edges, whether they are the four quadrants from 0°, the blend's slope ½/tan h.
 template <class S>
-struct Layout {
+struct HeaderLayout {
   std::array<std::array<S, 2>, balcal::max_design_groups> edges{};
   bool quadrants = false;
   S blend_slope = 0;
@@ -414,8 +414,8 @@ struct Layout {
 };
 
 template <class S>
-Layout<S> layout_of(const balcal::Correction<double>& first, int groups) {
-  Layout<S> l;
+HeaderLayout<S> layout_of(const balcal::Correction<double>& first, int groups) {
+  HeaderLayout<S> l;
   const S origin = static_cast<S>(first.sector_origin_deg());
   const S width = S(360) / static_cast<S>(std::max(groups, 1));
   for (int g = 0; g < groups; ++g) {

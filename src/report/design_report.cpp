@@ -60,7 +60,6 @@ std::string fixed(double v) { return format_fixed(v, decimals); }
 std::string with_se(double v, double se) {
   return format_fixed(v, decimals) + " ± " + format_fixed(se, decimals);
 }
-std::string inclination_text(double v) { return format_fixed(v, 3); }
 std::string short_number(double v) { return fmt::format("{:.4g}", v); }
 
 /// A design table: left-aligned columns as marked, no trailing spaces, markdown cells as they are.

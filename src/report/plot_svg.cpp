@@ -19,6 +19,7 @@
 #include "io/input_error.hpp"
 #include "io/output_file.hpp"
 #include "report/svg_drawing.hpp"
+#include "report/text_table.hpp"
 
 namespace balcal::app {
 
@@ -36,11 +37,6 @@ constexpr int set_decimals = 3;
 constexpr std::array<const char*, 3> dashes{"", "7 3", "2 2"};
 
 const char* dash(std::size_t i) { return dashes[(i / tab10_palette.size()) % dashes.size()]; }
-
-/// " at 25 °C", or "" without a temperature.
-std::string at_temperature(std::optional<double> temperature_c) {
-  return temperature_c ? fmt::format(" at {} °C", format_shortest(*temperature_c)) : "";
-}
 
 std::string set_label(double inclination_deg) {
   return fmt::format("I = {}°", format_fixed(inclination_deg, set_decimals));
@@ -224,18 +220,18 @@ std::string bar_value_text(double v) {
 // --- σ_T against temperature --------------------------------------------------------------------
 
 /// One curve: the sets of the temperatures at one inclination.
-struct TemperatureCurve {
+struct TemperatureLine {
   double inclination_deg = 0;  ///< the first set's
   std::vector<long> set_of;    ///< per temperature, the set index there; −1: none
 };
 
-std::vector<TemperatureCurve> temperature_curves(const std::vector<TemperatureEvaluation>& by_t,
-                                                 double set_tolerance_deg) {
-  std::vector<TemperatureCurve> curves;
+std::vector<TemperatureLine> temperature_curves(const std::vector<TemperatureEvaluation>& by_t,
+                                                double set_tolerance_deg) {
+  std::vector<TemperatureLine> curves;
   for (std::size_t k = 0; k < by_t.size(); ++k) {
     const std::vector<double>& sets = by_t[k].evaluation.set_inclinations_deg;
     for (std::size_t s = 0; s < sets.size(); ++s) {
-      auto it = std::find_if(curves.begin(), curves.end(), [&](const TemperatureCurve& c) {
+      auto it = std::find_if(curves.begin(), curves.end(), [&](const TemperatureLine& c) {
         return std::abs(c.inclination_deg - sets[s]) <= set_tolerance_deg && c.set_of[k] < 0;
       });
       if (it == curves.end()) {
@@ -246,7 +242,7 @@ std::vector<TemperatureCurve> temperature_curves(const std::vector<TemperatureEv
     }
   }
   std::stable_sort(curves.begin(), curves.end(),
-                   [](const TemperatureCurve& a, const TemperatureCurve& b) {
+                   [](const TemperatureLine& a, const TemperatureLine& b) {
                      return a.inclination_deg > b.inclination_deg;
                    });
   return curves;
@@ -258,7 +254,7 @@ std::string render_sigma_t_temperature_plot(const std::vector<TemperatureEvaluat
                                             double set_tolerance_deg) {
   const std::vector<Method> methods =
       by_t.empty() ? std::vector<Method>{} : by_t.front().evaluation.methods;
-  const std::vector<TemperatureCurve> curves = temperature_curves(by_t, set_tolerance_deg);
+  const std::vector<TemperatureLine> curves = temperature_curves(by_t, set_tolerance_deg);
   std::vector<std::string> notes;
   Range tr;
   for (const TemperatureEvaluation& t : by_t) tr.add(t.temperature_c);

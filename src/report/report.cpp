@@ -23,9 +23,9 @@ namespace balcal::app {
 
 namespace {
 
-/// Text and markdown decimals of the figures (the paper's tables) and of the set inclination.
+/// Text and markdown decimals of the figures (the paper's tables; the set inclination's:
+/// inclination_text()).
 constexpr int figure_decimals = 5;
-constexpr int inclination_decimals = 3;
 constexpr int percent_decimals = 1;
 
 void render(std::ostream& out, const TextTable& t, ReportFormat format) {
@@ -35,8 +35,6 @@ void render(std::ostream& out, const TextTable& t, ReportFormat format) {
     write_text_table(out, t);
   }
 }
-
-std::string inclination_text(double deg) { return format_fixed(deg, inclination_decimals); }
 
 bool same(double a, double b) noexcept {
   return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
@@ -80,11 +78,6 @@ std::string calibration_note(const Evaluation& e, std::size_t m) {
   }
   if (fixed) return fmt::format("Calibrated at Ic = {}° for every set.", inclination_text(first));
   return "Calibration inclination differs between sets (see the JSON report).";
-}
-
-/// " at 25 °C" in a table's title, "" without a temperature.
-std::string at_temperature(std::optional<double> temperature_c) {
-  return temperature_c ? fmt::format(" at {} °C", format_shortest(*temperature_c)) : "";
 }
 
 TextTable method_table(const Evaluation& e, std::size_t m, std::optional<double> temperature_c) {

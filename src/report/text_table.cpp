@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <ostream>
 
+#include <fmt/format.h>
+
+#include "io/shortest_text.hpp"
+
 namespace balcal::app {
 
 std::size_t display_width(std::string_view s) noexcept {
@@ -101,6 +105,12 @@ void write_markdown_table(std::ostream& out, const TextTable& t) {
     for (const std::string& note : t.notes) out << "- " << cell(note) << '\n';
   }
   out << '\n';
+}
+
+std::string inclination_text(double inclination_deg) { return format_fixed(inclination_deg, 3); }
+
+std::string at_temperature(std::optional<double> temperature_c) {
+  return temperature_c ? fmt::format(" at {} °C", format_shortest(*temperature_c)) : "";
 }
 
 }  // namespace balcal::app

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,12 @@ namespace balcal::app {
 
 /// One line of text: control characters (newlines in a reason) become spaces.
 [[nodiscard]] std::string one_line(std::string_view s);
+
+/// A set or calibration inclination in a report cell, degrees with 3 decimals ("0.612").
+[[nodiscard]] std::string inclination_text(double inclination_deg);
+
+/// " at 25 °C" for a title or label, "" without a temperature.
+[[nodiscard]] std::string at_temperature(std::optional<double> temperature_c);
 
 /// A table: a title, a header, rows of cells or rows whose first cell is followed by one message
 /// spanning the rest, and notes below. Columns are right-aligned unless marked left-aligned.
