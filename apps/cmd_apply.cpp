@@ -59,13 +59,6 @@ std::vector<std::string> split_keep(const std::string& text) {
   return names;
 }
 
-/// The whole text as a number of degrees in [0, 180]; nullopt when it is not one.
-std::optional<double> inclination_of(const std::string& text) {
-  const std::optional<double> value = parse_option_number(text);
-  if (!value || *value < 0 || *value > 180) return std::nullopt;
-  return value;
-}
-
 /// The one correction of the run. --cal-inclination 'lowest' (the default) picks the lowest set
 /// of the calibration file, where a method's near-vertical behaviour matters most.
 balcal::Correction<double> resolve_correction(DataOptions data, const std::string& method_name) {
@@ -92,7 +85,7 @@ balcal::Correction<double> resolve_correction(DataOptions data, const std::strin
     double lowest = dataset.sets.front().inclination_deg;
     for (const auto& set : dataset.sets) lowest = std::min(lowest, set.inclination_deg);
     data.cal_inclination = fmt::format("{:.17g}", lowest);
-  } else if (!inclination_of(data.cal_inclination)) {
+  } else if (!parse_inclination_option(data.cal_inclination)) {
     throw app::InputError("--cal-inclination", 0, "",
                           "expected an inclination in degrees (0 to 180) or 'lowest', got '" +
                               data.cal_inclination + "'");
@@ -139,7 +132,8 @@ ApplyCorrection obtain_correction(const ApplyCommandOptions& o, const DataOption
     double x = 0;
     if (data.cal_inclination == "lowest") {
       x = -1;
-    } else if (const std::optional<double> inclination = inclination_of(data.cal_inclination)) {
+    } else if (const std::optional<double> inclination =
+                   parse_inclination_option(data.cal_inclination)) {
       x = *inclination;
     } else {
       throw app::InputError("--cal-inclination", 0, "",

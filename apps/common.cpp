@@ -70,6 +70,12 @@ std::optional<double> parse_option_number(std::string_view text) noexcept {
   return value;
 }
 
+std::optional<double> parse_inclination_option(std::string_view text) noexcept {
+  const std::optional<double> value = parse_option_number(text);
+  if (!value || *value < 0 || *value > 180) return std::nullopt;
+  return value;
+}
+
 std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
                           const std::string& unit) {
   std::uint64_t v = 0;
@@ -137,8 +143,8 @@ std::optional<app::Dataset> load_tc_source(const DataOptions& options) {
 
 std::optional<double> parse_cal_inclination(const std::string& text) {
   if (text == "per-set") return std::nullopt;
-  const std::optional<double> value = parse_option_number(text);
-  if (!value || *value < 0 || *value > 180) {
+  const std::optional<double> value = parse_inclination_option(text);
+  if (!value) {
     throw app::InputError(
         "--cal-inclination", 0, "",
         "expected 'per-set' or an inclination in degrees (0 to 180), got '" + text + "'");

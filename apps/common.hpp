@@ -56,6 +56,10 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 /// parser), without the leading '+' it takes in a CSV field; nullopt when it is not one.
 [[nodiscard]] std::optional<double> parse_option_number(std::string_view text) noexcept;
 
+/// The whole of `text` as an inclination in degrees, 0 to 180 (parse_option_number()); nullopt
+/// when it is not one.
+[[nodiscard]] std::optional<double> parse_inclination_option(std::string_view text) noexcept;
+
 /// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
 /// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").
 [[nodiscard]] std::uint64_t parse_count(const std::string& text, const std::string& option,
