@@ -106,7 +106,8 @@ if(TARGET test_calibration_file AND BALCAL_C_COMPILER)
 endif()
 
 # The run-time kernel choice keeps baseline copies of the inline functions its wider-ISA objects
-# share with the rest of the program (src/isa/batch_solver.hpp, tests/cmake/check_isa_symbols.cmake).
+# share with the rest of the program (docs/batch.md, "One-definition rule";
+# tests/cmake/check_isa_symbols.cmake).
 if(TARGET balcal_app AND CMAKE_NM)
   add_test(NAME batch_solver_symbols
            COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:balcal_app>"

@@ -1,4 +1,5 @@
-# The one-definition-rule guard of the run-time kernel choice (src/isa/batch_solver.hpp).
+# The guard of the run-time kernel choice's one-definition rule (docs/batch.md, "One-definition
+# rule").
 #
 #   cmake -DNM=<nm> -DOBJECTS=<the app library's objects> -DISA_SETS=<isa_sets.cmake>
 #         -P check_isa_symbols.cmake

@@ -492,7 +492,7 @@ BALCAL_DETAIL_BATCH_INLINE auto reduce_atan(const V& n, const V& d, V& num, V& d
 
 /// base + scale·atan(t) for |t| ≤ tan(π/8) (a few ulps beyond are fine; garbage, never a trap,
 /// further out), `q` one of AtanTables. Horner's scheme (11 terms in double, 5 in float;
-/// Estrin's was no faster: docs/batch.md, "Not used, and why").
+/// Estrin's was no faster: bench/README.md, "Tried and not used").
 template <class S, class V, std::size_t N>
 BALCAL_DETAIL_BATCH_INLINE V atan_scaled_add(const V& t, const std::array<S, N>& q,
                                              const V& base) noexcept {
