@@ -1,20 +1,27 @@
 // `balcal design`: which calibration design gives the smallest attitude errors for this sensor
 // and this turntable — the analytic prediction and a Monte Carlo side by side (docs/design.md).
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "io/output_file.hpp"
+#include "io/shortest_text.hpp"
 #include "report/design_plot.hpp"
 #include "report/design_report.hpp"
 #include "sim/model_file.hpp"
@@ -22,6 +29,123 @@
 namespace balcal::cli {
 
 namespace {
+
+// --- Option parsing ----------------------------------------------------------------------------
+
+/// `text` cut at every `separator` into items trimmed of spaces and tabs (one empty item for an
+/// empty text).
+std::vector<std::string_view> split_option_items(std::string_view text, char separator) {
+  std::vector<std::string_view> items;
+  while (true) {
+    const std::size_t cut = text.find(separator);
+    items.push_back(app::csv::trim(text.substr(0, cut)));
+    if (cut == std::string_view::npos) break;
+    text.remove_prefix(cut + 1);
+  }
+  return items;
+}
+
+/// `text`, trimmed, as a number of `option` (parse_option_number()). Throws InputError
+/// "OPTION: 'TEXT' is not a number".
+double require_option_number(std::string_view text, const std::string& option) {
+  const std::string_view trimmed = app::csv::trim(text);
+  const std::optional<double> value = parse_option_number(trimmed);
+  if (!value)
+    throw app::InputError(option, 0, "", "'" + std::string(trimmed) + "' is not a number");
+  return *value;
+}
+
+/// `v` rounded to 1e-9 (degrees or °C): "1:2:0.1" gives 1.2, not 1.2000000000000002.
+double round_nano(double v) { return std::round(v * 1e9) / 1e9 + 0.0; }
+
+/// A list of numbers of `option` (--inclinations, --temperature-grids): comma-separated items,
+/// each a number or an inclusive range START:STOP:STEP ("0.5:5:0.5" = 0.5, 1, …, 5;
+/// "0.612,1.206,2:5:1"), each value rounded to 1e-9. Throws InputError on bad syntax, a
+/// non-positive step or more than 1000 values; range checks are app::validate_study()'s.
+std::vector<double> parse_number_list(const std::string& text, const std::string& option) {
+  constexpr std::size_t max_values = 1000;
+  std::vector<double> out;
+  for (const std::string_view item : split_option_items(text, ',')) {
+    if (item.empty()) throw app::InputError(option, 0, "", "empty item in '" + text + "'");
+    const std::vector<std::string_view> range = split_option_items(item, ':');
+    if (range.size() == 1) {
+      out.push_back(round_nano(require_option_number(item, option)));
+    } else if (range.size() == 3) {
+      const double start = require_option_number(range[0], option);
+      const double stop = require_option_number(range[1], option);
+      const double step = require_option_number(range[2], option);
+      if (!(step > 0)) {
+        throw app::InputError(option, 0, "",
+                              "the step of '" + std::string(item) + "' must be positive");
+      }
+      if (stop < start)
+        throw app::InputError(option, 0, "", "'" + std::string(item) + "': STOP is below START");
+      const double count = std::floor((stop - start) / step + 1e-9) + 1;
+      if (count > static_cast<double>(max_values)) {
+        throw app::InputError(option, 0, "",
+                              fmt::format("'{}' gives more than {} values", item, max_values));
+      }
+      for (long k = 0; k < static_cast<long>(count); ++k)
+        out.push_back(round_nano(start + static_cast<double>(k) * step));
+    } else {
+      throw app::InputError(option, 0, "",
+                            "'" + std::string(item) + "' is neither a number nor START:STOP:STEP");
+    }
+    if (out.size() > max_values)
+      throw app::InputError(option, 0, "", fmt::format("more than {} values", max_values));
+  }
+  return out;
+}
+
+/// --temperature-range LOW:HIGH, °C, each rounded to 1e-9. Range checks are
+/// app::validate_temperature_study()'s.
+std::pair<double, double> parse_temperature_range(const std::string& text) {
+  const std::vector<std::string_view> parts = split_option_items(text, ':');
+  if (parts.size() != 2) {
+    throw app::InputError("--temperature-range", 0, "",
+                          "expected LOW:HIGH in degC, got '" + text + "'");
+  }
+  return {round_nano(require_option_number(parts[0], "--temperature-range")),
+          round_nano(require_option_number(parts[1], "--temperature-range"))};
+}
+
+/// --temperature-grids: calibration temperature counts as parse_number_list() reads them ("2,3,4",
+/// "2:8:1"), each a whole number from 2 to app::max_temperature_grid_count; sorted ascending,
+/// each once.
+std::vector<int> parse_temperature_grid_counts(const std::string& text) {
+  std::vector<int> out;
+  for (const double v : parse_number_list(text, "--temperature-grids")) {
+    if (!(v >= 2 && v <= app::max_temperature_grid_count) || v != std::floor(v)) {
+      throw app::InputError("--temperature-grids", 0, "",
+                            fmt::format("'{}': each count must be a whole number from 2 to {}",
+                                        app::format_shortest(v), app::max_temperature_grid_count));
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+/// --ic: comma-separated items, each "per-set" (nullopt) or a calibration inclination in degrees
+/// (rounded to 1e-9).
+std::vector<std::optional<double>> parse_calibration_protocols(const std::string& text) {
+  std::vector<std::optional<double>> out;
+  for (const std::string_view item : split_option_items(text, ',')) {
+    if (item == "per-set") {
+      out.emplace_back(std::nullopt);
+    } else if (item.empty()) {
+      throw app::InputError("--ic", 0, "", "empty item in '" + text + "'");
+    } else if (const std::optional<double> ic = parse_option_number(item)) {
+      out.emplace_back(round_nano(*ic));
+    } else {
+      throw app::InputError("--ic", 0, "",
+                            "expected 'per-set' or a calibration inclination in degrees, got '" +
+                                std::string(item) + "'");
+    }
+  }
+  return out;
+}
 
 struct DesignOptions {
   std::string methods = "TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS";
@@ -61,12 +185,12 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
     return std::nullopt;
   }
   app::TemperatureStudyConfig t;
-  std::tie(t.low_c, t.high_c) = app::parse_temperature_range(o.temperature_range);
+  std::tie(t.low_c, t.high_c) = parse_temperature_range(o.temperature_range);
   if (!o.single_temperature.empty())
-    t.single_c = app::parse_option_number(o.single_temperature, "--single-temperature");
-  t.grid_counts = app::parse_temperature_grid_counts(o.temperature_grids);
-  t.step_c = app::parse_option_number(o.temperature_step, "--temperature-step");
-  t.tolerance = app::parse_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
+    t.single_c = require_option_number(o.single_temperature, "--single-temperature");
+  t.grid_counts = parse_temperature_grid_counts(o.temperature_grids);
+  t.step_c = require_option_number(o.temperature_step, "--temperature-step");
+  t.tolerance = require_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
   t.polynomial_degree = parse_temperature_fit(o.temperature_fit);
   app::validate_temperature_study(t);
   if (!o.temperature_plot.empty()) {
@@ -100,10 +224,9 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
                                : parse_count(o.seed, "--seed",
                                              std::numeric_limits<std::uint64_t>::max(), "seeds");
   config.methods = parse_methods(o.methods);
-  config.calibration_inclinations_deg = app::parse_calibration_protocols(o.ic);
+  config.calibration_inclinations_deg = parse_calibration_protocols(o.ic);
   if (!o.inclinations.empty())
-    config.plan.set_inclinations_deg =
-        app::parse_inclination_list(o.inclinations, "--inclinations");
+    config.plan.set_inclinations_deg = parse_number_list(o.inclinations, "--inclinations");
   if (o.normals == "polar") {
     config.normals = app::NormalMethod::polar;
   } else if (o.normals == "ziggurat") {

@@ -185,3 +185,52 @@ TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, st
     CHECK(r.err.find(option) != std::string::npos);
   }
 }
+
+TEST_CASE(
+    "design option lists: ranges rounded to 1e-9, protocols; a bad item is exit 2 naming "
+    "the option") {
+  const auto json = [](const std::string& args) {
+    const auto r =
+        balcal::test::run_balcal("design --trials 0 --methods ABC --format json " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 0);
+    return r.out;
+  };
+  using balcal::test::contains;
+  CHECK(contains(json("--inclinations 0.5:5:0.5"),
+                 R"("inclinations_deg": [0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5])"));
+  // 1 + 2 × 0.1 is 1.2000000000000002: rounded to 1e-9°, 1.2.
+  CHECK(contains(
+      json("--inclinations '0.612, 1:2:0.1'"),
+      R"("inclinations_deg": [0.612, 1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2])"));
+  CHECK(contains(json("--inclinations 1 --ic per-set,1.206"),
+                 R"("protocols": ["per-set", "1.206"])"));
+  const std::string temperature =
+      json("--inclinations 1 --temperature-range ' 0 : 175 ' --temperature-grids 4,2:3:1,4");
+  CHECK(contains(temperature, R"("low_c": 0,)"));
+  CHECK(contains(temperature, R"("high_c": 175,)"));
+  CHECK(contains(temperature, R"("grid_counts": [2, 3, 4])"));
+  for (const auto& [args, option] : std::vector<std::pair<std::string, std::string>>{
+           {"--inclinations a", "--inclinations: 'a' is not a number"},
+           {"--inclinations +1", "--inclinations: '+1' is not a number"},
+           {"--inclinations 1,,2", "--inclinations: empty item"},
+           {"--inclinations 1:2", "--inclinations"},
+           {"--inclinations 1:2:0", "--inclinations"},
+           {"--inclinations 2:1:0.5", "--inclinations"},
+           {"--inclinations 1:2:3:4", "--inclinations"},
+           {"--inclinations 0:1000:0.5", "--inclinations"},
+           {"--inclinations 1e400", "--inclinations"},
+           {"--ic perset", "--ic: expected 'per-set' or a calibration inclination"},
+           {"--ic per-set,", "--ic: empty item"},
+           {"--temperature-range 25", "--temperature-range"},
+           {"--temperature-range 25:hot", "--temperature-range: 'hot' is not a number"},
+           {"--temperature-range 25:150 --temperature-grids 2.5", "--temperature-grids"},
+           {"--temperature-range 25:150 --temperature-grids 2,20", "--temperature-grids"},
+           {"--temperature-range 25:150 --single-temperature +25", "--single-temperature"}}) {
+    const auto r = balcal::test::run_balcal("design --trials 0 " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(contains(r.err, option));
+  }
+}

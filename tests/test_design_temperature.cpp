@@ -444,10 +444,4 @@ TEST_CASE("temperature: the design report's table (golden), CSV, JSON and bad in
   x = {};
   x.tolerance = -0.1;
   bad(x, "--temperature-tolerance");
-  CHECK_THROWS_AS(parse_temperature_range("25"), InputError);
-  CHECK_THROWS_AS(parse_temperature_range("25:hot"), InputError);
-  CHECK(parse_temperature_range(" 0 : 175 ") == std::pair<double, double>{0, 175});
-  CHECK(parse_temperature_grid_counts("4,2:3:1,4") == std::vector<int>{2, 3, 4});
-  CHECK_THROWS_AS(parse_temperature_grid_counts("2.5"), InputError);
-  CHECK_THROWS_AS(parse_temperature_grid_counts("2,20"), InputError);
 }

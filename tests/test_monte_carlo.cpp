@@ -438,27 +438,7 @@ TEST_CASE("bad study input is an InputError", "[monte_carlo]") {
   CHECK_THROWS_AS(predict_study(c, layout), InputError);
 }
 
-TEST_CASE("option parsers of balcal design", "[monte_carlo][cli]") {
-  const std::vector<double> v = parse_inclination_list("0.5:5:0.5", "--inclinations");
-  REQUIRE(v.size() == 10);
-  CHECK(v.front() == 0.5);
-  CHECK(v.back() == 5.0);
-  const std::vector<double> w = parse_inclination_list("0.612, 1:2:0.1", "--inclinations");
-  REQUIRE(w.size() == 12);
-  CHECK(w[0] == 0.612);
-  CHECK(w[3] == 1.2);  // rounded to 1e-9°: not 1.2000000000000002
-  CHECK(w.back() == 2.0);
-  for (const char* bad :
-       {"", "a", "1,,2", "1:2", "1:2:0", "2:1:0.5", "1:2:3:4", "0:1000:0.5", "1e400"}) {
-    INFO(bad);
-    CHECK_THROWS_AS(parse_inclination_list(bad, "--inclinations"), InputError);
-  }
-  const auto p = parse_calibration_protocols("per-set,1.206");
-  REQUIRE(p.size() == 2);
-  CHECK_FALSE(p[0].has_value());
-  CHECK(*p[1] == 1.206);
-  CHECK_THROWS_AS(parse_calibration_protocols("perset"), InputError);
-  CHECK_THROWS_AS(parse_calibration_protocols("per-set,"), InputError);
+TEST_CASE("protocol labels of balcal design", "[monte_carlo][cli]") {
   CHECK(protocol_label(std::nullopt) == "per-set");
   CHECK(protocol_label(1.2064) == "1.206");
 }

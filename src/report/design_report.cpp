@@ -8,8 +8,6 @@
 
 #include <fmt/format.h>
 
-#include "io/csv_fields.hpp"
-#include "io/input_error.hpp"
 #include "report/text_table.hpp"
 #include "sim/model_file.hpp"
 
@@ -691,28 +689,6 @@ void write_json(std::ostream& out, const DesignStudy& s) {
   out << '\n';
 }
 
-// --- Parsing -------------------------------------------------------------------------------------
-
-std::vector<std::string_view> split(std::string_view s, char sep) {
-  std::vector<std::string_view> parts;
-  while (true) {
-    const std::size_t cut = s.find(sep);
-    parts.push_back(csv::trim(s.substr(0, cut)));
-    if (cut == std::string_view::npos) break;
-    s.remove_prefix(cut + 1);
-  }
-  return parts;
-}
-
-double parse_number(std::string_view t, const std::string& option) {
-  double v = 0;
-  if (csv::parse_number(t, v) != csv::NumberStatus::ok)
-    throw InputError(option, 0, "", "'" + std::string(t) + "' is not a number");
-  return v;
-}
-
-double round_nano(double v) { return std::round(v * 1e9) / 1e9 + 0.0; }
-
 }  // namespace
 
 void write_design_report(std::ostream& out, const DesignStudy& study, ReportFormat format) {
@@ -722,86 +698,6 @@ void write_design_report(std::ostream& out, const DesignStudy& study, ReportForm
     case ReportFormat::csv: write_csv(out, study); return;
     case ReportFormat::json: write_json(out, study); return;
   }
-}
-
-std::vector<double> parse_inclination_list(const std::string& text, const std::string& option) {
-  constexpr std::size_t max_values = 1000;
-  std::vector<double> out;
-  for (const std::string_view item : split(text, ',')) {
-    if (item.empty()) throw InputError(option, 0, "", "empty item in '" + text + "'");
-    const std::vector<std::string_view> range = split(item, ':');
-    if (range.size() == 1) {
-      out.push_back(round_nano(parse_number(item, option)));
-    } else if (range.size() == 3) {
-      const double start = parse_number(range[0], option);
-      const double stop = parse_number(range[1], option);
-      const double step = parse_number(range[2], option);
-      if (!(step > 0))
-        throw InputError(option, 0, "", "the step of '" + std::string(item) + "' must be positive");
-      if (stop < start)
-        throw InputError(option, 0, "", "'" + std::string(item) + "': STOP is below START");
-      const double count = std::floor((stop - start) / step + 1e-9) + 1;
-      if (count > static_cast<double>(max_values)) {
-        throw InputError(option, 0, "",
-                         fmt::format("'{}' gives more than {} values", item, max_values));
-      }
-      for (long k = 0; k < static_cast<long>(count); ++k)
-        out.push_back(round_nano(start + static_cast<double>(k) * step));
-    } else {
-      throw InputError(option, 0, "",
-                       "'" + std::string(item) + "' is neither a number nor START:STOP:STEP");
-    }
-    if (out.size() > max_values)
-      throw InputError(option, 0, "", fmt::format("more than {} values", max_values));
-  }
-  return out;
-}
-
-std::pair<double, double> parse_temperature_range(const std::string& text) {
-  const std::vector<std::string_view> parts = split(text, ':');
-  if (parts.size() != 2)
-    throw InputError("--temperature-range", 0, "", "expected LOW:HIGH in degC, got '" + text + "'");
-  return {round_nano(parse_number(parts[0], "--temperature-range")),
-          round_nano(parse_number(parts[1], "--temperature-range"))};
-}
-
-std::vector<int> parse_temperature_grid_counts(const std::string& text) {
-  std::vector<int> out;
-  for (const double v : parse_inclination_list(text, "--temperature-grids")) {
-    if (!(v >= 2 && v <= max_temperature_grid_count) || v != std::floor(v)) {
-      throw InputError("--temperature-grids", 0, "",
-                       fmt::format("'{}': each count must be a whole number from 2 to {}",
-                                   format_shortest(v), max_temperature_grid_count));
-    }
-    out.push_back(static_cast<int>(v));
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
-double parse_option_number(const std::string& text, const std::string& option) {
-  return parse_number(csv::trim(text), option);
-}
-
-std::vector<std::optional<double>> parse_calibration_protocols(const std::string& text) {
-  std::vector<std::optional<double>> out;
-  for (const std::string_view item : split(text, ',')) {
-    if (item == "per-set") {
-      out.emplace_back(std::nullopt);
-    } else if (item.empty()) {
-      throw InputError("--ic", 0, "", "empty item in '" + text + "'");
-    } else {
-      try {
-        out.emplace_back(round_nano(parse_number(item, "--ic")));
-      } catch (const InputError&) {
-        throw InputError("--ic", 0, "",
-                         "expected 'per-set' or a calibration inclination in degrees, got '" +
-                             std::string(item) + "'");
-      }
-    }
-  }
-  return out;
 }
 
 }  // namespace balcal::app

@@ -3,14 +3,11 @@
 /// `balcal design` (docs/design.md): a design study — the analytic prediction and the Monte
 /// Carlo estimate of σ_T, dT p-p, σ_I and the means, per calibration protocol, method and
 /// inclination, with each design's triplet determinants and condition numbers — and its reports
-/// (text, md, csv, json). Also the option parsers of the command, so that they can be tested
-/// without running the executable.
+/// (text, md, csv, json). The options are parsed in apps/cmd_design.cpp.
 
 #include <iosfwd>
 #include <optional>
 #include <string>
-#include <string_view>
-#include <utility>
 #include <vector>
 
 #include "report/report.hpp"
@@ -47,31 +44,5 @@ struct DesignStudy {
 /// Writes the report (docs/design.md describes every column). Deterministic: no timing, no
 /// thread count — the same bytes for any --threads.
 void write_design_report(std::ostream& out, const DesignStudy& study, ReportFormat format);
-
-// --- Option parsing ----------------------------------------------------------------------------
-
-/// Parses an inclination list: comma-separated items, each a number or an inclusive range
-/// START:STOP:STEP (e.g. "0.5:5:0.5" = 0.5, 1, …, 5; "0.612,1.206,2:5:1"). Values are rounded
-/// to 1e-9°. Throws InputError(option, ...) on bad syntax, a non-positive step or more than
-/// 1000 values. Range checks are validate_study()'s.
-[[nodiscard]] std::vector<double> parse_inclination_list(const std::string& text,
-                                                         const std::string& option);
-
-/// Parses --temperature-range LOW:HIGH (°C). Throws InputError; range checks are
-/// validate_temperature_study()'s.
-[[nodiscard]] std::pair<double, double> parse_temperature_range(const std::string& text);
-
-/// Parses --temperature-grids: calibration temperature counts as parse_inclination_list() reads
-/// numbers and ranges ("2,3,4", "2:8:1"), each a whole number; sorted ascending. Throws
-/// InputError.
-[[nodiscard]] std::vector<int> parse_temperature_grid_counts(const std::string& text);
-
-/// Parses a number of the option `option` (e.g. --temperature-step). Throws InputError.
-[[nodiscard]] double parse_option_number(const std::string& text, const std::string& option);
-
-/// Parses --ic: comma-separated items, each "per-set" or a calibration inclination in degrees.
-/// Throws InputError.
-[[nodiscard]] std::vector<std::optional<double>> parse_calibration_protocols(
-    const std::string& text);
 
 }  // namespace balcal::app
