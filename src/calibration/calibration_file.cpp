@@ -365,13 +365,11 @@ std::optional<balcal::CombineRule> parse_rule(std::string_view name) {
 }
 
 void write_series(JsonWriter& json, const balcal::SeriesStats<double>& s) {
-  json.begin_object();
-  json.key("count").integer(s.count);
-  json.key("mean").number(s.mean);
-  json.key("peak_to_peak").number(s.peak_to_peak);
-  json.key("std_dev").number(s.std_dev);
-  json.key("max_abs").number(s.max_abs);
-  json.end_object();
+  json.object({{"count", s.count},
+               {"mean", s.mean},
+               {"peak_to_peak", s.peak_to_peak},
+               {"std_dev", s.std_dev},
+               {"max_abs", s.max_abs}});
 }
 
 balcal::SeriesStats<double> read_series(const Fields& parent, std::string_view key) {
@@ -585,9 +583,7 @@ void write_calibration_file(std::ostream& out, const CalibrationFile& file) {
   json.key("rule").string(file.rule);
   json.key("unit").string(file.unit);
   if (!file.temperature_grid_c.empty()) {
-    json.key("temperature_grid_c").begin_array(true);
-    for (const double t : file.temperature_grid_c) json.number(t);
-    json.end_array();
+    json.key("temperature_grid_c").numbers(file.temperature_grid_c);
     json.key("temperature_tolerance_c").number(file.temperature_tolerance_c);
     if (file.temperature_polynomial_degree > 0)
       json.key("temperature_polynomial_degree").integer(file.temperature_polynomial_degree);

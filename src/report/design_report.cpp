@@ -484,28 +484,24 @@ void write_csv(std::ostream& out, const DesignStudy& s) {
 // --- JSON ----------------------------------------------------------------------------------------
 
 void series_json(JsonWriter& j, const SeriesForecast& f) {
-  j.begin_object();
-  j.key("std_dev_deg").number(f.std_dev_deg);
-  j.key("systematic_std_dev_deg").number(f.systematic_sd_deg);
-  j.key("noise_std_dev_deg").number(f.noise_sd_deg);
-  j.key("systematic_mean_deg").number(f.systematic_mean_deg);
-  j.key("mean_sigma_deg").number(f.mean_sigma_deg);
-  j.key("systematic_peak_to_peak_deg").number(f.systematic_pp_deg);
-  j.key("point_sigma_rms_deg").number(f.point_sigma_rms_deg);
-  j.end_object();
+  j.object({{"std_dev_deg", f.std_dev_deg},
+            {"systematic_std_dev_deg", f.systematic_sd_deg},
+            {"noise_std_dev_deg", f.noise_sd_deg},
+            {"systematic_mean_deg", f.systematic_mean_deg},
+            {"mean_sigma_deg", f.mean_sigma_deg},
+            {"systematic_peak_to_peak_deg", f.systematic_pp_deg},
+            {"point_sigma_rms_deg", f.point_sigma_rms_deg}});
 }
 
 void statistic_json(JsonWriter& j, const TrialStatistic& t) {
-  j.begin_object();
-  j.key("count").integer(static_cast<long long>(t.count));
-  j.key("mean_deg").number(t.mean);
-  j.key("mean_se_deg").number(t.mean_se);
-  j.key("std_dev_deg").number(t.std_dev);
-  j.key("rms_deg").number(t.rms);
-  j.key("rms_se_deg").number(t.rms_se);
-  j.key("min_deg").number(t.min);
-  j.key("max_deg").number(t.max);
-  j.end_object();
+  j.object({{"count", t.count},
+            {"mean_deg", t.mean},
+            {"mean_se_deg", t.mean_se},
+            {"std_dev_deg", t.std_dev},
+            {"rms_deg", t.rms},
+            {"rms_se_deg", t.rms_se},
+            {"min_deg", t.min},
+            {"max_deg", t.max}});
 }
 
 void temperature_json(JsonWriter& j, const DesignStudy& s) {
@@ -521,9 +517,7 @@ void temperature_json(JsonWriter& j, const DesignStudy& s) {
   j.key("grid_counts").begin_array(true);
   for (const int n : ts.config.grid_counts) j.integer(n);
   j.end_array();
-  j.key("temperatures_c").begin_array(true);
-  for (const double t : ts.temperatures_c) j.number(t);
-  j.end_array();
+  j.key("temperatures_c").numbers(ts.temperatures_c);
   j.key("cells").begin_array();
   for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
     const StudyCell& cell = s.layout.cells[i];
@@ -549,9 +543,7 @@ void temperature_json(JsonWriter& j, const DesignStudy& s) {
                            : curve.grid_count == 1 ? "single"
                                                    : "table");
       j.key("calibration_temperatures").integer(curve.grid_count);
-      j.key("calibration_temperatures_c").begin_array(true);
-      for (const double v : curve.grid_c) j.number(v);
-      j.end_array();
+      j.key("calibration_temperatures_c").numbers(curve.grid_c);
       j.key("worst_sigma_T_deg").number(curve.points[curve.worst].sigma_T_deg);
       j.key("worst_at_c").number(ts.temperatures_c[curve.worst]);
       j.key("midpoint_sigma_T_deg");
@@ -593,13 +585,11 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.key(p.key).string(parameter_value(model_config, p.key));
   }
   j.end_object();
-  j.key("sweep").begin_object();
-  j.key("toolface_start_deg").number(c.plan.toolface_start_deg);
-  j.key("toolface_stop_deg").number(c.plan.toolface_stop_deg);
-  j.key("toolface_step_deg").number(c.plan.toolface_step_deg);
-  j.key("toolface_points").integer(static_cast<long long>(s.layout.toolfaces_deg.size()));
-  j.key("readings_per_position").integer(c.plan.readings_per_position);
-  j.end_object();
+  j.key("sweep").object({{"toolface_start_deg", c.plan.toolface_start_deg},
+                         {"toolface_stop_deg", c.plan.toolface_stop_deg},
+                         {"toolface_step_deg", c.plan.toolface_step_deg},
+                         {"toolface_points", s.layout.toolfaces_deg.size()},
+                         {"readings_per_position", c.plan.readings_per_position}});
   j.key("trials").integer(static_cast<long long>(s.monte_carlo ? c.trials : 0));
   j.key("seed").string(std::to_string(c.seed));
   j.key("normals").string(to_string(c.normals));
@@ -610,9 +600,7 @@ void write_json(std::ostream& out, const DesignStudy& s) {
   j.key("protocols").begin_array(true);
   for (const auto& ic : c.calibration_inclinations_deg) j.string(protocol_label(ic));
   j.end_array();
-  j.key("inclinations_deg").begin_array(true);
-  for (const double v : c.plan.set_inclinations_deg) j.number(v);
-  j.end_array();
+  j.key("inclinations_deg").numbers(c.plan.set_inclinations_deg);
 
   j.key("results").begin_array();
   for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
@@ -670,13 +658,9 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.key("positions").integer(cal.design.position_count);
     j.key("condition").number(g.condition);
     j.key("groups").begin_array();
-    for (const GroupGeometry& q : g.groups) {
-      j.begin_object();
-      j.key("det_W_g3").number(q.det_w);
-      j.key("relative_det").number(q.relative_det);
-      j.key("condition").number(q.condition);
-      j.end_object();
-    }
+    for (const GroupGeometry& q : g.groups)
+      j.object(
+          {{"det_W_g3", q.det_w}, {"relative_det", q.relative_det}, {"condition", q.condition}});
     j.end_array();
     j.end_object();
   }

@@ -219,14 +219,12 @@ void write_csv(std::ostream& out, const std::vector<TemperatureEvaluation>& by_t
 }
 
 void write_series_json(JsonWriter& json, const balcal::SeriesStats<double>& s) {
-  json.begin_object();
-  json.key("n").integer(s.count);
-  json.key("aver").number(s.mean);
-  json.key("pp").number(s.peak_to_peak);
-  json.key("sigma").number(s.std_dev);
-  json.key("rms").number(s.rms);
-  json.key("max_abs").number(s.max_abs);
-  json.end_object();
+  json.object({{"n", s.count},
+               {"aver", s.mean},
+               {"pp", s.peak_to_peak},
+               {"sigma", s.std_dev},
+               {"rms", s.rms},
+               {"max_abs", s.max_abs}});
 }
 
 /// The results of method `m` on every set of `e`, each an object; with a temperature its
@@ -283,9 +281,7 @@ void write_json(std::ostream& out, const Evaluation& e) {
   json.begin_object();
   json.key("source").string(e.source);
   write_warnings_json(json, e.warnings);
-  json.key("set_inclinations_deg").begin_array(true);
-  for (double i : e.set_inclinations_deg) json.number(i);
-  json.end_array();
+  json.key("set_inclinations_deg").numbers(e.set_inclinations_deg);
   write_methods_json(json, e.methods);
   json.key("results").begin_array();
   for (std::size_t m = 0; m < e.methods.size(); ++m) write_results_json(json, e, m, std::nullopt);
@@ -309,9 +305,7 @@ void write_json(std::ostream& out, const std::vector<TemperatureEvaluation>& by_
     json.key("temperature_c").number(t.temperature_c);
     json.key("min_temperature_c").number(t.min_temperature_c);
     json.key("max_temperature_c").number(t.max_temperature_c);
-    json.key("set_inclinations_deg").begin_array(true);
-    for (double i : t.evaluation.set_inclinations_deg) json.number(i);
-    json.end_array();
+    json.key("set_inclinations_deg").numbers(t.evaluation.set_inclinations_deg);
     json.end_object();
   }
   json.end_array();
@@ -450,137 +444,7 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const Evaluati
   return pairs;
 }
 
-// --- Numbers ------------------------------------------------------------------------------------
-
 // --- JSON ---------------------------------------------------------------------------------------
-
-void JsonWriter::newline_indent() {
-  out_ << '\n';
-  for (std::size_t i = 0; i < stack_.size(); ++i) out_ << "  ";
-}
-
-void JsonWriter::before_value() {
-  if (stack_.empty()) return;
-  if (key_pending_) {
-    key_pending_ = false;
-    return;
-  }
-  Level& level = stack_.back();
-  assert(level.array && "JsonWriter: a value inside an object needs a key");
-  if (level.count > 0) out_ << ',';
-  if (level.inline_array) {
-    if (level.count > 0) out_ << ' ';
-  } else {
-    newline_indent();
-  }
-  ++level.count;
-}
-
-JsonWriter& JsonWriter::begin_object() {
-  before_value();
-  out_ << '{';
-  stack_.push_back({false, false, 0});
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_object() {
-  assert(!stack_.empty() && !stack_.back().array && !key_pending_);
-  const Level level = stack_.back();
-  stack_.pop_back();
-  if (level.count > 0) newline_indent();
-  out_ << '}';
-  return *this;
-}
-
-JsonWriter& JsonWriter::begin_array(bool inline_array) {
-  const bool parent_inline = !stack_.empty() && stack_.back().inline_array;
-  before_value();
-  out_ << '[';
-  stack_.push_back({true, inline_array || parent_inline, 0});
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_array() {
-  assert(!stack_.empty() && stack_.back().array);
-  const Level level = stack_.back();
-  stack_.pop_back();
-  if (level.count > 0 && !level.inline_array) newline_indent();
-  out_ << ']';
-  return *this;
-}
-
-JsonWriter& JsonWriter::key(std::string_view name) {
-  assert(!stack_.empty() && !stack_.back().array && !key_pending_);
-  Level& level = stack_.back();
-  if (level.count > 0) out_ << ',';
-  newline_indent();
-  out_ << quote(name) << ": ";
-  ++level.count;
-  key_pending_ = true;
-  return *this;
-}
-
-JsonWriter& JsonWriter::string(std::string_view value) {
-  before_value();
-  out_ << quote(value);
-  return *this;
-}
-
-JsonWriter& JsonWriter::number(double value) {
-  before_value();
-  out_ << format_shortest(value, "null");
-  return *this;
-}
-
-JsonWriter& JsonWriter::integer(long long value) {
-  before_value();
-  out_ << value;
-  return *this;
-}
-
-JsonWriter& JsonWriter::boolean(bool value) {
-  before_value();
-  out_ << (value ? "true" : "false");
-  return *this;
-}
-
-JsonWriter& JsonWriter::null() {
-  before_value();
-  out_ << "null";
-  return *this;
-}
-
-JsonWriter& JsonWriter::matrix(const balcal::Matrix3<double>& m) {
-  begin_array();
-  for (int r = 0; r < 3; ++r) {
-    begin_array(true);
-    for (int c = 0; c < 3; ++c) number(m(r, c));
-    end_array();
-  }
-  return end_array();
-}
-
-std::string JsonWriter::quote(std::string_view s) {
-  std::string r = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': r += "\\\""; break;
-      case '\\': r += "\\\\"; break;
-      case '\b': r += "\\b"; break;
-      case '\f': r += "\\f"; break;
-      case '\n': r += "\\n"; break;
-      case '\r': r += "\\r"; break;
-      case '\t': r += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          r += fmt::format("\\u{:04x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
-        } else {
-          r += c;
-        }
-    }
-  }
-  return r + '"';
-}
 
 void write_correction_json(JsonWriter& json, const balcal::Correction<double>& correction,
                            double calibration_inclination_deg) {

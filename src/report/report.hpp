@@ -3,8 +3,8 @@
 /// `balcal stats` reports (docs/output.md): the paper's error tables per method and inclination
 /// set as aligned text, GitHub markdown, CSV or JSON, plus a comparison of each method against a
 /// baseline in percent. Also the small toolkit the plots and the calibration export share: the
-/// figures of a table and a JSON writer with stable key order (the number formatting that never
-/// prints "nan"/"inf" is io/shortest_text.hpp's).
+/// figures of a table and a correction as JSON (the JSON writer is io/json_writer.hpp's, the
+/// number formatting that never prints "nan"/"inf" io/shortest_text.hpp's).
 
 #include <array>
 #include <iosfwd>
@@ -15,6 +15,7 @@
 
 #include "balcal/correction.hpp"
 #include "balcal/stats.hpp"
+#include "io/json_writer.hpp"
 #include "io/shortest_text.hpp"
 #include "study/evaluate.hpp"
 
@@ -82,46 +83,7 @@ inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_p
 // format_fixed() and format_shortest(): io/shortest_text.hpp; equals_ignore_case():
 // io/csv_fields.hpp.
 
-// --- JSON writer --------------------------------------------------------------------------------
-
-/// Writes JSON with a 2-space indent, in the order of the calls (stable key order). Strings are
-/// escaped per RFC 8259; non-finite numbers are written as null. Arrays begun with
-/// `inline_array = true` print their elements on one line (for matrix rows).
-/// Misuse (a value where a key is due, unbalanced end calls) is a programming error: asserted.
-class JsonWriter {
- public:
-  explicit JsonWriter(std::ostream& out) : out_(out) {}
-
-  JsonWriter& begin_object();
-  JsonWriter& end_object();
-  JsonWriter& begin_array(bool inline_array = false);
-  JsonWriter& end_array();
-  /// The key of the next value; only inside an object.
-  JsonWriter& key(std::string_view name);
-  JsonWriter& string(std::string_view value);
-  JsonWriter& number(double value);
-  JsonWriter& integer(long long value);
-  JsonWriter& boolean(bool value);
-  JsonWriter& null();
-  /// A 3×3 matrix as row-major nested arrays, one row per line.
-  JsonWriter& matrix(const balcal::Matrix3<double>& m);
-
-  /// `s` quoted and escaped as a JSON string.
-  [[nodiscard]] static std::string quote(std::string_view s);
-
- private:
-  struct Level {
-    bool array = false;
-    bool inline_array = false;
-    int count = 0;
-  };
-  void before_value();
-  void newline_indent();
-
-  std::ostream& out_;
-  std::vector<Level> stack_;
-  bool key_pending_ = false;
-};
+// --- JSON ------------------------------------------------------------------------------------
 
 /// Writes a correction as a JSON object: rule, matrix (row-major), condition, the calibration
 /// inclination, sector origin and width (sector rule), and each group's matrix, condition number
