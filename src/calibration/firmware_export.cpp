@@ -191,6 +191,15 @@ constexpr std::string_view kApplierRule = R"(
 
 )";
 
+/// The attitude both solves start from (@START_OUT@): zero, no pass made.
+constexpr std::string_view kApplierStartOut = R"(  out.inclination_deg = 0;
+  out.toolface_deg = 0;
+  out.status = @P@STATUS_ZERO_VECTOR;
+  out.range = @P@RANGE_INSIDE;
+  out.passes = 0;
+  out.converged = 0;
+)";
+
 /// balcal::solve(CorrectionTable, M) up to its passes (kApplierPasses).
 constexpr std::string_view kApplierSolve =
     R"(/* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
@@ -202,13 +211,7 @@ constexpr std::string_view kApplierSolve =
   @T@ at = @P@inclinations_deg[0] +
           (@P@inclinations_deg[@P@SET_COUNT - 1] - @P@inclinations_deg[0]) / 2;
   int p, status, range;
-  out.inclination_deg = 0;
-  out.toolface_deg = 0;
-  out.status = @P@STATUS_ZERO_VECTOR;
-  out.range = @P@RANGE_INSIDE;
-  out.passes = 0;
-  out.converged = 0;
-)";
+@START_OUT@)";
 
 /// The passes of both solves: @CORRECTION_AT@ the call of correction_at at inclination `at`,
 /// @INDEPENDENT@ whether the matrices do not depend on the inclination.
@@ -363,13 +366,7 @@ constexpr std::string_view kApplierTemperatureSolve =
   @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step, weight@WEIGHTS_DECL@;
   @T@ at = @P@START_INCLINATION_DEG;
   int p, status, range, lower;
-  out.inclination_deg = 0;
-  out.toolface_deg = 0;
-  out.status = @P@STATUS_ZERO_VECTOR;
-  out.range = @P@RANGE_INSIDE;
-  out.passes = 0;
-  out.converged = 0;
-  out.temperature_used_c = temperature_c;
+@START_OUT@  out.temperature_used_c = temperature_c;
   if (!@ISFINITE@(temperature_c)) {
     out.inclination_deg = (@T@)NAN;
     out.toolface_deg = (@T@)NAN;
@@ -789,6 +786,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   code += over_temperature ? kApplierTemperatureSolve : kApplierSolve;
   code += kApplierPasses;
   replace_all(code, "@MEAN@", kApplierMean);
+  replace_all(code, "@START_OUT@", kApplierStartOut);
   replace_all(code, "@CORRECTION_AT@",
               !over_temperature        ? "@P@correction_at(at, c, mean)"
               : polynomial_degree == 0 ? "@P@correction_at(lower, weight, at, c, mean)"
