@@ -647,27 +647,22 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
       write_polynomial(0.0);
     }
   }
+  // The constants of the rule and the solve, computed in the scalar S (float or double).
+  const auto write_scalar_constants = [&](auto zero) {
+    using S = decltype(zero);
+    constant("DEG_PER_RAD", literal(Constants<S>::deg_per_rad, scalar), type);
+    constant("TOOLFACE_THRESHOLD", literal(Constants<S>::toolface_threshold, scalar), type);
+    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<S>(), scalar), type);
+    if (over_temperature)
+      constant("START_INCLINATION_DEG", literal(start_inclination(zero), scalar), type);
+    constant("SECTOR_ORIGIN_DEG", literal(static_cast<S>(first.sector_origin_deg()), scalar), type);
+    constant("SECTOR_WIDTH_DEG", literal(S(360) / static_cast<S>(groups), scalar), type);
+    write_layout(layout_of<S>(first, groups));
+  };
   if (f32) {
-    constant("DEG_PER_RAD", literal(Constants<float>::deg_per_rad, scalar), type);
-    constant("TOOLFACE_THRESHOLD", literal(Constants<float>::toolface_threshold, scalar), type);
-    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<float>(), scalar),
-             type);
-    if (over_temperature)
-      constant("START_INCLINATION_DEG", literal(start_inclination(0.0f), scalar), type);
-    constant("SECTOR_ORIGIN_DEG", literal(static_cast<float>(first.sector_origin_deg()), scalar),
-             type);
-    constant("SECTOR_WIDTH_DEG", literal(360.0f / static_cast<float>(groups), scalar), type);
-    write_layout(layout_of<float>(first, groups));
+    write_scalar_constants(0.0f);
   } else {
-    constant("DEG_PER_RAD", literal(Constants<double>::deg_per_rad, scalar), type);
-    constant("TOOLFACE_THRESHOLD", literal(Constants<double>::toolface_threshold, scalar), type);
-    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<double>(), scalar),
-             type);
-    if (over_temperature)
-      constant("START_INCLINATION_DEG", literal(start_inclination(0.0), scalar), type);
-    constant("SECTOR_ORIGIN_DEG", literal(first.sector_origin_deg(), scalar), type);
-    constant("SECTOR_WIDTH_DEG", literal(360.0 / groups, scalar), type);
-    write_layout(layout_of<double>(first, groups));
+    write_scalar_constants(0.0);
   }
 
   // --- data ---
