@@ -86,6 +86,32 @@ class JsonParser {
     }
   }
 
+  /// The members or items of an object or array, from its opening bracket past `close`:
+  /// `element()` for each, the elements separated by commas; `what` names the container in the
+  /// message.
+  template <class Element>
+  void parse_elements(char close, std::string_view what, Element element) {
+    ++pos_;
+    skip_space();
+    if (peek() == close) {
+      ++pos_;
+      return;
+    }
+    while (true) {
+      element();
+      skip_space();
+      if (peek() == ',') {
+        ++pos_;
+        continue;
+      }
+      if (peek() == close) {
+        ++pos_;
+        return;
+      }
+      fail(fmt::format("expected ',' or '{}' in {}", close, what));
+    }
+  }
+
   Json parse_value(int depth) {
     if (depth > 64) fail("nested deeper than 64 levels");
     skip_space();
@@ -95,13 +121,7 @@ class JsonParser {
     const char c = text_[pos_];
     if (c == '{') {
       v.kind = Json::Kind::object;
-      ++pos_;
-      skip_space();
-      if (peek() == '}') {
-        ++pos_;
-        return v;
-      }
-      while (true) {
+      parse_elements('}', "an object", [&] {
         skip_space();
         if (peek() != '"') fail("expected a quoted key");
         std::string key = parse_string();
@@ -113,39 +133,13 @@ class JsonParser {
         ++pos_;
         Json member = parse_value(depth + 1);
         v.members.emplace_back(std::move(key), std::move(member));
-        skip_space();
-        if (peek() == ',') {
-          ++pos_;
-          continue;
-        }
-        if (peek() == '}') {
-          ++pos_;
-          return v;
-        }
-        fail("expected ',' or '}' in an object");
-      }
+      });
+      return v;
     }
     if (c == '[') {
       v.kind = Json::Kind::array;
-      ++pos_;
-      skip_space();
-      if (peek() == ']') {
-        ++pos_;
-        return v;
-      }
-      while (true) {
-        v.items.push_back(parse_value(depth + 1));
-        skip_space();
-        if (peek() == ',') {
-          ++pos_;
-          continue;
-        }
-        if (peek() == ']') {
-          ++pos_;
-          return v;
-        }
-        fail("expected ',' or ']' in an array");
-      }
+      parse_elements(']', "an array", [&] { v.items.push_back(parse_value(depth + 1)); });
+      return v;
     }
     if (c == '"') {
       v.kind = Json::Kind::string;

@@ -366,41 +366,32 @@ void write_stats_report(std::ostream& out, const std::vector<TemperatureEvaluati
 
 // --- Figures ------------------------------------------------------------------------------------
 
-std::string_view figure_key(Figure f) noexcept {
-  switch (f) {
-    case Figure::dI_aver: return "dI_aver";
-    case Figure::dI_pp: return "dI_pp";
-    case Figure::dT_aver: return "dT_aver";
-    case Figure::dT_pp: return "dT_pp";
-    case Figure::sigma_I: return "sigma_I";
-    case Figure::sigma_T: return "sigma_T";
-  }
-  return "";
-}
+namespace {
 
-std::string_view figure_label(Figure f) noexcept {
-  switch (f) {
-    case Figure::dI_aver: return "dI_aver";
-    case Figure::dI_pp: return "dI_p-p";
-    case Figure::dT_aver: return "dT_aver";
-    case Figure::dT_pp: return "dT_p-p";
-    case Figure::sigma_I: return "σ_I";
-    case Figure::sigma_T: return "σ_T";
-  }
-  return "";
-}
+/// The names of each figure, in the order of Figure.
+struct FigureNames {
+  std::string_view key, label, description;
+};
+constexpr std::array<FigureNames, all_figures.size()> figure_names{{
+    {"dI_aver", "dI_aver", "Inclination error, mean"},
+    {"dI_pp", "dI_p-p", "Inclination error, peak-to-peak"},
+    {"dT_aver", "dT_aver", "Toolface error, mean"},
+    {"dT_pp", "dT_p-p", "Toolface error, peak-to-peak"},
+    {"sigma_I", "σ_I", "Inclination error, standard deviation"},
+    {"sigma_T", "σ_T", "Toolface error, standard deviation"},
+}};
+static_assert(all_figures.back() == Figure::sigma_T &&
+              static_cast<std::size_t>(Figure::sigma_T) + 1 == figure_names.size());
 
-std::string_view figure_description(Figure f) noexcept {
-  switch (f) {
-    case Figure::dI_aver: return "Inclination error, mean";
-    case Figure::dI_pp: return "Inclination error, peak-to-peak";
-    case Figure::dT_aver: return "Toolface error, mean";
-    case Figure::dT_pp: return "Toolface error, peak-to-peak";
-    case Figure::sigma_I: return "Inclination error, standard deviation";
-    case Figure::sigma_T: return "Toolface error, standard deviation";
-  }
-  return "";
-}
+const FigureNames& names_of(Figure f) noexcept { return figure_names[static_cast<std::size_t>(f)]; }
+
+}  // namespace
+
+std::string_view figure_key(Figure f) noexcept { return names_of(f).key; }
+
+std::string_view figure_label(Figure f) noexcept { return names_of(f).label; }
+
+std::string_view figure_description(Figure f) noexcept { return names_of(f).description; }
 
 double figure_value(const balcal::ErrorStats<double>& stats, Figure f) noexcept {
   switch (f) {
