@@ -1,10 +1,13 @@
 #include "report/design_report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <ostream>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -504,6 +507,16 @@ void statistic_json(JsonWriter& j, const TrialStatistic& t) {
             {"max_deg", t.max}});
 }
 
+/// The statistics of a Monte Carlo cell in the JSON report, in their order.
+constexpr std::array<std::pair<std::string_view, TrialStatistic MonteCarloCell::*>, 7>
+    monte_carlo_statistics{{{"sigma_T", &MonteCarloCell::sigma_T},
+                            {"dT_pp", &MonteCarloCell::dT_pp},
+                            {"dT_aver", &MonteCarloCell::dT_aver},
+                            {"dT_max_abs", &MonteCarloCell::dT_max_abs},
+                            {"sigma_I", &MonteCarloCell::sigma_I},
+                            {"dI_pp", &MonteCarloCell::dI_pp},
+                            {"dI_aver", &MonteCarloCell::dI_aver}}};
+
 void temperature_json(JsonWriter& j, const DesignStudy& s) {
   const TemperatureStudy& ts = *s.temperature;
   const StudyConfig& c = s.config;
@@ -625,20 +638,10 @@ void write_json(std::ostream& out, const DesignStudy& s) {
       j.begin_object();
       j.key("trials").integer(static_cast<long long>(r.trials));
       j.key("failed_calibrations").integer(static_cast<long long>(r.failed_calibrations));
-      j.key("sigma_T");
-      statistic_json(j, r.sigma_T);
-      j.key("dT_pp");
-      statistic_json(j, r.dT_pp);
-      j.key("dT_aver");
-      statistic_json(j, r.dT_aver);
-      j.key("dT_max_abs");
-      statistic_json(j, r.dT_max_abs);
-      j.key("sigma_I");
-      statistic_json(j, r.sigma_I);
-      j.key("dI_pp");
-      statistic_json(j, r.dI_pp);
-      j.key("dI_aver");
-      statistic_json(j, r.dI_aver);
+      for (const auto& [key, statistic] : monte_carlo_statistics) {
+        j.key(key);
+        statistic_json(j, r.*statistic);
+      }
       j.end_object();
     } else {
       j.null();
