@@ -209,14 +209,8 @@ void run_apply(const ApplyCommandOptions& o) {
   options.solver = &parse_isa(o.isa);
   options.keep = split_keep(o.keep);
   options.temperature_c = parse_temperature_option(o.temperature);
-  if (o.scalar == "double") {
-    options.scalar = app::ApplyScalar::f64;
-  } else if (o.scalar == "float") {
-    options.scalar = app::ApplyScalar::f32;
-  } else {
-    throw app::InputError("--scalar", 0, "",
-                          "expected 'double' or 'float', got '" + o.scalar + "'");
-  }
+  options.scalar = parse_choice<app::ApplyScalar>(
+      o.scalar, "--scalar", {{"double", app::ApplyScalar::f64}, {"float", app::ApplyScalar::f32}});
   if (o.data.cal_inclination == "lowest" && o.method != "TC")
     app::refuse_stdin(o.cal_file, "--cal",
                       "with --cal-inclination lowest the file is read twice (for its lowest set, "

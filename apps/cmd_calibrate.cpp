@@ -124,13 +124,9 @@ void run_calibrate(const CalibrateOptions& o) {
   const bool firmware_cpp = !firmware_c && !app::csv::equals_ignore_case(o.format, "cpp-data") &&
                             app::parse_calibration_format(o.format) == app::CalibrationFormat::cpp;
   if (firmware_c || firmware_cpp) {
-    app::FirmwareScalar scalar = app::FirmwareScalar::f64;
-    if (o.scalar == "float") {
-      scalar = app::FirmwareScalar::f32;
-    } else if (o.scalar != "double") {
-      throw app::InputError("--scalar", 0, "",
-                            "expected 'double' or 'float', got '" + o.scalar + "'");
-    }
+    const auto scalar = parse_choice<app::FirmwareScalar>(
+        o.scalar, "--scalar",
+        {{"double", app::FirmwareScalar::f64}, {"float", app::FirmwareScalar::f32}});
     const CalibrationFileRun run = calibration_file_of(o);
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);

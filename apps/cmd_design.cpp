@@ -227,21 +227,12 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
   config.calibration_inclinations_deg = parse_calibration_protocols(o.ic);
   if (!o.inclinations.empty())
     config.plan.set_inclinations_deg = parse_number_list(o.inclinations, "--inclinations");
-  if (o.normals == "polar") {
-    config.normals = app::NormalMethod::polar;
-  } else if (o.normals == "ziggurat") {
-    config.normals = app::NormalMethod::ziggurat;
-  } else {
-    throw app::InputError("--normals", 0, "",
-                          "unknown method '" + o.normals + "' (polar, ziggurat)");
-  }
-  if (o.trig == "libm") {
-    config.trig = app::TrigMethod::libm;
-  } else if (o.trig == "polynomial") {
-    config.trig = app::TrigMethod::polynomial;
-  } else {
-    throw app::InputError("--trig", 0, "", "unknown method '" + o.trig + "' (polynomial, libm)");
-  }
+  config.normals = parse_choice<app::NormalMethod>(
+      o.normals, "--normals",
+      {{"polar", app::NormalMethod::polar}, {"ziggurat", app::NormalMethod::ziggurat}});
+  config.trig = parse_choice<app::TrigMethod>(
+      o.trig, "--trig",
+      {{"polynomial", app::TrigMethod::polynomial}, {"libm", app::TrigMethod::libm}});
   config.trials = parse_count(o.trials, "--trials", app::max_monte_carlo_trials, "trials");
   config.threads = static_cast<unsigned>(parse_count(o.threads, "--threads", 1024, "threads"));
   config.solver = &parse_isa(o.isa);

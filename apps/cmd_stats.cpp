@@ -59,13 +59,9 @@ std::vector<app::StoredSession> stored_session(const StatsOptions& o, const Data
 
 /// `stats SESSION.csv --cal tool.json`: the stored calibration on this session, held out.
 void run_stored(const StatsOptions& o, app::ReportFormat format) {
-  app::StoredUse use = app::StoredUse::interpolate;
-  if (o.interpolation == "nearest") {
-    use = app::StoredUse::nearest;
-  } else if (o.interpolation != "linear") {
-    throw app::InputError("--interpolation", 0, "",
-                          "expected 'linear' or 'nearest', got '" + o.interpolation + "'");
-  }
+  const auto use = parse_choice<app::StoredUse>(
+      o.interpolation, "--interpolation",
+      {{"linear", app::StoredUse::interpolate}, {"nearest", app::StoredUse::nearest}});
   const std::optional<double> temperature_c = parse_temperature_option(o.temperature);
   const app::CalibrationFile file = app::read_calibration_file(o.data.cal_file);
   app::require_unit(file, o.data.cal_file, o.unit);

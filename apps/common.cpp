@@ -76,6 +76,17 @@ std::optional<double> parse_inclination_option(std::string_view text) noexcept {
   return value;
 }
 
+void refuse_choice(const std::string& text, const std::string& option,
+                   const std::vector<std::string_view>& choices) {
+  std::string message = "expected ";  // appends only: GCC 12's -Wrestrict misfires on "x" + s
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (i > 0) message.append(i + 1 == choices.size() ? " or " : ", ");
+    message.append("'").append(choices[i]).append("'");
+  }
+  message.append(", got '").append(text).append("'");
+  throw app::InputError(option, 0, "", message);
+}
+
 std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
                           const std::string& unit) {
   std::uint64_t v = 0;

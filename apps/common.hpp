@@ -3,9 +3,11 @@
 /// Options and input loading shared by `balcal stats` and `balcal calibrate`.
 
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -59,6 +61,25 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 /// The whole of `text` as an inclination in degrees, 0 to 180 (parse_option_number()); nullopt
 /// when it is not one.
 [[nodiscard]] std::optional<double> parse_inclination_option(std::string_view text) noexcept;
+
+/// Throws InputError "OPTION: expected 'A' or 'B', got 'TEXT'" (the names of `choices` in their
+/// order; "'A', 'B' or 'C'" for three).
+[[noreturn]] void refuse_choice(const std::string& text, const std::string& option,
+                                const std::vector<std::string_view>& choices);
+
+/// The value of option `option` that `text` names among `choices` (names compared exactly), e.g.
+/// parse_choice<Scalar>(text, "--scalar", {{"double", Scalar::f64}, {"float", Scalar::f32}});
+/// else InputError (refuse_choice()).
+template <class T>
+[[nodiscard]] T parse_choice(const std::string& text, const std::string& option,
+                             std::initializer_list<std::pair<std::string_view, T>> choices) {
+  std::vector<std::string_view> names;
+  for (const auto& [name, value] : choices) {
+    if (text == name) return value;
+    names.push_back(name);
+  }
+  refuse_choice(text, option, names);
+}
 
 /// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of
 /// UNIT from 0 to MAX, got 'TEXT'" (`unit` plural, e.g. "threads").

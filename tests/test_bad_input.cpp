@@ -187,8 +187,8 @@ TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, st
 }
 
 TEST_CASE(
-    "design option lists: ranges rounded to 1e-9, protocols; a bad item is exit 2 naming "
-    "the option") {
+    "design options: lists and ranges rounded to 1e-9, protocols, choices; a bad one is "
+    "exit 2 naming the option") {
   const auto json = [](const std::string& args) {
     const auto r =
         balcal::test::run_balcal("design --trials 0 --methods ABC --format json " + args);
@@ -226,7 +226,9 @@ TEST_CASE(
            {"--temperature-range 25:hot", "--temperature-range: 'hot' is not a number"},
            {"--temperature-range 25:150 --temperature-grids 2.5", "--temperature-grids"},
            {"--temperature-range 25:150 --temperature-grids 2,20", "--temperature-grids"},
-           {"--temperature-range 25:150 --single-temperature +25", "--single-temperature"}}) {
+           {"--temperature-range 25:150 --single-temperature +25", "--single-temperature"},
+           {"--normals box-muller", "--normals: expected 'polar' or 'ziggurat', got 'box-muller'"},
+           {"--trig fast", "--trig: expected 'polynomial' or 'libm', got 'fast'"}}) {
     const auto r = balcal::test::run_balcal("design --trials 0 " + args);
     INFO(args << ": " << r.err);
     CHECK(r.exit_code == 2);
