@@ -2,6 +2,7 @@
 // and this turntable — the analytic prediction and a Monte Carlo side by side (docs/design.md).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -147,6 +148,35 @@ std::vector<std::optional<double>> parse_calibration_protocols(const std::string
   return out;
 }
 
+/// The option of each setting of app::StudyConfig and app::TemperatureStudyConfig that the
+/// study's checks name (InputError::file()).
+constexpr std::array<std::pair<std::string_view, std::string_view>, 9> option_of_setting{{
+    {"methods", "--methods"},
+    {"calibration_inclinations_deg", "--ic"},
+    {"set_inclinations_deg", "--inclinations"},
+    {"trials", "--trials"},
+    {"low_c:high_c", "--temperature-range"},
+    {"single_c", "--single-temperature"},
+    {"grid_counts", "--temperature-grids"},
+    {"step_c", "--temperature-step"},
+    {"tolerance", "--temperature-tolerance"},
+}};
+
+/// `study()`; an InputError naming a setting of option_of_setting is thrown again naming its
+/// option.
+template <class Study>
+auto naming_options(Study study) -> decltype(study()) {
+  try {
+    return study();
+  } catch (const app::InputError& e) {
+    for (const auto& [setting, option] : option_of_setting) {
+      if (e.file() == setting)
+        throw app::InputError(std::string(option), e.line(), e.column(), e.message());
+    }
+    throw;
+  }
+}
+
 struct DesignOptions {
   std::string methods = "TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS";
   std::string ic = "per-set";
@@ -192,7 +222,7 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
   t.step_c = require_option_number(o.temperature_step, "--temperature-step");
   t.tolerance = require_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
   t.polynomial_degree = parse_temperature_fit(o.temperature_fit);
-  app::validate_temperature_study(t);
+  naming_options([&] { app::validate_temperature_study(t); });
   if (!o.temperature_plot.empty()) {
     app::check_output_target(o.temperature_plot);
     if (o.temperature_plot == o.plot)
@@ -238,7 +268,8 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
   config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
-  const app::DesignStudy study = app::run_design_study(config, source, temperature);
+  const app::DesignStudy study =
+      naming_options([&] { return app::run_design_study(config, source, temperature); });
 
   // Everything is built before anything is printed: bad input leaves stdout empty.
   std::ostringstream text;

@@ -193,7 +193,7 @@ TEST_CASE("dataset: bad tolerances are input errors") {
   DatasetOptions o;
   o.set_tolerance_deg = -1;
   CHECK_THROWS_WITH(build_dataset(data_of({pos(1, 0)}), o),
-                    "--set-tolerance: must be a finite number >= 0, got -1");
+                    "set_tolerance_deg: must be a finite number >= 0, got -1");
   o.set_tolerance_deg = 0.05;
   o.position_tolerance_deg = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_AS(build_dataset(data_of({pos(1, 0)}), o), InputError);

@@ -24,9 +24,9 @@ namespace {
   return std::abs(balcal::wrap_deg_180(balcal::wrap_deg_360(t) - balcal::wrap_deg_360(t0)));
 }
 
-void check_tolerance(double value, const char* option) {
+void check_tolerance(double value, const char* setting) {
   if (!std::isfinite(value) || value < 0)
-    throw InputError(option, 0, "", fmt::format("must be a finite number >= 0, got {}", value));
+    throw InputError(setting, 0, "", fmt::format("must be a finite number >= 0, got {}", value));
 }
 
 /// |v| without squares that overflow or underflow: the largest component times the norm of v
@@ -323,8 +323,8 @@ Dataset build_dataset(TurntableData data, const DatasetOptions& options) {
 }
 
 Dataset build_dataset(std::vector<TurntableData> parts, const DatasetOptions& options) {
-  check_tolerance(options.set_tolerance_deg, "--set-tolerance");
-  check_tolerance(options.position_tolerance_deg, "--position-tolerance");
+  check_tolerance(options.set_tolerance_deg, "set_tolerance_deg");
+  check_tolerance(options.position_tolerance_deg, "position_tolerance_deg");
   check_tolerance(options.max_reading_spread, "max_reading_spread");
   check_tolerance(options.max_magnitude_deviation, "max_magnitude_deviation");
   check_tolerance(options.max_temperature_spread_c, "max_temperature_spread_c");

@@ -8,7 +8,9 @@
 namespace balcal::app {
 
 /// Bad input data. what() reads "FILE:LINE: column 'NAME': MESSAGE" (line and column when known),
-/// or "METHOD: MESSAGE" style text for errors that are not tied to one line.
+/// or "METHOD: MESSAGE" style text for errors that are not tied to one line. Bad settings of the
+/// app's plain option structs are named by their member (e.g. "trials", "set_tolerance_deg"):
+/// apps/ turns them into the command's option names.
 class InputError : public std::runtime_error {
  public:
   /// `line` 0 = not tied to a line; `column` empty = not tied to a column.
@@ -17,11 +19,14 @@ class InputError : public std::runtime_error {
       : std::runtime_error(format(file, line, column, message)),
         file_(file),
         line_(line),
-        column_(column) {}
+        column_(column),
+        message_(message) {}
 
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] long line() const noexcept { return line_; }
   [[nodiscard]] const std::string& column() const noexcept { return column_; }
+  /// What is wrong, without the file, line and column.
+  [[nodiscard]] const std::string& message() const noexcept { return message_; }
 
  private:
   static std::string format(const std::string& file, long line, const std::string& column,
@@ -38,6 +43,7 @@ class InputError : public std::runtime_error {
   std::string file_;
   long line_;
   std::string column_;
+  std::string message_;
 };
 
 }  // namespace balcal::app

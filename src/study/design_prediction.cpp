@@ -178,7 +178,7 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
     const auto lin =
         balcal::linearize_design<double>(k.design, std::span<const Eigen::Vector3d>(s));
     if (!lin.ok()) {
-      throw InputError("--ic", 0, "",
+      throw InputError("calibration_inclinations_deg", 0, "",
                        fmt::format("{} at Ic = {}° cannot calibrate: {}", method_name(k.method),
                                    k.calibration_inclination_deg, describe_failure(lin)));
     }

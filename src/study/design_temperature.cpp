@@ -58,37 +58,35 @@ void validate_temperature_study(const TemperatureStudyConfig& c) {
     return std::isfinite(v) && v >= min_temperature_c && v <= max_temperature_c;
   };
   if (!in_limits(c.low_c) || !in_limits(c.high_c) || !(c.low_c < c.high_c)) {
-    throw InputError("--temperature-range", 0, "",
+    throw InputError("low_c:high_c", 0, "",
                      fmt::format("LOW:HIGH must satisfy {} <= LOW < HIGH <= {} degC, got {}:{}",
                                  min_temperature_c, max_temperature_c, c.low_c, c.high_c));
   }
   if (c.single_c && !in_limits(*c.single_c)) {
-    throw InputError("--single-temperature", 0, "",
+    throw InputError("single_c", 0, "",
                      fmt::format("{} degC is outside {} to {} degC", *c.single_c, min_temperature_c,
                                  max_temperature_c));
   }
-  if (c.grid_counts.empty())
-    throw InputError("--temperature-grids", 0, "", "at least one table is needed");
+  if (c.grid_counts.empty()) throw InputError("grid_counts", 0, "", "at least one table is needed");
   for (std::size_t k = 0; k < c.grid_counts.size(); ++k) {
     const int n = c.grid_counts[k];
     if (n < 2 || n > max_temperature_grid_count) {
-      throw InputError("--temperature-grids", 0, "",
+      throw InputError("grid_counts", 0, "",
                        fmt::format("{} calibration temperatures: a table has 2 to {}", n,
                                    max_temperature_grid_count));
     }
     if (k > 0 && n <= c.grid_counts[k - 1])
-      throw InputError("--temperature-grids", 0, "", "the counts must be ascending, each once");
+      throw InputError("grid_counts", 0, "", "the counts must be ascending, each once");
   }
   if (!(c.step_c > 0) || !std::isfinite(c.step_c))
-    throw InputError("--temperature-step", 0, "", "the step must be a positive number of degC");
+    throw InputError("step_c", 0, "", "the step must be a positive number of degC");
   if ((c.high_c - c.low_c) / c.step_c > static_cast<double>(max_temperature_samples)) {
-    throw InputError("--temperature-step", 0, "",
+    throw InputError("step_c", 0, "",
                      fmt::format("{} degC gives more than {} temperatures over {}:{} degC",
                                  c.step_c, max_temperature_samples, c.low_c, c.high_c));
   }
   if (!(c.tolerance > 0) || !std::isfinite(c.tolerance))
-    throw InputError("--temperature-tolerance", 0, "",
-                     "the tolerance must be a positive percentage");
+    throw InputError("tolerance", 0, "", "the tolerance must be a positive percentage");
 }
 
 std::vector<double> temperature_grid(double low_c, double high_c, int n) {
@@ -142,7 +140,7 @@ TemperatureStudy predict_temperature_study(const StudyConfig& config, const Stud
     const auto r = balcal::calibrate<double>(cal.prepared, std::span<const Eigen::Vector3d>(s));
     if (!r.ok()) {
       throw InputError(
-          "--temperature-range", 0, "",
+          "low_c:high_c", 0, "",
           fmt::format("{} at Ic = {}° cannot calibrate at {} degC: {}", method_name(cal.method),
                       cal.calibration_inclination_deg, t_c,
                       describe_calibration_failure(r.status, r.group, r.position, r.figure)));

@@ -81,33 +81,34 @@ std::string protocol_label(const std::optional<double>& calibration_inclination_
 }
 
 void validate_study(const StudyConfig& config) {
-  if (config.methods.empty()) throw InputError("--methods", 0, "", "no method given");
+  if (config.methods.empty()) throw InputError("methods", 0, "", "no method given");
   if (config.calibration_inclinations_deg.empty())
-    throw InputError("--ic", 0, "", "no calibration inclination given");
+    throw InputError("calibration_inclinations_deg", 0, "", "no calibration inclination given");
   const std::vector<double>& sets = config.plan.set_inclinations_deg;
-  if (sets.empty()) throw InputError("--inclinations", 0, "", "no inclination given");
+  if (sets.empty()) throw InputError("set_inclinations_deg", 0, "", "no inclination given");
   for (std::size_t i = 0; i < sets.size(); ++i) {
     const double v = sets[i];
     if (!std::isfinite(v) || !(v > 0) || !(v < 180)) {
-      throw InputError("--inclinations", 0, "",
+      throw InputError("set_inclinations_deg", 0, "",
                        "inclination " + shortest(v) +
                            "° is outside (0°, 180°): the toolface is undefined there");
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (same_inclination(sets[j], v))
-        throw InputError("--inclinations", 0, "", "inclination " + shortest(v) + "° given twice");
+        throw InputError("set_inclinations_deg", 0, "",
+                         "inclination " + shortest(v) + "° given twice");
     }
   }
   for (std::size_t i = 0; i < config.calibration_inclinations_deg.size(); ++i) {
     const auto& ic = config.calibration_inclinations_deg[i];
     if (ic && (!std::isfinite(*ic) || !(*ic > 0) || !(*ic < 180))) {
-      throw InputError("--ic", 0, "",
+      throw InputError("calibration_inclinations_deg", 0, "",
                        "calibration inclination " + shortest(*ic) + "° is outside (0°, 180°)");
     }
     for (std::size_t j = 0; j < i; ++j) {
       const auto& other = config.calibration_inclinations_deg[j];
       if (ic.has_value() == other.has_value() && (!ic || same_inclination(*ic, *other))) {
-        throw InputError("--ic", 0, "",
+        throw InputError("calibration_inclinations_deg", 0, "",
                          "calibration protocol '" + protocol_label(ic) + "' given twice");
       }
     }
@@ -115,14 +116,14 @@ void validate_study(const StudyConfig& config) {
   for (std::size_t i = 0; i < config.methods.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (config.methods[i] == config.methods[j]) {
-        throw InputError("--methods", 0, "",
+        throw InputError("methods", 0, "",
                          "method " + std::string(method_name(config.methods[i])) + " given twice");
       }
     }
   }
   if (config.trials > max_monte_carlo_trials) {
     throw InputError(
-        "--trials", 0, "",
+        "trials", 0, "",
         fmt::format("{} trials is more than {}", config.trials, max_monte_carlo_trials));
   }
   SimulationPlan one_set = config.plan;
