@@ -1,6 +1,7 @@
 // `balcal calibrate`: the correction matrices of one method, for people and for firmware.
 
 #include <algorithm>
+#include <array>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -21,6 +22,10 @@
 namespace balcal::cli {
 
 namespace {
+
+/// The arguments of app::write_firmware_header() that its checks name.
+constexpr std::array<SettingOption, 2> firmware_settings{
+    {{"name", "--name"}, {"format", "--format"}}};
 
 struct CalibrateOptions {
   DataOptions data;
@@ -130,9 +135,11 @@ void run_calibrate(const CalibrateOptions& o) {
     const CalibrationFileRun run = calibration_file_of(o);
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);
-    app::write_firmware_header(text, run.file,
-                               firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
-                               scalar, o.name);
+    naming_options(firmware_settings, [&] {
+      app::write_firmware_header(text, run.file,
+                                 firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
+                                 scalar, o.name);
+    });
     emit(o, text.str());
     return;
   }

@@ -149,8 +149,8 @@ std::vector<std::optional<double>> parse_calibration_protocols(const std::string
 }
 
 /// The option of each setting of app::StudyConfig and app::TemperatureStudyConfig that the
-/// study's checks name (InputError::file()).
-constexpr std::array<std::pair<std::string_view, std::string_view>, 9> option_of_setting{{
+/// study's checks name.
+constexpr std::array<SettingOption, 9> design_settings{{
     {"methods", "--methods"},
     {"calibration_inclinations_deg", "--ic"},
     {"set_inclinations_deg", "--inclinations"},
@@ -161,21 +161,6 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 9> option_of
     {"step_c", "--temperature-step"},
     {"tolerance", "--temperature-tolerance"},
 }};
-
-/// `study()`; an InputError naming a setting of option_of_setting is thrown again naming its
-/// option.
-template <class Study>
-auto naming_options(Study study) -> decltype(study()) {
-  try {
-    return study();
-  } catch (const app::InputError& e) {
-    for (const auto& [setting, option] : option_of_setting) {
-      if (e.file() == setting)
-        throw app::InputError(std::string(option), e.line(), e.column(), e.message());
-    }
-    throw;
-  }
-}
 
 struct DesignOptions {
   std::string methods = "TC,BC,ABC,EABC,EABC-blend,EABC-mean,LS";
@@ -222,7 +207,7 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
   t.step_c = require_option_number(o.temperature_step, "--temperature-step");
   t.tolerance = require_option_number(o.temperature_tolerance, "--temperature-tolerance") / 100;
   t.polynomial_degree = parse_temperature_fit(o.temperature_fit);
-  naming_options([&] { app::validate_temperature_study(t); });
+  naming_options(design_settings, [&] { app::validate_temperature_study(t); });
   if (!o.temperature_plot.empty()) {
     app::check_output_target(o.temperature_plot);
     if (o.temperature_plot == o.plot)
@@ -268,8 +253,8 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
   config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
-  const app::DesignStudy study =
-      naming_options([&] { return app::run_design_study(config, source, temperature); });
+  const app::DesignStudy study = naming_options(
+      design_settings, [&] { return app::run_design_study(config, source, temperature); });
 
   // Everything is built before anything is printed: bad input leaves stdout empty.
   std::ostringstream text;

@@ -1,5 +1,6 @@
 // `balcal stats`: the paper's error tables (Tables 1–3) per method and inclination set.
 
+#include <array>
 #include <iostream>
 #include <sstream>
 
@@ -16,6 +17,10 @@
 namespace balcal::cli {
 
 namespace {
+
+/// The settings of app::ReportOptions and write_stored_report() that their checks name.
+constexpr std::array<SettingOption, 2> stats_settings{
+    {{"baseline", "--baseline"}, {"format", "--format"}}};
 
 struct StatsOptions {
   DataOptions data;
@@ -72,7 +77,7 @@ void run_stored(const StatsOptions& o, app::ReportFormat format) {
       session, file, o.data.cal_file, use, parse_cal_inclination(o.data.cal_inclination),
       o.data.set_tolerance_deg, temperature_c);
   std::ostringstream text;
-  app::write_stored_report(text, evaluation, format);
+  naming_options(stats_settings, [&] { app::write_stored_report(text, evaluation, format); });
   if (!o.plot_dir.empty()) {
     if (evaluation.temperatures.empty()) {
       throw app::InputError("--plot", 0, "",
@@ -136,7 +141,7 @@ void run_stats(const StatsOptions& o) {
     for (const app::TemperatureEvaluation& t : by_temperature)
       require_each_method_runs(t.evaluation);
     std::ostringstream text;
-    app::write_stats_report(text, by_temperature, report);
+    naming_options(stats_settings, [&] { app::write_stats_report(text, by_temperature, report); });
     if (!o.plot_dir.empty()) app::write_plots(by_temperature, o.plot_dir, o.data.set_tolerance_deg);
     app::standard_output() << text.str();
     return;
@@ -149,7 +154,7 @@ void run_stats(const StatsOptions& o) {
 
   // Build the whole report before printing anything: bad input leaves stdout empty.
   std::ostringstream text;
-  app::write_stats_report(text, evaluation, report);
+  naming_options(stats_settings, [&] { app::write_stats_report(text, evaluation, report); });
   if (!o.plot_dir.empty()) app::write_plots(evaluation, o.plot_dir);
   app::standard_output() << text.str();
 }

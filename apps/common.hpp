@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -79,6 +80,30 @@ template <class T>
     names.push_back(name);
   }
   refuse_choice(text, option, names);
+}
+
+/// A setting of one of src/'s plain option structs, as its checks name it (InputError::file(),
+/// e.g. "trials"), and the option of the command that gives it.
+struct SettingOption {
+  std::string_view setting;
+  std::string_view option;
+};
+
+/// `run()`; an InputError that names a setting of `settings` (and no line or column) is thrown
+/// again naming its option instead. `run` must read no file: a file named as a setting would be
+/// renamed too.
+template <class Run>
+auto naming_options(std::span<const SettingOption> settings, Run run) -> decltype(run()) {
+  try {
+    return run();
+  } catch (const app::InputError& e) {
+    if (e.line() == 0 && e.column().empty()) {
+      for (const SettingOption& s : settings) {
+        if (e.file() == s.setting) throw app::InputError(std::string(s.option), 0, "", e.message());
+      }
+    }
+    throw;
+  }
 }
 
 /// `text` as a whole number from 0 to `max`; else InputError "OPTION: expected a whole number of

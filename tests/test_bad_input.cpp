@@ -239,3 +239,24 @@ TEST_CASE(
     CHECK(contains(r.err, option));
   }
 }
+
+TEST_CASE("stats and calibrate: a bad setting found by src/ is named by its option") {
+  const std::string sample = std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv";
+  const auto dir = balcal::test::temp_dir("setting_options");
+  const std::string tool = (dir / "tool.json").string();
+  REQUIRE(balcal::test::run_balcal("calibrate '" + sample + "' --method EABC -o '" + tool + "'")
+              .exit_code == 0);
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"stats --baseline LS --methods TC,ABC",
+            "--baseline: method LS is not among the evaluated methods (TC, ABC)"},
+           {"stats '" + sample + "' --cal '" + tool + "' --format json",
+            "--format: json is not offered with a calibration file as --cal"},
+           {"calibrate --format c --name 1x", "--name: '1x' is not a C identifier"}}) {
+    const auto r = balcal::test::run_balcal(args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(balcal::test::contains(r.err, "balcal: error: " + message));
+  }
+  std::filesystem::remove_all(dir);
+}

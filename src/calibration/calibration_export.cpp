@@ -126,13 +126,17 @@ void write_array_cpp(std::ostream& out, std::string_view type, std::string_view 
 
 }  // namespace
 
-CalibrationExport make_calibration_export(const Evaluation& evaluation, Method method) {
+std::size_t evaluated_method_index(const Evaluation& evaluation, Method method) {
   const auto it = std::find(evaluation.methods.begin(), evaluation.methods.end(), method);
   if (it == evaluation.methods.end()) {
-    throw InputError("--method", 0, "",
+    throw InputError("method", 0, "",
                      fmt::format("method {} was not evaluated", method_name(method)));
   }
-  const auto m = static_cast<std::size_t>(it - evaluation.methods.begin());
+  return static_cast<std::size_t>(it - evaluation.methods.begin());
+}
+
+CalibrationExport make_calibration_export(const Evaluation& evaluation, Method method) {
+  const std::size_t m = evaluated_method_index(evaluation, method);
   CalibrationExport c;
   c.method = method;
   c.source = evaluation.source;

@@ -4,6 +4,7 @@
 /// matrices of one method, one entry per inclination set, as readable text, JSON, or a
 /// self-contained C++ header for firmware. Every format is deterministic (no date, no host).
 
+#include <cstddef>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -34,6 +35,10 @@ struct CalibrationExport {
   /// The data's plausibility warnings (Evaluation::warnings), written into every format.
   std::vector<std::string> warnings;
 };
+
+/// The index of `method` in evaluation.methods. Throws InputError ("method: method M was not
+/// evaluated") when it is not there.
+[[nodiscard]] std::size_t evaluated_method_index(const Evaluation& evaluation, Method method);
 
 /// The export of `method` from an evaluation: one entry per set where it is available, the
 /// others in `skipped`. Throws InputError when `method` is not among evaluation.methods.

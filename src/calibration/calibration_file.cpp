@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "balcal/version.hpp"
+#include "calibration/calibration_export.hpp"
 #include "io/input_error.hpp"
 #include "io/sha256.hpp"
 #include "report/report.hpp"
@@ -496,12 +497,7 @@ CalibrationFile file_header(Method method, const CalibrationFileInfo& info) {
 /// and sets the file's rule. Throws InputError when the method calibrated no set.
 void append_sets(CalibrationFile& file, const Evaluation& evaluation, Method method,
                  std::optional<double> temperature_c) {
-  const auto it = std::find(evaluation.methods.begin(), evaluation.methods.end(), method);
-  if (it == evaluation.methods.end()) {
-    throw InputError("--method", 0, "",
-                     fmt::format("method {} was not evaluated", method_name(method)));
-  }
-  const auto m = static_cast<std::size_t>(it - evaluation.methods.begin());
+  const std::size_t m = evaluated_method_index(evaluation, method);
   std::size_t added = 0;
   for (std::size_t s = 0; s < evaluation.set_inclinations_deg.size(); ++s) {
     const MethodSetResult& r = evaluation.at(m, s);

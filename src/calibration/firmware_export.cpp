@@ -462,7 +462,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
                            FirmwareLanguage language, FirmwareScalar scalar,
                            std::string_view name) {
   if (!is_identifier(name))
-    throw InputError("--name", 0, "", fmt::format("'{}' is not a C identifier", name));
+    throw InputError("name", 0, "", fmt::format("'{}' is not a C identifier", name));
   const bool c = language == FirmwareLanguage::c;
   const bool f32 = scalar == FirmwareScalar::f32;
   const bool over_temperature = !file.temperature_grid_c.empty();
@@ -493,7 +493,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     case balcal::CombineRule::blend: rule = 3; break;
     default:
       throw InputError(
-          "--format", 0, "",
+          "format", 0, "",
           fmt::format("no firmware applier for the rule '{}'", balcal::to_string(first.rule())));
   }
   const int n = static_cast<int>(rows.front().sets.size());

@@ -227,7 +227,7 @@ void write_clamped_notes(std::ostream& out, const StoredEvaluation& ev,
 
 void write_stored_report(std::ostream& out, const StoredEvaluation& ev, ReportFormat format) {
   if (format == ReportFormat::json)
-    throw InputError("--format", 0, "", "json is not offered with a calibration file as --cal");
+    throw InputError("format", 0, "", "json is not offered with a calibration file as --cal");
   const CalibrationFile& f = *ev.file;
   const bool by_temperature = !ev.temperatures.empty();
   if (format == ReportFormat::csv) {

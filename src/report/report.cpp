@@ -424,7 +424,7 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const Evaluati
   if (it == methods.end()) {
     std::string list;
     for (Method m : methods) list += (list.empty() ? "" : ", ") + std::string(method_name(m));
-    throw InputError("--baseline", 0, "",
+    throw InputError("baseline", 0, "",
                      fmt::format("method {} is not among the evaluated methods ({})",
                                  method_name(*baseline), list.empty() ? "none" : list));
   }
