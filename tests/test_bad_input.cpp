@@ -205,8 +205,9 @@ TEST_CASE(
       R"("inclinations_deg": [0.612, 1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2])"));
   CHECK(contains(json("--inclinations 1 --ic per-set,1.206"),
                  R"("protocols": ["per-set", "1.206"])"));
-  const std::string temperature =
-      json("--inclinations 1 --temperature-range ' 0 : 175 ' --temperature-grids 4,2:3:1,4");
+  const std::string temperature = json(
+      "--inclinations 1 --temperature-range ' 0 : 175 ' --temperature-step 25 --temperature-grids "
+      "4,2:3:1,4");
   CHECK(contains(temperature, R"("low_c": 0,)"));
   CHECK(contains(temperature, R"("high_c": 175,)"));
   CHECK(contains(temperature, R"("grid_counts": [2, 3, 4])"));
