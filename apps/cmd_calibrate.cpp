@@ -1,6 +1,7 @@
 // `balcal calibrate`: the correction matrices of one method, for people and for firmware.
 
 #include <algorithm>
+#include <array>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -21,6 +22,10 @@
 namespace balcal::cli {
 
 namespace {
+
+/// The arguments of app::write_firmware_header() that its checks name.
+constexpr std::array<SettingOption, 2> firmware_settings{
+    {{"name", "--name"}, {"format", "--format"}}};
 
 struct CalibrateOptions {
   DataOptions data;
@@ -124,19 +129,17 @@ void run_calibrate(const CalibrateOptions& o) {
   const bool firmware_cpp = !firmware_c && !app::csv::equals_ignore_case(o.format, "cpp-data") &&
                             app::parse_calibration_format(o.format) == app::CalibrationFormat::cpp;
   if (firmware_c || firmware_cpp) {
-    app::FirmwareScalar scalar = app::FirmwareScalar::f64;
-    if (o.scalar == "float") {
-      scalar = app::FirmwareScalar::f32;
-    } else if (o.scalar != "double") {
-      throw app::InputError("--scalar", 0, "",
-                            "expected 'double' or 'float', got '" + o.scalar + "'");
-    }
+    const auto scalar = parse_choice<app::FirmwareScalar>(
+        o.scalar, "--scalar",
+        {{"double", app::FirmwareScalar::f64}, {"float", app::FirmwareScalar::f32}});
     const CalibrationFileRun run = calibration_file_of(o);
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);
-    app::write_firmware_header(text, run.file,
-                               firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
-                               scalar, o.name);
+    naming_options(firmware_settings, [&] {
+      app::write_firmware_header(text, run.file,
+                                 firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
+                                 scalar, o.name);
+    });
     emit(o, text.str());
     return;
   }

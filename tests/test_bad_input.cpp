@@ -185,3 +185,79 @@ TEST_CASE("design --temperature-*: bad input is exit 2 with the option named, st
     CHECK(r.err.find(option) != std::string::npos);
   }
 }
+
+TEST_CASE(
+    "design options: lists and ranges rounded to 1e-9, protocols, choices; a bad one is "
+    "exit 2 naming the option") {
+  const auto json = [](const std::string& args) {
+    const auto r =
+        balcal::test::run_balcal("design --trials 0 --methods ABC --format json " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 0);
+    return r.out;
+  };
+  using balcal::test::contains;
+  CHECK(contains(json("--inclinations 0.5:5:0.5"),
+                 R"("inclinations_deg": [0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5])"));
+  // 1 + 2 × 0.1 is 1.2000000000000002: rounded to 1e-9°, 1.2.
+  CHECK(contains(
+      json("--inclinations '0.612, 1:2:0.1'"),
+      R"("inclinations_deg": [0.612, 1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2])"));
+  CHECK(contains(json("--inclinations 1 --ic per-set,1.206"),
+                 R"("protocols": ["per-set", "1.206"])"));
+  const std::string temperature = json(
+      "--inclinations 1 --temperature-range ' 0 : 175 ' --temperature-step 25 --temperature-grids "
+      "4,2:3:1,4");
+  CHECK(contains(temperature, R"("low_c": 0,)"));
+  CHECK(contains(temperature, R"("high_c": 175,)"));
+  CHECK(contains(temperature, R"("grid_counts": [2, 3, 4])"));
+  for (const auto& [args, option] : std::vector<std::pair<std::string, std::string>>{
+           {"--inclinations a", "--inclinations: 'a' is not a number"},
+           {"--inclinations +1", "--inclinations: '+1' is not a number"},
+           {"--inclinations 1,,2", "--inclinations: empty item"},
+           {"--inclinations 1:2", "--inclinations"},
+           {"--inclinations 1:2:0", "--inclinations"},
+           {"--inclinations 2:1:0.5", "--inclinations"},
+           {"--inclinations 1:2:3:4", "--inclinations"},
+           {"--inclinations 0:1000:0.5", "--inclinations"},
+           {"--inclinations 1e400", "--inclinations"},
+           {"--inclinations 200", "--inclinations: inclination 200° is outside (0°, 180°)"},
+           {"--inclinations 1,1", "--inclinations: inclination 1° given twice"},
+           {"--ic perset", "--ic: expected 'per-set' or a calibration inclination"},
+           {"--ic 1,1", "--ic: calibration protocol '1.000' given twice"},
+           {"--ic per-set,", "--ic: empty item"},
+           {"--temperature-range 25", "--temperature-range"},
+           {"--temperature-range 25:hot", "--temperature-range: 'hot' is not a number"},
+           {"--temperature-range 25:150 --temperature-grids 2.5", "--temperature-grids"},
+           {"--temperature-range 25:150 --temperature-grids 2,20", "--temperature-grids"},
+           {"--temperature-range 25:150 --single-temperature +25", "--single-temperature"},
+           {"--normals box-muller", "--normals: expected 'polar' or 'ziggurat', got 'box-muller'"},
+           {"--trig fast", "--trig: expected 'polynomial' or 'libm', got 'fast'"}}) {
+    const auto r = balcal::test::run_balcal("design --trials 0 " + args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(contains(r.err, option));
+  }
+}
+
+TEST_CASE("stats and calibrate: a bad setting found by src/ is named by its option") {
+  const std::string sample = std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv";
+  const auto dir = balcal::test::temp_dir("setting_options");
+  const std::string tool = (dir / "tool.json").string();
+  REQUIRE(balcal::test::run_balcal("calibrate '" + sample + "' --method EABC -o '" + tool + "'")
+              .exit_code == 0);
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"stats --baseline LS --methods TC,ABC",
+            "--baseline: method LS is not among the evaluated methods (TC, ABC)"},
+           {"stats '" + sample + "' --cal '" + tool + "' --format json",
+            "--format: json is not offered with a calibration file as --cal"},
+           {"calibrate --format c --name 1x", "--name: '1x' is not a C identifier"}}) {
+    const auto r = balcal::test::run_balcal(args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(balcal::test::contains(r.err, "balcal: error: " + message));
+  }
+  std::filesystem::remove_all(dir);
+}

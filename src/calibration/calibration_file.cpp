@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "balcal/version.hpp"
+#include "calibration/calibration_export.hpp"
 #include "io/input_error.hpp"
 #include "io/sha256.hpp"
 #include "report/report.hpp"
@@ -86,6 +87,32 @@ class JsonParser {
     }
   }
 
+  /// The members or items of an object or array, from its opening bracket past `close`:
+  /// `element()` for each, the elements separated by commas; `what` names the container in the
+  /// message.
+  template <class Element>
+  void parse_elements(char close, std::string_view what, Element element) {
+    ++pos_;
+    skip_space();
+    if (peek() == close) {
+      ++pos_;
+      return;
+    }
+    while (true) {
+      element();
+      skip_space();
+      if (peek() == ',') {
+        ++pos_;
+        continue;
+      }
+      if (peek() == close) {
+        ++pos_;
+        return;
+      }
+      fail(fmt::format("expected ',' or '{}' in {}", close, what));
+    }
+  }
+
   Json parse_value(int depth) {
     if (depth > 64) fail("nested deeper than 64 levels");
     skip_space();
@@ -95,13 +122,7 @@ class JsonParser {
     const char c = text_[pos_];
     if (c == '{') {
       v.kind = Json::Kind::object;
-      ++pos_;
-      skip_space();
-      if (peek() == '}') {
-        ++pos_;
-        return v;
-      }
-      while (true) {
+      parse_elements('}', "an object", [&] {
         skip_space();
         if (peek() != '"') fail("expected a quoted key");
         std::string key = parse_string();
@@ -113,39 +134,13 @@ class JsonParser {
         ++pos_;
         Json member = parse_value(depth + 1);
         v.members.emplace_back(std::move(key), std::move(member));
-        skip_space();
-        if (peek() == ',') {
-          ++pos_;
-          continue;
-        }
-        if (peek() == '}') {
-          ++pos_;
-          return v;
-        }
-        fail("expected ',' or '}' in an object");
-      }
+      });
+      return v;
     }
     if (c == '[') {
       v.kind = Json::Kind::array;
-      ++pos_;
-      skip_space();
-      if (peek() == ']') {
-        ++pos_;
-        return v;
-      }
-      while (true) {
-        v.items.push_back(parse_value(depth + 1));
-        skip_space();
-        if (peek() == ',') {
-          ++pos_;
-          continue;
-        }
-        if (peek() == ']') {
-          ++pos_;
-          return v;
-        }
-        fail("expected ',' or ']' in an array");
-      }
+      parse_elements(']', "an array", [&] { v.items.push_back(parse_value(depth + 1)); });
+      return v;
     }
     if (c == '"') {
       v.kind = Json::Kind::string;
@@ -365,13 +360,11 @@ std::optional<balcal::CombineRule> parse_rule(std::string_view name) {
 }
 
 void write_series(JsonWriter& json, const balcal::SeriesStats<double>& s) {
-  json.begin_object();
-  json.key("count").integer(s.count);
-  json.key("mean").number(s.mean);
-  json.key("peak_to_peak").number(s.peak_to_peak);
-  json.key("std_dev").number(s.std_dev);
-  json.key("max_abs").number(s.max_abs);
-  json.end_object();
+  json.object({{"count", s.count},
+               {"mean", s.mean},
+               {"peak_to_peak", s.peak_to_peak},
+               {"std_dev", s.std_dev},
+               {"max_abs", s.max_abs}});
 }
 
 balcal::SeriesStats<double> read_series(const Fields& parent, std::string_view key) {
@@ -504,12 +497,7 @@ CalibrationFile file_header(Method method, const CalibrationFileInfo& info) {
 /// and sets the file's rule. Throws InputError when the method calibrated no set.
 void append_sets(CalibrationFile& file, const Evaluation& evaluation, Method method,
                  std::optional<double> temperature_c) {
-  const auto it = std::find(evaluation.methods.begin(), evaluation.methods.end(), method);
-  if (it == evaluation.methods.end()) {
-    throw InputError("--method", 0, "",
-                     fmt::format("method {} was not evaluated", method_name(method)));
-  }
-  const auto m = static_cast<std::size_t>(it - evaluation.methods.begin());
+  const std::size_t m = evaluated_method_index(evaluation, method);
   std::size_t added = 0;
   for (std::size_t s = 0; s < evaluation.set_inclinations_deg.size(); ++s) {
     const MethodSetResult& r = evaluation.at(m, s);
@@ -585,9 +573,7 @@ void write_calibration_file(std::ostream& out, const CalibrationFile& file) {
   json.key("rule").string(file.rule);
   json.key("unit").string(file.unit);
   if (!file.temperature_grid_c.empty()) {
-    json.key("temperature_grid_c").begin_array(true);
-    for (const double t : file.temperature_grid_c) json.number(t);
-    json.end_array();
+    json.key("temperature_grid_c").numbers(file.temperature_grid_c);
     json.key("temperature_tolerance_c").number(file.temperature_tolerance_c);
     if (file.temperature_polynomial_degree > 0)
       json.key("temperature_polynomial_degree").integer(file.temperature_polynomial_degree);

@@ -191,6 +191,15 @@ constexpr std::string_view kApplierRule = R"(
 
 )";
 
+/// The attitude both solves start from (@START_OUT@): zero, no pass made.
+constexpr std::string_view kApplierStartOut = R"(  out.inclination_deg = 0;
+  out.toolface_deg = 0;
+  out.status = @P@STATUS_ZERO_VECTOR;
+  out.range = @P@RANGE_INSIDE;
+  out.passes = 0;
+  out.converged = 0;
+)";
+
 /// balcal::solve(CorrectionTable, M) up to its passes (kApplierPasses).
 constexpr std::string_view kApplierSolve =
     R"(/* Reading to attitude (balcal::solve(CorrectionTable, M)): the first pass with the matrices at
@@ -202,13 +211,7 @@ constexpr std::string_view kApplierSolve =
   @T@ at = @P@inclinations_deg[0] +
           (@P@inclinations_deg[@P@SET_COUNT - 1] - @P@inclinations_deg[0]) / 2;
   int p, status, range;
-  out.inclination_deg = 0;
-  out.toolface_deg = 0;
-  out.status = @P@STATUS_ZERO_VECTOR;
-  out.range = @P@RANGE_INSIDE;
-  out.passes = 0;
-  out.converged = 0;
-)";
+@START_OUT@)";
 
 /// The passes of both solves: @CORRECTION_AT@ the call of correction_at at inclination `at`,
 /// @INDEPENDENT@ whether the matrices do not depend on the inclination.
@@ -363,13 +366,7 @@ constexpr std::string_view kApplierTemperatureSolve =
   @T@ c[@G@][3][3], mean[3][3], v[3], inclination, toolface, step, weight@WEIGHTS_DECL@;
   @T@ at = @P@START_INCLINATION_DEG;
   int p, status, range, lower;
-  out.inclination_deg = 0;
-  out.toolface_deg = 0;
-  out.status = @P@STATUS_ZERO_VECTOR;
-  out.range = @P@RANGE_INSIDE;
-  out.passes = 0;
-  out.converged = 0;
-  out.temperature_used_c = temperature_c;
+@START_OUT@  out.temperature_used_c = temperature_c;
   if (!@ISFINITE@(temperature_c)) {
     out.inclination_deg = (@T@)NAN;
     out.toolface_deg = (@T@)NAN;
@@ -465,7 +462,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
                            FirmwareLanguage language, FirmwareScalar scalar,
                            std::string_view name) {
   if (!is_identifier(name))
-    throw InputError("--name", 0, "", fmt::format("'{}' is not a C identifier", name));
+    throw InputError("name", 0, "", fmt::format("'{}' is not a C identifier", name));
   const bool c = language == FirmwareLanguage::c;
   const bool f32 = scalar == FirmwareScalar::f32;
   const bool over_temperature = !file.temperature_grid_c.empty();
@@ -496,7 +493,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
     case balcal::CombineRule::blend: rule = 3; break;
     default:
       throw InputError(
-          "--format", 0, "",
+          "format", 0, "",
           fmt::format("no firmware applier for the rule '{}'", balcal::to_string(first.rule())));
   }
   const int n = static_cast<int>(rows.front().sets.size());
@@ -650,27 +647,22 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
       write_polynomial(0.0);
     }
   }
+  // The constants of the rule and the solve, computed in the scalar S (float or double).
+  const auto write_scalar_constants = [&](auto zero) {
+    using S = decltype(zero);
+    constant("DEG_PER_RAD", literal(Constants<S>::deg_per_rad, scalar), type);
+    constant("TOOLFACE_THRESHOLD", literal(Constants<S>::toolface_threshold, scalar), type);
+    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<S>(), scalar), type);
+    if (over_temperature)
+      constant("START_INCLINATION_DEG", literal(start_inclination(zero), scalar), type);
+    constant("SECTOR_ORIGIN_DEG", literal(static_cast<S>(first.sector_origin_deg()), scalar), type);
+    constant("SECTOR_WIDTH_DEG", literal(S(360) / static_cast<S>(groups), scalar), type);
+    write_layout(layout_of<S>(first, groups));
+  };
   if (f32) {
-    constant("DEG_PER_RAD", literal(Constants<float>::deg_per_rad, scalar), type);
-    constant("TOOLFACE_THRESHOLD", literal(Constants<float>::toolface_threshold, scalar), type);
-    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<float>(), scalar),
-             type);
-    if (over_temperature)
-      constant("START_INCLINATION_DEG", literal(start_inclination(0.0f), scalar), type);
-    constant("SECTOR_ORIGIN_DEG", literal(static_cast<float>(first.sector_origin_deg()), scalar),
-             type);
-    constant("SECTOR_WIDTH_DEG", literal(360.0f / static_cast<float>(groups), scalar), type);
-    write_layout(layout_of<float>(first, groups));
+    write_scalar_constants(0.0f);
   } else {
-    constant("DEG_PER_RAD", literal(Constants<double>::deg_per_rad, scalar), type);
-    constant("TOOLFACE_THRESHOLD", literal(Constants<double>::toolface_threshold, scalar), type);
-    constant("STEP_TOLERANCE_DEG", literal(balcal::table_step_tolerance_deg<double>(), scalar),
-             type);
-    if (over_temperature)
-      constant("START_INCLINATION_DEG", literal(start_inclination(0.0), scalar), type);
-    constant("SECTOR_ORIGIN_DEG", literal(first.sector_origin_deg(), scalar), type);
-    constant("SECTOR_WIDTH_DEG", literal(360.0 / groups, scalar), type);
-    write_layout(layout_of<double>(first, groups));
+    write_scalar_constants(0.0);
   }
 
   // --- data ---
@@ -789,6 +781,7 @@ void write_firmware_header(std::ostream& out, const CalibrationFile& file,
   code += over_temperature ? kApplierTemperatureSolve : kApplierSolve;
   code += kApplierPasses;
   replace_all(code, "@MEAN@", kApplierMean);
+  replace_all(code, "@START_OUT@", kApplierStartOut);
   replace_all(code, "@CORRECTION_AT@",
               !over_temperature        ? "@P@correction_at(at, c, mean)"
               : polynomial_degree == 0 ? "@P@correction_at(lower, weight, at, c, mean)"

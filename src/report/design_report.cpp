@@ -1,15 +1,16 @@
 #include "report/design_report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <ostream>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
-#include "io/csv_fields.hpp"
-#include "io/input_error.hpp"
 #include "report/text_table.hpp"
 #include "sim/model_file.hpp"
 
@@ -486,29 +487,35 @@ void write_csv(std::ostream& out, const DesignStudy& s) {
 // --- JSON ----------------------------------------------------------------------------------------
 
 void series_json(JsonWriter& j, const SeriesForecast& f) {
-  j.begin_object();
-  j.key("std_dev_deg").number(f.std_dev_deg);
-  j.key("systematic_std_dev_deg").number(f.systematic_sd_deg);
-  j.key("noise_std_dev_deg").number(f.noise_sd_deg);
-  j.key("systematic_mean_deg").number(f.systematic_mean_deg);
-  j.key("mean_sigma_deg").number(f.mean_sigma_deg);
-  j.key("systematic_peak_to_peak_deg").number(f.systematic_pp_deg);
-  j.key("point_sigma_rms_deg").number(f.point_sigma_rms_deg);
-  j.end_object();
+  j.object({{"std_dev_deg", f.std_dev_deg},
+            {"systematic_std_dev_deg", f.systematic_sd_deg},
+            {"noise_std_dev_deg", f.noise_sd_deg},
+            {"systematic_mean_deg", f.systematic_mean_deg},
+            {"mean_sigma_deg", f.mean_sigma_deg},
+            {"systematic_peak_to_peak_deg", f.systematic_pp_deg},
+            {"point_sigma_rms_deg", f.point_sigma_rms_deg}});
 }
 
 void statistic_json(JsonWriter& j, const TrialStatistic& t) {
-  j.begin_object();
-  j.key("count").integer(static_cast<long long>(t.count));
-  j.key("mean_deg").number(t.mean);
-  j.key("mean_se_deg").number(t.mean_se);
-  j.key("std_dev_deg").number(t.std_dev);
-  j.key("rms_deg").number(t.rms);
-  j.key("rms_se_deg").number(t.rms_se);
-  j.key("min_deg").number(t.min);
-  j.key("max_deg").number(t.max);
-  j.end_object();
+  j.object({{"count", t.count},
+            {"mean_deg", t.mean},
+            {"mean_se_deg", t.mean_se},
+            {"std_dev_deg", t.std_dev},
+            {"rms_deg", t.rms},
+            {"rms_se_deg", t.rms_se},
+            {"min_deg", t.min},
+            {"max_deg", t.max}});
 }
+
+/// The statistics of a Monte Carlo cell in the JSON report, in their order.
+constexpr std::array<std::pair<std::string_view, TrialStatistic MonteCarloCell::*>, 7>
+    monte_carlo_statistics{{{"sigma_T", &MonteCarloCell::sigma_T},
+                            {"dT_pp", &MonteCarloCell::dT_pp},
+                            {"dT_aver", &MonteCarloCell::dT_aver},
+                            {"dT_max_abs", &MonteCarloCell::dT_max_abs},
+                            {"sigma_I", &MonteCarloCell::sigma_I},
+                            {"dI_pp", &MonteCarloCell::dI_pp},
+                            {"dI_aver", &MonteCarloCell::dI_aver}}};
 
 void temperature_json(JsonWriter& j, const DesignStudy& s) {
   const TemperatureStudy& ts = *s.temperature;
@@ -523,9 +530,7 @@ void temperature_json(JsonWriter& j, const DesignStudy& s) {
   j.key("grid_counts").begin_array(true);
   for (const int n : ts.config.grid_counts) j.integer(n);
   j.end_array();
-  j.key("temperatures_c").begin_array(true);
-  for (const double t : ts.temperatures_c) j.number(t);
-  j.end_array();
+  j.key("temperatures_c").numbers(ts.temperatures_c);
   j.key("cells").begin_array();
   for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
     const StudyCell& cell = s.layout.cells[i];
@@ -551,9 +556,7 @@ void temperature_json(JsonWriter& j, const DesignStudy& s) {
                            : curve.grid_count == 1 ? "single"
                                                    : "table");
       j.key("calibration_temperatures").integer(curve.grid_count);
-      j.key("calibration_temperatures_c").begin_array(true);
-      for (const double v : curve.grid_c) j.number(v);
-      j.end_array();
+      j.key("calibration_temperatures_c").numbers(curve.grid_c);
       j.key("worst_sigma_T_deg").number(curve.points[curve.worst].sigma_T_deg);
       j.key("worst_at_c").number(ts.temperatures_c[curve.worst]);
       j.key("midpoint_sigma_T_deg");
@@ -595,13 +598,11 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.key(p.key).string(parameter_value(model_config, p.key));
   }
   j.end_object();
-  j.key("sweep").begin_object();
-  j.key("toolface_start_deg").number(c.plan.toolface_start_deg);
-  j.key("toolface_stop_deg").number(c.plan.toolface_stop_deg);
-  j.key("toolface_step_deg").number(c.plan.toolface_step_deg);
-  j.key("toolface_points").integer(static_cast<long long>(s.layout.toolfaces_deg.size()));
-  j.key("readings_per_position").integer(c.plan.readings_per_position);
-  j.end_object();
+  j.key("sweep").object({{"toolface_start_deg", c.plan.toolface_start_deg},
+                         {"toolface_stop_deg", c.plan.toolface_stop_deg},
+                         {"toolface_step_deg", c.plan.toolface_step_deg},
+                         {"toolface_points", s.layout.toolfaces_deg.size()},
+                         {"readings_per_position", c.plan.readings_per_position}});
   j.key("trials").integer(static_cast<long long>(s.monte_carlo ? c.trials : 0));
   j.key("seed").string(std::to_string(c.seed));
   j.key("normals").string(to_string(c.normals));
@@ -612,9 +613,7 @@ void write_json(std::ostream& out, const DesignStudy& s) {
   j.key("protocols").begin_array(true);
   for (const auto& ic : c.calibration_inclinations_deg) j.string(protocol_label(ic));
   j.end_array();
-  j.key("inclinations_deg").begin_array(true);
-  for (const double v : c.plan.set_inclinations_deg) j.number(v);
-  j.end_array();
+  j.key("inclinations_deg").numbers(c.plan.set_inclinations_deg);
 
   j.key("results").begin_array();
   for (std::size_t i = 0; i < s.layout.cells.size(); ++i) {
@@ -639,20 +638,10 @@ void write_json(std::ostream& out, const DesignStudy& s) {
       j.begin_object();
       j.key("trials").integer(static_cast<long long>(r.trials));
       j.key("failed_calibrations").integer(static_cast<long long>(r.failed_calibrations));
-      j.key("sigma_T");
-      statistic_json(j, r.sigma_T);
-      j.key("dT_pp");
-      statistic_json(j, r.dT_pp);
-      j.key("dT_aver");
-      statistic_json(j, r.dT_aver);
-      j.key("dT_max_abs");
-      statistic_json(j, r.dT_max_abs);
-      j.key("sigma_I");
-      statistic_json(j, r.sigma_I);
-      j.key("dI_pp");
-      statistic_json(j, r.dI_pp);
-      j.key("dI_aver");
-      statistic_json(j, r.dI_aver);
+      for (const auto& [key, statistic] : monte_carlo_statistics) {
+        j.key(key);
+        statistic_json(j, r.*statistic);
+      }
       j.end_object();
     } else {
       j.null();
@@ -672,13 +661,9 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.key("positions").integer(cal.design.position_count);
     j.key("condition").number(g.condition);
     j.key("groups").begin_array();
-    for (const GroupGeometry& q : g.groups) {
-      j.begin_object();
-      j.key("det_W_g3").number(q.det_w);
-      j.key("relative_det").number(q.relative_det);
-      j.key("condition").number(q.condition);
-      j.end_object();
-    }
+    for (const GroupGeometry& q : g.groups)
+      j.object(
+          {{"det_W_g3", q.det_w}, {"relative_det", q.relative_det}, {"condition", q.condition}});
     j.end_array();
     j.end_object();
   }
@@ -691,28 +676,6 @@ void write_json(std::ostream& out, const DesignStudy& s) {
   out << '\n';
 }
 
-// --- Parsing -------------------------------------------------------------------------------------
-
-std::vector<std::string_view> split(std::string_view s, char sep) {
-  std::vector<std::string_view> parts;
-  while (true) {
-    const std::size_t cut = s.find(sep);
-    parts.push_back(csv::trim(s.substr(0, cut)));
-    if (cut == std::string_view::npos) break;
-    s.remove_prefix(cut + 1);
-  }
-  return parts;
-}
-
-double parse_number(std::string_view t, const std::string& option) {
-  double v = 0;
-  if (csv::parse_number(t, v) != csv::NumberStatus::ok)
-    throw InputError(option, 0, "", "'" + std::string(t) + "' is not a number");
-  return v;
-}
-
-double round_nano(double v) { return std::round(v * 1e9) / 1e9 + 0.0; }
-
 }  // namespace
 
 void write_design_report(std::ostream& out, const DesignStudy& study, ReportFormat format) {
@@ -722,86 +685,6 @@ void write_design_report(std::ostream& out, const DesignStudy& study, ReportForm
     case ReportFormat::csv: write_csv(out, study); return;
     case ReportFormat::json: write_json(out, study); return;
   }
-}
-
-std::vector<double> parse_inclination_list(const std::string& text, const std::string& option) {
-  constexpr std::size_t max_values = 1000;
-  std::vector<double> out;
-  for (const std::string_view item : split(text, ',')) {
-    if (item.empty()) throw InputError(option, 0, "", "empty item in '" + text + "'");
-    const std::vector<std::string_view> range = split(item, ':');
-    if (range.size() == 1) {
-      out.push_back(round_nano(parse_number(item, option)));
-    } else if (range.size() == 3) {
-      const double start = parse_number(range[0], option);
-      const double stop = parse_number(range[1], option);
-      const double step = parse_number(range[2], option);
-      if (!(step > 0))
-        throw InputError(option, 0, "", "the step of '" + std::string(item) + "' must be positive");
-      if (stop < start)
-        throw InputError(option, 0, "", "'" + std::string(item) + "': STOP is below START");
-      const double count = std::floor((stop - start) / step + 1e-9) + 1;
-      if (count > static_cast<double>(max_values)) {
-        throw InputError(option, 0, "",
-                         fmt::format("'{}' gives more than {} values", item, max_values));
-      }
-      for (long k = 0; k < static_cast<long>(count); ++k)
-        out.push_back(round_nano(start + static_cast<double>(k) * step));
-    } else {
-      throw InputError(option, 0, "",
-                       "'" + std::string(item) + "' is neither a number nor START:STOP:STEP");
-    }
-    if (out.size() > max_values)
-      throw InputError(option, 0, "", fmt::format("more than {} values", max_values));
-  }
-  return out;
-}
-
-std::pair<double, double> parse_temperature_range(const std::string& text) {
-  const std::vector<std::string_view> parts = split(text, ':');
-  if (parts.size() != 2)
-    throw InputError("--temperature-range", 0, "", "expected LOW:HIGH in degC, got '" + text + "'");
-  return {round_nano(parse_number(parts[0], "--temperature-range")),
-          round_nano(parse_number(parts[1], "--temperature-range"))};
-}
-
-std::vector<int> parse_temperature_grid_counts(const std::string& text) {
-  std::vector<int> out;
-  for (const double v : parse_inclination_list(text, "--temperature-grids")) {
-    if (!(v >= 2 && v <= max_temperature_grid_count) || v != std::floor(v)) {
-      throw InputError("--temperature-grids", 0, "",
-                       fmt::format("'{}': each count must be a whole number from 2 to {}",
-                                   format_shortest(v), max_temperature_grid_count));
-    }
-    out.push_back(static_cast<int>(v));
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
-double parse_option_number(const std::string& text, const std::string& option) {
-  return parse_number(csv::trim(text), option);
-}
-
-std::vector<std::optional<double>> parse_calibration_protocols(const std::string& text) {
-  std::vector<std::optional<double>> out;
-  for (const std::string_view item : split(text, ',')) {
-    if (item == "per-set") {
-      out.emplace_back(std::nullopt);
-    } else if (item.empty()) {
-      throw InputError("--ic", 0, "", "empty item in '" + text + "'");
-    } else {
-      try {
-        out.emplace_back(round_nano(parse_number(item, "--ic")));
-      } catch (const InputError&) {
-        throw InputError("--ic", 0, "",
-                         "expected 'per-set' or a calibration inclination in degrees, got '" +
-                             std::string(item) + "'");
-      }
-    }
-  }
-  return out;
 }
 
 }  // namespace balcal::app
