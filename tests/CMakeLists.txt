@@ -185,12 +185,10 @@ foreach(t IN ITEMS test_batch install_consumer)
 endforeach()
 
 # The core without exceptions: the core tests again, each its own executable, compiled with
-# -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS and linking only the core.
-# noexcept/test_core_noexcept.cpp also switches Eigen's heap off around every core call, in float
-# and double. A core test joins when its file exists; test_no_malloc.cpp joins once it builds
-# without exceptions (it throws std::bad_alloc from its operator new unless guarded by
-# __cpp_exceptions). Off in the asan preset (the same tests run there with exceptions), to keep
-# CI's time.
+# -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS and linking only the core
+# (BALCAL_NOEXCEPT_BUILD defined). test_no_malloc_noexcept also switches Eigen's heap off around
+# every core call, in float and double. Off in the asan preset (the same tests run there with
+# exceptions), to keep CI's time.
 option(BALCAL_BUILD_NOEXCEPT_TESTS "Build the core tests again with -fno-exceptions" ON)
 if(BALCAL_BUILD_NOEXCEPT_TESTS)
   add_library(balcal_catch_main_noexcept STATIC catch_main.cpp)
@@ -203,30 +201,14 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
   target_link_libraries(balcal_core_instances_noexcept PUBLIC balcal::balcal PRIVATE balcal_warnings)
   target_compile_options(balcal_core_instances_noexcept PUBLIC -fno-exceptions)
   target_compile_definitions(balcal_core_instances_noexcept INTERFACE BALCAL_EXTERN_TEMPLATES)
-  set(balcal_noexcept_sources ${CMAKE_CURRENT_SOURCE_DIR}/noexcept/test_core_noexcept.cpp)
   foreach(name IN ITEMS test_attitude test_correction test_correction_table test_design test_stats
                test_temperature_table test_no_malloc)
-    set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
-    if(NOT EXISTS ${src})
-      continue()
-    endif()
-    if(name STREQUAL "test_no_malloc")
-      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
-      file(READ ${src} balcal_no_malloc_text)
-      if(NOT balcal_no_malloc_text MATCHES "__cpp_exceptions")
-        continue()
-      endif()
-    endif()
-    list(APPEND balcal_noexcept_sources ${src})
-  endforeach()
-  foreach(src IN LISTS balcal_noexcept_sources)
-    get_filename_component(name ${src} NAME_WE)
-    string(REGEX REPLACE "_noexcept$" "" name ${name})
-    add_executable(${name}_noexcept ${src})
+    add_executable(${name}_noexcept ${name}.cpp)
     target_include_directories(${name}_noexcept PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name}_noexcept PRIVATE balcal::balcal balcal_core_instances_noexcept
       balcal_catch_main_noexcept balcal_warnings)
-    target_compile_definitions(${name}_noexcept PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_definitions(${name}_noexcept PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      BALCAL_NOEXCEPT_BUILD)
     add_test(NAME ${name}_noexcept COMMAND ${name}_noexcept)
     balcal_release_check(${name}_noexcept ${name}_noexcept)
   endforeach()

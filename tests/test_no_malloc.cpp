@@ -1,12 +1,19 @@
 // No heap on the core's paths: calibrate (every design, LS included, and the failure paths),
-// apply (sector and blend rules included), solve_attitude_deg and ErrorAccumulator, in float and
-// double.
+// apply (sector and blend rules included), solve_attitude_deg and ErrorAccumulator, the angle
+// helpers, the correction and temperature tables, in float and double. Built twice: as
+// test_no_malloc, and as test_no_malloc_noexcept with -fno-exceptions (tests/CMakeLists.txt,
+// which defines BALCAL_NOEXCEPT_BUILD there), so that the same calls are also checked to build
+// and run without exceptions.
 //
 // Eigen's EIGEN_RUNTIME_NO_MALLOC check is an eigen_assert, which compiles out under NDEBUG (the
 // Release preset). So eigen_assert is routed here to a recorder that works in every build type:
 // a failed assertion inside Eigen (a forbidden heap allocation, or any other) is counted with its
 // expression, file and line, and the test reports it. Replacing global operator new as well
 // catches allocations outside Eigen. The probes themselves are tested first.
+
+#if defined(BALCAL_NOEXCEPT_BUILD) && (defined(__cpp_exceptions) || defined(__EXCEPTIONS))
+#error "the noexcept build of this test must be compiled with -fno-exceptions"
+#endif
 
 #define EIGEN_RUNTIME_NO_MALLOC
 
@@ -21,6 +28,7 @@ void record_eigen_assert(const char* expression, const char* file, int line) noe
 
 #include <array>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <span>
 #include <sstream>
@@ -103,13 +111,25 @@ inline void* counted_malloc(std::size_t size) noexcept {
 }
 }  // namespace no_malloc_probe
 
+namespace no_malloc_probe {
+/// A failed allocation: std::bad_alloc, or without exceptions the end of the test (Eigen then
+/// signals a failed allocation by asking for SIZE_MAX bytes).
+[[noreturn]] inline void out_of_memory() {
+#if defined(__cpp_exceptions)
+  throw std::bad_alloc();
+#else
+  std::abort();
+#endif
+}
+}  // namespace no_malloc_probe
+
 void* operator new(std::size_t size) {
   if (void* p = no_malloc_probe::counted_malloc(size)) return p;
-  throw std::bad_alloc();
+  no_malloc_probe::out_of_memory();
 }
 void* operator new[](std::size_t size) {
   if (void* p = no_malloc_probe::counted_malloc(size)) return p;
-  throw std::bad_alloc();
+  no_malloc_probe::out_of_memory();
 }
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   return no_malloc_probe::counted_malloc(size);
@@ -131,12 +151,14 @@ using balcal::Vector3;
 /// Everything a run produces, checked after the scope closes.
 template <class S>
 struct Outcome {
-  std::array<balcal::CalibrationStatus, 16> statuses{};
+  std::array<balcal::CalibrationStatus, 20> statuses{};
   int calibrations = 0;
   int applied = 0;
   int ok_attitudes = 0;
   int prepared_same = 0;  ///< calibrate(PreparedDesign) gave calibrate(Design)'s matrix
   int twins = 0;          ///< with_rule_of() gave a correction
+  balcal::AttitudeStatus nan_status{};   ///< solve_attitude_deg of a non-finite reading
+  balcal::AttitudeStatus zero_status{};  ///< solve_attitude_deg of the zero vector
   balcal::ErrorStats<S> stats{};
 };
 
@@ -190,9 +212,14 @@ void run_core(Outcome<S>& out) noexcept {
       no_malloc_probe::phase = "apply";
       const Vector3<S> g = c.apply(sensor.reading_deg(ic, t));
       ++out.applied;
-      no_malloc_probe::phase = "solve_attitude_deg";
+      no_malloc_probe::phase = "solve_attitude_deg, solve_attitude_rad";
       const balcal::AttitudeDeg<S> a = balcal::solve_attitude_deg<S>(g);
       if (a.status == balcal::AttitudeStatus::ok) ++out.ok_attitudes;
+      (void)balcal::solve_attitude_rad<S>(g);
+      no_malloc_probe::phase = "toolface_error_deg, wrap_deg_180, sincos_deg";
+      (void)balcal::toolface_error_deg(a.toolface_deg, t);
+      (void)balcal::wrap_deg_180(t - S(400));
+      (void)balcal::sincos_deg(t);
       no_malloc_probe::phase = "ErrorAccumulator::add";
       acc.add(ic, t, a);
       no_malloc_probe::phase = "sector_of";
@@ -223,6 +250,21 @@ void run_core(Outcome<S>& out) noexcept {
   const balcal::Design<S> vertical = balcal::ls_design(S(0));
   record(out, balcal::calibrate(vertical, balcal_test::readings_of(vertical, sensor).span()));
   (void)balcal::solve_attitude_rad<S>(Vector3<S>(S(0), S(0), S(1)));
+  // An invalid design (7 positions cannot form triplets), a count that does not match the
+  // design, a non-finite reading, an averager with a position missing, and the attitude of a
+  // non-finite and of a zero vector.
+  const balcal::Design<S> invalid = balcal::equiangular_design(S(5.004), 7, S(0), 3);
+  record(out, balcal::calibrate(invalid, balcal_test::readings_of(invalid, sensor).span()));
+  record(out, balcal::calibrate(eabc, readings.span().first(5)));
+  auto bad = readings;
+  bad.values[3].x() = std::numeric_limits<S>::quiet_NaN();
+  record(out, balcal::calibrate(eabc, bad.span()));
+  balcal::ReadingAverager<S> partial;
+  for (int i = 0; i < 11; ++i) (void)partial.add(i, readings.values[static_cast<std::size_t>(i)]);
+  (void)partial.add(99, readings.values[0]);  // out of range: ignored
+  record(out, partial.calibrate(eabc));
+  out.nan_status = balcal::solve_attitude_deg<S>(bad.values[3]).status;
+  out.zero_status = balcal::solve_attitude_deg<S>(Vector3<S>::Zero()).status;
 }
 
 }  // namespace
@@ -276,7 +318,7 @@ TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_m
 
   // The calls did their work: every design calibrated, every point applied and solved.
   using balcal::CalibrationStatus;
-  REQUIRE(out.calibrations == 14);
+  REQUIRE(out.calibrations == 18);
   for (int i = 0; i < 10; ++i) {
     INFO("design " << i << ": " << balcal::to_string(out.statuses[static_cast<std::size_t>(i)]));
     CHECK(out.statuses[static_cast<std::size_t>(i)] == CalibrationStatus::ok);
@@ -285,6 +327,12 @@ TEMPLATE_TEST_CASE("calibrate, apply, solve and accumulate without heap", "[no_m
   CHECK(out.statuses[11] == CalibrationStatus::ill_conditioned_group);
   CHECK(out.statuses[12] == CalibrationStatus::ill_conditioned_group);
   CHECK(out.statuses[13] == CalibrationStatus::ill_conditioned_group);
+  CHECK(out.statuses[14] == CalibrationStatus::invalid_design);
+  CHECK(out.statuses[15] == CalibrationStatus::reading_count_mismatch);
+  CHECK(out.statuses[16] == CalibrationStatus::non_finite_reading);
+  CHECK(out.statuses[17] == CalibrationStatus::missing_reading);
+  CHECK(out.nan_status == balcal::AttitudeStatus::non_finite_input);
+  CHECK(out.zero_status == balcal::AttitudeStatus::zero_vector);
   CHECK(out.prepared_same == 10);
   CHECK(out.twins == 4);  // ABC, EABC-mean, EABC and EABC-blend have EABC's four groups
   CHECK(out.applied >= 9 * 73);
