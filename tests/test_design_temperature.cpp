@@ -118,7 +118,8 @@ std::pair<double, double> sd_pp(const std::vector<double>& v) {
 /// C*(t) = (K(t) + b(t)·e_zᵀ·sec Ic)⁻¹: the correction exact at every toolface at Ic of the
 /// sensor M = K(t)·g + b(t) (docs/correction-table.md), volts → g.
 Eigen::Matrix3d exact_correction(const SensorModel& model, double t_c, double ic_deg) {
-  const balcal::AffineSensorModel<double> s = affine_sensor(model_at_temperature(model, t_c));
+  const balcal::AffineSensorModel<double> s =
+      accelerometer_model(model_at_temperature(model, t_c)).affine();
   const Eigen::Matrix3d a =
       s.K + s.b * Eigen::RowVector3d(0, 0, 1) / std::cos(balcal::deg_to_rad(ic_deg));
   return a.inverse();

@@ -13,12 +13,14 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "balcal/balcal.hpp"
 #include "balcal/error_model.hpp"
+#include "balcal/prediction.hpp"
 
 namespace {
 
@@ -149,6 +151,44 @@ constexpr std::array<double, 5> eval_toolfaces{{37.0, 100.0, 163.0, 200.0, 291.0
 constexpr std::array<double, 3> eval_inclinations{{0.612, 1.206, 3.006}};
 
 }  // namespace
+
+TEMPLATE_TEST_CASE("the accelerometer model: its formula, its affine part, its axes", "[sensor]",
+                   float, double) {
+  using S = TestType;
+  const S tol = std::is_same_v<S, float> ? S(2e-6) : S(1e-14);  // relative to the 5-unit reading
+  Matrix3<S> m;
+  m << 0, S(0.35), S(-0.6), S(-0.25), 0, S(0.45), S(0.3), S(-0.4), 0;
+  balcal::AccelerometerModel<S> a;
+  a.sensitivity = 5;
+  a.axes = balcal::misaligned_axes(m);
+  a.scale_error_ppm << 420, -310, 150;
+  a.bias_mg << S(1.2), S(2.4), S(-1.2);
+  // Each axis unit, tilted towards case axis j by m_ij mrad.
+  for (int i = 0; i < 3; ++i) {
+    CHECK(std::abs(a.axes.row(i).norm() - S(1)) < tol);
+    for (int j = 0; j < 3; ++j) {
+      if (j != i) CHECK(std::abs(a.axes(i, j) / a.axes(i, i) - S(1e-3) * m(i, j)) < tol);
+    }
+  }
+  // Without the second-order terms the model is its affine part, K·g + b.
+  const balcal::AffineSensorModel<S> affine = a.affine();
+  for (const Vector3<S>& g : {Vector3<S>(S(0.3), S(-0.2), S(0.93)), Vector3<S>(0, 0, 1),
+                              Vector3<S>(S(0.05), S(0.02), S(-0.99))}) {
+    CHECK((a.reading(g) - affine.reading(g)).norm() < 5 * tol);
+  }
+  CHECK((a.reading_deg(S(1.5), S(200)) - affine.reading_deg(S(1.5), S(200))).norm() < 5 * tol);
+  // The second-order terms, against the formula in matrix form: 10⁻⁶·sensitivity·(q∘a∘a +
+  // (C·a)∘a), a = A·g.
+  a.quadratic_ug_per_g2 << 40, -30, 25;
+  a.cross_axis_ug_per_g2 << 0, 15, -20, 10, 0, 25, -15, 20, 0;
+  const Vector3<S> g(S(0.6), S(-0.48), S(0.64));
+  const Vector3<S> ag = a.axes * g;
+  const Vector3<S> second = S(1e-6) * a.sensitivity *
+                            (a.quadratic_ug_per_g2.cwiseProduct(ag).cwiseProduct(ag) +
+                             (a.cross_axis_ug_per_g2 * ag).cwiseProduct(ag));
+  CHECK((a.reading(g) - affine.reading(g) - second).norm() < 5 * tol);
+  CHECK(second.norm() > S(5e-5));  // the terms are there, above the tolerance
+}
 
 TEST_CASE("attitude_gradient matches finite differences at every toolface", "[error_model]") {
   RelErr inc, tf;

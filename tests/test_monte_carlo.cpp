@@ -371,7 +371,7 @@ TEST_CASE("analytic ingredients: affine sensor, rounding, design determinants", 
   SensorModel m = default_sensor_model();
   m.quadratic_ug_per_g2 = {0, 0, 0};
   m.cross_axis_ug_per_g2 = {};
-  const auto sensor = affine_sensor(m);
+  const auto sensor = accelerometer_model(m).affine();
   for (const Eigen::Vector3d& g :
        {Eigen::Vector3d(0.3, -0.2, 0.93), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0)}) {
     CHECK((sensor.reading(g) - sensor_output_v(m, g)).norm() < 1e-14);

@@ -9,6 +9,7 @@
 #include "balcal/balcal.hpp"
 #include "balcal/error_model.hpp"
 #include "balcal/paper.hpp"
+#include "balcal/prediction.hpp"
 
 namespace {
 

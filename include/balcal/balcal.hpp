@@ -7,6 +7,7 @@
 #include "balcal/correction.hpp"
 #include "balcal/correction_table.hpp"
 #include "balcal/design.hpp"
+#include "balcal/sensor.hpp"
 #include "balcal/stats.hpp"
 #include "balcal/temperature_table.hpp"
 #include "balcal/types.hpp"

@@ -21,11 +21,10 @@
 /// nothing is dropped: the variation of det S (inside −S⁻¹·dS·S⁻¹) and the change of |G| are
 /// kept, and dI/dG, dT/dG hold at every toolface (no division by sin T or cos T alone).
 ///
-/// Intended use, cheap per method and calibration inclination:
-///   1. `linearize_design(design, sensor)` once per design (one calibrate() plus 3×3 inverses);
-///   2. `ErrorPredictor(sensitivity, sensor, noise, systematic)` once per error budget;
-///   3. `predictor.point(I, T)` or `predictor.sweep(I, toolfaces)` per evaluation attitude —
-///      O(positions) flops per point, no heap, no exceptions.
+/// Intended use: `linearize_design(design, sensor)` once per design (one calibrate() plus 3×3
+/// inverses), then `attitude_sensitivity(M)` per evaluation reading — O(positions) flops, no heap,
+/// no exceptions — with attitude_sigma() and first_order_error() for an error budget;
+/// prediction.hpp binds them to a sensor, noise and systematic errors (ErrorPredictor).
 ///
 /// Units: angles in degrees at the interface (radians inside the sensitivity rows, as named);
 /// readings, reading perturbations and covariances in the raw unit of the readings (volts,
@@ -46,7 +45,7 @@
 #include "balcal/attitude.hpp"
 #include "balcal/correction.hpp"
 #include "balcal/design.hpp"
-#include "balcal/stats.hpp"
+#include "balcal/sensor.hpp"
 #include "balcal/types.hpp"
 
 namespace balcal {
@@ -115,25 +114,8 @@ template <class Scalar>
   return -(W * s_inv) * (s_inv * dS).trace();
 }
 
-// --- The sensor and the design's readings -------------------------------------------------------
-
-/// An affine sensor M = K·g + b: K scale/misalignment (raw units per g), b bias (raw units).
-/// The balance argument (docs/methods.md) makes every balance design exact at its Ic for it.
-template <class Scalar>
-struct AffineSensorModel {
-  Matrix3<Scalar> K = Matrix3<Scalar>::Identity();
-  Vector3<Scalar> b = Vector3<Scalar>::Zero();
-
-  /// The reading of gravity vector g (in g).
-  [[nodiscard]] Vector3<Scalar> reading(const Vector3<Scalar>& g) const noexcept {
-    return K * g + b;
-  }
-  /// The reading at attitude (I, T), degrees (paper eq. 1).
-  [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg,
-                                            Scalar toolface_deg) const noexcept {
-    return reading(gravity_vector_deg(inclination_deg, toolface_deg));
-  }
-};
+// --- The design's readings of a sensor (sensor.hpp)
+// -------------------------------------------------------
 
 /// One 3-vector per design position (readings, or perturbations of them), fixed storage.
 template <class Scalar>
@@ -173,6 +155,14 @@ struct AttitudeSensitivity {
   std::array<SensitivityRows<Scalar>, max_design_positions> calibration{};
   /// ∂(I, T)/∂M: the attitude gradient times the matrix that corrects M.
   SensitivityRows<Scalar> evaluation = SensitivityRows<Scalar>::Zero();
+
+  /// Makes this the sensitivity of an evaluation reading that IS the calibration reading of
+  /// position j (the paper's protocol: ReadingSharing::same_sweep, prediction.hpp): ∂/∂M is
+  /// added to calibration[j] and set to 0. Precondition: 0 ≤ j < position_count.
+  void share_evaluation_reading(int j) noexcept {
+    calibration[j] += evaluation;
+    evaluation.setZero();
+  }
 };
 
 namespace detail {
@@ -395,121 +385,6 @@ template <class Scalar>
 [[nodiscard]] Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& sensor,
                                                         Scalar inclination_deg, Scalar toolface_deg,
                                                         const ReadingNoise<Scalar>& noise) noexcept;
-
-// --- Predictions at an attitude and over a toolface sweep
-// -------------------------------------------
-
-/// Where the evaluation readings come from.
-enum class ReadingSharing {
-  independent,  ///< every evaluation reading is a new reading (the fixed-Ic protocol)
-  /// The paper's protocol: the calibration positions are taken from the evaluated sweep, so an
-  /// evaluation point at a design position (same I and T within 1e-6°) IS that calibration
-  /// reading: its noise is the calibration noise of that position and its systematic
-  /// perturbation that position's.
-  same_sweep,
-};
-
-/// The prediction at one evaluation attitude, degrees.
-template <class Scalar>
-struct PointPrediction {
-  AttitudeStatus status = AttitudeStatus::ok;  ///< of the unperturbed solve
-  /// Error of the unperturbed calibration, exact (not linearised): solved − reference. Non-zero
-  /// e.g. for TC with a biased sensor, or for a balance design away from its Ic.
-  Scalar nominal_inclination_error_deg = 0;
-  Scalar nominal_toolface_error_deg = 0;
-  /// First-order error from the SystematicErrors.
-  AttitudeError<Scalar> systematic{};
-  /// nominal + systematic.
-  Scalar inclination_error_deg = 0;
-  Scalar toolface_error_deg = 0;
-  /// Random part.
-  AttitudeSigma<Scalar> sigma{};
-  /// same_sweep: the design position this evaluation reading is; −1 otherwise.
-  int shared_position = -1;
-};
-
-/// Prediction of one angle's error statistics over a sweep, degrees, as the paper's tables
-/// compute them from one calibration and one sweep (dT over the points with a defined toolface).
-template <class Scalar>
-struct SeriesPrediction {
-  int count = 0;                           ///< points in the series (NaN figures when < 2)
-  Scalar systematic_mean_deg = 0;          ///< mean over the sweep of the deterministic error
-  Scalar systematic_peak_to_peak_deg = 0;  ///< its max − min
-  Scalar systematic_std_dev_deg = 0;       ///< its sample σ (N − 1)
-  /// sqrt(E[s²]) of the noise part, s² the sample variance over the sweep of one run: the
-  /// calibration noise is common to the sweep, the evaluation noise independent per point:
-  ///   E[s²] = Σ_k Σ_j (a_kj − ā_j)·Σ_j·(a_kj − ā_j)ᵀ/(N − 1) + Σ_k e_k/N,   e_k =
-  ///   A_M,k·Σ_M,k·A_M,kᵀ,
-  /// a_kj the row of point k for calibration position j, Σ_j that position's covariance (reading
-  /// noise plus its turntable noise), Σ_M,k the evaluation reading's.
-  Scalar noise_std_dev_deg = 0;
-  /// sqrt(systematic_std_dev² + noise_std_dev²): the expected (RMS) sample σ of one run.
-  Scalar std_dev_deg = 0;
-  /// σ of the sweep mean (aver) from run to run: sqrt(Σ_j ā_j·Σ_j·ā_jᵀ + Σ_k e_k/N²).
-  Scalar mean_sigma_deg = 0;
-  /// sqrt(mean over the points of σ_k²): the pointwise σ of attitude_sigma(), RMS over the sweep.
-  Scalar point_sigma_rms_deg = 0;
-};
-
-/// SeriesPrediction for dI and dT over one sweep.
-template <class Scalar>
-struct SweepPrediction {
-  SeriesPrediction<Scalar> inclination{};
-  SeriesPrediction<Scalar> toolface{};
-  int point_count = 0;               ///< points given
-  int toolface_undefined_count = 0;  ///< points left out of the dT series (and of dI when not ok)
-};
-
-/// Binds a linearised design to a true sensor, reading noise and systematic errors, and predicts
-/// errors at evaluation attitudes. The calibration perturbation and the covariance of every
-/// calibration position (reading noise plus position_noise_covariance()) are computed once, here;
-/// each evaluation reading gets the evaluation covariance plus its own turntable noise.
-template <class Scalar>
-class ErrorPredictor {
- public:
-  /// Precondition: `sensitivity` was linearised at design_readings(design, sensor) (or readings
-  /// close to them); its copy is kept.
-  ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity,
-                 const AffineSensorModel<Scalar>& sensor, const ReadingNoise<Scalar>& noise,
-                 const SystematicErrors<Scalar>& errors = {},
-                 ReadingSharing sharing = ReadingSharing::independent) noexcept;
-
-  /// Prediction at the nominal evaluation attitude (I, T), degrees.
-  [[nodiscard]] PointPrediction<Scalar> point(Scalar inclination_deg,
-                                              Scalar toolface_deg) const noexcept;
-
-  /// Prediction of the statistics of one sweep at inclination I over the given toolfaces
-  /// (e.g. the paper's 73 points 0°, 5°, …, 360°), degrees. Sector rule: each point uses the
-  /// sector of its unperturbed reading; at a sector boundary the true error switches between two
-  /// sectors' and is not linear (a simulation, not this first-order model, gives it there).
-  [[nodiscard]] SweepPrediction<Scalar> sweep(Scalar inclination_deg,
-                                              std::span<const Scalar> toolfaces_deg) const noexcept;
-
-  [[nodiscard]] const DesignSensitivity<Scalar>& sensitivity() const noexcept {
-    return sensitivity_;
-  }
-  [[nodiscard]] const PositionVectors<Scalar>& calibration_perturbation() const noexcept {
-    return cal_dm_;
-  }
-
- private:
-  /// The sensitivity at (I, T) with a shared reading folded into its calibration row.
-  struct Evaluated {
-    AttitudeSensitivity<Scalar> sens;
-    Vector3<Scalar> eval_dm;
-    Matrix3<Scalar> eval_cov;
-    int shared = -1;
-  };
-  [[nodiscard]] Evaluated evaluate(Scalar inclination_deg, Scalar toolface_deg) const noexcept;
-
-  DesignSensitivity<Scalar> sensitivity_;
-  AffineSensorModel<Scalar> sensor_;
-  ReadingNoise<Scalar> noise_;
-  SystematicErrors<Scalar> errors_;
-  ReadingSharing sharing_;
-  PositionVectors<Scalar> cal_dm_;
-  std::array<Matrix3<Scalar>, max_design_positions> cal_cov_{};  ///< per calibration position
-};
 
 // ---------------------------------------------------------------------------------------------
 // Implementation.
@@ -919,174 +794,6 @@ Matrix3<Scalar> position_noise_covariance(const AffineSensorModel<Scalar>& senso
   j = sensor.K * j;
   const Eigen::Matrix<Scalar, 4, 1> var(si * si, st * st, sp * sp, sp * sp);
   return j * var.asDiagonal() * j.transpose();
-}
-
-template <class Scalar>
-ErrorPredictor<Scalar>::ErrorPredictor(const DesignSensitivity<Scalar>& sensitivity,
-                                       const AffineSensorModel<Scalar>& sensor,
-                                       const ReadingNoise<Scalar>& noise,
-                                       const SystematicErrors<Scalar>& errors,
-                                       ReadingSharing sharing) noexcept
-    : sensitivity_(sensitivity),
-      sensor_(sensor),
-      noise_(noise),
-      errors_(errors),
-      sharing_(sharing),
-      cal_dm_(balcal::calibration_perturbation(sensitivity.design(), sensor, errors)) {
-  const Design<Scalar>& d = sensitivity_.design();
-  for (int j = 0; j < d.position_count; ++j) {
-    cal_cov_[j] =
-        noise_.calibration + position_noise_covariance(sensor_, d.positions[j].inclination_deg,
-                                                       d.positions[j].toolface_deg, noise_);
-  }
-}
-
-template <class Scalar>
-typename ErrorPredictor<Scalar>::Evaluated ErrorPredictor<Scalar>::evaluate(
-    Scalar inclination_deg, Scalar toolface_deg) const noexcept {
-  Evaluated e;
-  if (sharing_ == ReadingSharing::same_sweep) {
-    const Design<Scalar>& d = sensitivity_.design();
-    for (int j = 0; j < d.position_count; ++j) {
-      const Position<Scalar>& p = d.positions[j];
-      if (std::abs(p.inclination_deg - inclination_deg) <= Scalar(1e-6) &&
-          std::abs(wrap_deg_180(p.toolface_deg - toolface_deg)) <= Scalar(1e-6)) {
-        e.shared = j;
-        break;
-      }
-    }
-  }
-  // A shared evaluation reading is the calibration reading itself (its noise-free value and
-  // its perturbation); otherwise a new reading of the sensor.
-  const Vector3<Scalar> m = e.shared >= 0 ? sensitivity_.reading(e.shared)
-                                          : sensor_.reading_deg(inclination_deg, toolface_deg);
-  e.sens = sensitivity_.attitude_sensitivity(m);
-  e.eval_dm = evaluation_perturbation(sensor_, inclination_deg, toolface_deg, errors_);
-  e.eval_cov =
-      noise_.evaluation + position_noise_covariance(sensor_, inclination_deg, toolface_deg, noise_);
-  if (e.shared >= 0) {
-    e.sens.calibration[e.shared] += e.sens.evaluation;
-    e.sens.evaluation.setZero();
-    e.eval_dm.setZero();
-    e.eval_cov.setZero();
-  }
-  return e;
-}
-
-template <class Scalar>
-PointPrediction<Scalar> ErrorPredictor<Scalar>::point(Scalar inclination_deg,
-                                                      Scalar toolface_deg) const noexcept {
-  constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-  const Evaluated e = evaluate(inclination_deg, toolface_deg);
-  PointPrediction<Scalar> p;
-  p.status = e.sens.status;
-  p.shared_position = e.shared;
-  p.nominal_inclination_error_deg =
-      e.sens.solved.inclination_valid() ? e.sens.solved.inclination_deg - inclination_deg : nan;
-  p.nominal_toolface_error_deg = e.sens.solved.toolface_valid()
-                                     ? toolface_error_deg(e.sens.solved.toolface_deg, toolface_deg)
-                                     : nan;
-  p.systematic = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
-  p.inclination_error_deg = p.nominal_inclination_error_deg + p.systematic.inclination_deg;
-  p.toolface_error_deg = p.nominal_toolface_error_deg + p.systematic.toolface_deg;
-  p.sigma = attitude_sigma(e.sens,
-                           std::span<const Matrix3<Scalar>>(
-                               cal_cov_.data(), static_cast<std::size_t>(e.sens.position_count)),
-                           e.eval_cov);
-  return p;
-}
-
-namespace detail {
-
-/// Accumulates one angle's series for SweepPrediction.
-template <class Scalar>
-struct SeriesPredictionAccumulator {
-  int n = 0;
-  Scalar sum = 0;
-  Scalar sum_sq = 0;
-  Scalar min = std::numeric_limits<Scalar>::infinity();
-  Scalar max = -std::numeric_limits<Scalar>::infinity();
-  std::array<GradientRow<Scalar>, max_design_positions> sum_a{};  // Σ_k a_kj
-  Scalar sum_cal_var = 0;                                         // Σ_k Σ_j a_kj·Σ_cal·a_kjᵀ
-  Scalar sum_eval_var = 0;                                        // Σ_k e_k
-
-  void add(Scalar systematic_deg, const AttitudeSensitivity<Scalar>& s, int row,
-           const Matrix3<Scalar>* cal_cov, const Matrix3<Scalar>& eval_cov) noexcept {
-    if (n == 0) {
-      for (int j = 0; j < s.position_count; ++j) sum_a[j].setZero();
-    }
-    ++n;
-    sum += systematic_deg;
-    sum_sq += systematic_deg * systematic_deg;
-    min = std::min(min, systematic_deg);
-    max = std::max(max, systematic_deg);
-    for (int j = 0; j < s.position_count; ++j) {
-      const GradientRow<Scalar> a = s.calibration[j].row(row);
-      sum_a[j] += a;
-      sum_cal_var += a * cal_cov[j] * a.transpose();
-    }
-    const GradientRow<Scalar> e = s.evaluation.row(row);
-    sum_eval_var += e * eval_cov * e.transpose();
-  }
-
-  [[nodiscard]] SeriesPrediction<Scalar> result(int position_count,
-                                                const Matrix3<Scalar>* cal_cov) const noexcept {
-    constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-    SeriesPrediction<Scalar> r;
-    r.count = n;
-    if (n < 2) {
-      r.systematic_mean_deg = n == 1 ? sum : nan;
-      r.systematic_peak_to_peak_deg = n == 1 ? Scalar(0) : nan;
-      r.systematic_std_dev_deg = r.noise_std_dev_deg = r.std_dev_deg = r.mean_sigma_deg =
-          r.point_sigma_rms_deg = nan;
-      return r;
-    }
-    const Scalar nn = static_cast<Scalar>(n);
-    const Scalar mean = sum / nn;
-    r.systematic_mean_deg = mean;
-    r.systematic_peak_to_peak_deg = max - min;
-    const Scalar sys_var = std::max(sum_sq - nn * mean * mean, Scalar(0)) / (nn - Scalar(1));
-    r.systematic_std_dev_deg = std::sqrt(sys_var);
-    Scalar mean_cal_var = 0;  // āᵀ·Σ_cal·ā
-    for (int j = 0; j < position_count; ++j) {
-      const GradientRow<Scalar> abar = sum_a[j] / nn;
-      mean_cal_var += abar * cal_cov[j] * abar.transpose();
-    }
-    const Scalar noise_var =
-        std::max(sum_cal_var - nn * mean_cal_var, Scalar(0)) / (nn - Scalar(1)) + sum_eval_var / nn;
-    r.noise_std_dev_deg = sqrt_rad_to_deg(noise_var);
-    r.std_dev_deg = std::sqrt(sys_var + r.noise_std_dev_deg * r.noise_std_dev_deg);
-    r.mean_sigma_deg = sqrt_rad_to_deg(mean_cal_var + sum_eval_var / (nn * nn));
-    r.point_sigma_rms_deg = sqrt_rad_to_deg((sum_cal_var + sum_eval_var) / nn);
-    return r;
-  }
-};
-
-}  // namespace detail
-
-template <class Scalar>
-SweepPrediction<Scalar> ErrorPredictor<Scalar>::sweep(
-    Scalar inclination_deg, std::span<const Scalar> toolfaces_deg) const noexcept {
-  detail::SeriesPredictionAccumulator<Scalar> inc;
-  detail::SeriesPredictionAccumulator<Scalar> tf;
-  SweepPrediction<Scalar> out;
-  for (const Scalar t : toolfaces_deg) {
-    ++out.point_count;
-    const Evaluated e = evaluate(inclination_deg, t);
-    if (e.sens.status != AttitudeStatus::ok || !(inclination_deg > Scalar(0))) {
-      ++out.toolface_undefined_count;
-      continue;
-    }
-    const AttitudeError<Scalar> sys = first_order_error(e.sens, cal_dm_.span(), e.eval_dm);
-    inc.add(e.sens.solved.inclination_deg - inclination_deg + sys.inclination_deg, e.sens, 0,
-            cal_cov_.data(), e.eval_cov);
-    tf.add(toolface_error_deg(e.sens.solved.toolface_deg, t) + sys.toolface_deg, e.sens, 1,
-           cal_cov_.data(), e.eval_cov);
-  }
-  const int n = sensitivity_.position_count();
-  out.inclination = inc.result(n, cal_cov_.data());
-  out.toolface = tf.result(n, cal_cov_.data());
-  return out;
 }
 
 }  // namespace balcal

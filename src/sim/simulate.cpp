@@ -68,6 +68,24 @@ SensorModel model_at_temperature(const SensorModel& model, double temperature_c)
   return m;
 }
 
+balcal::AccelerometerModel<double> accelerometer_model(const SensorModel& model) {
+  balcal::AccelerometerModel<double> a;
+  Eigen::Matrix3d misalignment_mrad;
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    a.scale_error_ppm(i) = model.scale_error_ppm[k];
+    a.bias_mg(i) = model.bias_mg[k];
+    a.quadratic_ug_per_g2(i) = model.quadratic_ug_per_g2[k];
+    for (int j = 0; j < 3; ++j) {
+      misalignment_mrad(i, j) = model.misalignment_mrad[k][static_cast<std::size_t>(j)];
+      a.cross_axis_ug_per_g2(i, j) = model.cross_axis_ug_per_g2[k][static_cast<std::size_t>(j)];
+    }
+  }
+  a.sensitivity = model.sensitivity_v_per_g;
+  a.axes = balcal::misaligned_axes(misalignment_mrad);
+  return a;
+}
+
 SensorModel ideal_sensor_model() {
   SensorModel m;
   m.encoder_resolution_deg = 0;
@@ -183,19 +201,6 @@ Eigen::Vector3d base_up(const SensorModel& model) noexcept {
       .normalized();
 }
 
-/// Sensitive axes as the rows of A: a = A·g is the specific force along each of them.
-Eigen::Matrix3d sensitive_axes(const SensorModel& model) noexcept {
-  Eigen::Matrix3d axes;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
-    for (int j = 0; j < 3; ++j) {
-      if (j != i) row(j) += 1e-3 * model.misalignment_mrad[i][j];
-    }
-    axes.row(i) = row.normalized().transpose();
-  }
-  return axes;
-}
-
 struct AxisAngles {
   double inclination_deg;
   double toolface_deg;
@@ -262,29 +267,6 @@ Eigen::Vector3d gravity_at_polynomial(const SensorModel& model, const Eigen::Vec
   return {t.cos * ux - t.sin * uy, t.sin * ux + t.cos * uy, uz};
 }
 
-Eigen::Vector3d sensor_output_with_axes(const SensorModel& model, const Eigen::Matrix3d& axes,
-                                        const Eigen::Vector3d& gravity_g) noexcept {
-  // a = A·g written out: Eigen's product sums in an order that depends on its version and the
-  // SIMD flags, and the vectorised session kernels (session_kernels.hpp) must repeat these
-  // operations exactly. The order is the one Eigen 3.4 takes at the x86-64 baseline (rows 0 and
-  // 1 as two-lane packets, left to right; row 2 as p0 + (p1 + p2)), so that files and studies
-  // made before stay byte for byte the same.
-  const auto product = [&](int i, int j) { return axes(i, j) * gravity_g(j); };
-  const Eigen::Vector3d a((product(0, 0) + product(0, 1)) + product(0, 2),
-                          (product(1, 0) + product(1, 1)) + product(1, 2),
-                          product(2, 0) + (product(2, 1) + product(2, 2)));
-  Eigen::Vector3d f;
-  for (int i = 0; i < 3; ++i) {
-    double cross = 0;
-    for (int j = 0; j < 3; ++j) {
-      if (j != i) cross += model.cross_axis_ug_per_g2[i][j] * a(i) * a(j);
-    }
-    f(i) = (1 + 1e-6 * model.scale_error_ppm[i]) * a(i) + 1e-3 * model.bias_mg[i] +
-           1e-6 * (model.quadratic_ug_per_g2[i] * a(i) * a(i) + cross);
-  }
-  return model.sensitivity_v_per_g * f;
-}
-
 /// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
 double round_to_scale(double v, double scale) noexcept {
   return round_half_away(v * scale) / scale + 0.0;  // + 0.0: no "-0.00000"
@@ -323,7 +305,7 @@ TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_
 
 Eigen::Vector3d sensor_output_v(const SensorModel& model,
                                 const Eigen::Vector3d& gravity_g) noexcept {
-  return sensor_output_with_axes(model, sensitive_axes(model), gravity_g);
+  return accelerometer_model(model).reading(gravity_g);
 }
 
 namespace {
@@ -350,7 +332,7 @@ Eigen::Vector3d simulate_reading_v(const SensorModel& model, const Eigen::Vector
 PreparedModel::PreparedModel(const SensorModel& m, TrigMethod trig_method) noexcept
     : model(m),
       trig(trig_method),
-      axes(sensitive_axes(m)),
+      accelerometer(accelerometer_model(m)),
       up_base(base_up(m)),
       noise_v(1e-6 * m.noise_uv_rms),
       round_scale(round_scale_of(m.output_decimals)) {}
@@ -382,7 +364,7 @@ double encoder_angle_deg(const SensorModel& model, double nominal_deg) noexcept 
 
 Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
                                 const Eigen::Vector3d& gravity_g) noexcept {
-  return sensor_output_with_axes(prepared.model, prepared.axes, gravity_g);
+  return prepared.accelerometer.reading(gravity_g);
 }
 
 Eigen::Vector3d reading_from_output_v(const PreparedModel& prepared,
@@ -541,18 +523,19 @@ SessionModel session_model(const PreparedModel& prepared) noexcept {
   s.wobble_harmonic = static_cast<double>(m.wobble_harmonic);
   s.wobble_phase_deg = m.wobble_phase_deg;
   s.wobble_deg = m.wobble_deg;
+  const balcal::AccelerometerModel<double>& a = prepared.accelerometer;
   for (int i = 0; i < 3; ++i) {
     s.up[i] = prepared.up_base(i);
     for (int j = 0; j < 3; ++j) {
-      s.axes[i][j] = prepared.axes(i, j);
-      s.cross[i][j] = m.cross_axis_ug_per_g2[i][j];
+      s.axes[i][j] = a.axes(i, j);
+      s.cross[i][j] = a.cross_axis_ug_per_g2(i, j);
     }
-    // The same products sensor_output_with_axes() computes for every reading.
-    s.scale[i] = 1 + 1e-6 * m.scale_error_ppm[i];
-    s.bias[i] = 1e-3 * m.bias_mg[i];
-    s.quadratic[i] = m.quadratic_ug_per_g2[i];
+    // The same products AccelerometerModel::reading() computes for every reading.
+    s.scale[i] = 1 + 1e-6 * a.scale_error_ppm(i);
+    s.bias[i] = 1e-3 * a.bias_mg(i);
+    s.quadratic[i] = a.quadratic_ug_per_g2(i);
   }
-  s.sensitivity = m.sensitivity_v_per_g;
+  s.sensitivity = a.sensitivity;
   s.noise_v = prepared.noise_v;
   s.round_scale = prepared.round_scale;
   s.output_decimals = m.output_decimals;

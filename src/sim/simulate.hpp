@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "balcal/sensor.hpp"
 #include "sim/random.hpp"
 
 namespace balcal::app {
@@ -54,8 +55,10 @@ enum class TrigMethod {
 ///
 /// Sensor, per axis i with true specific force a = A·g (A: unit sensitive axes as rows):
 ///   V_i = sensitivity·[(1 + s_i)·a_i + b_i + q_i·a_i² + Σ_{j≠i} c_ij·a_i·a_j] + n_i,
-/// rounded to output_decimals. Turntable: the true attitude is the nominal one quantised to the
-/// encoder resolution, plus positioning noise, seen through the base tilt and the axis wobble.
+/// rounded to output_decimals: balcal::AccelerometerModel (include/balcal/sensor.hpp, made by
+/// accelerometer_model()) plus noise and rounding. Turntable: the true attitude is the nominal one
+/// quantised to the encoder resolution, plus positioning noise, seen through the base tilt and the
+/// axis wobble.
 struct SensorModel {
   // Accelerometer triad.
   /// Nominal sensitivity of the analogue output, volts per g.
@@ -122,6 +125,11 @@ struct SensorModel {
 
   friend bool operator==(const SensorModel&, const SensorModel&) = default;
 };
+
+/// The accelerometer of `model` (its static terms, at the reference temperature) as the core's
+/// sensor model: axes = balcal::misaligned_axes(misalignment_mrad), the other terms copied.
+/// sensor_output_v() is its reading(); its affine() is what the error model predicts with.
+[[nodiscard]] balcal::AccelerometerModel<double> accelerometer_model(const SensorModel& model);
 
 /// The default model, chosen so that the paper's evaluation of its output gives figures of the
 /// paper's order (docs/simulator.md has the table).
@@ -241,19 +249,19 @@ struct TrueAttitude {
 
 // --- The same, prepared for many positions (the Monte Carlo's inner loop) ----------------------
 
-/// The model's constant terms, computed once: the normalised sensitive axes, the base's up
-/// direction and the rounding scale. The functions that take it compute the same doubles, by the
-/// same operations in the same order, as true_attitude(), sensor_output_v() and
+/// The model's constant terms, computed once: the accelerometer (its normalised sensitive axes),
+/// the base's up direction and the rounding scale. The functions that take it compute the same
+/// doubles, by the same operations in the same order, as true_attitude(), sensor_output_v() and
 /// simulate_reading_v() (simulate() itself runs on them, so the sample file checks it).
 struct PreparedModel {
   explicit PreparedModel(const SensorModel& model, TrigMethod trig = TrigMethod::libm) noexcept;
 
   SensorModel model;
   TrigMethod trig = TrigMethod::libm;  ///< the geometry of true_gravity_g() (libm: as above)
-  Eigen::Matrix3d axes;                ///< sensitive axes as rows, unit
-  Eigen::Vector3d up_base;             ///< up in the frame of the tilted base, unit
-  double noise_v = 0;                  ///< 1e-6·noise_uv_rms, volts
-  double round_scale = 1;              ///< 10^output_decimals (unused when output_decimals < 0)
+  balcal::AccelerometerModel<double> accelerometer;  ///< accelerometer_model(model)
+  Eigen::Vector3d up_base;                           ///< up in the frame of the tilted base, unit
+  double noise_v = 0;                                ///< 1e-6·noise_uv_rms, volts
+  double round_scale = 1;  ///< 10^output_decimals (unused when output_decimals < 0)
 };
 
 /// true_attitude(...).gravity_g alone: the true g in the tool frame, unit, g (the attitude is

@@ -1,36 +1,16 @@
 #include "study/design_prediction.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <limits>
 #include <numbers>
+#include <span>
 
 #include <fmt/format.h>
 
 #include "io/input_error.hpp"
 
 namespace balcal::app {
-
-balcal::AffineSensorModel<double> affine_sensor(const SensorModel& model) {
-  Eigen::Matrix3d axes;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Vector3d row = Eigen::Vector3d::Unit(i);
-    for (int j = 0; j < 3; ++j) {
-      if (j != i)
-        row(j) += 1e-3 *
-                  model.misalignment_mrad[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-    }
-    axes.row(i) = row.normalized().transpose();
-  }
-  balcal::AffineSensorModel<double> s;
-  Eigen::Vector3d scale;
-  for (int i = 0; i < 3; ++i) {
-    scale(i) = 1 + 1e-6 * model.scale_error_ppm[static_cast<std::size_t>(i)];
-    s.b(i) = model.sensitivity_v_per_g * 1e-3 * model.bias_mg[static_cast<std::size_t>(i)];
-  }
-  s.K = model.sensitivity_v_per_g * scale.asDiagonal() * axes;
-  return s;
-}
 
 double rounding_variance(double step_v, double noise_v, int readings) noexcept {
   if (!(step_v > 0) || readings < 1) return 0;
@@ -81,74 +61,15 @@ std::vector<Eigen::Vector3d> noise_free_session(const SensorModel& model,
 
 namespace {
 
-using Row = balcal::GradientRow<double>;
-
-/// The sums of one angle's series over a sweep that make its SeriesForecast (what
-/// ErrorPredictor's detail::SeriesPredictionAccumulator keeps, with per-position
-/// covariances given by session index).
-struct SeriesForecastSums {
-  int n = 0;
-  double sum = 0;
-  double sum_sq = 0;
-  double min = std::numeric_limits<double>::infinity();
-  double max = -std::numeric_limits<double>::infinity();
-  std::vector<Row> sum_a;   // Σ_k a_kj per design position j
-  double sum_cal_var = 0;   // Σ_k Σ_j a_kj·Σ_j·a_kjᵀ
-  double sum_eval_var = 0;  // Σ_k e_k
-
-  explicit SeriesForecastSums(std::size_t positions) : sum_a(positions, Row::Zero()) {}
-
-  void add(double systematic_deg, const balcal::AttitudeSensitivity<double>& s, int row,
-           const std::vector<int>& session_positions, const std::vector<Eigen::Matrix3d>& cov,
-           const Eigen::Matrix3d& eval_cov) {
-    ++n;
-    sum += systematic_deg;
-    sum_sq += systematic_deg * systematic_deg;
-    min = std::min(min, systematic_deg);
-    max = std::max(max, systematic_deg);
-    for (std::size_t j = 0; j < sum_a.size(); ++j) {
-      const Row a = s.calibration[j].row(row);
-      sum_a[j] += a;
-      sum_cal_var += a * cov[static_cast<std::size_t>(session_positions[j])] * a.transpose();
-    }
-    const Row e = s.evaluation.row(row);
-    sum_eval_var += e * eval_cov * e.transpose();
-  }
-
-  [[nodiscard]] SeriesForecast result(const std::vector<int>& session_positions,
-                                      const std::vector<Eigen::Matrix3d>& cov) const {
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    const auto deg = [](double var_rad2) {
-      return balcal::rad_to_deg(std::sqrt(std::max(var_rad2, 0.0)));
-    };
-    SeriesForecast r;
-    if (n < 2) {
-      r.systematic_mean_deg = n == 1 ? sum : nan;
-      r.systematic_pp_deg = n == 1 ? 0 : nan;
-      r.systematic_sd_deg = r.noise_sd_deg = r.std_dev_deg = r.mean_sigma_deg =
-          r.point_sigma_rms_deg = nan;
-      return r;
-    }
-    const double nn = n;
-    const double mean = sum / nn;
-    r.systematic_mean_deg = mean;
-    r.systematic_pp_deg = max - min;
-    const double sys_var = std::max(sum_sq - nn * mean * mean, 0.0) / (nn - 1);
-    r.systematic_sd_deg = std::sqrt(sys_var);
-    double mean_cal_var = 0;
-    for (std::size_t j = 0; j < sum_a.size(); ++j) {
-      const Row abar = sum_a[j] / nn;
-      mean_cal_var += abar * cov[static_cast<std::size_t>(session_positions[j])] * abar.transpose();
-    }
-    const double noise_var =
-        std::max(sum_cal_var - nn * mean_cal_var, 0.0) / (nn - 1) + sum_eval_var / nn;
-    r.noise_sd_deg = deg(noise_var);
-    r.std_dev_deg = std::sqrt(sys_var + r.noise_sd_deg * r.noise_sd_deg);
-    r.mean_sigma_deg = deg(mean_cal_var + sum_eval_var / (nn * nn));
-    r.point_sigma_rms_deg = deg((sum_cal_var + sum_eval_var) / nn);
-    return r;
-  }
-};
+SeriesForecast forecast_of(const balcal::SeriesPrediction<double>& p) noexcept {
+  return {p.systematic_mean_deg,
+          p.systematic_peak_to_peak_deg,
+          p.systematic_std_dev_deg,
+          p.noise_std_dev_deg,
+          p.std_dev_deg,
+          p.mean_sigma_deg,
+          p.point_sigma_rms_deg};
+}
 
 std::string describe_failure(const balcal::SensitivityResult<double>& r) {
   return describe_calibration_failure(r.status, r.group, r.position, r.figure);
@@ -157,7 +78,7 @@ std::string describe_failure(const balcal::SensitivityResult<double>& r) {
 }  // namespace
 
 StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layout) {
-  const balcal::AffineSensorModel<double> sensor = affine_sensor(config.model);
+  const balcal::AffineSensorModel<double> sensor = accelerometer_model(config.model).affine();
   const balcal::ReadingNoise<double> noise =
       reading_noise(config.model, config.plan.readings_per_position);
   const std::vector<Eigen::Vector3d> readings = noise_free_session(config.model, layout);
@@ -204,9 +125,12 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
   for (const StudyCell& cell : layout.cells) {
     const StudyCalibration& k = layout.calibrations[cell.calibration];
     const balcal::DesignSensitivity<double>& model = models[cell.calibration];
-    const std::size_t positions = k.session_positions.size();
-    SeriesForecastSums inc(positions);
-    SeriesForecastSums tf(positions);
+    std::array<Eigen::Matrix3d, balcal::max_design_positions> cal_cov;
+    for (std::size_t j = 0; j < k.session_positions.size(); ++j)
+      cal_cov[j] = cov[static_cast<std::size_t>(k.session_positions[j])];
+    const std::span<const Eigen::Matrix3d> cal_cov_span(cal_cov.data(), k.session_positions.size());
+    balcal::SeriesPredictionAccumulator<double> inc;
+    balcal::SeriesPredictionAccumulator<double> tf;
     CellForecast f;
     const double inclination = sets[cell.set];
     for (std::size_t t = 0; t < layout.toolfaces_deg.size(); ++t) {
@@ -217,19 +141,17 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
       Eigen::Matrix3d eval_cov = cov[static_cast<std::size_t>(index)];
       const auto shared = std::find(k.session_positions.begin(), k.session_positions.end(), index);
       if (shared != k.session_positions.end()) {  // this sweep point is a calibration reading
-        s.calibration[static_cast<std::size_t>(shared - k.session_positions.begin())] +=
-            s.evaluation;
-        s.evaluation.setZero();
+        s.share_evaluation_reading(static_cast<int>(shared - k.session_positions.begin()));
         eval_cov.setZero();
       }
       ++f.count;
       const double toolface = layout.toolfaces_deg[t];
-      inc.add(s.solved.inclination_deg - inclination, s, 0, k.session_positions, cov, eval_cov);
-      tf.add(balcal::toolface_error_deg(s.solved.toolface_deg, toolface), s, 1, k.session_positions,
-             cov, eval_cov);
+      inc.add(s.solved.inclination_deg - inclination, s, 0, cal_cov_span, eval_cov);
+      tf.add(balcal::toolface_error_deg(s.solved.toolface_deg, toolface), s, 1, cal_cov_span,
+             eval_cov);
     }
-    f.inclination = inc.result(k.session_positions, cov);
-    f.toolface = tf.result(k.session_positions, cov);
+    f.inclination = forecast_of(inc.result(cal_cov_span));
+    f.toolface = forecast_of(tf.result(cal_cov_span));
     out.cells.push_back(f);
   }
   return out;

@@ -8,12 +8,13 @@
 /// a zero deviation, sensor_output_v() unrounded) is calibrated and evaluated through the core,
 /// so bias, scale, misalignment, nonlinearity, base tilt, wobble and the encoder quantisation
 /// enter exactly, not linearised. Random part, first order: the design is linearised at those
-/// noise-free readings (linearize_design()) and the reading covariances are propagated as
-/// ErrorPredictor::sweep() does:
+/// noise-free readings (linearize_design()) and the reading covariances are propagated by
+/// balcal::SeriesPredictionAccumulator, as ErrorPredictor::sweep() does (prediction.hpp):
 ///   per averaged reading  Σ = [(noise_uv·1e-6)² + q²/12·(1 + (n−1)·ρ)]/n · I,   q = 10^−decimals
 ///   V, ρ = (6/π²)·Σ_{k≥1} exp(−4π²k²σ²/q²)/k²  (correlation of the rounding errors of the n
 ///   readings of one position: 1 without noise, < 1e-4 once σ > q/2),
-/// plus each position's positioning noise and bearing play through K (position_noise_covariance()).
+/// plus each position's positioning noise and bearing play through K, the affine part of the
+/// simulator's accelerometer (accelerometer_model(), position_noise_covariance()).
 /// A sweep point that is a calibration position (the per-set protocol) is that calibration
 /// reading (ReadingSharing::same_sweep). The sector rule uses the sector of the noise-free
 /// reading; at a sector boundary the Monte Carlo result is the one to trust.
@@ -21,16 +22,10 @@
 #include <string>
 #include <vector>
 
-#include "balcal/error_model.hpp"
+#include "balcal/prediction.hpp"
 #include "study/monte_carlo.hpp"
 
 namespace balcal::app {
-
-/// The affine part of the simulator's sensor, M = K·g + b (volts):
-/// K = sensitivity·diag(1 + 1e-6·scale_error_ppm)·A (A: the unit sensitive axes as rows),
-/// b = sensitivity·1e-3·bias_mg. The nonlinear terms are left out (they enter the exact
-/// deterministic part only).
-[[nodiscard]] balcal::AffineSensorModel<double> affine_sensor(const SensorModel& model);
 
 /// Variance, V², of the rounding error of the mean of n readings rounded to a step q (V), each
 /// with white noise σ (V): q²/12·(1 + (n − 1)·ρ)/n, ρ as in the file comment. 0 when q = 0.
@@ -42,7 +37,8 @@ namespace balcal::app {
 [[nodiscard]] balcal::ReadingNoise<double> reading_noise(const SensorModel& model,
                                                          int readings_per_position);
 
-/// Prediction of one angle's statistics of one run (a sweep), degrees, as SeriesPrediction.
+/// Prediction of one angle's statistics of one run (a sweep), degrees: SeriesPrediction's
+/// figures (balcal::SeriesPredictionAccumulator computes them).
 struct SeriesForecast {
   double systematic_mean_deg = 0;  ///< aver of the deterministic error
   double systematic_pp_deg = 0;    ///< its p-p
