@@ -50,6 +50,34 @@ std::vector<Parameter> build_parameters() {
     p.push_back(
         {{std::move(key), std::move(unit), std::move(help), group}, std::move(ref), min, max});
   };
+  // Families of keys: one per axis, the key and help patterns formatted with the axis name ({0}:
+  // x, y, z), or one per ordered pair of different axes ({0}{1}: xy, xz, yx, ...), in that order.
+  using AxisField = std::function<double*(SimulationConfig&, int)>;
+  using PairField = std::function<double*(SimulationConfig&, int, int)>;
+  const auto add_per_axis = [&add](std::string_view key, const std::string& unit,
+                                   std::string_view help, const AxisField& field, double min,
+                                   double max) {
+    for (int i = 0; i < 3; ++i) {
+      const char a = axis_names[static_cast<std::size_t>(i)];
+      add(
+          fmt::format(fmt::runtime(key), a), unit, fmt::format(fmt::runtime(help), a),
+          [field, i](SimulationConfig& c) -> ValueRef { return field(c, i); }, min, max);
+    }
+  };
+  const auto add_per_pair = [&add](std::string_view key, const std::string& unit,
+                                   std::string_view help, const PairField& field, double min,
+                                   double max) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        if (i == j) continue;
+        const char a = axis_names[static_cast<std::size_t>(i)];
+        const char b = axis_names[static_cast<std::size_t>(j)];
+        add(
+            fmt::format(fmt::runtime(key), a, b), unit, fmt::format(fmt::runtime(help), a, b),
+            [field, i, j](SimulationConfig& c) -> ValueRef { return field(c, i, j); }, min, max);
+      }
+    }
+  };
   group = "Run";
   add(
       "seed", "", "seed of the random generator (splitmix64-seeded xoshiro256**), 0 to 2^64-1",
@@ -59,52 +87,25 @@ std::vector<Parameter> build_parameters() {
   add(
       "sensitivity_v_per_g", "V/g", "nominal sensitivity of the analogue output",
       [](SimulationConfig& c) -> ValueRef { return &c.model.sensitivity_v_per_g; }, 1e-9, 1e9);
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("scale_error_{}_ppm", a), "ppm",
-        fmt::format("scale-factor error of the {} axis", a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.scale_error_ppm[i]; }, -1e5, 1e5);
-  }
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("bias_{}_mg", a), "mg",
-        fmt::format("bias of the {} axis, 5 mV per mg at 5 V/g", a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.bias_mg[i]; }, -1000, 1000);
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("misalignment_{}{}_mrad", a, b), "mrad",
-          fmt::format("tilt of the {} sensitive axis towards case axis {}", a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.misalignment_mrad[i][j]; },
-          -100, 100);
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    const char a = axis_names[i];
-    add(
-        fmt::format("quadratic_{}_ug_per_g2", a), "ug/g^2",
-        fmt::format("quadratic nonlinearity K2 of the {} axis: adds K2*a{}^2", a, a),
-        [i](SimulationConfig& c) -> ValueRef { return &c.model.quadratic_ug_per_g2[i]; }, -1e5,
-        1e5);
-  }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("cross_axis_{}{}_ug_per_g2", a, b), "ug/g^2",
-          fmt::format("cross-axis nonlinearity of the {} axis: adds K*a{}*a{}", a, a, b),
-          [i, j](SimulationConfig& c) -> ValueRef { return &c.model.cross_axis_ug_per_g2[i][j]; },
-          -1e5, 1e5);
-    }
-  }
+  add_per_axis(
+      "scale_error_{0}_ppm", "ppm", "scale-factor error of the {0} axis",
+      [](SimulationConfig& c, int i) { return &c.model.scale_error_ppm[i]; }, -1e5, 1e5);
+  add_per_axis(
+      "bias_{0}_mg", "mg", "bias of the {0} axis, 5 mV per mg at 5 V/g",
+      [](SimulationConfig& c, int i) { return &c.model.bias_mg[i]; }, -1000, 1000);
+  add_per_pair(
+      "misalignment_{0}{1}_mrad", "mrad", "tilt of the {0} sensitive axis towards case axis {1}",
+      [](SimulationConfig& c, int i, int j) { return &c.model.misalignment_mrad[i][j]; }, -100,
+      100);
+  add_per_axis(
+      "quadratic_{0}_ug_per_g2", "ug/g^2",
+      "quadratic nonlinearity K2 of the {0} axis: adds K2*a{0}^2",
+      [](SimulationConfig& c, int i) { return &c.model.quadratic_ug_per_g2[i]; }, -1e5, 1e5);
+  add_per_pair(
+      "cross_axis_{0}{1}_ug_per_g2", "ug/g^2",
+      "cross-axis nonlinearity of the {0} axis: adds K*a{0}*a{1}",
+      [](SimulationConfig& c, int i, int j) { return &c.model.cross_axis_ug_per_g2[i][j]; }, -1e5,
+      1e5);
   add(
       "noise_uv_rms", "uV",
       "white noise of every reading of every axis, rms at the analogue output",
@@ -198,38 +199,22 @@ std::vector<Parameter> build_parameters() {
       csv::min_temperature_c, csv::max_temperature_c);
   constexpr std::array<const char*, 3> per{"C", "C^2", "C^3"};
   for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      const char a = axis_names[i];
-      add(
-          fmt::format("scale_tc{}_{}_ppm", k + 1, a), fmt::format("ppm/deg{}", per[k]),
-          fmt::format("scale-factor temperature coefficient of order {} of the {} axis", k + 1, a),
-          [i, k](SimulationConfig& c) -> ValueRef { return &c.model.scale_tc_ppm[k][i]; }, -1e4,
-          1e4);
-    }
+    add_per_axis(
+        fmt::format("scale_tc{}_{{0}}_ppm", k + 1), fmt::format("ppm/deg{}", per[k]),
+        fmt::format("scale-factor temperature coefficient of order {} of the {{0}} axis", k + 1),
+        [k](SimulationConfig& c, int i) { return &c.model.scale_tc_ppm[k][i]; }, -1e4, 1e4);
   }
   for (int k = 0; k < 3; ++k) {
-    for (int i = 0; i < 3; ++i) {
-      const char a = axis_names[i];
-      add(
-          fmt::format("bias_tc{}_{}_ug", k + 1, a), fmt::format("ug/deg{}", per[k]),
-          fmt::format("bias temperature coefficient of order {} of the {} axis", k + 1, a),
-          [i, k](SimulationConfig& c) -> ValueRef { return &c.model.bias_tc_ug[k][i]; }, -1e4, 1e4);
-    }
+    add_per_axis(
+        fmt::format("bias_tc{}_{{0}}_ug", k + 1), fmt::format("ug/deg{}", per[k]),
+        fmt::format("bias temperature coefficient of order {} of the {{0}} axis", k + 1),
+        [k](SimulationConfig& c, int i) { return &c.model.bias_tc_ug[k][i]; }, -1e4, 1e4);
   }
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (i == j) continue;
-      const char a = axis_names[i];
-      const char b = axis_names[j];
-      add(
-          fmt::format("misalignment_tc_{}{}_urad_per_c", a, b), "urad/degC",
-          fmt::format("drift of the {} axis's tilt towards case axis {} with temperature", a, b),
-          [i, j](SimulationConfig& c) -> ValueRef {
-            return &c.model.misalignment_tc_urad_per_c[i][j];
-          },
-          -1e4, 1e4);
-    }
-  }
+  add_per_pair(
+      "misalignment_tc_{0}{1}_urad_per_c", "urad/degC",
+      "drift of the {0} axis's tilt towards case axis {1} with temperature",
+      [](SimulationConfig& c, int i, int j) { return &c.model.misalignment_tc_urad_per_c[i][j]; },
+      -1e4, 1e4);
   return p;
 }
 
