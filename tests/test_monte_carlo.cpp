@@ -198,7 +198,8 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
           gathered.push_back(w.reading(static_cast<std::size_t>(p)));
         const auto r = balcal::calibrate<double>(cal.design, gathered);
         REQUIRE(r.ok());
-        const balcal::Correction<double>& got = w.corrections[k];
+        REQUIRE(w.corrections[k].has_value());
+        const balcal::Correction<double>& got = *w.corrections[k];
         const balcal::Correction<double>& want = *r.correction;
         const auto same_matrix = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
           return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0;
@@ -222,7 +223,7 @@ TEST_CASE("a trial's stages: the core's calibration, the batch solver, ErrorAccu
         const std::size_t sweep = layout.toolfaces_deg.size();
         for (std::size_t i = 0; i < layout.cells.size(); ++i) {
           const StudyCell& cell = layout.cells[i];
-          const balcal::Correction<double>& corr = w.corrections[cell.calibration];
+          const balcal::Correction<double>& corr = *w.corrections[cell.calibration];
           const double inclination = c.plan.set_inclinations_deg[cell.set];
           std::vector<double> inc(sweep), tf(sweep);
           std::vector<balcal::AttitudeStatus> st(sweep);

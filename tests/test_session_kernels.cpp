@@ -296,18 +296,25 @@ TEST_CASE("session kernels: a workspace reused across trials and models, and the
   CHECK(b1 == balcal::app::simulate_session(b, layout, 1));
   CHECK(a2 == balcal::app::simulate_session(a, layout, 2));
   CHECK(a1 != b1);
-  // Above session_kernel_max_readings the scalar simulator alone: still simulate()'s means.
-  balcal::app::StudyConfig many = a;
-  many.plan.readings_per_position = balcal::app::session_kernel_max_readings + 1;
-  const balcal::app::StudyLayout many_layout = balcal::app::build_study_layout(many);
-  balcal::app::SimulationPlan plan = many.plan;
-  plan.tc_positions = true;
-  const auto rows = balcal::app::simulate(many.model, plan, balcal::app::trial_seed(many.seed, 0),
-                                          {.normals = many.normals, .trig = many.trig});
-  const std::vector<Eigen::Vector3d> session = balcal::app::simulate_session(many, many_layout, 0);
-  const auto readings = static_cast<std::size_t>(plan.readings_per_position);
-  REQUIRE(rows.size() == session.size() * readings);
-  CHECK(differences_from_rows(session, rows, readings) == 0);
+  // More readings than 64 positions' deviates fit in a block: fewer positions per block, still
+  // simulate()'s means; and the scalar simulator's geometry (TrigMethod::libm) likewise.
+  for (const balcal::app::TrigMethod trig :
+       {balcal::app::TrigMethod::polynomial, balcal::app::TrigMethod::libm}) {
+    INFO("trig " << balcal::app::to_string(trig));
+    balcal::app::StudyConfig many = a;
+    many.plan.readings_per_position = 100;
+    many.trig = trig;
+    const balcal::app::StudyLayout many_layout = balcal::app::build_study_layout(many);
+    balcal::app::SimulationPlan plan = many.plan;
+    plan.tc_positions = true;
+    const auto rows = balcal::app::simulate(many.model, plan, balcal::app::trial_seed(many.seed, 0),
+                                            {.normals = many.normals, .trig = many.trig});
+    const std::vector<Eigen::Vector3d> session =
+        balcal::app::simulate_session(many, many_layout, 0);
+    const auto readings = static_cast<std::size_t>(plan.readings_per_position);
+    REQUIRE(rows.size() == session.size() * readings);
+    CHECK(differences_from_rows(session, rows, readings) == 0);
+  }
 }
 
 namespace {

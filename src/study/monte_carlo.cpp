@@ -373,16 +373,14 @@ struct CellAccumulator {
 
 // --- One trial ---------------------------------------------------------------------------------
 
-void simulate_into(const PreparedModel& model, const StudyLayout& layout, int readings_per_position,
-                   Rng& rng, TrialWorkspace& w) noexcept {
-  for (std::size_t i = 0; i < layout.positions.size(); ++i) {
-    const NominalPosition& p = layout.positions[i];
-    const Eigen::Vector3d mean = simulate_position_mean_v(model, p.inclination_deg, p.toolface_deg,
-                                                          readings_per_position, rng);
-    w.readings_x[i] = mean(0);
-    w.readings_y[i] = mean(1);
-    w.readings_z[i] = mean(2);
-  }
+/// Positions per block of the session kernel, and the most deviates a block holds: 64 positions
+/// up to 64 readings per position (98 KiB of deviates), fewer beyond, at least one.
+constexpr std::size_t session_block_positions = 64;
+constexpr std::size_t session_block_normals = session_block_positions * normals_per_position(64);
+
+constexpr std::size_t session_block_size(int readings) noexcept {
+  return std::clamp<std::size_t>(session_block_normals / normals_per_position(readings), 1,
+                                 session_block_positions);
 }
 
 }  // namespace
@@ -392,21 +390,18 @@ TrialWorkspace::TrialWorkspace(const StudyLayout& layout)
       readings_y(layout.positions.size()),
       readings_z(layout.positions.size()),
       corrections(layout.calibrations.size()),
-      calibrated(layout.calibrations.size(), 0),
-      stats(layout.cells.size()),
       solved_inclination_deg(layout.cells.size() * layout.toolfaces_deg.size()),
       solved_toolface_deg(layout.cells.size() * layout.toolfaces_deg.size()),
       solved_status(layout.cells.size() * layout.toolfaces_deg.size()),
-      sweep_cell(layout.cells.size()),
-      sweep_first(layout.cells.size()),
-      sweep_inclination_ref_deg(layout.cells.size()),
-      sweep_stats(layout.cells.size()),
+      cell_first(layout.cells.size()),
+      cell_inclination_ref_deg(layout.cells.size()),
+      stats(layout.cells.size()),
       encoder_inclination_deg(layout.positions.size()),
-      encoder_toolface_deg(layout.positions.size()) {
-  if (layout.readings_per_position <= session_kernel_max_readings) {
-    block_normals.resize(normals_per_position(layout.readings_per_position) *
-                         session_block_positions);
-  }
+      encoder_toolface_deg(layout.positions.size()),
+      block_normals(normals_per_position(layout.readings_per_position) *
+                    session_block_size(layout.readings_per_position)) {
+  for (std::size_t i = 0; i < cell_first.size(); ++i)
+    cell_first[i] = i * layout.toolfaces_deg.size();
 }
 
 std::vector<Eigen::Vector3d> TrialWorkspace::session() const {
@@ -419,19 +414,12 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
                     TrialWorkspace& w) noexcept {
   Rng rng(trial_seed(config.seed, trial), config.normals);
   const PreparedModel prepared(config.model, config.trig);
-  const int readings = config.plan.readings_per_position;
-  // The kernel needs the workspace's deviate buffer for this many readings (sized from the
-  // layout, which build_study_layout() made from the same plan).
-  const bool kernel =
-      config.trig == TrigMethod::polynomial && readings <= session_kernel_max_readings &&
-      normals_per_position(readings) * session_block_positions <= w.block_normals.size();
-  if (!kernel) {
-    simulate_into(prepared, layout, readings, rng, w);
-    return;
-  }
-  // Blocks of positions: their deviates drawn in the scalar simulator's order, then the
-  // vectorised geometry, sensor model and rounding (the same bits).
-  const BatchSolver& kernels = config.solver != nullptr ? *config.solver : widest_batch_solver();
+  const int readings = layout.readings_per_position;
+  // The vector kernels compute the polynomial geometry; libm's is the scalar simulator's.
+  const SimulateMeansFn simulate_means =
+      config.trig == TrigMethod::polynomial
+          ? (config.solver != nullptr ? *config.solver : widest_batch_solver()).simulate_means
+          : &detail::simulate_means_scalar_set;
   const auto resolution_bits = std::bit_cast<std::uint64_t>(config.model.encoder_resolution_deg);
   if (w.encoder_resolution_bits != resolution_bits || w.encoder_layout != &layout) {
     for (std::size_t i = 0; i < layout.positions.size(); ++i) {
@@ -444,18 +432,18 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   }
   const SessionModel model = session_model(prepared);
   const std::size_t n = layout.positions.size();
-  for (std::size_t first = 0; first < n; first += session_block_positions) {
-    const std::size_t count = std::min(session_block_positions, n - first);
+  const std::size_t block = session_block_size(readings);
+  for (std::size_t first = 0; first < n; first += block) {
+    const std::size_t count = std::min(block, n - first);
     draw_position_normals(rng, readings, count, w.block_normals.data());
-    kernels.simulate_means(model,
-                           {.count = count,
-                            .encoder_inclination_deg = w.encoder_inclination_deg.data() + first,
-                            .encoder_toolface_deg = w.encoder_toolface_deg.data() + first,
-                            .readings = readings,
-                            .normals = w.block_normals.data(),
-                            .mean_x = w.readings_x.data() + first,
-                            .mean_y = w.readings_y.data() + first,
-                            .mean_z = w.readings_z.data() + first});
+    simulate_means(model, {.count = count,
+                           .encoder_inclination_deg = w.encoder_inclination_deg.data() + first,
+                           .encoder_toolface_deg = w.encoder_toolface_deg.data() + first,
+                           .readings = readings,
+                           .normals = w.block_normals.data(),
+                           .mean_x = w.readings_x.data() + first,
+                           .mean_y = w.readings_y.data() + first,
+                           .mean_z = w.readings_z.data() + first});
   }
 }
 
@@ -464,28 +452,20 @@ std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexce
   std::array<Eigen::Vector3d, balcal::max_design_positions> gathered;
   for (std::size_t c = 0; c < layout.calibrations.size(); ++c) {
     const StudyCalibration& k = layout.calibrations[c];
+    std::optional<balcal::Correction<double>>& out = w.corrections[c];
     if (k.twin >= 0) {
       // Same triplets, same readings: every check and solve gives what it gave the twin.
-      const auto twin = static_cast<std::size_t>(k.twin);
-      const auto same = w.calibrated[twin] != 0 ? w.corrections[twin].with_rule_of(k.design)
-                                                : std::optional<balcal::Correction<double>>();
-      w.calibrated[c] = same ? 1 : 0;
-      if (same) {
-        w.corrections[c] = *same;
-        ++ok;
-      }
-      continue;
+      const auto& twin = w.corrections[static_cast<std::size_t>(k.twin)];
+      out = twin ? twin->with_rule_of(k.design) : std::nullopt;
+    } else {
+      const std::size_t n = k.session_positions.size();
+      for (std::size_t j = 0; j < n; ++j)
+        gathered[j] = w.reading(static_cast<std::size_t>(k.session_positions[j]));
+      out = balcal::calibrate<double>(k.prepared,
+                                      std::span<const Eigen::Vector3d>(gathered.data(), n))
+                .correction;
     }
-    const std::size_t n = k.session_positions.size();
-    for (std::size_t j = 0; j < n; ++j)
-      gathered[j] = w.reading(static_cast<std::size_t>(k.session_positions[j]));
-    const auto r =
-        balcal::calibrate<double>(k.prepared, std::span<const Eigen::Vector3d>(gathered.data(), n));
-    w.calibrated[c] = r.ok() ? 1 : 0;
-    if (r.ok()) {
-      w.corrections[c] = *r.correction;
-      ++ok;
-    }
+    if (out) ++ok;
   }
   return ok;
 }
@@ -494,10 +474,15 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
                     TrialWorkspace& w) noexcept {
   const std::size_t sweep = layout.toolfaces_deg.size();
   const BatchSolver& solver = config.solver != nullptr ? *config.solver : widest_batch_solver();
-  std::size_t solved = 0;
+  bool failed = false;
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
     const StudyCell& cell = layout.cells[i];
-    if (w.calibrated[cell.calibration] == 0) continue;
+    w.cell_inclination_ref_deg[i] = config.plan.set_inclinations_deg[cell.set];
+    const std::optional<balcal::Correction<double>>& correction = w.corrections[cell.calibration];
+    if (!correction) {
+      failed = true;
+      continue;
+    }
     // The batch solver: the scalar path's statuses, angles within 1e-12°
     // (include/balcal/batch.hpp), of the instruction set chosen for the run.
     const auto out = [&](auto& v) { return std::span(v).subspan(i * sweep, sweep); };
@@ -505,26 +490,26 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
       return std::span<const double>(v).subspan(static_cast<std::size_t>(cell.sweep_begin), sweep);
     };
     solver.solve(
-        w.corrections[cell.calibration],
+        *correction,
         balcal::VectorColumns<double>{in(w.readings_x), in(w.readings_y), in(w.readings_z)},
         {out(w.solved_inclination_deg), out(w.solved_toolface_deg), out(w.solved_status)});
-    w.sweep_cell[solved] = i;
-    w.sweep_first[solved] = i * sweep;
-    w.sweep_inclination_ref_deg[solved] = config.plan.set_inclinations_deg[cell.set];
-    ++solved;
   }
   // The sweeps' statistics, several cells at a time in the lanes of the same instruction set:
-  // ErrorAccumulator's, bit for bit.
-  solver.accumulate_sweeps({.cells = solved,
+  // ErrorAccumulator's, bit for bit (a failed cell's from its stale columns, then cleared).
+  solver.accumulate_sweeps({.cells = layout.cells.size(),
                             .sweep = sweep,
-                            .first = w.sweep_first.data(),
-                            .inclination_ref_deg = w.sweep_inclination_ref_deg.data(),
+                            .first = w.cell_first.data(),
+                            .inclination_ref_deg = w.cell_inclination_ref_deg.data(),
                             .toolface_ref_deg = layout.toolfaces_deg.data(),
                             .solved_inclination_deg = w.solved_inclination_deg.data(),
                             .solved_toolface_deg = w.solved_toolface_deg.data(),
                             .solved_status = w.solved_status.data(),
-                            .out = w.sweep_stats.data()});
-  for (std::size_t k = 0; k < solved; ++k) w.stats[w.sweep_cell[k]] = w.sweep_stats[k];
+                            .out = w.stats.data()});
+  if (failed) {
+    for (std::size_t i = 0; i < layout.cells.size(); ++i) {
+      if (!w.corrections[layout.cells[i].calibration]) w.stats[i] = {};
+    }
+  }
 }
 
 namespace {
@@ -535,7 +520,7 @@ void run_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64
   calibrate_trial(layout, w);
   evaluate_trial(config, layout, w);
   for (std::size_t i = 0; i < layout.cells.size(); ++i) {
-    if (w.calibrated[layout.cells[i].calibration] == 0) {
+    if (!w.corrections[layout.cells[i].calibration]) {
       ++acc[i].failed;
     } else {
       acc[i].add(w.stats[i]);

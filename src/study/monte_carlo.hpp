@@ -190,33 +190,32 @@ struct MonteCarloResult {
 
 // --- The stages of one trial (what run_monte_carlo() does per trial; for bench_montecarlo) ----
 
-/// One worker's working storage: allocated once by the constructor, reused by every trial.
+/// One worker's working storage: allocated once by the constructor, reused by every trial of
+/// its layout.
 struct TrialWorkspace {
   /// The session, averaged, volts, as columns (layout.positions order): what the session
   /// kernel writes and the batch solver's structure-of-arrays input reads.
   std::vector<double> readings_x;
   std::vector<double> readings_y;
   std::vector<double> readings_z;
-  std::vector<balcal::Correction<double>> corrections;  ///< per layout calibration
-  std::vector<char> calibrated;                         ///< 1 when that calibration succeeded
-  std::vector<balcal::ErrorStats<double>> stats;        ///< per layout cell (calibrated ones)
+  /// Per layout calibration: its correction, or nullopt when calibrate() failed.
+  std::vector<std::optional<balcal::Correction<double>>> corrections;
   /// Every cell's solved sweep, cell i at [i·sweep, (i + 1)·sweep): degrees and statuses.
   std::vector<double> solved_inclination_deg;
   std::vector<double> solved_toolface_deg;
   std::vector<balcal::AttitudeStatus> solved_status;
-  /// The calibrated cells of a trial as one SweepBlock (session_kernels.hpp): their layout
-  /// index, first point in the solved columns, reference inclination and statistics.
-  std::vector<std::size_t> sweep_cell;
-  std::vector<std::size_t> sweep_first;
-  std::vector<double> sweep_inclination_ref_deg;
-  std::vector<balcal::ErrorStats<double>> sweep_stats;
-  /// The session kernel's blocks (session_kernels.hpp): the positions the encoders reach, as
-  /// columns, and one block's deviates.
-  std::vector<double> encoder_inclination_deg;  ///< encoder_angle_deg() of the nominal ones
+  /// The cells as one SweepBlock (session_kernels.hpp): cell i's first solved point (i·sweep),
+  /// its reference inclination, and its statistics (ErrorStats{} when its calibration failed).
+  std::vector<std::size_t> cell_first;
+  std::vector<double> cell_inclination_ref_deg;
+  std::vector<balcal::ErrorStats<double>> stats;
+  /// The positions the encoders reach (encoder_angle_deg() of the nominal ones), as columns for
+  /// the session kernel; computed by the first trial and again for another resolution or layout.
+  std::vector<double> encoder_inclination_deg;
   std::vector<double> encoder_toolface_deg;
-  /// The resolution and the layout they were computed for (the first trial computes them).
-  std::uint64_t encoder_resolution_bits = ~0ull;
-  const StudyLayout* encoder_layout = nullptr;
+  std::uint64_t encoder_resolution_bits = ~0ull;  ///< the resolution they were computed for
+  const StudyLayout* encoder_layout = nullptr;    ///< the layout they were computed for
+  /// One block's normal deviates (session_kernels.hpp).
   std::vector<double> block_normals;
 
   explicit TrialWorkspace(const StudyLayout& layout);
@@ -229,22 +228,20 @@ struct TrialWorkspace {
   [[nodiscard]] std::vector<Eigen::Vector3d> session() const;
 };
 
-/// Positions simulated per block by the session kernel.
-inline constexpr std::size_t session_block_positions = 64;
-/// Above this many readings per position the session is simulated by the scalar code alone
-/// (the block's deviates would leave the caches).
-inline constexpr int session_kernel_max_readings = 64;
-
-/// Stage 1: trial `trial`'s session into w.readings_x/y/z (as simulate_session()). With
-/// TrigMethod::polynomial by the session kernel of config.solver's instruction set (the scalar
-/// simulator's means, bit for bit), else by the scalar simulator.
+/// Stage 1: trial `trial`'s session into w.readings_x/y/z (as simulate_session()), in blocks of
+/// positions: their deviates drawn in the scalar simulator's order, then the means by
+/// config.solver's session kernel (TrigMethod::polynomial; the scalar simulator's means, bit for
+/// bit) or by the scalar simulator (TrigMethod::libm). Precondition: w was made for `layout`
+/// (built by build_study_layout() from a configuration with config's plan: its
+/// readings_per_position is the one used).
 void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::uint64_t trial,
                     TrialWorkspace& w) noexcept;
 
 /// Stage 2: every calibration of the layout from the session in w; returns how many succeeded.
 std::size_t calibrate_trial(const StudyLayout& layout, TrialWorkspace& w) noexcept;
 
-/// Stage 3: the error statistics of every cell whose calibration succeeded into w.stats.
+/// Stage 3: the error statistics of every cell into w.stats (ErrorStats{} for a cell whose
+/// calibration failed).
 void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
                     TrialWorkspace& w) noexcept;
 
