@@ -92,8 +92,10 @@ struct SweepPrediction {
   int toolface_undefined_count = 0;  ///< points left out of the dT series (and of dI when not ok)
 };
 
-/// Accumulates the SeriesPrediction of one angle over a sweep, point by point: each point's
-/// deterministic error and its sensitivity row. Fixed size, no heap.
+/// Accumulates the SeriesPrediction of one angle over a sweep, point by point (the sums its
+/// formulas need: of the deterministic error, its square, and of each point's sensitivity rows
+/// and variances). What ErrorPredictor::sweep() uses; for readings and covariances computed
+/// elsewhere, e.g. a simulator's exact noise-free readings. Fixed size, no heap.
 template <class Scalar>
 class SeriesPredictionAccumulator {
  public:
