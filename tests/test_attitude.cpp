@@ -383,7 +383,7 @@ TEST_CASE("sincos_deg_poly: within 2 ulp of sincos_deg on [-360, 720] deg, exact
 TEST_CASE("trig_kernel: sin and cos within 1 ulp of long double on [-pi/4, pi/4]", "[angles]") {
   // The kernels against the x87 long double sinl/cosl (64-bit significand: its own error is
   // far below a double's ulp), at the same double argument.
-  namespace k = balcal::trig_kernel;
+  namespace k = balcal::detail::trig_kernel;
   double max_sin = 0;
   double max_cos = 0;
   const auto ulps = [](double got, long double want) {

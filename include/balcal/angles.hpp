@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "balcal/detail/trig_kernel.hpp"
+
 namespace balcal {
 
 /// Degrees to radians.
@@ -45,67 +47,12 @@ template <class Scalar>
 /// sincos_deg() with the sine and cosine of the reduced angle by minimax polynomials instead of
 /// the C library (double only; no libm call, for a program that evaluates many angles): the same
 /// exact reduction to r in [−45°, 45°] and the same conversion x = deg_to_rad(r), then
-/// sin_kernel(x) and cos_kernel(x), each within 1 ulp of the true sine and cosine of x (the C
-/// library's are within 1 ulp too: the two differ by at most 2 ulp; measured: 1).
+/// sin_kernel(x) and cos_kernel(x) (detail/trig_kernel.hpp), each within 1 ulp of the true sine
+/// and cosine of x (the C library's are within 1 ulp too: the two differ by at most 2 ulp;
+/// measured: 1).
 /// Multiples of 90° still give exact 0 and ±1. No branch on the data but the |deg| ≥ 360 and
 /// non-finite cases of the reduction.
 [[nodiscard]] SinCos<double> sincos_deg_poly(double deg) noexcept;
-
-namespace trig_kernel {
-
-// fdlibm's minimax coefficients (Sun Microsystems 1993, k_sin.c and k_cos.c, also in musl and
-// FreeBSD's libm): on |x| ≤ π/4, |sin(x)/x − (1 + S1·z + ... + S6·z⁶)| ≤ 2^−58 and
-// |cos(x) − (1 − z/2 + C1·z² + ... + C6·z⁷)| ≤ 2^−58, z = x² (Remez, as their comments say).
-// scripts/trig-coefficients checks the literals against fdlibm's bit patterns and recomputes the
-// bounds with mpmath (2^−57.99 and 2^−59.83); tests/test_attitude.cpp measures the evaluation
-// below against long double (0.72 and 0.76 ulp at most) and sincos_deg (1 ulp at most).
-inline constexpr double S1 = -1.66666666666666324348e-01;
-inline constexpr double S2 = 8.33333333332248946124e-03;
-inline constexpr double S3 = -1.98412698298579493134e-04;
-inline constexpr double S4 = 2.75573137070700676789e-06;
-inline constexpr double S5 = -2.50507602534068634195e-08;
-inline constexpr double S6 = 1.58969099521155010221e-10;
-inline constexpr double C1 = 4.16666666666666019037e-02;
-inline constexpr double C2 = -1.38888888888741095749e-03;
-inline constexpr double C3 = 2.48015872894767294178e-05;
-inline constexpr double C4 = -2.75573143513906633035e-07;
-inline constexpr double C5 = 2.08757232129817482790e-09;
-inline constexpr double C6 = -1.13596475577881948265e-11;
-
-/// (sin(x) − x)/x³ as a polynomial in z = x², |x| ≤ π/4: S1 + S2·z + ... + S6·z⁵ (musl's
-/// evaluation order).
-[[nodiscard]] inline double sin_poly(double z) noexcept {
-  const double w = z * z;
-  const double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-  return S1 + z * r;
-}
-
-/// (cos(x) − 1 + x²/2)/x² as a polynomial in z = x², |x| ≤ π/4: C1·z + C2·z² + ... + C6·z⁶
-/// (musl's evaluation order).
-[[nodiscard]] inline double cos_poly(double z) noexcept {
-  const double w = z * z;
-  return z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-}
-
-/// sin(x) for |x| ≤ π/4, within 1 ulp: x + x³·sin_poly(x²), with the sign of x (exact: the
-/// sum has it anyway, but for x = −0 it would be +0).
-[[nodiscard]] inline double sin_kernel(double x) noexcept {
-  const double z = x * x;
-  return std::copysign(x + (z * x) * sin_poly(z), x);
-}
-
-/// cos(x) for z = x², |x| ≤ π/4, within 1 ulp: w = 1 − z/2 rounded, plus its rounding error
-/// (exact, Fast2Sum: 1 ≥ z/2) and the tail z·cos_poly(z).
-[[nodiscard]] inline double cos_kernel_of_square(double z) noexcept {
-  const double hz = 0.5 * z;
-  const double w = 1.0 - hz;
-  return w + (((1.0 - w) - hz) + z * cos_poly(z));
-}
-
-/// cos(x) for |x| ≤ π/4, within 1 ulp.
-[[nodiscard]] inline double cos_kernel(double x) noexcept { return cos_kernel_of_square(x * x); }
-
-}  // namespace trig_kernel
 
 // ---------------------------------------------------------------------------------------------
 
@@ -168,8 +115,8 @@ inline SinCos<double> sincos_deg_poly(double deg) noexcept {
   const int q = static_cast<int>((a + 45.0) / 90.0);
   const double r = a - 90.0 * static_cast<double>(q);
   const double x = deg_to_rad(r);
-  const double s = trig_kernel::sin_kernel(x);
-  const double c = trig_kernel::cos_kernel(x);
+  const double s = detail::trig_kernel::sin_kernel(x);
+  const double c = detail::trig_kernel::cos_kernel(x);
   // The quadrant by selects and exact sign multiplications (q = 4, from a ≥ 315°, acts as 0, as
   // sincos_deg's q & 3 does): sin = ±(s or c), cos = ±(c or s).
   const bool odd = (q & 1) != 0;

@@ -15,6 +15,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "balcal/angles.hpp"
+#include "balcal/detail/trig_kernel.hpp"
 #include "sim/session_kernels.hpp"
 
 namespace balcal::app {
@@ -26,6 +27,7 @@ void BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept;
 
 namespace {
 
+namespace trig_kernel = balcal::detail::trig_kernel;
 using V = xsimd::batch<double>;
 using M = xsimd::batch_bool<double>;
 constexpr std::size_t lanes = V::size;

@@ -244,9 +244,9 @@ Eigen::Vector3d gravity_at_polynomial(const SensorModel& model, const Eigen::Vec
   if (!(z <= max_z)) [[unlikely]] {
     return gravity_at(model, up_base, axis, deviation);
   }
-  const double c = trig_kernel::cos_kernel_of_square(z);  // cos θ
-  const double s = 1.0 + z * trig_kernel::sin_poly(z);    // sin θ/θ
-  const double k = 0.5 - trig_kernel::cos_poly(z);        // (1 − cos θ)/θ²
+  const double c = balcal::detail::trig_kernel::cos_kernel_of_square(z);  // cos θ
+  const double s = 1.0 + z * balcal::detail::trig_kernel::sin_poly(z);    // sin θ/θ
+  const double k = 0.5 - balcal::detail::trig_kernel::cos_poly(z);        // (1 − cos θ)/θ²
   // v = R_y(I_a)·up_base.
   const SinCos<double> i = sincos_deg_poly(axis.inclination_deg);
   const double vx = i.cos * up_base.x() + i.sin * up_base.z();
