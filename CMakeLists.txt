@@ -76,7 +76,7 @@ option(BALCAL_PCH "Precompile the headers the tests and the app share (off under
 # here, once, so that every subdirectory sees the same variables.
 include(BalcalIsa)
 
-if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS)
+if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS OR BALCAL_BUILD_BENCHMARKS)
   add_subdirectory(src)
 endif()
 if(BALCAL_BUILD_APPS)

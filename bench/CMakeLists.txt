@@ -1,47 +1,36 @@
 # Google Benchmark binaries, one per concept (issue 5); scripts/bench builds and runs them.
 #
-# No exported target gets a target flag: the per-instruction-set flags below are set on single
-# benchmark source files, and the binaries choose the widest kernels the CPU has at run time
-# (kernels.hpp). bench_montecarlo comes with the Monte Carlo engine (bench/README.md).
+# No exported target gets a target flag: the per-instruction-set flags are set on single source
+# files, and the binaries choose the widest kernels the CPU has at run time (the app's
+# dispatcher, src/isa/isa_dispatch.hpp). bench_solve and bench_montecarlo use the app's library
+# (balcal_app, bench/README.md).
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 
-# --- Batch kernels, one translation unit per instruction set (cmake/BalcalIsa.cmake) ---------
-set(balcal_bench_kernel_sources "")
-balcal_isa_units(balcal_bench_kernel_sources TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/kernels.cpp.in
-                 PREFIX kernels)
-
-add_library(balcal_bench_kernels STATIC ${balcal_bench_kernel_sources})
-target_link_libraries(balcal_bench_kernels PUBLIC balcal::balcal Threads::Threads PRIVATE balcal_warnings)
-target_include_directories(balcal_bench_kernels SYSTEM PUBLIC ${balcal_xsimd_includes})
-# src/isa: the dispatcher, its CPU tests and the per-set unit check; the generated set list.
-target_include_directories(balcal_bench_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/src/isa ${balcal_isa_header_dir})
-
-# kernels.cpp (run-time choice, baseline flags) is compiled into each binary so that it is linked
-# before the per-ISA objects of the static library: for an inline function emitted by several of
-# them the linker keeps the first copy, the baseline one (kernels.hpp).
 function(balcal_add_benchmark name)
   add_executable(${name} ${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE balcal::balcal balcal_core_instances benchmark::benchmark
     Threads::Threads balcal_warnings)
 endfunction()
 
-balcal_add_benchmark(bench_solve kernels.cpp)
-target_link_libraries(bench_solve PRIVATE balcal_bench_kernels)
+# bench_solve times the app's batch solver (balcal_app: src/isa/batch_solver.hpp, once per
+# instruction set) against the memory-only kernels of the same set, compiled here once per set
+# (memory_kernels.hpp; cmake/BalcalIsa.cmake), after memory_kernels.cpp (their run-time choice,
+# baseline flags).
+set(balcal_bench_memory_sources memory_kernels.cpp)
+balcal_isa_units(balcal_bench_memory_sources TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/memory_kernels.cpp.in
+                 PREFIX memory_kernels)
+balcal_add_benchmark(bench_solve ${balcal_bench_memory_sources})
+target_include_directories(bench_solve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bench_solve PRIVATE balcal_app)
 balcal_add_benchmark(bench_calibrate)
 balcal_add_benchmark(bench_stats)
-if(TARGET balcal_app)
-  # The Monte Carlo engine is app code (src/study/monte_carlo.hpp).
-  find_package(fmt REQUIRED)
-  balcal_add_benchmark(bench_montecarlo)
-  target_link_libraries(bench_montecarlo PRIVATE balcal_app fmt::fmt)
-endif()
+# The Monte Carlo engine is app code (src/study/monte_carlo.hpp).
+find_package(fmt REQUIRED)
+balcal_add_benchmark(bench_montecarlo)
+target_link_libraries(bench_montecarlo PRIVATE balcal_app fmt::fmt)
 
-add_custom_target(balcal_benchmarks DEPENDS bench_solve bench_calibrate bench_stats)
-if(TARGET bench_montecarlo)
-  add_dependencies(balcal_benchmarks bench_montecarlo)
-endif()
+add_custom_target(balcal_benchmarks DEPENDS bench_solve bench_calibrate bench_stats bench_montecarlo)
 
 # --- Smoke tests: every benchmark runs once, on tiny inputs (no timing is checked) -------------
 if(BALCAL_BUILD_TESTS)
@@ -54,10 +43,8 @@ if(BALCAL_BUILD_TESTS)
   balcal_release_check(bench_solve_smoke bench_solve)
   balcal_release_check(bench_calibrate_smoke bench_calibrate)
   balcal_release_check(bench_stats_smoke bench_stats)
-  if(TARGET bench_montecarlo)
-    add_test(NAME bench_montecarlo_smoke COMMAND bench_montecarlo --benchmark_min_time=0 --trials=4)
-    balcal_release_check(bench_montecarlo_smoke bench_montecarlo)
-  endif()
+  add_test(NAME bench_montecarlo_smoke COMMAND bench_montecarlo --benchmark_min_time=0 --trials=4)
+  balcal_release_check(bench_montecarlo_smoke bench_montecarlo)
 
   # tests/test_batch.cpp again with the scalar fallback and with every instruction set the
   # benchmarks dispatch to that this machine can run.

@@ -6,13 +6,15 @@
 //   memcopy_nt  — the same with streaming stores (balcal streams its outputs above 2¹⁸ samples).
 // N = 10³, 10⁵, 10⁷; 1 and 2 threads; float and double; SoA and AoS. Counters: samples/s and
 // bytes/s (bytes read + written per sample, status included where written).
-// The batch kernels are those of the widest instruction set of the CPU (kernels.hpp); the
+// The batch kernels are the app's batch solver (src/isa/batch_solver.hpp) of the widest
+// instruction set of the CPU, the memory-only kernels of the same set (memory_kernels.hpp); the
 // isa/... rows compare every set the CPU has. bench/README.md has the table and how to run it.
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <numbers>
 #include <random>
 #include <string>
@@ -20,7 +22,8 @@
 
 #include "balcal/balcal.hpp"
 #include "balcal/batch.hpp"
-#include "kernels.hpp"
+#include "isa/batch_solver.hpp"
+#include "memory_kernels.hpp"
 
 namespace {
 
@@ -28,7 +31,19 @@ using balcal::AttitudeStatus;
 using balcal::Correction;
 using balcal::Matrix3;
 using balcal::Vector3;
-using balcal_bench::Kernels;
+using balcal::app::BatchSolver;
+using balcal_bench::MemoryKernels;
+
+/// The kernels of one instruction set: the app's batch solver and the memory-only kernels.
+struct Kernels {
+  const BatchSolver* solver = nullptr;
+  const MemoryKernels* memory = nullptr;
+};
+
+/// The set called `name`'s kernels (the widest for "auto"); {} when this CPU does not run it.
+Kernels kernels_of(std::string_view name) {
+  return {balcal::app::find_batch_solver(name), balcal_bench::memory_kernel_sets().find(name)};
+}
 
 /// The readings of a sensor with bias, scale and misalignment, in volts (5 V/g), at attitudes
 /// spread over the sphere, and EABC's corrections calibrated at 3°: EABC-mean (the mean rule, the
@@ -154,7 +169,7 @@ balcal::BatchCounts scalar_api(const Correction<S>& c, const Vector3<S>* m, S* i
 }
 
 template <class S>
-void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, std::size_t n,
+void run(benchmark::State& state, Kernels k, Kind kind, Layout layout, std::size_t n,
          unsigned threads) {
   Data<S>& d = Data<S>::get(n);
   const balcal::ParallelOptions opt{threads, balcal::ParallelOptions{}.min_samples_per_thread};
@@ -180,21 +195,22 @@ void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, st
             case Kind::balcal_sector:
             case Kind::balcal_blend:
             case Kind::balcal_raw:
-              return layout == Layout::soa ? k->soa(zero)(corr, soa.subrange(b, e), o)
-                                           : k->aos(zero)(corr, aos.subspan(b, e - b), o);
+              if (corr == nullptr) return k.solver->solve(soa.subrange(b, e), o);  // G given
+              return layout == Layout::soa ? k.solver->solve(*corr, soa.subrange(b, e), o)
+                                           : k.solver->solve(*corr, aos.subspan(b, e - b), o);
             case Kind::memcopy:
             case Kind::memcopy_status:
             case Kind::memcopy_nt: {
               AttitudeStatus* st = o.status.empty() ? nullptr : o.status.data();
               if (kind == Kind::memcopy_nt) {
-                k->copy_nt(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
-                                 o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
+                k.memory->copy_nt(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
+                                        o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
               } else if (layout == Layout::soa) {
-                k->copy(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
-                              o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
+                k.memory->copy(zero)(d.x.data() + b, d.y.data() + b, d.z.data() + b,
+                                     o.inclination_deg.data(), o.toolface_deg.data(), st, e - b);
               } else {
-                k->copy_aos(zero)(d.aos[b].data(), o.inclination_deg.data(), o.toolface_deg.data(),
-                                  st, e - b);
+                k.memory->copy_aos(zero)(d.aos[b].data(), o.inclination_deg.data(),
+                                         o.toolface_deg.data(), st, e - b);
               }
               return {e - b, 0, 0, 0};
             }
@@ -216,7 +232,7 @@ void run(benchmark::State& state, const Kernels* k, Kind kind, Layout layout, st
       benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["bytes/s"] = benchmark::Counter(
       bytes, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::OneK::kIs1024);
-  state.SetLabel(k->name);
+  state.SetLabel(std::string(k.solver->name));
 }
 
 template <class S>
@@ -225,7 +241,7 @@ const char* scalar_name() {
 }
 
 template <class S>
-void add(const std::string& prefix, const Kernels* k, Kind kind, Layout layout, std::size_t n,
+void add(const std::string& prefix, Kernels k, Kind kind, Layout layout, std::size_t n,
          unsigned threads) {
   const std::string name = prefix + kind_name(kind) + "/" + scalar_name<S>() + "/" +
                            (layout == Layout::soa ? "soa" : "aos") + "/N:" + std::to_string(n) +
@@ -237,7 +253,7 @@ void add(const std::string& prefix, const Kernels* k, Kind kind, Layout layout, 
 }
 
 template <class S>
-void register_all(const Kernels* best) {
+void register_all(Kernels best) {
   for (std::size_t n : {std::size_t(1000), std::size_t(100000), std::size_t(10000000)}) {
     for (unsigned t : {1u, 2u}) {
       for (Layout l : {Layout::soa, Layout::aos}) {
@@ -257,10 +273,11 @@ void register_all(const Kernels* best) {
 
 template <class S>
 void register_isa() {
-  for (const Kernels* k : balcal_bench::available_kernels()) {
+  for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+    const Kernels k = kernels_of(s->name);
     for (std::size_t n : {std::size_t(100000), std::size_t(10000000)}) {
       for (unsigned t : {1u, 2u})
-        add<S>(std::string("isa/") + k->name + "/", k, Kind::balcal, Layout::soa, n, t);
+        add<S>("isa/" + std::string(s->name) + "/", k, Kind::balcal, Layout::soa, n, t);
     }
   }
 }
@@ -268,11 +285,16 @@ void register_isa() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Kernels* best = &balcal_bench::best_kernels();
-  benchmark::AddCustomContext("balcal_isa", best->isa);
+  // BALCAL_ISA=<a set's name> in the environment: that set's kernels, when the CPU runs it.
+  const char* want = std::getenv("BALCAL_ISA");
+  Kernels best = kernels_of(want != nullptr ? want : "auto");
+  if (best.solver == nullptr) best = kernels_of("auto");
+  benchmark::AddCustomContext("balcal_isa", std::string(best.solver->isa));
   std::string avail;
-  for (const Kernels* k : balcal_bench::available_kernels())
-    avail += std::string(avail.empty() ? "" : ",") + k->name;
+  for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+    if (!avail.empty()) avail += ',';
+    avail += s->name;
+  }
   benchmark::AddCustomContext("balcal_isas_available", avail);
   register_all<double>(best);
   register_all<float>(best);

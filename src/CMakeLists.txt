@@ -19,7 +19,8 @@ if(balcal_app_sources)
   # The batch solver and the session kernels once per instruction set (cmake/BalcalIsa.cmake),
   # chosen at run time (isa/batch_solver.hpp). After the glob's sources, batch_solver.cpp first:
   # in the archive the baseline object comes before the per-set ones.
-  set(balcal_isa_sources ${CMAKE_CURRENT_SOURCE_DIR}/isa/batch_solver.cpp)
+  set(balcal_isa_sources ${CMAKE_CURRENT_SOURCE_DIR}/isa/batch_solver.cpp
+                         ${CMAKE_CURRENT_SOURCE_DIR}/isa/session_dispatch.cpp)
   balcal_isa_units(balcal_isa_sources TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/isa/solver.cpp.in
                    PREFIX isa/solver)
   balcal_isa_units(balcal_isa_sources TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/isa/session.cpp.in

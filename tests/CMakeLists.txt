@@ -130,6 +130,7 @@ if(TARGET balcal_cli AND BALCAL_QEMU_X86_64 AND balcal_isa_kernels
            COMMAND ${CMAKE_COMMAND} -DQEMU=${BALCAL_QEMU_X86_64} -DBALCAL=$<TARGET_FILE:balcal_cli>
                    -DSAMPLE=${PROJECT_SOURCE_DIR}/data/sample_turntable.csv
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cpu_emulation
+                   -DISA_SETS=${balcal_isa_symbols_file}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_cpu_emulation.cmake)
   balcal_release_check(cpu_emulation balcal_cli)
 endif()

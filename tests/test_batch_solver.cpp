@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <initializer_list>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -128,16 +127,33 @@ TEST_CASE("batch solver: the sets this CPU runs, widest first", "[batch_solver]"
     if (balcal::app::cpu_runs_isa(n)) expected.push_back(n);
   }
   CHECK(names == expected);
-  // The CPU check against the kernel's own view of the CPU (/proc/cpuinfo's flags, which also
-  // drop what the OS does not enable), where there is one.
-  if (const std::set<std::string> flags = cpuinfo_flags(); !flags.empty()) {
-    const auto has = [&](std::initializer_list<const char*> want) {
-      return std::all_of(want.begin(), want.end(), [&](const char* f) { return flags.count(f); });
-    };
-    const bool v3 = has({"avx", "avx2", "fma", "bmi1", "bmi2", "f16c", "movbe", "abm"});
-    const bool v4 = v3 && has({"avx512f", "avx512cd", "avx512dq", "avx512bw", "avx512vl"});
-    CHECK(balcal::app::cpu_has_x86_64_v3() == v3);
-    CHECK(balcal::app::cpu_has_x86_64_v4() == v4);
+  // Each set's CPU test (src/isa/cpu_features.hpp) against the kernel's own view of the CPU
+  // (/proc/cpuinfo's flags, which also drop what the OS does not enable), where there is one: a
+  // set runs exactly when every flag cmake/BalcalIsa.cmake lists for it (CPUINFO) is there, and
+  // a set has a CPU test exactly when it lists flags.
+  struct SetFlags {
+    std::string_view name;
+    const char* cpuinfo;
+  };
+#define BALCAL_ISA_FLAGS_(isa, cpuinfo) SetFlags{#isa, cpuinfo},
+  constexpr SetFlags set_flags[] = {BALCAL_ISA_SETS_CPUINFO(BALCAL_ISA_FLAGS_)};
+#undef BALCAL_ISA_FLAGS_
+  REQUIRE(std::size(set_flags) == built.size());
+  const std::set<std::string> flags = cpuinfo_flags();
+  for (const SetFlags& set : set_flags) {
+    CAPTURE(set.name, set.cpuinfo);
+    std::istringstream want(set.cpuinfo);
+    bool listed = false;
+    bool has_all = true;
+    for (std::string f; want >> f;) {
+      listed = true;
+      has_all = has_all && flags.count(f) != 0;
+    }
+    const bool tested =
+        std::any_of(std::begin(balcal::app::isa_cpu_tests), std::end(balcal::app::isa_cpu_tests),
+                    [&](const balcal::app::IsaCpuTest& t) { return t.name == set.name; });
+    CHECK(tested == listed);
+    if (!flags.empty()) CHECK(balcal::app::cpu_runs_isa(set.name) == has_all);
   }
 #if defined(__x86_64__) && __has_include(<xsimd/xsimd.hpp>)
   // An x86-64 build with xsimd (which the bootstrap installs) carries every set: each one with a

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "isa/batch_solver.hpp"
+#include "isa/session_dispatch.hpp"
 #include "sim/session_kernels.hpp"
 #include "sim/simulate.hpp"
 #include "study/monte_carlo.hpp"
@@ -23,6 +24,7 @@ using balcal::app::PreparedModel;
 using balcal::app::Rng;
 using balcal::app::SensorModel;
 using balcal::app::SessionBlock;
+using balcal::app::SessionKernels;
 using balcal::app::TrigMethod;
 
 namespace {
@@ -161,11 +163,11 @@ void check_every_set(const SensorModel& model, int readings, Extra extra, std::u
   const std::vector<double> z = normals(n, readings, seed);
   const Means reference =
       run(&balcal::app::detail::simulate_means_scalar_set, session, p, readings, z);
-  for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+  for (const SessionKernels* s : balcal::app::session_kernel_sets().available()) {
     INFO("set " << s->name << ", readings " << readings);
     std::size_t scalar = 0;
     CHECK(mismatches(run(s->simulate_means, session, p, readings, z, &scalar), reference) == 0);
-    const std::size_t lanes = s->width_double;
+    const std::size_t lanes = balcal::app::find_batch_solver(s->name)->width_double;
     if (s->name == "scalar" || lanes == 1) {
       CHECK(scalar == n);
     } else if (path == Path::vector) {
@@ -398,7 +400,7 @@ TEST_CASE("session kernels: the sweeps' statistics are ErrorAccumulator's, bit f
       }
       reference[c] = acc.result();
     }
-    for (const BatchSolver* s : balcal::app::available_batch_solvers()) {
+    for (const SessionKernels* s : balcal::app::session_kernel_sets().available()) {
       std::vector<balcal::ErrorStats<double>> out(cells);
       s->accumulate_sweeps({.cells = cells,
                             .sweep = sweep,

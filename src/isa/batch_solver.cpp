@@ -1,8 +1,32 @@
-// Run-time choice of the batch solver (batch_solver.hpp). Compiled with the baseline flags.
+// Run-time choice of the batch solver (batch_solver.hpp). Compiled with the baseline flags, and
+// linked before the per-set objects: it also emits the baseline copies of the inline functions
+// outside batch.hpp's per-ISA namespace that the per-set kernels call out of line, so that the
+// linker keeps these copies for the whole program (batch_solver.hpp, "One-definition rule"; the
+// test batch_solver_symbols fails when one is missing here).
 #include "batch_solver.hpp"
 
 #include "balcal/attitude.hpp"
-#include "batch_baseline_copies.hpp"  // the baseline copies: see that file
+#include "balcal/batch.hpp"
+#include "balcal/correction.hpp"
+
+template balcal::AttitudeDeg<double> balcal::solve_attitude_deg<double>(
+    const balcal::Vector3<double>&) noexcept;
+template balcal::AttitudeDeg<float> balcal::solve_attitude_deg<float>(
+    const balcal::Vector3<float>&) noexcept;
+template balcal::AttitudeRad<double> balcal::detail::solve_attitude_unwrapped<double>(
+    const balcal::Vector3<double>&) noexcept;
+template balcal::AttitudeRad<float> balcal::detail::solve_attitude_unwrapped<float>(
+    const balcal::Vector3<float>&) noexcept;
+template class balcal::Correction<double>;
+template class balcal::Correction<float>;
+
+namespace balcal::detail {
+namespace {
+// BatchCounts::add is not a template: a kept pointer to it makes the including object emit it.
+[[gnu::used]] void (BatchCounts::*const keep_batch_counts_add)(AttitudeStatus) noexcept =
+    &BatchCounts::add;
+}  // namespace
+}  // namespace balcal::detail
 
 namespace balcal::app {
 

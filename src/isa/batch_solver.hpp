@@ -25,7 +25,6 @@
 #include "balcal/batch.hpp"
 #include "balcal/correction.hpp"
 #include "isa_dispatch.hpp"
-#include "sim/session_kernels.hpp"
 
 namespace balcal::app {
 
@@ -37,6 +36,8 @@ struct BatchSolver {
   template <class S>
   using AosFn = BatchCounts (*)(const Correction<S>&, std::span<const Vector3<S>>,
                                 AttitudeColumns<S>);
+  template <class S>
+  using GravityFn = BatchCounts (*)(VectorColumns<S>, AttitudeColumns<S>);
 
   std::string_view name;         ///< the set's name in cmake/BalcalIsa.cmake (what --isa takes)
   std::string_view isa;          ///< balcal::batch_isa() of its translation unit, e.g. "avx512_fma"
@@ -46,12 +47,9 @@ struct BatchSolver {
   SoaFn<float> soa_float = nullptr;
   AosFn<double> aos_double = nullptr;
   AosFn<float> aos_float = nullptr;
-  /// The Monte Carlo's session simulation of this set (session_kernels.hpp): the scalar
-  /// simulator's means, bit for bit.
-  SimulateMeansFn simulate_means = nullptr;
-  /// The Monte Carlo's sweep statistics of this set (session_kernels.hpp): ErrorAccumulator's,
-  /// bit for bit.
-  AccumulateSweepsFn accumulate_sweeps = nullptr;
+  /// G given, no correction: bench_solve's "no correction" rows.
+  GravityFn<double> gravity_double = nullptr;
+  GravityFn<float> gravity_float = nullptr;
 
   /// Corrects and solves m on one thread: out[i] = solve_attitude_deg(c.apply(m[i])).
   BatchCounts solve(const Correction<double>& c, VectorColumns<double> m,
@@ -69,6 +67,13 @@ struct BatchSolver {
   BatchCounts solve(const Correction<float>& c, std::span<const Vector3<float>> m,
                     AttitudeColumns<float> out) const noexcept {
     return aos_float(c, m, out);
+  }
+  /// Solves G itself on one thread: out[i] = solve_attitude_deg(g[i]).
+  BatchCounts solve(VectorColumns<double> g, AttitudeColumns<double> out) const noexcept {
+    return gravity_double(g, out);
+  }
+  BatchCounts solve(VectorColumns<float> g, AttitudeColumns<float> out) const noexcept {
+    return gravity_float(g, out);
   }
 
   /// As solve(), split over opt.threads threads with balcal::parallel_chunks(): bit-identical

@@ -1,11 +1,11 @@
 #pragma once
 /// \file isa_dispatch.hpp
 /// The run-time choice among the instruction sets of this build, for every table of per-set
-/// kernels: the app's batch solvers (batch_solver.hpp) and the benchmarks' kernels
-/// (bench/kernels.hpp). The sets come from cmake/BalcalIsa.cmake (BALCAL_ISA_SETS, generated into
-/// isa_sets.hpp, widest first); whether this CPU runs one from isa_cpu_tests
-/// (cpu_features.hpp). Each table's per-set units are generated from one template
-/// (balcal_isa_units()); its accessors are named <prefix>_<set>, so a table is
+/// kernels: the app's batch solvers (batch_solver.hpp) and session kernels (session_dispatch.hpp),
+/// bench_solve's memory-only kernels (bench/memory_kernels.hpp). The sets come from
+/// cmake/BalcalIsa.cmake (BALCAL_ISA_SETS, generated into isa_sets.hpp, widest first); whether this
+/// CPU runs one from isa_cpu_tests (cpu_features.hpp). Each table's per-set units are generated
+/// from one template (balcal_isa_units()); its accessors are named <prefix>_<set>, so a table is
 /// `{BALCAL_ISA_SETS(X)}` with X(name) giving &<prefix>_##name() (batch_solver.cpp).
 ///
 /// Use it only from code built with the baseline flags: it runs before any CPU check, and an

@@ -1,8 +1,7 @@
 // Included once per instruction set by solver_<isa>.cpp (generated from solver.cpp.in), which
-// defines BALCAL_APP_SOLVER_FN (the accessor's name), BALCAL_APP_SOLVER_NAME and
-// BALCAL_APP_SESSION_FN and BALCAL_APP_SWEEPS_FN (its session kernels, session_kernels.hpp) and is
-// compiled with that set's flags (cmake/BalcalIsa.cmake). Everything batch.hpp defines here lands
-// in its per-ISA namespace.
+// defines BALCAL_APP_SOLVER_FN (the accessor's name) and BALCAL_APP_SOLVER_NAME and is compiled
+// with that set's flags (cmake/BalcalIsa.cmake). Everything batch.hpp defines here lands in its
+// per-ISA namespace.
 #include "balcal/batch.hpp"
 #include "batch_solver.hpp"
 
@@ -10,8 +9,6 @@ namespace balcal::app {
 
 namespace detail {
 const BatchSolver& BALCAL_APP_SOLVER_FN() noexcept;
-std::size_t BALCAL_APP_SESSION_FN(const SessionModel& model, const SessionBlock& block) noexcept;
-void BALCAL_APP_SWEEPS_FN(const SweepBlock& block) noexcept;
 }  // namespace detail
 
 namespace {
@@ -19,6 +16,11 @@ namespace {
 template <class S>
 BatchCounts soa(const Correction<S>& c, VectorColumns<S> m, AttitudeColumns<S> out) {
   return solve_attitudes_deg<S>(c, m, out);
+}
+
+template <class S>
+BatchCounts gravity(VectorColumns<S> g, AttitudeColumns<S> out) {
+  return solve_attitudes_deg<S>(g, out);
 }
 
 template <class S>
@@ -36,8 +38,8 @@ constexpr BatchSolver solver{
     .soa_float = &soa<float>,
     .aos_double = &aos<double>,
     .aos_float = &aos<float>,
-    .simulate_means = &detail::BALCAL_APP_SESSION_FN,
-    .accumulate_sweeps = &detail::BALCAL_APP_SWEEPS_FN,
+    .gravity_double = &gravity<double>,
+    .gravity_float = &gravity<float>,
 };
 
 }  // namespace

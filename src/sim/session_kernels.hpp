@@ -1,8 +1,8 @@
 #pragma once
 /// \file session_kernels.hpp
-/// Two stages of a Monte Carlo trial, vectorised and compiled once per instruction set like the
-/// batch solver (src/isa/batch_solver.hpp; session_<isa>.cpp generated from src/isa/session.cpp.in,
-/// built with -ffp-contract=off).
+/// Two stages of a Monte Carlo trial, vectorised and compiled once per instruction set
+/// (src/isa/session_dispatch.hpp; session_<isa>.cpp generated from src/isa/session.cpp.in, built
+/// with -ffp-contract=off).
 /// Every lane runs the scalar code's operations in the same order, so the results are the scalar
 /// ones bit for bit on every set (tests/test_session_kernels.cpp):
 ///
@@ -131,7 +131,7 @@ void simulate_means_scalar(const SessionModel& model, const SessionBlock& block,
 std::size_t simulate_means_scalar_set(const SessionModel& model,
                                       const SessionBlock& block) noexcept;
 // The SIMD sets' kernels, simulate_means_<isa> and accumulate_sweeps_<isa>, are declared where
-// they are used: src/isa/session_impl.hpp and solver_impl.hpp (generated once per set).
+// they are defined and used: src/isa/session_impl.hpp and session_dispatch.cpp.
 }  // namespace detail
 
 }  // namespace balcal::app

@@ -23,6 +23,7 @@
 #include "balcal/correction.hpp"
 #include "balcal/stats.hpp"
 #include "io/input_error.hpp"
+#include "isa/session_dispatch.hpp"
 #include "sim/model_file.hpp"
 
 namespace balcal::app {
@@ -431,7 +432,7 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   }
   // Blocks of positions: their deviates drawn in the scalar simulator's order, then the
   // vectorised geometry, sensor model and rounding (the same bits).
-  const BatchSolver& kernels = config.solver != nullptr ? *config.solver : widest_batch_solver();
+  const SessionKernels& kernels = session_kernels_of(config.solver);
   const auto resolution_bits = std::bit_cast<std::uint64_t>(config.model.encoder_resolution_deg);
   if (w.encoder_resolution_bits != resolution_bits || w.encoder_layout != &layout) {
     for (std::size_t i = 0; i < layout.positions.size(); ++i) {
@@ -515,15 +516,16 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
   }
   // The sweeps' statistics, several cells at a time in the lanes of the same instruction set:
   // ErrorAccumulator's, bit for bit.
-  solver.accumulate_sweeps({.cells = solved,
-                            .sweep = sweep,
-                            .first = w.sweep_first.data(),
-                            .inclination_ref_deg = w.sweep_inclination_ref_deg.data(),
-                            .toolface_ref_deg = layout.toolfaces_deg.data(),
-                            .solved_inclination_deg = w.solved_inclination_deg.data(),
-                            .solved_toolface_deg = w.solved_toolface_deg.data(),
-                            .solved_status = w.solved_status.data(),
-                            .out = w.sweep_stats.data()});
+  session_kernels_of(config.solver)
+      .accumulate_sweeps({.cells = solved,
+                          .sweep = sweep,
+                          .first = w.sweep_first.data(),
+                          .inclination_ref_deg = w.sweep_inclination_ref_deg.data(),
+                          .toolface_ref_deg = layout.toolfaces_deg.data(),
+                          .solved_inclination_deg = w.solved_inclination_deg.data(),
+                          .solved_toolface_deg = w.solved_toolface_deg.data(),
+                          .solved_status = w.solved_status.data(),
+                          .out = w.sweep_stats.data()});
   for (std::size_t k = 0; k < solved; ++k) w.stats[w.sweep_cell[k]] = w.sweep_stats[k];
 }
 

@@ -92,6 +92,6 @@ endforeach()
 if(missing)
   list(JOIN missing "\n  " text)
   message(FATAL_ERROR "Inline functions the wider-ISA kernels emit that ${BASELINE} does not "
-                      "(instantiate them there, src/isa/batch_baseline_copies.hpp):\n  ${text}")
+                      "(instantiate them there, src/isa/batch_solver.cpp):\n  ${text}")
 endif()
 message(STATUS "check_isa_symbols: ${checked} shared inline functions, all with a baseline copy")

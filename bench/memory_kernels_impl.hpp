@@ -1,30 +1,16 @@
-// Included once per instruction set by kernels_<isa>.cpp (generated from kernels.cpp.in), which
-// defines BALCAL_BENCH_KERNELS_FN (the accessor's name) and BALCAL_BENCH_KERNELS_NAME, and is
-// compiled with that set's flags (cmake/BalcalIsa.cmake).
-#include "kernels.hpp"
-
-#include <algorithm>
+// Included once per instruction set by memory_kernels_<isa>.cpp (generated from
+// memory_kernels.cpp.in), which defines BALCAL_BENCH_KERNELS_FN (the accessor's name) and
+// BALCAL_BENCH_KERNELS_NAME, and is compiled with that set's flags (cmake/BalcalIsa.cmake).
 #include <cstdint>
+
+#include "balcal/batch.hpp"
+#include "memory_kernels.hpp"
 
 namespace balcal_bench {
 
-const Kernels& BALCAL_BENCH_KERNELS_FN();
+const MemoryKernels& BALCAL_BENCH_KERNELS_FN();
 
 namespace {
-
-template <class S>
-balcal::BatchCounts soa(const balcal::Correction<S>* c, balcal::VectorColumns<S> in,
-                        balcal::AttitudeColumns<S> out) {
-  return c != nullptr ? balcal::solve_attitudes_deg(*c, in, out)
-                      : balcal::solve_attitudes_deg(in, out);
-}
-
-template <class S>
-balcal::BatchCounts aos(const balcal::Correction<S>* c, std::span<const balcal::Vector3<S>> in,
-                        balcal::AttitudeColumns<S> out) {
-  return c != nullptr ? balcal::solve_attitudes_deg<S>(*c, in, out)
-                      : balcal::solve_attitudes_deg<S>(in, out);
-}
 
 // The memory-only kernels: the same bytes as the solve, almost no arithmetic (the compiler
 // vectorizes these loops with the translation unit's instruction set).
@@ -70,7 +56,9 @@ void copy_nt(const S* __restrict x, const S* __restrict y, const S* __restrict z
         bd::store_stream(b + i, bd::load(z + i));
       else
         bd::store(b + i, bd::load(z + i));
-      if (st != nullptr) std::fill_n(st + i, W, balcal::AttitudeStatus::ok);
+      if (st != nullptr) {
+        for (std::size_t j = 0; j < W; ++j) st[i + j] = balcal::AttitudeStatus::ok;
+      }
     }
     for (; i < n; ++i) {
       a[i] = x[i] + y[i];
@@ -98,28 +86,19 @@ void copy_aos(const S* __restrict xyz, S* __restrict a, S* __restrict b,
   }
 }
 
+// Constant-initialised: no code of this translation unit runs before the CPU check.
+constexpr MemoryKernels kernels{
+    .name = BALCAL_BENCH_KERNELS_NAME,
+    .copy_d = &copy<double>,
+    .copy_aos_d = &copy_aos<double>,
+    .copy_f = &copy<float>,
+    .copy_nt_d = &copy_nt<double>,
+    .copy_nt_f = &copy_nt<float>,
+    .copy_aos_f = &copy_aos<float>,
+};
+
 }  // namespace
 
-const Kernels& BALCAL_BENCH_KERNELS_FN() {
-  static const Kernels k = [] {
-    Kernels r;
-    r.name = BALCAL_BENCH_KERNELS_NAME;
-    r.isa = balcal::batch_isa();
-    r.width_double = balcal::batch_simd_width<double>();
-    r.width_float = balcal::batch_simd_width<float>();
-    r.soa_d = &soa<double>;
-    r.aos_d = &aos<double>;
-    r.soa_f = &soa<float>;
-    r.aos_f = &aos<float>;
-    r.copy_d = &copy<double>;
-    r.copy_nt_d = &copy_nt<double>;
-    r.copy_nt_f = &copy_nt<float>;
-    r.copy_aos_d = &copy_aos<double>;
-    r.copy_f = &copy<float>;
-    r.copy_aos_f = &copy_aos<float>;
-    return r;
-  }();
-  return k;
-}
+const MemoryKernels& BALCAL_BENCH_KERNELS_FN() { return kernels; }
 
 }  // namespace balcal_bench
