@@ -23,6 +23,7 @@
 #include "balcal/correction.hpp"
 #include "balcal/stats.hpp"
 #include "io/input_error.hpp"
+#include "isa/session_dispatch.hpp"
 #include "sim/model_file.hpp"
 
 namespace balcal::app {
@@ -417,10 +418,9 @@ void simulate_trial(const StudyConfig& config, const StudyLayout& layout, std::u
   const PreparedModel prepared(config.model, config.trig);
   const int readings = layout.readings_per_position;
   // The vector kernels compute the polynomial geometry; libm's is the scalar simulator's.
-  const SimulateMeansFn simulate_means =
-      config.trig == TrigMethod::polynomial
-          ? (config.solver != nullptr ? *config.solver : widest_batch_solver()).simulate_means
-          : &detail::simulate_means_scalar_set;
+  const SimulateMeansFn simulate_means = config.trig == TrigMethod::polynomial
+                                             ? session_kernels_of(config.solver).simulate_means
+                                             : &detail::simulate_means_scalar_set;
   const auto resolution_bits = std::bit_cast<std::uint64_t>(config.model.encoder_resolution_deg);
   if (w.encoder_resolution_bits != resolution_bits || w.encoder_layout != &layout) {
     for (std::size_t i = 0; i < layout.positions.size(); ++i) {
@@ -497,15 +497,16 @@ void evaluate_trial(const StudyConfig& config, const StudyLayout& layout,
   }
   // The sweeps' statistics, several cells at a time in the lanes of the same instruction set:
   // ErrorAccumulator's, bit for bit (a failed cell's from its stale columns, then cleared).
-  solver.accumulate_sweeps({.cells = layout.cells.size(),
-                            .sweep = sweep,
-                            .first = w.cell_first.data(),
-                            .inclination_ref_deg = w.cell_inclination_ref_deg.data(),
-                            .toolface_ref_deg = layout.toolfaces_deg.data(),
-                            .solved_inclination_deg = w.solved_inclination_deg.data(),
-                            .solved_toolface_deg = w.solved_toolface_deg.data(),
-                            .solved_status = w.solved_status.data(),
-                            .out = w.stats.data()});
+  session_kernels_of(config.solver)
+      .accumulate_sweeps({.cells = layout.cells.size(),
+                          .sweep = sweep,
+                          .first = w.cell_first.data(),
+                          .inclination_ref_deg = w.cell_inclination_ref_deg.data(),
+                          .toolface_ref_deg = layout.toolfaces_deg.data(),
+                          .solved_inclination_deg = w.solved_inclination_deg.data(),
+                          .solved_toolface_deg = w.solved_toolface_deg.data(),
+                          .solved_status = w.solved_status.data(),
+                          .out = w.stats.data()});
   if (failed) {
     for (std::size_t i = 0; i < layout.cells.size(); ++i) {
       if (!w.corrections[layout.cells[i].calibration]) w.stats[i] = {};
