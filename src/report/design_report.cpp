@@ -299,8 +299,8 @@ void write_human(std::ostream& out, const DesignStudy& s, bool md) {
           row_i.push_back(row.back());
         }
         row.push_back(fixed(f.toolface.std_dev_deg));
-        row.push_back(fixed(f.toolface.systematic_sd_deg));
-        row.push_back(fixed(f.toolface.noise_sd_deg));
+        row.push_back(fixed(f.toolface.systematic_std_dev_deg));
+        row.push_back(fixed(f.toolface.noise_std_dev_deg));
         row_i.push_back(fixed(f.inclination.std_dev_deg));
         if (mc) {
           const MonteCarloCell& r = s.monte_carlo->cells[i];
@@ -460,12 +460,13 @@ void write_csv(std::ostream& out, const DesignStudy& s) {
     out << protocol_label(s.config.calibration_inclinations_deg[cell.protocol]) << ','
         << method_of(s, cell.method) << ',' << num(cal.calibration_inclination_deg) << ','
         << num(sets[cell.set]) << ',' << f.count << ',' << num(f.toolface.std_dev_deg) << ','
-        << num(f.toolface.systematic_sd_deg) << ',' << num(f.toolface.noise_sd_deg) << ','
+        << num(f.toolface.systematic_std_dev_deg) << ',' << num(f.toolface.noise_std_dev_deg) << ','
         << num(f.toolface.systematic_mean_deg) << ',' << num(f.toolface.mean_sigma_deg) << ','
-        << num(f.toolface.systematic_pp_deg) << ',' << num(f.inclination.std_dev_deg) << ','
-        << num(f.inclination.systematic_sd_deg) << ',' << num(f.inclination.noise_sd_deg) << ','
-        << num(f.inclination.systematic_mean_deg) << ',' << num(f.inclination.mean_sigma_deg) << ','
-        << num(f.inclination.systematic_pp_deg) << ',';
+        << num(f.toolface.systematic_peak_to_peak_deg) << ',' << num(f.inclination.std_dev_deg)
+        << ',' << num(f.inclination.systematic_std_dev_deg) << ','
+        << num(f.inclination.noise_std_dev_deg) << ',' << num(f.inclination.systematic_mean_deg)
+        << ',' << num(f.inclination.mean_sigma_deg) << ','
+        << num(f.inclination.systematic_peak_to_peak_deg) << ',';
     if (s.monte_carlo) {
       const MonteCarloCell& r = s.monte_carlo->cells[i];
       out << r.trials << ',' << r.failed_calibrations << ',' << num(r.sigma_T.rms) << ','
@@ -486,13 +487,13 @@ void write_csv(std::ostream& out, const DesignStudy& s) {
 
 // --- JSON ----------------------------------------------------------------------------------------
 
-void series_json(JsonWriter& j, const SeriesForecast& f) {
+void series_json(JsonWriter& j, const balcal::SeriesPrediction<double>& f) {
   j.object({{"std_dev_deg", f.std_dev_deg},
-            {"systematic_std_dev_deg", f.systematic_sd_deg},
-            {"noise_std_dev_deg", f.noise_sd_deg},
+            {"systematic_std_dev_deg", f.systematic_std_dev_deg},
+            {"noise_std_dev_deg", f.noise_std_dev_deg},
             {"systematic_mean_deg", f.systematic_mean_deg},
             {"mean_sigma_deg", f.mean_sigma_deg},
-            {"systematic_peak_to_peak_deg", f.systematic_pp_deg},
+            {"systematic_peak_to_peak_deg", f.systematic_peak_to_peak_deg},
             {"point_sigma_rms_deg", f.point_sigma_rms_deg}});
 }
 

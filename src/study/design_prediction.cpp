@@ -61,16 +61,6 @@ std::vector<Eigen::Vector3d> noise_free_session(const SensorModel& model,
 
 namespace {
 
-SeriesForecast forecast_of(const balcal::SeriesPrediction<double>& p) noexcept {
-  return {p.systematic_mean_deg,
-          p.systematic_peak_to_peak_deg,
-          p.systematic_std_dev_deg,
-          p.noise_std_dev_deg,
-          p.std_dev_deg,
-          p.mean_sigma_deg,
-          p.point_sigma_rms_deg};
-}
-
 std::string describe_failure(const balcal::SensitivityResult<double>& r) {
   return describe_calibration_failure(r.status, r.group, r.position, r.figure);
 }
@@ -150,8 +140,8 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
       tf.add(balcal::toolface_error_deg(s.solved.toolface_deg, toolface), s, 1, cal_cov_span,
              eval_cov);
     }
-    f.inclination = forecast_of(inc.result(cal_cov_span));
-    f.toolface = forecast_of(tf.result(cal_cov_span));
+    f.inclination = inc.result(cal_cov_span);
+    f.toolface = tf.result(cal_cov_span);
     out.cells.push_back(f);
   }
   return out;

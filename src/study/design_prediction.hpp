@@ -37,23 +37,11 @@ namespace balcal::app {
 [[nodiscard]] balcal::ReadingNoise<double> reading_noise(const SensorModel& model,
                                                          int readings_per_position);
 
-/// Prediction of one angle's statistics of one run (a sweep), degrees: SeriesPrediction's
-/// figures (balcal::SeriesPredictionAccumulator computes them).
-struct SeriesForecast {
-  double systematic_mean_deg = 0;  ///< aver of the deterministic error
-  double systematic_pp_deg = 0;    ///< its p-p
-  double systematic_sd_deg = 0;    ///< its σ over the sweep
-  double noise_sd_deg = 0;         ///< sqrt(E[s²]) of the random part
-  double std_dev_deg = 0;          ///< sqrt(systematic² + noise²): the RMS σ of a run
-  double mean_sigma_deg = 0;       ///< σ of the run's aver from run to run
-  double point_sigma_rms_deg = 0;  ///< pointwise σ, RMS over the sweep
-};
-
 /// The prediction of one cell of the layout.
 struct CellForecast {
-  SeriesForecast inclination;  ///< dI
-  SeriesForecast toolface;     ///< dT
-  int count = 0;               ///< sweep points with a defined toolface
+  balcal::SeriesPrediction<double> inclination;  ///< dI
+  balcal::SeriesPrediction<double> toolface;     ///< dT
+  int count = 0;                                 ///< sweep points with a defined toolface
 };
 
 /// Geometry of one triplet of a calibration.

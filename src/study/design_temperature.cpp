@@ -124,7 +124,7 @@ TemperatureStudy predict_temperature_study(const StudyConfig& config, const Stud
 
   out.cells.resize(layout.cells.size());
   for (std::size_t i = 0; i < layout.cells.size(); ++i)
-    out.cells[i].noise_sigma_T_deg = prediction.cells[i].toolface.noise_sd_deg;
+    out.cells[i].noise_sigma_T_deg = prediction.cells[i].toolface.noise_std_dev_deg;
 
   // The grids: the isothermal tool (calibrated at t itself), the single temperature, each table.
   std::vector<std::vector<double>> grids{{}, {out.single_c}};

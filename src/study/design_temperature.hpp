@@ -17,7 +17,7 @@
 /// temperature change as a change ΔM of the evaluation readings through ∂T/∂M, is within 0.9 %
 /// of σ_T for the uncompensated default model over 25–150 °C, docs/temperature.md; the error
 /// model has no linearisation of an interpolated table.) The random part is the cell's isothermal
-/// prediction (noise_sd_deg): σ_T(t) = sqrt(σ_T,sys(t)² + σ_T,noise²).
+/// prediction (noise_std_dev_deg): σ_T(t) = sqrt(σ_T,sys(t)² + σ_T,noise²).
 
 #include <optional>
 #include <vector>
