@@ -639,8 +639,9 @@ TEST_CASE("batch: the kernel's angles in degrees over dense sweeps", "[batch][he
 
 TEST_CASE("batch: streaming stores of large batches change nothing", "[batch]") {
   // Above BALCAL_BATCH_STREAM_MIN_SAMPLES the outputs are written with streaming stores after an
-  // alignment peel; compare with the same samples solved in small (never streamed) pieces, with
-  // output arrays misaligned by 0..3 elements, I and T misaligned differently.
+  // alignment peel, on the sets whose vector is a whole cache line (AVX-512); compare with the same
+  // samples solved in small (never streamed) pieces, with output arrays misaligned by 0..3
+  // elements, I and T misaligned differently.
   const std::size_t n = std::size_t(BALCAL_BATCH_STREAM_MIN_SAMPLES) + 1237;
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -19,7 +19,8 @@
 /// hint 0 (prefetchnta) was slower than no prefetch.
 #define BALCAL_BATCH_PREFETCH_LOCALITY 3
 /// Batches of at least this many samples (per thread) write I and T with streaming stores
-/// (outputs beyond the caches: no read for ownership). Define as 0 to never stream.
+/// (outputs beyond the caches: no read for ownership) where a vector is a whole cache line
+/// (wants_stream()). Define as 0 to never stream.
 #ifndef BALCAL_BATCH_STREAM_MIN_SAMPLES
 #define BALCAL_BATCH_STREAM_MIN_SAMPLES (1u << 18)
 #endif
@@ -908,9 +909,16 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
   fix_lanes<S, mode>(p, lanes.data(), x, y, z, inc, tf, st, n, counts);
 }
 
-/// Whether a call over n samples writes its outputs with streaming stores.
-BALCAL_DETAIL_BATCH_INLINE bool wants_stream(std::size_t n) noexcept {
-  return BALCAL_BATCH_STREAM_MIN_SAMPLES > 0 && n >= std::size_t(BALCAL_BATCH_STREAM_MIN_SAMPLES);
+/// Whether a call over n samples writes its outputs with streaming stores: only where one
+/// vector of S is a whole 64-byte cache line (AVX-512). A narrower streaming store fills part of
+/// a write-combining buffer per output and loop pass; on AMD Zen 3 with AVX2 the kernel then ran
+/// at about half the speed of ordinary stores (bench/README.md, "Tried and not used").
+template <class S>
+BALCAL_DETAIL_BATCH_INLINE bool wants_stream([[maybe_unused]] std::size_t n) noexcept {
+  if constexpr (sizeof(Vec<S>) < 64 || BALCAL_BATCH_STREAM_MIN_SAMPLES == 0)
+    return false;
+  else
+    return n >= std::size_t(BALCAL_BATCH_STREAM_MIN_SAMPLES);
 }
 
 /// Structure-of-arrays kernel over n samples. The last, partial vector is solved through a
@@ -1055,7 +1063,7 @@ inline BatchCounts solve_aos(const Params<S>& p, const S* xyz, S* inc, S* tf, At
   alignas(64) std::array<S, block> by;
   alignas(64) std::array<S, block> bz;
   BatchCounts counts;
-  const bool stream = wants_stream(n);
+  const bool stream = wants_stream<S>(n);
   for (std::size_t i = 0; i < n; i += block) {
     const std::size_t k = std::min(block, n - i);
     const S* src = xyz + 3 * i;
@@ -1100,10 +1108,10 @@ inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g,
   AttitudeStatus* st = data_or_null(out.status);
   if (c == nullptr)
     return solve_soa<S, Mode::none>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
-                                    wants_stream(n));
+                                    wants_stream<S>(n));
   const auto run = [&](auto mode_tag) {
     return solve_soa<S, decltype(mode_tag)::value>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf,
-                                                   st, n, wants_stream(n));
+                                                   st, n, wants_stream<S>(n));
   };
   switch (p.mode) {
     case Mode::sector: return run(std::integral_constant<Mode, Mode::sector>{});
@@ -1113,7 +1121,7 @@ inline BatchCounts run_soa(const Correction<S>* c, VectorColumns<S> g,
     default: break;
   }
   return solve_soa<S, Mode::matrix>(p, g.x.data(), g.y.data(), g.z.data(), inc, tf, st, n,
-                                    wants_stream(n));
+                                    wants_stream<S>(n));
 }
 
 template <class S>
