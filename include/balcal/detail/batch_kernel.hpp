@@ -910,9 +910,10 @@ BALCAL_DETAIL_BATCH_INLINE void solve_vector(const Params<S>& p, const std::arra
 }
 
 /// Whether a call over n samples writes its outputs with streaming stores: only where one
-/// vector of S is a whole 64-byte cache line (AVX-512). A narrower streaming store fills part of
-/// a write-combining buffer per output and loop pass; on AMD Zen 3 with AVX2 the kernel then ran
-/// at about half the speed of ordinary stores (bench/README.md, "Tried and not used").
+/// vector of S is a whole 64-byte cache line (AVX-512). With 32-byte vectors the kernel writes a
+/// line's two halves a loop pass apart; on AMD Zen 3 (AVX2) it then ran at 0.6 of its speed with
+/// ordinary stores, while a streaming copy alone did not slow down (bench/README.md, "Tried and
+/// not used").
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE bool wants_stream([[maybe_unused]] std::size_t n) noexcept {
   if constexpr (sizeof(Vec<S>) < 64 || BALCAL_BATCH_STREAM_MIN_SAMPLES == 0)
