@@ -32,7 +32,7 @@ struct SessionModel {
   double wobble_phase_deg = 0;
   double wobble_deg = 0;
   double up[3]{};           ///< PreparedModel::up_base
-  double axes[3][3]{};      ///< PreparedModel::axes, [row][column]
+  double axes[3][3]{};      ///< PreparedModel::accelerometer.axes, [row][column]
   double scale[3]{};        ///< 1 + 1e-6·scale_error_ppm
   double bias[3]{};         ///< 1e-3·bias_mg
   double quadratic[3]{};    ///< quadratic_ug_per_g2
