@@ -17,6 +17,7 @@ target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
 find_package(fmt REQUIRED)
 set(balcal_fuzz_app_sources io/csv_fields.cpp io/csv_pieces.cpp io/output_file.cpp
     io/shortest_text.cpp io/turntable_csv.cpp io/dataset.cpp io/temperature_groups.cpp
+    io/json_writer.cpp
     study/evaluate.cpp report/report.cpp report/text_table.cpp calibration/calibration_export.cpp)
 list(TRANSFORM balcal_fuzz_app_sources PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(fuzz_csv fuzz_csv.cpp ${balcal_fuzz_app_sources})
