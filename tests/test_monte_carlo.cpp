@@ -319,7 +319,7 @@ TEST_CASE("Monte Carlo agrees with the prediction within 3 standard errors", "[m
     const MonteCarloCell& m = mc.cells[i];
     INFO("cell " << i << " method " << method_name(c.methods[layout.cells[i].method])
                  << " protocol " << layout.cells[i].protocol);
-    CHECK(p.count == 73);
+    CHECK(p.toolface.count == 73);
     CHECK(std::abs(m.sigma_T.rms - p.toolface.std_dev_deg) < 3 * m.sigma_T.rms_se);
     CHECK(std::abs(m.sigma_I.rms - p.inclination.std_dev_deg) < 3 * m.sigma_I.rms_se);
     CHECK(std::abs(m.dT_aver.mean - p.toolface.systematic_mean_deg) < 3 * m.dT_aver.mean_se + 1e-6);

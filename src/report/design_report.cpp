@@ -459,11 +459,11 @@ void write_csv(std::ostream& out, const DesignStudy& s) {
     const StudyCalibration& cal = s.layout.calibrations[cell.calibration];
     out << protocol_label(s.config.calibration_inclinations_deg[cell.protocol]) << ','
         << method_of(s, cell.method) << ',' << num(cal.calibration_inclination_deg) << ','
-        << num(sets[cell.set]) << ',' << f.count << ',' << num(f.toolface.std_dev_deg) << ','
-        << num(f.toolface.systematic_std_dev_deg) << ',' << num(f.toolface.noise_std_dev_deg) << ','
-        << num(f.toolface.systematic_mean_deg) << ',' << num(f.toolface.mean_sigma_deg) << ','
-        << num(f.toolface.systematic_peak_to_peak_deg) << ',' << num(f.inclination.std_dev_deg)
-        << ',' << num(f.inclination.systematic_std_dev_deg) << ','
+        << num(sets[cell.set]) << ',' << f.toolface.count << ',' << num(f.toolface.std_dev_deg)
+        << ',' << num(f.toolface.systematic_std_dev_deg) << ',' << num(f.toolface.noise_std_dev_deg)
+        << ',' << num(f.toolface.systematic_mean_deg) << ',' << num(f.toolface.mean_sigma_deg)
+        << ',' << num(f.toolface.systematic_peak_to_peak_deg) << ','
+        << num(f.inclination.std_dev_deg) << ',' << num(f.inclination.systematic_std_dev_deg) << ','
         << num(f.inclination.noise_std_dev_deg) << ',' << num(f.inclination.systematic_mean_deg)
         << ',' << num(f.inclination.mean_sigma_deg) << ','
         << num(f.inclination.systematic_peak_to_peak_deg) << ',';
@@ -626,7 +626,7 @@ void write_json(std::ostream& out, const DesignStudy& s) {
     j.key("inclination_deg").number(c.plan.set_inclinations_deg[cell.set]);
     j.key("calibration_inclination_deg").number(calibration_inclination(s, cell));
     j.key("design").integer(static_cast<long long>(cell.calibration));
-    j.key("toolface_points").integer(f.count);
+    j.key("toolface_points").integer(f.toolface.count);
     j.key("predicted").begin_object();
     j.key("toolface");
     series_json(j, f.toolface);

@@ -134,7 +134,6 @@ StudyPrediction predict_study(const StudyConfig& config, const StudyLayout& layo
         s.share_evaluation_reading(static_cast<int>(shared - k.session_positions.begin()));
         eval_cov.setZero();
       }
-      ++f.count;
       const double toolface = layout.toolfaces_deg[t];
       inc.add(s.solved.inclination_deg - inclination, s, 0, cal_cov_span, eval_cov);
       tf.add(balcal::toolface_error_deg(s.solved.toolface_deg, toolface), s, 1, cal_cov_span,

@@ -41,7 +41,6 @@ namespace balcal::app {
 struct CellForecast {
   balcal::SeriesPrediction<double> inclination;  ///< dI
   balcal::SeriesPrediction<double> toolface;     ///< dT
-  int count = 0;                                 ///< sweep points with a defined toolface
 };
 
 /// Geometry of one triplet of a calibration.
