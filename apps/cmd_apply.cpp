@@ -26,6 +26,12 @@ namespace balcal::cli {
 
 namespace {
 
+/// The settings of app::ApplyOptions and app::require_unit() that their checks name.
+constexpr std::array<SettingOption, 4> apply_settings{{{"keep", "--keep"},
+                                                       {"scalar", "--scalar"},
+                                                       {"temperature_c", "--temperature"},
+                                                       {"unit", "--unit"}}};
+
 struct ApplyCommandOptions {
   std::string log;
   std::string output;
@@ -111,7 +117,7 @@ ApplyCorrection obtain_correction(const ApplyCommandOptions& o, const DataOption
   }
   out.file = std::make_unique<app::CalibrationFile>(app::read_calibration_file(o.cal_file));
   const app::CalibrationFile& file = *out.file;
-  app::require_unit(file, o.cal_file, o.unit);
+  naming_options(apply_settings, [&] { app::require_unit(file, o.cal_file, o.unit); });
   if (!o.method.empty() && app::method_name(parse_one_method(o.method)) != file.method) {
     throw app::InputError("--method", 0, "",
                           fmt::format("{} differs from the calibration file's method {} ({})",
@@ -226,8 +232,10 @@ void run_apply(const ApplyCommandOptions& o) {
   if (!o.output.empty()) {
     // A temporary file next to OUT, renamed only on success: a failed run leaves OUT as it was.
     app::OutputFile out(o.output);
-    (void)app::apply_log(log.stream(), log.name(), correction, options, out.stream(),
-                         resolved.table.get(), &table_rows, resolved.temperature_table.get());
+    naming_options(apply_settings, [&] {
+      (void)app::apply_log(log.stream(), log.name(), correction, options, out.stream(),
+                           resolved.table.get(), &table_rows, resolved.temperature_table.get());
+    });
     out.commit();
     report_table_rows(resolved, table_rows);
     return;
@@ -242,8 +250,10 @@ void run_apply(const ApplyCommandOptions& o) {
   {
     SpoolBuffer buffer(spool);
     std::ostream out(&buffer);
-    (void)app::apply_log(log.stream(), log.name(), correction, options, out, resolved.table.get(),
-                         &table_rows, resolved.temperature_table.get());
+    naming_options(apply_settings, [&] {
+      (void)app::apply_log(log.stream(), log.name(), correction, options, out, resolved.table.get(),
+                           &table_rows, resolved.temperature_table.get());
+    });
     out.flush();
     if (!out || std::fflush(spool) != 0)
       throw app::OutputError("temporary file: write failed: " + errno_text());

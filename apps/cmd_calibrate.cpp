@@ -23,9 +23,30 @@ namespace balcal::cli {
 
 namespace {
 
-/// The arguments of app::write_firmware_header() that its checks name.
-constexpr std::array<SettingOption, 2> firmware_settings{
-    {{"name", "--name"}, {"format", "--format"}}};
+/// The arguments of app::write_firmware_header() and app::make_calibration_file() that their
+/// checks name.
+constexpr std::array<SettingOption, 3> calibrate_settings{
+    {{"name", "--name"},
+     {"format", "--format"},
+     {"temperature_tolerance_c", "--temperature-tolerance"}}};
+
+/// What --format asks of `balcal calibrate`: an export of the matrices (docs/output.md) or a
+/// firmware header with the whole table and its applier (docs/calibration-file.md).
+enum class CalibrateFormat { text, json, cpp_data, firmware_cpp, firmware_c };
+
+/// --format: text, json, cpp (or c++, hpp, header), c or cpp-data. Throws InputError
+/// (parse_choice()).
+CalibrateFormat parse_calibrate_format(const std::string& text) {
+  return parse_choice<CalibrateFormat>(text, "--format",
+                                       {{"text", CalibrateFormat::text},
+                                        {"json", CalibrateFormat::json},
+                                        {"cpp", CalibrateFormat::firmware_cpp},
+                                        {"c", CalibrateFormat::firmware_c},
+                                        {"cpp-data", CalibrateFormat::cpp_data},
+                                        {"c++", CalibrateFormat::firmware_cpp},
+                                        {"hpp", CalibrateFormat::firmware_cpp},
+                                        {"header", CalibrateFormat::firmware_cpp}});
+}
 
 struct CalibrateOptions {
   DataOptions data;
@@ -65,8 +86,11 @@ std::optional<CalibrationFileRun> temperature_calibration_file(
   std::vector<std::string> warnings;
   for (const app::TemperatureEvaluation& t : evaluations)
     warnings.insert(warnings.end(), t.evaluation.warnings.begin(), t.evaluation.warnings.end());
-  return CalibrationFileRun{app::make_calibration_file(evaluations, method, info, tolerance),
-                            warnings};
+  return CalibrationFileRun{
+      naming_options(
+          calibrate_settings,
+          [&] { return app::make_calibration_file(evaluations, method, info, tolerance); }),
+      warnings};
 }
 
 /// The calibration file of the options, before its fit in temperature is chosen.
@@ -125,31 +149,23 @@ void run_calibrate(const CalibrateOptions& o) {
     emit(o, text.str());
     return;
   }
-  const bool firmware_c = app::csv::equals_ignore_case(o.format, "c");
-  const bool firmware_cpp = !firmware_c && !app::csv::equals_ignore_case(o.format, "cpp-data") &&
-                            app::parse_calibration_format(o.format) == app::CalibrationFormat::cpp;
-  if (firmware_c || firmware_cpp) {
+  const CalibrateFormat format =
+      o.format.empty() ? CalibrateFormat::text : parse_calibrate_format(o.format);
+  const bool firmware_c = format == CalibrateFormat::firmware_c;
+  if (firmware_c || format == CalibrateFormat::firmware_cpp) {
     const auto scalar = parse_choice<app::FirmwareScalar>(
         o.scalar, "--scalar",
         {{"double", app::FirmwareScalar::f64}, {"float", app::FirmwareScalar::f32}});
     const CalibrationFileRun run = calibration_file_of(o);
     std::ostringstream text;
     app::write_warning_comments(text, run.warnings);
-    naming_options(firmware_settings, [&] {
+    naming_options(calibrate_settings, [&] {
       app::write_firmware_header(text, run.file,
                                  firmware_c ? app::FirmwareLanguage::c : app::FirmwareLanguage::cpp,
                                  scalar, o.name);
     });
     emit(o, text.str());
     return;
-  }
-  const std::string format_name = o.format.empty()                                     ? "text"
-                                  : app::csv::equals_ignore_case(o.format, "cpp-data") ? "cpp"
-                                                                                       : o.format;
-  const auto format = app::parse_calibration_format(format_name);
-  if (!format) {
-    throw app::InputError("--format", 0, "",
-                          "unknown format '" + format_name + "' (text, json, cpp, c, cpp-data)");
   }
   if (parse_temperature_fit(o.temperature_fit) > 0) {
     throw app::InputError("--temperature-fit", 0, "",
@@ -158,7 +174,10 @@ void run_calibrate(const CalibrateOptions& o) {
   const app::Method method = parse_one_method(o.method);
   const app::CalibrationExport calibration = calibrate_method(o.data, method);
   std::ostringstream text;
-  app::write_calibration(text, calibration, *format);
+  app::write_calibration(text, calibration,
+                         format == CalibrateFormat::json       ? app::CalibrationFormat::json
+                         : format == CalibrateFormat::cpp_data ? app::CalibrationFormat::cpp
+                                                               : app::CalibrationFormat::text);
   app::standard_output() << text.str();
 }
 

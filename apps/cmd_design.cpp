@@ -217,10 +217,7 @@ std::optional<app::TemperatureStudyConfig> temperature_options(const DesignOptio
 }
 
 void run_design(const DesignOptions& o, bool temperature_options_given) {
-  const auto format = app::parse_report_format(o.format);
-  if (!format)
-    throw app::InputError("--format", 0, "",
-                          "unknown format '" + o.format + "' (text, md, csv, json)");
+  const app::ReportFormat format = parse_report_format(o.format);
 
   app::SimulationConfig model;  // defaults: default_sensor_model(), the paper's plan, sample_seed
   std::string source = "default model (docs/simulator.md)";
@@ -253,12 +250,19 @@ void run_design(const DesignOptions& o, bool temperature_options_given) {
   config.solver = &parse_isa(o.isa);
   config.progress = true;  // drawn only when stderr is a terminal and the run takes > 1 s
 
-  const app::DesignStudy study = naming_options(
-      design_settings, [&] { return app::run_design_study(config, source, temperature); });
+  // Without --inclinations the sets are the model file's sets_deg, and named so.
+  std::array<SettingOption, design_settings.size()> settings = design_settings;
+  if (o.inclinations.empty() && !o.model_file.empty()) {
+    for (SettingOption& s : settings) {
+      if (s.setting == "set_inclinations_deg") s = {s.setting, "sets_deg", source};
+    }
+  }
+  const app::DesignStudy study =
+      naming_options(settings, [&] { return app::run_design_study(config, source, temperature); });
 
   // Everything is built before anything is printed: bad input leaves stdout empty.
   std::ostringstream text;
-  app::write_design_report(text, study, *format);
+  app::write_design_report(text, study, format);
   if (!o.plot.empty()) app::write_design_plot(study, o.plot);
   if (!o.temperature_plot.empty()) app::write_temperature_plot(study, o.temperature_plot);
   app::standard_output() << text.str();

@@ -18,9 +18,16 @@ namespace balcal::cli {
 
 namespace {
 
-/// The settings of app::ReportOptions and write_stored_report() that their checks name.
-constexpr std::array<SettingOption, 2> stats_settings{
-    {{"baseline", "--baseline"}, {"format", "--format"}}};
+/// The settings of app::ReportOptions, the stored evaluation (evaluate_stored(),
+/// write_stored_report(), require_unit()) and the plots (write_plots()) that their checks name.
+constexpr std::array<SettingOption, 8> stats_settings{{{"baseline", "--baseline"},
+                                                       {"format", "--format"},
+                                                       {"calibration", "--cal"},
+                                                       {"single_deg", "--cal-inclination"},
+                                                       {"use", "--interpolation"},
+                                                       {"temperature_c", "--temperature"},
+                                                       {"unit", "--unit"},
+                                                       {"plot_directory", "--plot"}}};
 
 struct StatsOptions {
   DataOptions data;
@@ -69,13 +76,15 @@ void run_stored(const StatsOptions& o, app::ReportFormat format) {
       {{"linear", app::StoredUse::interpolate}, {"nearest", app::StoredUse::nearest}});
   const std::optional<double> temperature_c = parse_temperature_option(o.temperature);
   const app::CalibrationFile file = app::read_calibration_file(o.data.cal_file);
-  app::require_unit(file, o.data.cal_file, o.unit);
+  naming_options(stats_settings, [&] { app::require_unit(file, o.data.cal_file, o.unit); });
   DataOptions data = o.data;
   data.cal_file.clear();
   const std::vector<app::StoredSession> session = stored_session(o, data, file, temperature_c);
-  const app::StoredEvaluation evaluation = app::evaluate_stored(
-      session, file, o.data.cal_file, use, parse_cal_inclination(o.data.cal_inclination),
-      o.data.set_tolerance_deg, temperature_c);
+  const std::optional<double> single_deg = parse_cal_inclination(o.data.cal_inclination);
+  const app::StoredEvaluation evaluation = naming_options(stats_settings, [&] {
+    return app::evaluate_stored(session, file, o.data.cal_file, use, single_deg,
+                                o.data.set_tolerance_deg, temperature_c);
+  });
   std::ostringstream text;
   naming_options(stats_settings, [&] { app::write_stored_report(text, evaluation, format); });
   if (!o.plot_dir.empty()) {
@@ -85,8 +94,11 @@ void run_stored(const StatsOptions& o, app::ReportFormat format) {
                             "temperatures or a calibration with a temperature grid): "
                             "sigma_T_temperature.svg of the held-out figures");
     }
-    (void)app::write_sigma_t_temperature_plot(app::held_out_by_temperature(evaluation), o.plot_dir,
-                                              o.data.set_tolerance_deg);
+    const std::vector<app::TemperatureEvaluation> held_out =
+        app::held_out_by_temperature(evaluation);
+    naming_options(stats_settings, [&] {
+      (void)app::write_sigma_t_temperature_plot(held_out, o.plot_dir, o.data.set_tolerance_deg);
+    });
   }
   std::cout << text.str() << std::flush;
 }
@@ -108,16 +120,12 @@ void require_each_method_runs(const app::Evaluation& evaluation) {
 }
 
 void run_stats(const StatsOptions& o) {
-  const auto format = app::parse_report_format(o.format);
-  if (!format) {
-    throw app::InputError("--format", 0, "",
-                          "unknown format '" + o.format + "' (text, md, csv, json)");
-  }
+  const app::ReportFormat format = parse_report_format(o.format);
   check_temperature_tolerance(o.temperature_tolerance_c);
   app::ReportOptions report;
-  report.format = *format;
+  report.format = format;
   if (!o.data.cal_file.empty() && app::looks_like_calibration_file(o.data.cal_file)) {
-    run_stored(o, *format);
+    run_stored(o, format);
     return;
   }
   if (!o.temperature.empty()) {
@@ -141,8 +149,11 @@ void run_stats(const StatsOptions& o) {
     for (const app::TemperatureEvaluation& t : by_temperature)
       require_each_method_runs(t.evaluation);
     std::ostringstream text;
-    naming_options(stats_settings, [&] { app::write_stats_report(text, by_temperature, report); });
-    if (!o.plot_dir.empty()) app::write_plots(by_temperature, o.plot_dir, o.data.set_tolerance_deg);
+    naming_options(stats_settings, [&] {
+      app::write_stats_report(text, by_temperature, report);
+      if (!o.plot_dir.empty())
+        app::write_plots(by_temperature, o.plot_dir, o.data.set_tolerance_deg);
+    });
     app::standard_output() << text.str();
     return;
   }
@@ -154,8 +165,10 @@ void run_stats(const StatsOptions& o) {
 
   // Build the whole report before printing anything: bad input leaves stdout empty.
   std::ostringstream text;
-  naming_options(stats_settings, [&] { app::write_stats_report(text, evaluation, report); });
-  if (!o.plot_dir.empty()) app::write_plots(evaluation, o.plot_dir);
+  naming_options(stats_settings, [&] {
+    app::write_stats_report(text, evaluation, report);
+    if (!o.plot_dir.empty()) app::write_plots(evaluation, o.plot_dir);
+  });
   app::standard_output() << text.str();
 }
 

@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +20,15 @@
 #include "report/report.hpp"
 
 namespace balcal::cli {
+
+namespace {
+
+/// The settings of app::DatasetOptions and the data set (app::build_dataset(), app::evaluate())
+/// that their checks name.
+constexpr std::array<SettingOption, 2> data_settings{
+    {{"set_tolerance_deg", "--set-tolerance"}, {"position_tolerance_deg", "--position-tolerance"}}};
+
+}  // namespace
 
 void add_data_options(CLI::App& cmd, DataOptions& options) {
   add_tolerance_options(cmd, options);
@@ -87,6 +97,33 @@ void refuse_choice(const std::string& text, const std::string& option,
   throw app::InputError(option, 0, "", message);
 }
 
+app::InputError with_option_names(const app::InputError& error,
+                                  std::span<const SettingOption> settings) {
+  std::string file = error.file();
+  std::string column = error.column();
+  std::string message = error.message();
+  for (const SettingOption& s : settings) {
+    const std::string token = fmt::format("`{}`", s.setting);
+    for (std::size_t at = message.find(token); at != std::string::npos;
+         at = message.find(token, at + s.option.size()))
+      message.replace(at, token.size(), s.option);
+    if (error.line() == 0 && error.column().empty() && error.file() == s.setting) {
+      file = s.file.empty() ? s.option : s.file;
+      if (!s.file.empty()) column = s.option;
+    }
+  }
+  return app::InputError(file, error.line(), column, message);
+}
+
+app::ReportFormat parse_report_format(const std::string& text) {
+  return parse_choice<app::ReportFormat>(text, "--format",
+                                         {{"text", app::ReportFormat::text},
+                                          {"md", app::ReportFormat::md},
+                                          {"csv", app::ReportFormat::csv},
+                                          {"json", app::ReportFormat::json},
+                                          {"markdown", app::ReportFormat::md}});
+}
+
 std::uint64_t parse_count(const std::string& text, const std::string& option, std::uint64_t max,
                           const std::string& unit) {
   std::uint64_t v = 0;
@@ -110,7 +147,8 @@ app::Dataset build_checked_dataset(std::vector<app::TurntableData> parts,
   dataset_options.set_tolerance_deg = options.set_tolerance_deg;
   dataset_options.position_tolerance_deg = options.position_tolerance_deg;
   dataset_options.print_warnings = options.print_warnings;
-  app::Dataset dataset = app::build_dataset(std::move(parts), dataset_options);
+  app::Dataset dataset = naming_options(
+      data_settings, [&] { return app::build_dataset(std::move(parts), dataset_options); });
   if (options.strict && !dataset.warnings.empty()) {
     throw app::InputError(
         dataset.data.source, 0, "",
@@ -138,7 +176,7 @@ app::Evaluation evaluate_loaded(const DataOptions& options, const std::vector<ap
   eval.cal_inclination_deg = parse_cal_inclination(options.cal_inclination);
   eval.position_tolerance_deg = options.position_tolerance_deg;
   if (tc_source) eval.tc_source = &*tc_source;
-  return app::evaluate(dataset, eval);
+  return naming_options(data_settings, [&] { return app::evaluate(dataset, eval); });
 }
 
 app::Dataset load_dataset(const DataOptions& options) {

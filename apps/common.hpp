@@ -2,6 +2,7 @@
 /// \file common.hpp
 /// Options and input loading shared by `balcal stats` and `balcal calibrate`.
 
+#include <algorithm>
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
@@ -14,10 +15,12 @@
 #include <CLI/CLI.hpp>
 
 #include "calibration/calibration_export.hpp"
+#include "io/csv_fields.hpp"
 #include "io/dataset.hpp"
 #include "io/input_error.hpp"
 #include "io/temperature_groups.hpp"
 #include "isa/batch_solver.hpp"
+#include "report/report.hpp"
 #include "study/evaluate.hpp"
 
 namespace balcal::cli {
@@ -68,41 +71,51 @@ CLI::Option* add_nonnegative_option(CLI::App& cmd, const std::string& name, doub
 [[noreturn]] void refuse_choice(const std::string& text, const std::string& option,
                                 const std::vector<std::string_view>& choices);
 
-/// The value of option `option` that `text` names among `choices` (names compared exactly), e.g.
+/// The value of option `option` that `text` names among `choices` (names compared ignoring
+/// case), e.g.
 /// parse_choice<Scalar>(text, "--scalar", {{"double", Scalar::f64}, {"float", Scalar::f32}});
-/// else InputError (refuse_choice()).
+/// else InputError (refuse_choice(), naming each value by its first name: a later name of the
+/// same value is an alias, accepted and not listed).
 template <class T>
 [[nodiscard]] T parse_choice(const std::string& text, const std::string& option,
                              std::initializer_list<std::pair<std::string_view, T>> choices) {
   std::vector<std::string_view> names;
-  for (const auto& [name, value] : choices) {
-    if (text == name) return value;
-    names.push_back(name);
+  for (auto c = choices.begin(); c != choices.end(); ++c) {
+    if (app::csv::equals_ignore_case(text, c->first)) return c->second;
+    if (std::none_of(choices.begin(), c, [&](const auto& e) { return e.second == c->second; }))
+      names.push_back(c->first);
   }
   refuse_choice(text, option, names);
 }
 
-/// A setting of one of src/'s plain option structs, as its checks name it (InputError::file(),
-/// e.g. "trials"), and the option of the command that gives it.
+/// --format of `balcal stats` and `balcal design`: text, md (or markdown), csv or json. Throws
+/// InputError (parse_choice()).
+[[nodiscard]] app::ReportFormat parse_report_format(const std::string& text);
+
+/// A setting of one of src/'s plain option structs or functions, as its checks name it (e.g.
+/// "trials"), and the option of the command that gives it. With a `file`, the setting came from
+/// that file instead, as its key `option` (e.g. a model file's sets_deg).
 struct SettingOption {
   std::string_view setting;
   std::string_view option;
+  std::string_view file = {};
 };
 
-/// `run()`; an InputError that names a setting of `settings` (and no line or column) is thrown
-/// again naming its option instead. `run` must read no file: a file named as a setting would be
-/// renamed too.
+/// `error` with its settings named as the command's options: every "`SETTING`" of `settings` in
+/// its message becomes the option's name (src/'s messages write a setting so: input_error.hpp),
+/// and a file() that is a setting, with no line or column, becomes the option — or, for a setting
+/// from a file, that file, with the key as the column.
+[[nodiscard]] app::InputError with_option_names(const app::InputError& error,
+                                                std::span<const SettingOption> settings);
+
+/// `run()`; an InputError it throws is thrown again with_option_names(). An error about a file
+/// `run` reads, named exactly as a setting and without a line, would be renamed too.
 template <class Run>
 auto naming_options(std::span<const SettingOption> settings, Run run) -> decltype(run()) {
   try {
     return run();
   } catch (const app::InputError& e) {
-    if (e.line() == 0 && e.column().empty()) {
-      for (const SettingOption& s : settings) {
-        if (e.file() == s.setting) throw app::InputError(std::string(s.option), 0, "", e.message());
-      }
-    }
-    throw;
+    throw with_option_names(e, settings);
   }
 }
 

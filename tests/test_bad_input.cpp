@@ -241,18 +241,58 @@ TEST_CASE(
   }
 }
 
-TEST_CASE("stats and calibrate: a bad setting found by src/ is named by its option") {
+TEST_CASE("a choice is named in any case; a format's other names are accepted, not listed") {
+  const auto out = [](const std::string& args) {
+    const auto r = balcal::test::run_balcal(args);
+    INFO(args << ": " << r.err);
+    CHECK(r.exit_code == 0);
+    return r.out;
+  };
+  CHECK(out("stats --methods ABC --format MarkDown") == out("stats --methods ABC --format md"));
+  CHECK(out("calibrate --format HPP") == out("calibrate --format cpp"));
+}
+
+TEST_CASE("a bad setting found by src/ is named by its option, or by the model file's key") {
   const std::string sample = std::string(BALCAL_SOURCE_DIR) + "/data/sample_turntable.csv";
   const auto dir = balcal::test::temp_dir("setting_options");
   const std::string tool = (dir / "tool.json").string();
   REQUIRE(balcal::test::run_balcal("calibrate '" + sample + "' --method EABC -o '" + tool + "'")
               .exit_code == 0);
+  const std::string log = (dir / "log.csv").string();
+  const std::string model = (dir / "model.txt").string();
+  const std::string not_dir = (dir / "not_a_directory").string();
+  std::ofstream(log) << "ax,ay,az\n0.1,0.2,0.9\n";
+  std::ofstream(model) << "sets_deg = 3,0\n";
+  std::ofstream(not_dir) << "x\n";
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"stats --baseline LS --methods TC,ABC",
             "--baseline: method LS is not among the evaluated methods (TC, ABC)"},
            {"stats '" + sample + "' --cal '" + tool + "' --format json",
-            "--format: json is not offered with a calibration file as --cal"},
-           {"calibrate --format c --name 1x", "--name: '1x' is not a C identifier"}}) {
+            "--format: json is not offered with a calibration file as --cal (text, md and csv "
+            "are)"},
+           {"stats '" + sample + "' --cal '" + tool + "' --temperature 30",
+            "--temperature: " + tool + ": the calibration has no temperature axis"},
+           {"stats '" + sample + "' --cal '" + tool + "' --unit g",
+            tool + ": column 'unit': the calibration is for readings in 'V', the log is declared "
+                   "in 'g' (--unit; default V): convert the log or give --unit V"},
+           {"stats --plot '" + not_dir + "'",
+            not_dir + ": --plot takes a directory, and this is not one"},
+           {"stats --format xml", "--format: expected 'text', 'md', 'csv' or 'json', got 'xml'"},
+           {"apply '" + log + "' --cal '" + tool + "' --keep depth",
+            log + ":1: column 'depth': --keep names a column the header does not have (the header "
+                  "has 'ax', 'ay', 'az')"},
+           {"apply '" + log + "' --cal '" + tool + "' --temperature 30",
+            log + ":1: column 'temperature_c': --temperature: the calibration has no temperature "
+                  "axis"},
+           {"calibrate --format c --name 1x", "--name: '1x' is not a C identifier"},
+           {"calibrate --format yaml",
+            "--format: expected 'text', 'json', 'cpp', 'c' or 'cpp-data', got 'yaml'"},
+           {"design --trials 0 --format XML",
+            "--format: expected 'text', 'md', 'csv' or 'json', got 'XML'"},
+           {"design --trials 0 --model '" + model + "'",
+            model + ": column 'sets_deg': inclination 0° is outside (0°, 180°)"},
+           {"design --trials 0 --model '" + model + "' --inclinations 3,3",
+            "--inclinations: inclination 3° given twice"}}) {
     const auto r = balcal::test::run_balcal(args);
     INFO(args << ": " << r.err);
     CHECK(r.exit_code == 2);

@@ -125,19 +125,6 @@ bool compiles(const std::string& header, const std::string& main_body, const std
 
 }  // namespace
 
-TEST_CASE("calibration format names parse") {
-  using balcal::app::parse_calibration_format;
-  CHECK(parse_calibration_format("text") == CalibrationFormat::text);
-  CHECK(parse_calibration_format("JSON") == CalibrationFormat::json);
-  CHECK(parse_calibration_format("cpp") == CalibrationFormat::cpp);
-  CHECK(parse_calibration_format("c++") == CalibrationFormat::cpp);
-  CHECK(parse_calibration_format("hpp") == CalibrationFormat::cpp);
-  CHECK_FALSE(parse_calibration_format("yaml"));
-  for (auto f : {CalibrationFormat::text, CalibrationFormat::json, CalibrationFormat::cpp}) {
-    CHECK(parse_calibration_format(balcal::app::calibration_format_name(f)) == f);
-  }
-}
-
 TEST_CASE("cpp export: a self-contained, deterministic header whose literals read back exactly") {
   const CalibrationExport c = export_of(Method::EABC_mean, {5.004, 0.612});
   const std::string cpp = cpp_of(c);

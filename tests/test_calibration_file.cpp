@@ -221,7 +221,8 @@ TEST_CASE("calibration file: refusals name the file, line and field", "[calibrat
   CHECK_NOTHROW(balcal::app::require_unit(f, "tool.json", "V"));
   CHECK_THROWS_WITH(balcal::app::require_unit(f, "tool.json", "g"),
                     Catch::Contains("tool.json: column 'unit': the calibration is for readings in "
-                                    "'V', the log is declared in 'g'"));
+                                    "'V', the log is declared in 'g' (`unit`; default V): convert "
+                                    "the log or give `unit` V"));
 }
 
 #ifdef BALCAL_CLI
@@ -271,7 +272,9 @@ TEST_CASE("CLI: calibrate -o tool.json, apply and stats --cal tool.json", "[cali
   r = balcal::test::run_balcal("apply '" + log + "' --cal '" + tool + "' --unit g");
   CHECK(r.exit_code == 2);
   CHECK(r.out.empty());
-  CHECK_THAT(r.err, Catch::Contains("the calibration is for readings in 'V'"));
+  CHECK_THAT(r.err,
+             Catch::Contains("the calibration is for readings in 'V', the log is declared "
+                             "in 'g' (--unit; default V): convert the log or give --unit V"));
   r = balcal::test::run_balcal("apply '" + log + "' --cal '" + tool + "' --method LS");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("differs from the calibration file's method EABC"));

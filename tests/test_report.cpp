@@ -343,21 +343,6 @@ bool python_json_loads(const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("report format names parse, case-insensitive") {
-  using balcal::app::parse_report_format;
-  CHECK(parse_report_format("text") == ReportFormat::text);
-  CHECK(parse_report_format("MD") == ReportFormat::md);
-  CHECK(parse_report_format("markdown") == ReportFormat::md);
-  CHECK(parse_report_format("Csv") == ReportFormat::csv);
-  CHECK(parse_report_format("json") == ReportFormat::json);
-  CHECK_FALSE(parse_report_format("xml"));
-  CHECK_FALSE(parse_report_format(""));
-  for (ReportFormat f :
-       {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
-    CHECK(parse_report_format(balcal::app::report_format_name(f)) == f);
-  }
-}
-
 TEST_CASE("percentages are |figure| / |baseline| x 100, n/a without a usable baseline") {
   using balcal::app::percentage_of;
   CHECK(*percentage_of(0.10031, 0.15963) == Approx(62.8391).epsilon(1e-5));

@@ -157,7 +157,8 @@ TEST_CASE(
   CHECK(r.out.empty());
   CHECK_THAT(r.err, Catch::Contains(bare + ":1: column 'temperature_c': the calibration has a "
                                            "temperature axis"));
-  CHECK_THAT(r.err, Catch::Contains("--temperature C"));
+  CHECK_THAT(r.err, Catch::Contains("log no temperature_c column: give the sensor temperature "
+                                    "with --temperature C"));
   r = run_balcal("apply '" + bare + "' --cal '" + tool + "' --temperature 75" + keep);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out == compensated_out);
@@ -172,10 +173,11 @@ TEST_CASE(
   // --temperature where it does not apply, or out of range.
   r = run_balcal("apply '" + held + "' --cal '" + tool + "' --temperature 75");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("this log has one"));
+  CHECK_THAT(r.err, Catch::Contains("column 'temperature_c': --temperature is for a log without "
+                                    "a temperature_c column; this log has one"));
   r = run_balcal("apply '" + bare + "' --cal '" + tool25 + "' --temperature 75");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("the calibration has no temperature axis"));
+  CHECK_THAT(r.err, Catch::Contains("--temperature: the calibration has no temperature axis"));
   r = run_balcal("apply '" + bare + "' --cal '" + tool + "' --temperature 400");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("--temperature"));
@@ -191,8 +193,10 @@ TEST_CASE(
   r = run_balcal("stats '" + held + "' --cal '" + tool + "' --interpolation nearest");
   CHECK(r.exit_code == 2);
   CHECK(r.out.empty());
-  CHECK_THAT(r.err, Catch::Contains("has a temperature grid: it is evaluated as its table over "
-                                    "temperature and inclination"));
+  CHECK_THAT(r.err, Catch::Contains("balcal: error: --interpolation: " + tool +
+                                    " has a temperature grid: it is evaluated as its table over "
+                                    "temperature and inclination (no --cal-inclination, "
+                                    "--interpolation linear)"));
   r = run_balcal("apply '" + held + "' --cal '" + tool + "' --cal-inclination 1");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("has a temperature grid"));
@@ -625,15 +629,18 @@ TEST_CASE(
   CHECK(r.exit_code == 2);
   CHECK(r.out.empty());
   CHECK_THAT(r.err, Catch::Contains("bare100.csv:1: column 'temperature_c': the calibration has "
-                                    "a temperature axis and the session no temperature_c column"));
+                                    "a temperature axis and the session no temperature_c column: "
+                                    "give the sensor temperature with --temperature C"));
   r = run_balcal("stats '" + path("held100.csv") + "' --cal '" + path("tool4.json") +
                  "' --temperature 100");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("has a temperature_c column"));
+  CHECK_THAT(r.err, Catch::Contains("--temperature: " + path("held100.csv") +
+                                    " has a temperature_c column"));
   r = run_balcal("stats '" + path("bare100.csv") + "' --cal '" + path("tool25.json") +
                  "' --temperature 100");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Catch::Contains("the calibration has no temperature axis"));
+  CHECK_THAT(r.err, Catch::Contains("--temperature: " + path("tool25.json") +
+                                    ": the calibration has no temperature axis"));
   std::filesystem::remove_all(dir);
 }
 

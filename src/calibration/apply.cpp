@@ -129,7 +129,7 @@ class LogHeader {
       const std::size_t i = find_unique(k);
       if (i == kNone)
         throw InputError(source_, line_, k,
-                         "--keep names a column the header does not have (the header has " +
+                         "`keep` names a column the header does not have (the header has " +
                              header_list() + ")");
       layout_.keep.push_back(i);
     }
@@ -511,13 +511,13 @@ std::size_t apply_log(std::istream& in, const std::string& source,
   if (temperature_table != nullptr && !has_column && !options.temperature_c) {
     throw InputError(source, header.line(), std::string(csv::temperature_column),
                      "the calibration has a temperature axis and the log no temperature_c "
-                     "column: give the sensor temperature with --temperature C");
+                     "column: give the sensor temperature with `temperature_c` C");
   }
   if (options.temperature_c && (temperature_table == nullptr || has_column)) {
     throw InputError(source, header.line(), std::string(csv::temperature_column),
                      temperature_table == nullptr
-                         ? "--temperature: the calibration has no temperature axis"
-                         : "--temperature is for a log without a temperature_c column; this "
+                         ? "`temperature_c`: the calibration has no temperature axis"
+                         : "`temperature_c` is for a log without a temperature_c column; this "
                            "log has one");
   }
   const double fixed_temperature_c =
@@ -610,7 +610,7 @@ balcal::Correction<float> to_float_correction(const balcal::Correction<double>& 
       design, std::span<const balcal::Vector3<float>>(
                   readings.data(), static_cast<std::size_t>(design.position_count)));
   if (!result.ok())
-    throw InputError("--scalar float", 0, "",
+    throw InputError("scalar", 0, "",
                      std::string("the correction cannot be represented in float: ") +
                          balcal::to_string(result.status));
   return *result.correction;

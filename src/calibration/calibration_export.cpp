@@ -11,7 +11,6 @@
 
 #include <fmt/format.h>
 
-#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "report/report.hpp"
 
@@ -151,26 +150,6 @@ CalibrationExport make_calibration_export(const Evaluation& evaluation, Method m
     }
   }
   return c;
-}
-
-std::string_view calibration_format_name(CalibrationFormat f) noexcept {
-  switch (f) {
-    case CalibrationFormat::text: return "text";
-    case CalibrationFormat::json: return "json";
-    case CalibrationFormat::cpp: return "cpp";
-  }
-  return "text";
-}
-
-std::optional<CalibrationFormat> parse_calibration_format(std::string_view name) noexcept {
-  for (CalibrationFormat f :
-       {CalibrationFormat::text, CalibrationFormat::json, CalibrationFormat::cpp}) {
-    if (csv::equals_ignore_case(name, calibration_format_name(f))) return f;
-  }
-  if (csv::equals_ignore_case(name, "c++") || csv::equals_ignore_case(name, "hpp") ||
-      csv::equals_ignore_case(name, "header"))
-    return CalibrationFormat::cpp;
-  return std::nullopt;
 }
 
 void write_calibration_text(std::ostream& out, const CalibrationExport& c) {

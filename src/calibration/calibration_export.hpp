@@ -6,7 +6,6 @@
 
 #include <cstddef>
 #include <iosfwd>
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,14 +44,9 @@ struct CalibrationExport {
 [[nodiscard]] CalibrationExport make_calibration_export(const Evaluation& evaluation,
                                                         Method method);
 
-/// Output format of `balcal calibrate --format`.
+/// Output format of an export: write_calibration_text(), write_calibration_json(),
+/// write_calibration_cpp().
 enum class CalibrationFormat { text, json, cpp };
-
-/// "text", "json", "cpp".
-[[nodiscard]] std::string_view calibration_format_name(CalibrationFormat f) noexcept;
-/// Parses a format name (case-insensitive; "c++", "hpp" and "header" are accepted for cpp).
-[[nodiscard]] std::optional<CalibrationFormat> parse_calibration_format(
-    std::string_view name) noexcept;
 
 /// Human-readable: per set the combined matrix and each group matrix, with condition numbers
 /// and relative determinants, 12 significant digits (use json or cpp for full precision).

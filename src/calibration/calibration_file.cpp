@@ -530,8 +530,8 @@ CalibrationFile make_calibration_file(const std::vector<TemperatureEvaluation>& 
                                       double tolerance_c) {
   if (by_temperature.size() > static_cast<std::size_t>(max_calibration_temperatures)) {
     throw InputError(by_temperature.front().evaluation.source, 0, "",
-                     fmt::format("{} calibration temperatures, at most {} (--temperature-tolerance "
-                                 "groups nearer temperatures together)",
+                     fmt::format("{} calibration temperatures, at most {} (a larger "
+                                 "`temperature_tolerance_c` groups nearer temperatures together)",
                                  by_temperature.size(), max_calibration_temperatures));
   }
   CalibrationFile file = file_header(method, info);
@@ -736,7 +736,7 @@ void require_unit(const CalibrationFile& file, const std::string& path,
   if (declared_unit == file.unit) return;
   throw InputError(path, 0, "unit",
                    fmt::format("the calibration is for readings in '{}', the log is declared in "
-                               "'{}' (--unit; default {}): convert the log or give --unit {}",
+                               "'{}' (`unit`; default {}): convert the log or give `unit` {}",
                                file.unit, declared_unit, default_reading_unit, file.unit));
 }
 

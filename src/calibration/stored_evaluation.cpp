@@ -46,19 +46,18 @@ StoredEvaluation evaluate_stored(const std::vector<StoredSession>& session,
   const bool grid = !file.temperature_grid_c.empty();
   const bool session_temperature = session.front().dataset.data.has_temperature;
   if (grid && (single_deg || use != StoredUse::interpolate)) {
-    throw InputError(single_deg ? "--cal-inclination" : "--interpolation", 0, "",
+    throw InputError(single_deg ? "single_deg" : "use", 0, "",
                      path +
                          " has a temperature grid: it is evaluated as its table over "
-                         "temperature and inclination (no --cal-inclination, --interpolation "
-                         "linear)");
+                         "temperature and inclination (no `single_deg`, `use` linear)");
   }
   if (grid && !session_temperature && !temperature_c) {
     throw InputError(source, 1, "temperature_c",
                      "the calibration has a temperature axis and the session no temperature_c "
-                     "column: give the sensor temperature with --temperature C");
+                     "column: give the sensor temperature with `temperature_c` C");
   }
   if (temperature_c && (!grid || session_temperature)) {
-    throw InputError("--temperature", 0, "",
+    throw InputError("temperature_c", 0, "",
                      grid ? source +
                                 " has a temperature_c column: each position is evaluated at "
                                 "its rows' temperature"
@@ -227,7 +226,9 @@ void write_clamped_notes(std::ostream& out, const StoredEvaluation& ev,
 
 void write_stored_report(std::ostream& out, const StoredEvaluation& ev, ReportFormat format) {
   if (format == ReportFormat::json)
-    throw InputError("format", 0, "", "json is not offered with a calibration file as --cal");
+    throw InputError(
+        "format", 0, "",
+        "json is not offered with a calibration file as `calibration` (text, md and csv are)");
   const CalibrationFile& f = *ev.file;
   const bool by_temperature = !ev.temperatures.empty();
   if (format == ReportFormat::csv) {

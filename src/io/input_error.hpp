@@ -9,8 +9,10 @@ namespace balcal::app {
 
 /// Bad input data. what() reads "FILE:LINE: column 'NAME': MESSAGE" (line and column when known),
 /// or "METHOD: MESSAGE" style text for errors that are not tied to one line. Bad settings of the
-/// app's plain option structs are named by their member (e.g. "trials", "set_tolerance_deg"):
-/// apps/ turns them into the command's option names.
+/// app's plain option structs (and functions) are named by their member (e.g. "trials",
+/// "set_tolerance_deg") as the file, or in backquotes within a message ("a smaller
+/// `set_tolerance_deg` keeps low sets"): apps/ turns them into the command's option names
+/// (naming_options(), apps/common.hpp).
 class InputError : public std::runtime_error {
  public:
   /// `line` 0 = not tied to a line; `column` empty = not tied to a column.

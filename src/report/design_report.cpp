@@ -246,7 +246,7 @@ void write_human(std::ostream& out, const DesignStudy& s, bool md) {
         << "; MC figures are the mean over the trials ± its standard error (rms: sqrt of the mean "
            "square)\n";
   } else {
-    out << bullet << "Monte Carlo: not run (--trials 0)\n";
+    out << bullet << "Monte Carlo: not run (0 trials)\n";
   }
   out << bullet
       << "Prediction (pred): exact deterministic error + first-order random error "

@@ -518,7 +518,7 @@ std::filesystem::path plot_directory(const std::string& directory) {
   const fs::path dir(directory);
   std::error_code ec;
   if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec))
-    throw InputError(directory, 0, "", "--plot takes a directory, and this is not one");
+    throw InputError(directory, 0, "", "`plot_directory` takes a directory, and this is not one");
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
     throw OutputError(fmt::format("{}: cannot create the plot directory: {}", directory,

@@ -13,7 +13,6 @@
 
 #include <fmt/format.h>
 
-#include "io/csv_fields.hpp"
 #include "io/input_error.hpp"
 #include "io/shortest_text.hpp"
 #include "io/temperature_groups.hpp"
@@ -321,27 +320,6 @@ void write_json(std::ostream& out, const std::vector<TemperatureEvaluation>& by_
 }
 
 }  // namespace
-
-// --- Options ------------------------------------------------------------------------------------
-
-std::string_view report_format_name(ReportFormat f) noexcept {
-  switch (f) {
-    case ReportFormat::text: return "text";
-    case ReportFormat::md: return "md";
-    case ReportFormat::csv: return "csv";
-    case ReportFormat::json: return "json";
-  }
-  return "text";
-}
-
-std::optional<ReportFormat> parse_report_format(std::string_view name) noexcept {
-  for (ReportFormat f :
-       {ReportFormat::text, ReportFormat::md, ReportFormat::csv, ReportFormat::json}) {
-    if (csv::equals_ignore_case(name, report_format_name(f))) return f;
-  }
-  if (csv::equals_ignore_case(name, "markdown")) return ReportFormat::md;
-  return std::nullopt;
-}
 
 void write_stats_report(std::ostream& out, const Evaluation& evaluation,
                         const ReportOptions& options) {

@@ -23,13 +23,8 @@ namespace balcal::app {
 
 // --- Report options -----------------------------------------------------------------------------
 
-/// Output format of `balcal stats --format`.
+/// Output format of the `stats` and `design` reports.
 enum class ReportFormat { text, md, csv, json };
-
-/// "text", "md", "csv", "json".
-[[nodiscard]] std::string_view report_format_name(ReportFormat f) noexcept;
-/// Parses a format name (case-insensitive; "markdown" is accepted for md); nullopt when unknown.
-[[nodiscard]] std::optional<ReportFormat> parse_report_format(std::string_view name) noexcept;
 
 struct ReportOptions {
   ReportFormat format = ReportFormat::text;
@@ -80,8 +75,7 @@ inline constexpr std::array<Figure, 6> all_figures{Figure::dI_aver, Figure::dI_p
 [[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(
     const Evaluation& evaluation, std::optional<Method> baseline);
 
-// format_fixed() and format_shortest(): io/shortest_text.hpp; equals_ignore_case():
-// io/csv_fields.hpp.
+// format_fixed() and format_shortest(): io/shortest_text.hpp.
 
 // --- JSON ------------------------------------------------------------------------------------
 

@@ -172,10 +172,11 @@ Evaluation evaluate(const Dataset& dataset, const EvaluationOptions& options) {
   if (dataset.sets.empty()) {
     throw InputError(
         dataset.data.source, 0, "",
-        fmt::format("no inclination set to evaluate (the file holds only calibration positions: "
-                    "z-up, every position within the set tolerance of {}° of I = 0°, and x-up, "
-                    "y-up at I = 90°, T = 0° and 90°; a smaller --set-tolerance keeps low sets)",
-                    dataset.set_tolerance_deg));
+        fmt::format(
+            "no inclination set to evaluate (the file holds only calibration positions: "
+            "z-up, every position within the set tolerance of {}° of I = 0°, and x-up, "
+            "y-up at I = 90°, T = 0° and 90°; a smaller `set_tolerance_deg` keeps low sets)",
+            dataset.set_tolerance_deg));
   }
   Evaluation ev;
   ev.source = dataset.data.source;
