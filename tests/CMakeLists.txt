@@ -4,9 +4,8 @@ find_package(Catch2 2.13 REQUIRED)
 add_library(balcal_catch_main STATIC catch_main.cpp)
 target_link_libraries(balcal_catch_main PUBLIC Catch2::Catch2)
 # The runner (Catch2's main, reporters, assertion handling) is not what the tests check: it is
-# compiled without optimisation, and in a sanitizer build without instrumentation (Release: 38 s
-# of compile CPU at -O3, 18 s at -O0; ASan + UBSan at -Og: XXX s). The noexcept runner below as
-# well.
+# compiled without optimisation (38 s of compile CPU at -O3, 18 s at -O0), and in a sanitizer
+# build without instrumentation. The noexcept runner below as well.
 set(balcal_catch_main_options -O0)
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
   list(APPEND balcal_catch_main_options -fno-sanitize=all)
@@ -82,8 +81,14 @@ endforeach()
 # In the Release half of scripts/test as well: operator new is counted only without ASan, the
 # 10⁶-row file's memory bound is the Release one, the golden outputs are checked on the
 # Release app users run, and the session kernels' bits against the optimised scalar code.
-foreach(t IN ITEMS test_no_malloc test_batch test_large_input test_cli test_session_kernels
-        ${balcal_heavy_tests})
+# (test_no_malloc's Release run is its -fno-exceptions build below, where that is built.)
+option(BALCAL_BUILD_NOEXCEPT_TESTS "Build test_no_malloc again with -fno-exceptions" ON)
+set(balcal_release_copies test_batch test_large_input test_cli test_session_kernels
+    ${balcal_heavy_tests})
+if(NOT BALCAL_BUILD_NOEXCEPT_TESTS)
+  list(APPEND balcal_release_copies test_no_malloc)
+endif()
+foreach(t IN LISTS balcal_release_copies)
   if(TARGET ${t})
     balcal_release_check(${t} ${t})
   endif()
@@ -185,12 +190,14 @@ foreach(t IN ITEMS test_batch install_consumer)
   endif()
 endforeach()
 
-# The core without exceptions: the core tests again, each its own executable, compiled with
-# -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS and linking only the core
-# (BALCAL_NOEXCEPT_BUILD defined). test_no_malloc_noexcept also switches Eigen's heap off around
-# every core call, in float and double. Off in the asan preset (the same tests run there with
-# exceptions), to keep CI's time.
-option(BALCAL_BUILD_NOEXCEPT_TESTS "Build the core tests again with -fno-exceptions" ON)
+# The core without exceptions: test_no_malloc (every core entry point, its failure paths, float
+# and double, Eigen's heap switched off around each call, operator new counted) compiled again
+# with -fno-exceptions and Catch2's CATCH_CONFIG_DISABLE_EXCEPTIONS, linking only the core
+# (BALCAL_NOEXCEPT_BUILD defined). It is also the Release run of test_no_malloc. The other core
+# tests are not built a second time: what a -fno-exceptions build checks is that the headers
+# compile and the same calls run without exceptions, which this test and the Cortex-M4F build
+# below (-fno-exceptions, docs/firmware.md) check for every header. Off in the asan preset (the
+# same test runs there with exceptions).
 if(BALCAL_BUILD_NOEXCEPT_TESTS)
   add_library(balcal_catch_main_noexcept STATIC catch_main.cpp)
   target_link_libraries(balcal_catch_main_noexcept PUBLIC Catch2::Catch2)
@@ -202,17 +209,14 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
   target_link_libraries(balcal_core_instances_noexcept PUBLIC balcal::balcal PRIVATE balcal_warnings)
   target_compile_options(balcal_core_instances_noexcept PUBLIC -fno-exceptions)
   target_compile_definitions(balcal_core_instances_noexcept INTERFACE BALCAL_EXTERN_TEMPLATES)
-  foreach(name IN ITEMS test_attitude test_correction test_correction_table test_design test_stats
-               test_temperature_table test_no_malloc)
-    add_executable(${name}_noexcept ${name}.cpp)
-    target_include_directories(${name}_noexcept PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${name}_noexcept PRIVATE balcal::balcal balcal_core_instances_noexcept
-      balcal_catch_main_noexcept balcal_warnings)
-    target_compile_definitions(${name}_noexcept PRIVATE BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      BALCAL_NOEXCEPT_BUILD)
-    add_test(NAME ${name}_noexcept COMMAND ${name}_noexcept)
-    balcal_release_check(${name}_noexcept ${name}_noexcept)
-  endforeach()
+  add_executable(test_no_malloc_noexcept test_no_malloc.cpp)
+  target_include_directories(test_no_malloc_noexcept PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(test_no_malloc_noexcept PRIVATE balcal::balcal
+    balcal_core_instances_noexcept balcal_catch_main_noexcept balcal_warnings)
+  target_compile_definitions(test_no_malloc_noexcept PRIVATE
+    BALCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BALCAL_NOEXCEPT_BUILD)
+  add_test(NAME test_no_malloc_noexcept COMMAND test_no_malloc_noexcept)
+  balcal_release_check(test_no_malloc_noexcept test_no_malloc_noexcept)
 endif()
 
 # The core built for a Cortex-M4F and run under QEMU (tests/target/firmware_tests.cmake,
