@@ -1,8 +1,9 @@
 #pragma once
 /// \file core_test_support.hpp
 /// Shared helpers of the core tests: per-scalar tolerances, a deterministic simulated affine
-/// sensor M = scale·(K·g + b), readings of a design's positions, and the worst attitude errors of
-/// a correction over a toolface sweep. No heap: usable inside the no-malloc test.
+/// sensor M = K·g + b (the library's AffineSensorModel), readings of a design's positions, and the
+/// worst attitude errors of a correction over a toolface sweep. No heap: usable inside the
+/// no-malloc test.
 
 #include <algorithm>
 #include <array>
@@ -78,17 +79,15 @@ class Random {
   std::uint64_t state_;
 };
 
-/// A simulated sensor with scale/misalignment K, bias b (in g) and an output scale (1 for g,
-/// 5 for a 5 V/g analogue output): M = scale·(K·g + b). Held in double, cast on use.
+/// A simulated affine sensor: the library's AffineSensorModel, M = K·g + b (sensor.hpp), held in
+/// double and read in any test scalar: g is cast to double, M computed in double, then cast to
+/// Scalar, so that the float tests read the same sensor as the double ones, rounded once.
 struct AffineSensor {
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double scale = 1.0;
+  balcal::AffineSensorModel<double> model;
 
   template <class Scalar>
   [[nodiscard]] Vector3<Scalar> reading(const Vector3<Scalar>& g) const noexcept {
-    const Eigen::Vector3d m = scale * (K * g.template cast<double>() + b);
-    return m.cast<Scalar>();
+    return model.reading(g.template cast<double>()).template cast<Scalar>();
   }
   template <class Scalar>
   [[nodiscard]] Vector3<Scalar> reading_deg(Scalar inclination_deg,
@@ -100,53 +99,55 @@ struct AffineSensor {
 /// The ideal sensor M = g.
 inline AffineSensor ideal_sensor() noexcept { return {}; }
 
-/// K = I + 0.02·U(−1, 1) per entry (scale factor and misalignment errors of up to 2%), and b of
-/// up to 1 mg per axis, from a fixed seed.
+/// K = scale·(I + 0.02·U(−1, 1) per entry) (scale factor and misalignment errors of up to 2%)
+/// and b = scale·(up to 1 mg per axis), from a fixed seed: `scale` is the output scale (1 for g,
+/// 5 for a 5 V/g analogue output).
 inline AffineSensor random_affine_sensor(std::uint64_t seed, double scale) noexcept {
   Random r(seed);
   AffineSensor s;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) s.K(i, j) = (i == j ? 1.0 : 0.0) + 0.02 * r.uniform();
+    for (int j = 0; j < 3; ++j)
+      s.model.K(i, j) = scale * ((i == j ? 1.0 : 0.0) + 0.02 * r.uniform());
   }
-  for (int i = 0; i < 3; ++i) s.b(i) = 1e-3 * r.uniform();
-  s.scale = scale;
+  for (int i = 0; i < 3; ++i) s.model.b(i) = scale * (1e-3 * r.uniform());
   return s;
 }
 
 /// An affine sensor whose K and b are quadratic in temperature about 25 °C:
-/// K(t) = K₀ + K₁·Δ + K₂·Δ², b(t) = b₀ + b₁·Δ + b₂·Δ², Δ = t − 25 °C. At each temperature it is
-/// the AffineSensor at(t). Its coefficients are large (tens of ppm/°C, µg/°C²) so that the
-/// interpolation error between calibration temperatures is far above rounding, in float too.
+/// K(t) = K₀ + K₁·Δ + K₂·Δ², b(t) = b₀ + b₁·Δ + b₂·Δ², Δ = t − 25 °C, in the sensor's raw units
+/// (K₀, b₀: at_reference). At each temperature it is the AffineSensor at(t). Its coefficients are
+/// large (tens of ppm/°C, µg/°C²) so that the interpolation error between calibration
+/// temperatures is far above rounding, in float too.
 struct ThermalSensor {
   AffineSensor at_reference;
   Eigen::Matrix3d K1 = Eigen::Matrix3d::Zero();  ///< per °C
   Eigen::Matrix3d K2 = Eigen::Matrix3d::Zero();  ///< per °C²
-  Eigen::Vector3d b1 = Eigen::Vector3d::Zero();  ///< g per °C
-  Eigen::Vector3d b2 = Eigen::Vector3d::Zero();  ///< g per °C²
+  Eigen::Vector3d b1 = Eigen::Vector3d::Zero();  ///< per °C
+  Eigen::Vector3d b2 = Eigen::Vector3d::Zero();  ///< per °C²
 
   [[nodiscard]] AffineSensor at(double temperature_c) const noexcept {
     const double d = temperature_c - 25.0;
     AffineSensor s = at_reference;
-    s.K += K1 * d + K2 * d * d;
-    s.b += b1 * d + b2 * d * d;
+    s.model.K += K1 * d + K2 * d * d;
+    s.model.b += b1 * d + b2 * d * d;
     return s;
   }
 };
 
 /// The ThermalSensor of the temperature tests: random_affine_sensor(seed, scale) at 25 °C, scale
 /// factors −150…+150 ppm/°C and misalignment drift up to 20 ppm/°C (K₁), ±1 ppm/°C² (K₂), bias
-/// ±50 µg/°C (b₁) and ±0.5 µg/°C² (b₂), from the same seed.
+/// ±50 µg/°C (b₁) and ±0.5 µg/°C² (b₂), all times `scale`, from the same seed.
 inline ThermalSensor random_thermal_sensor(std::uint64_t seed, double scale) noexcept {
   ThermalSensor s;
   s.at_reference = random_affine_sensor(seed, scale);
   Random r(seed + 1000);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      s.K1(i, j) = (i == j ? 150e-6 : 20e-6) * r.uniform();
-      s.K2(i, j) = (i == j ? 1e-6 : 0.1e-6) * r.uniform();
+      s.K1(i, j) = scale * ((i == j ? 150e-6 : 20e-6) * r.uniform());
+      s.K2(i, j) = scale * ((i == j ? 1e-6 : 0.1e-6) * r.uniform());
     }
-    s.b1(i) = 50e-6 * r.uniform();
-    s.b2(i) = 0.5e-6 * r.uniform();
+    s.b1(i) = scale * (50e-6 * r.uniform());
+    s.b2(i) = scale * (0.5e-6 * r.uniform());
   }
   return s;
 }

@@ -35,8 +35,7 @@ struct HarmonicSensor {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     if (h > 0) n << g.x() * g.x() - g.y() * g.y(), 2 * g.x() * g.y(), 0;
     if (h > 0) n *= harmonic / h;
-    const Eigen::Vector3d m = affine.scale * (affine.K * (g + n) + affine.b);
-    return m.cast<S>();
+    return affine.model.reading(g + n).cast<S>();
   }
 };
 

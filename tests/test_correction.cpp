@@ -145,14 +145,13 @@ TEMPLATE_TEST_CASE(
     for (const std::uint64_t seed : {1u, 2u, 3u}) {
       const AffineSensor sensor = balcal_test::random_affine_sensor(seed, scale);
       const Correction<S> tc = calibrated(balcal::tc_design<S>(), sensor);
-      // b/k: the horizontal bias over the scale, radians (b is in g; in volts it is scale·b over
-      // a scale factor of scale·K, the same ratio).
-      const double estimate_deg = sensor.b.head<2>().norm() * rad;
-      // TC's exact error: with A = K + b·1ᵀ (the TC reading matrix over the output scale),
+      // b/k: the horizontal bias over the scale factor, radians (scale·b_g over scale·K).
+      const double estimate_deg = sensor.model.b.head<2>().norm() / scale * rad;
+      // TC's exact error: with A = K + b·1ᵀ (the TC reading matrix),
       // C·M = g + A⁻¹b·(1 − gx − gy − gz). It vanishes at I = 0 and grows like sin I, so the
       // toolface error tends to a constant of order b/k near vertical.
-      const Eigen::Matrix3d a = sensor.K + sensor.b * Eigen::RowVector3d::Ones();
-      const Eigen::Vector3d a_inv_b = a.inverse() * sensor.b;
+      const Eigen::Matrix3d a = sensor.model.K + sensor.model.b * Eigen::RowVector3d::Ones();
+      const Eigen::Vector3d a_inv_b = a.inverse() * sensor.model.b;
 
       std::array<double, 3> tc_max{};
       for (int i = 0; i < 3; ++i) {
@@ -207,8 +206,7 @@ TEMPLATE_TEST_CASE("matrix layout: a non-symmetric K is recovered as C = K^-1, n
   const Eigen::Matrix3d k = known_k();
   for (const double scale : {1.0, 5.0}) {
     AffineSensor sensor;
-    sensor.K = k;
-    sensor.scale = scale;
+    sensor.model.K = scale * k;
     const Matrix3<S> k_inv = (k.inverse() / scale).cast<S>();
     const Matrix3<S> k_inv_t = k_inv.transpose();
     REQUIRE(double(balcal_test::max_abs_diff(k_inv, k_inv_t)) > 0.09 / scale);
@@ -245,9 +243,8 @@ TEMPLATE_TEST_CASE("sector rule: quadrant q for toolface in [90q, 90q + 90)",
                    "[correction][sector]", float, double) {
   using S = TestType;
   AffineSensor sensor;
-  sensor.K = known_k();
-  sensor.b = Eigen::Vector3d(4e-4, -7e-4, 2e-4);
-  sensor.scale = 5.0;
+  sensor.model.K = 5.0 * known_k();
+  sensor.model.b = 5.0 * Eigen::Vector3d(4e-4, -7e-4, 2e-4);
   const S ic = S(1.206);
   const Correction<S> c = calibrated(balcal::eabc_design(ic), sensor);
   REQUIRE(c.rule() == CombineRule::sector);
@@ -350,7 +347,7 @@ TEMPLATE_TEST_CASE("EABC figures: relative determinant and condition numbers", "
     const AffineSensor sensor = balcal_test::random_affine_sensor(7, 5.0);
     const Design<S> d = balcal::eabc_mean_design(ic);
     const Correction<S> ce = calibrated(d, sensor);
-    const Eigen::Matrix3d kp = sensor.K + sensor.b * Eigen::RowVector3d(0, 0, 1.0 / ci);
+    const Eigen::Matrix3d kp = sensor.model.K + sensor.model.b * Eigen::RowVector3d(0, 0, 1.0 / ci);
     for (int g = 0; g < 4; ++g) {
       double norms = 1;
       for (int k = 0; k < 3; ++k) {
@@ -398,7 +395,7 @@ TEMPLATE_TEST_CASE("figures are scale-free: readings of any magnitude calibrate 
   const S tol = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
   for (const double scale : {1e-20, 1e-14, 1e14, 1e20}) {
     AffineSensor sensor = balcal_test::ideal_sensor();
-    sensor.scale = scale;
+    sensor.model.K *= scale;
     const auto r = balcal::calibrate(d, balcal_test::readings_of(d, sensor).span());
     INFO("scale " << scale << ", status " << balcal::to_string(r.status) << ", figure "
                   << r.figure);

@@ -56,7 +56,7 @@ using balcal_test::calibrated;
 /// above the rounding of the solve, in float too.
 AffineSensor biased_sensor(double scale) {
   AffineSensor s = balcal_test::random_affine_sensor(7, scale);
-  s.b = Eigen::Vector3d(0.04, -0.03, 0.02);
+  s.model.b = scale * Eigen::Vector3d(0.04, -0.03, 0.02);
   return s;
 }
 
@@ -75,13 +75,13 @@ balcal::CorrectionTable<S, N> table_of(int which, const AffineSensor& sensor) {
   return t;
 }
 
-/// The closed form of docs/correction-table.md: for M = scale·(K·g + b) and corrections exact
+/// The closed form of docs/correction-table.md: for M = K·g + b and corrections exact
 /// at their own inclinations, the table interpolated at J corrects the reading of g (at I) to
 /// G = g − δφ·(g_z + u_z)·u, with u = K⁻¹·b, φ(I) = sec I/(1 + u_z·sec I) and δφ the linear
 /// interpolant of φ between the neighbouring sets at J minus φ(I).
 Eigen::Vector3d predicted_corrected(const AffineSensor& sensor, double i_deg, double t_deg,
                                     double j_deg) {
-  const Eigen::Vector3d u = sensor.K.inverse() * sensor.b;
+  const Eigen::Vector3d u = sensor.model.K.inverse() * sensor.model.b;
   const auto phi = [&](double deg) {
     const double sec = 1.0 / std::cos(balcal::deg_to_rad(deg));
     return sec / (1.0 + u.z() * sec);

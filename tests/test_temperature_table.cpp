@@ -50,11 +50,11 @@ Table<S> table_of(int which, const ThermalSensor& sensor) {
 }
 
 /// The exact correction of an affine sensor at inclination I (docs/correction-table.md):
-/// C* = (K + b·e_zᵀ·sec I)⁻¹/s, every group matrix of every rule.
+/// C* = (K + b·e_zᵀ·sec I)⁻¹, every group matrix of every rule.
 Eigen::Matrix3d exact_correction(const AffineSensor& s, double i_deg) {
-  Eigen::Matrix3d a = s.K;
-  a.col(2) += s.b / std::cos(balcal::deg_to_rad(i_deg));
-  return a.inverse() / s.scale;
+  Eigen::Matrix3d a = s.model.K;
+  a.col(2) += s.model.b / std::cos(balcal::deg_to_rad(i_deg));
+  return a.inverse();
 }
 
 /// Piecewise-linear interpolation weights of x on a sorted grid, clamped to its ends.
