@@ -43,7 +43,4 @@ if(balcal_app_sources)
     file(GLOB room_sources ${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp)
     set_source_files_properties(${room_sources} PROPERTIES UNITY_GROUP ${room})
   endforeach()
-  # Each plot has its own layout constants (width, legend_left, dashes) under the same names.
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/report/design_plot.cpp
-    PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()

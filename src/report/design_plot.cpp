@@ -23,18 +23,13 @@ namespace balcal::app {
 
 namespace {
 
-constexpr double width = 960;
+// The page and plot area of figure_layout; the design figures' own height and plot bottom.
+using figure_layout::width;
+constexpr double left = figure_layout::plot_left;
+constexpr double right = figure_layout::plot_right;
+constexpr double top = figure_layout::plot_top;
 constexpr double height = 600;
-constexpr double left = 90;
-constexpr double right = 700;
-constexpr double top = 70;
 constexpr double bottom = 510;
-constexpr double legend_left = 725;
-
-/// A dash pattern per calibration protocol.
-constexpr std::array<const char*, 5> dashes{"", "8 4", "2 3", "10 3 2 3", "4 4"};
-
-std::string protocol_dash(std::size_t p) { return stroke_dasharray(dashes[p % dashes.size()]); }
 
 /// The x axis: nice_axis_of() with an empty range widened first.
 LinearAxis linear_axis(double lo, double hi) {
@@ -86,33 +81,38 @@ LogAxis log_axis(double lo, double hi) {
   return a;
 }
 
-std::string tick_label(double v) { return fmt::format("{:g}", v); }
-
-/// The grid, ticks, frame and axis labels of a plot of σ_T (log scale) against `xa`; a note in
-/// the middle when there is nothing to plot (`any` false).
+/// The grid, ticks, frame and axis labels of a plot of σ_T (log scale, the decades' grid lines
+/// emphasised) against `xa`; a note in the middle when there is nothing to plot (`any` false).
 void draw_axes(SvgDocument& svg, const LinearAxis& xa, const LogAxis& ya, std::string_view x_label,
                bool any) {
-  const double x_mid = (left + right) / 2;
   for (const double t : ya.ticks) {
-    const double y = ya.map(t);
     const bool decade = std::abs(std::log10(t) - std::round(std::log10(t))) < 1e-9;
-    svg.line(left, y, right, y, decade ? "#d0d0d0" : "#eeeeee");
-    svg.text(left - 6, y + 4, tick_label(t), "end");
+    draw_y_tick(svg, ya.map(t), left, right, fmt::format("{:g}", t), decade);
   }
-  for (const double t : xa.ticks) {
-    const double x = xa.map(t, left, right);
-    svg.line(x, top, x, bottom, "#eeeeee");
-    svg.text(x, bottom + 18, fmt::format("{:.{}f}", t, xa.decimals), "middle");
-  }
-  svg.frame(left, top, right, bottom, "#444");
-  svg.text(x_mid, bottom + 42, xml_escape(x_label), "middle");
-  const double y_mid = (top + bottom) / 2;
-  svg.text(28, y_mid, svg_label("σ_T (°), log scale"), "middle",
-           fmt::format(R"~(transform="rotate(-90 {} {})")~", px(28), px(y_mid)));
+  for (const double t : xa.ticks)
+    draw_x_tick(svg, xa.map(t, left, right), top, bottom, format_fixed(t, xa.decimals));
+  svg.frame(left, top, right, bottom, figure_colours::axis);
+  draw_x_label(svg, left, right, bottom, x_label);
+  draw_y_label(svg, top, bottom, "σ_T (°), log scale");
   if (!any) {
-    svg.text(x_mid, y_mid, "no positive σ_T to plot (every error term off?)", "middle",
-             R"(fill="#a00")");
+    svg.text((left + right) / 2, (top + bottom) / 2,
+             "no positive σ_T to plot (every error term off?)", "middle",
+             fmt::format(R"(fill="{}")", figure_colours::note));
   }
+}
+
+/// The model line under a design figure.
+void draw_model_source(SvgDocument& svg, const DesignStudy& study) {
+  svg.text(left, height - 20, "Model: " + xml_escape(study.model_source), "",
+           fmt::format(R"(font-size="11" fill="{}")", figure_colours::secondary_text));
+}
+
+/// A Monte Carlo marker: an open circle.
+std::string monte_carlo_marker(double x, double y, const char* colour) {
+  return fmt::format(
+      R"(<circle cx="{}" cy="{}" r="3.5" fill="#ffffff" stroke="{}" stroke-width="1.5"/>)"
+      "\n",
+      px(x), px(y), colour);
 }
 
 }  // namespace
@@ -151,20 +151,14 @@ std::string render_design_plot(const DesignStudy& study) {
   const LinearAxis xa = linear_axis(x_lo, x_hi);
   const LogAxis ya = any ? log_axis(y_lo, y_hi) : log_axis(1e-3, 1);
 
-  const double x_mid = (left + right) / 2;
   const auto x_px = [&](double v) { return xa.map(v, left, right); };
   SvgDocument svg(width, height,
                   "σ_T against inclination: prediction (lines) and Monte Carlo (markers, ±2 SE)");
-  svg.add(R"(<text x="{}" y="32" text-anchor="middle" font-size="16">{}</text>)"
-          "\n",
-          px(x_mid), svg_label("σ_T against inclination"));
   std::string subtitle = "lines: prediction (error_model.hpp)";
   if (mc)
     subtitle +=
         fmt::format("; markers: Monte Carlo rms σ_T ± 2 SE, {} trials, seed {}", c.trials, c.seed);
-  svg.add(R"(<text x="{}" y="52" text-anchor="middle" font-size="12" fill="#555">{}</text>)"
-          "\n",
-          px(x_mid), xml_escape(subtitle));
+  draw_title(svg, svg_label("σ_T against inclination"), xml_escape(subtitle));
 
   draw_axes(svg, xa, ya, "inclination I (°)", any);
 
@@ -183,7 +177,8 @@ std::string render_design_plot(const DesignStudy& study) {
       svg.add(R"(<g class="series" data-method="{}" data-protocol="{}" data-kind="predicted">)"
               "\n",
               method_name(method), protocol);
-      if (!points.empty()) svg.polyline(polyline_points(points), colour, 2, protocol_dash(p));
+      if (!points.empty())
+        svg.polyline(polyline_points(points), colour, 2, stroke_dasharray(dash_pattern(p)));
       svg.add("</g>\n");
       if (!mc) continue;
       svg.add(R"(<g class="series" data-method="{}" data-protocol="{}" data-kind="monte-carlo">)"
@@ -196,37 +191,30 @@ std::string render_design_plot(const DesignStudy& study) {
         const double hi = t.rms + 2 * t.rms_se;
         const double lo = t.rms - 2 * t.rms_se;
         if (lo > 0 && hi > lo) svg.line(x, ya.map(lo), x, ya.map(hi), colour, 1.5);
-        svg.add(R"(<circle cx="{}" cy="{}" r="3.5" fill="#ffffff" stroke="{}" stroke-width="1.5"/>)"
-                "\n",
-                px(x), px(ya.map(t.rms)), colour);
+        svg.add("{}", monte_carlo_marker(x, ya.map(t.rms), colour));
       }
       svg.add("</g>\n");
     }
   }
 
   // Legend: methods by colour, protocols by dash.
-  double y = top + 8;
+  double y = draw_legend_heading(svg, top, "Method");
   for (std::size_t m = 0; m < layout.method_count; ++m) {
-    svg.line(legend_left, y, legend_left + 28, y, method_colour(c.methods[m]), 2);
-    if (mc) {
-      svg.add(R"(<circle cx="{}" cy="{}" r="3.5" fill="#ffffff" stroke="{}" stroke-width="1.5"/>)"
-              "\n",
-              px(legend_left + 14), px(y), method_colour(c.methods[m]));
-    }
-    svg.text(legend_left + 36, y + 4, xml_escape(method_name(c.methods[m])), "");
-    y += 20;
+    const char* colour = method_colour(c.methods[m]);
+    const auto [mx, my] = legend_marker(y);
+    draw_legend_line(svg, y, colour, "", method_name(c.methods[m]),
+                     mc ? monte_carlo_marker(mx, my, colour) : std::string());
+    y += figure_layout::legend_row;
   }
-  y += 10;
+  y = draw_legend_heading(svg, y, "Protocol");
   for (std::size_t p = 0; p < layout.protocol_count; ++p) {
-    svg.line(legend_left, y, legend_left + 28, y, "#444", 2, protocol_dash(p));
     const auto& ic = c.calibration_inclinations_deg[p];
     std::string label = "Ic per set (= I)";
     if (ic) label = fmt::format("Ic = {}°", format_fixed(*ic, 3));
-    svg.text(legend_left + 36, y + 4, xml_escape(label), "");
-    y += 20;
+    draw_legend_line(svg, y, figure_colours::neutral_series, dash_pattern(p), label);
+    y += figure_layout::legend_row;
   }
-  svg.text(left, height - 20, "Model: " + xml_escape(study.model_source), "",
-           R"(font-size="11" fill="#555")");
+  draw_model_source(svg, study);
   return svg.finish();
 }
 
@@ -248,9 +236,9 @@ std::string render_temperature_plot(const DesignStudy& study) {
   std::vector<const TemperatureCurve*> curves{&cell.isothermal};
   for (const TemperatureCurve& curve : cell.curves) curves.push_back(&curve);
   const auto label = [&](const TemperatureCurve& curve) {
-    if (curve.grid_count == 0) return std::string("isothermal (calibrated at t)");
+    if (curve.grid_count == 0) return std::string("isothermal");
     if (curve.grid_count == 1) return fmt::format("{:.6g} °C only", ts.single_c);
-    return fmt::format("table of {} temperatures", curve.grid_count);
+    return fmt::format("{} temperatures", curve.grid_count);
   };
 
   double y_lo = std::numeric_limits<double>::infinity();
@@ -266,29 +254,25 @@ std::string render_temperature_plot(const DesignStudy& study) {
   const bool any = y_hi > 0;
   const LinearAxis xa = linear_axis(ts.temperatures_c.front(), ts.temperatures_c.back());
   const LogAxis ya = any ? log_axis(y_lo, y_hi) : log_axis(1e-3, 1);
-  const double x_mid = (left + right) / 2;
   const auto x_px = [&](double v) { return xa.map(v, left, right); };
 
   const std::string method(method_name(c.methods[0]));
   SvgDocument svg(width, height,
                   "σ_T against temperature: calibrated at one temperature, or "
                   "a temperature table of n calibration temperatures");
-  svg.add(R"(<text x="{}" y="32" text-anchor="middle" font-size="16">{}</text>)"
-          "\n",
-          px(x_mid), svg_label("σ_T against sensor temperature"));
-  svg.add(R"(<text x="{}" y="52" text-anchor="middle" font-size="12" fill="#555">{}</text>)"
-          "\n",
-          px(x_mid),
-          xml_escape(fmt::format("{} at I = {}°, {}; thermal part exact, random part isothermal",
-                                 method, format_fixed(sets[set], 3),
-                                 protocol_label(c.calibration_inclinations_deg[0]))));
+  draw_title(svg, svg_label("σ_T against sensor temperature"),
+             xml_escape(fmt::format("{} at I = {}°, {}; thermal part exact, random part "
+                                    "isothermal; dots: calibration temperatures",
+                                    method, format_fixed(sets[set], 3),
+                                    protocol_label(c.calibration_inclinations_deg[0]))));
   draw_axes(svg, xa, ya, "sensor temperature t (°C)", any);
 
-  double y = top + 8;
+  // Legend: the isothermal tool dashed and grey, the calibrations in palette order.
+  double y = draw_legend_heading(svg, top, "Calibration");
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const TemperatureCurve& curve = *curves[k];
-    const char* colour = k == 0 ? "#444444" : palette_colour(k - 1);
-    const std::string dash = k == 0 ? protocol_dash(1) : protocol_dash(0);
+    const char* colour = k == 0 ? figure_colours::neutral_series : palette_colour(k - 1);
+    const char* pattern = dash_pattern(k == 0 ? 1 : 0);
     std::vector<std::pair<double, double>> points;
     for (std::size_t q = 0; q < curve.points.size(); ++q) {
       const double v = curve.points[q].sigma_T_deg;
@@ -297,7 +281,8 @@ std::string render_temperature_plot(const DesignStudy& study) {
     svg.add(R"(<g class="series" data-method="{}" data-calibration-temperatures="{}">)"
             "\n",
             method, curve.grid_count);
-    if (!points.empty()) svg.polyline(polyline_points(points), colour, 2, dash);
+    if (!points.empty())
+      svg.polyline(polyline_points(points), colour, 2, stroke_dasharray(pattern));
     for (const double g : curve.grid_c) {
       const auto q = static_cast<std::size_t>(
           std::lower_bound(ts.temperatures_c.begin(), ts.temperatures_c.end(), g - 1e-9) -
@@ -308,14 +293,10 @@ std::string render_temperature_plot(const DesignStudy& study) {
               px(x_px(ts.temperatures_c[q])), px(ya.map(curve.points[q].sigma_T_deg)), colour);
     }
     svg.add("</g>\n");
-    svg.line(legend_left, y, legend_left + 28, y, colour, 2, dash);
-    svg.text(legend_left + 36, y + 4, xml_escape(label(curve)), "");
-    y += 20;
+    draw_legend_line(svg, y, colour, pattern, label(curve));
+    y += figure_layout::legend_row;
   }
-  svg.text(legend_left, y + 10, "dots: calibration temperatures", "",
-           R"(font-size="11" fill="#555")");
-  svg.text(left, height - 20, "Model: " + xml_escape(study.model_source), "",
-           R"(font-size="11" fill="#555")");
+  draw_model_source(svg, study);
   return svg.finish();
 }
 

@@ -25,18 +25,15 @@ namespace balcal::app {
 
 namespace {
 
-// --- Layout (pixels) ----------------------------------------------------------------------------
-constexpr double width = 960;
-constexpr double plot_left = 90;    // room for y tick labels and the rotated y label
-constexpr double plot_right = 780;  // the legend sits right of this
-constexpr double legend_left = 800;
-constexpr double note_line = 18;
+using figure_layout::legend_left;
+using figure_layout::note_line;
+using figure_layout::plot_left;
+using figure_layout::plot_right;
+using figure_layout::width;
 constexpr int set_decimals = 3;
 
 /// Past ten series the colours repeat with another dash pattern.
-constexpr std::array<const char*, 3> dashes{"", "7 3", "2 2"};
-
-const char* dash(std::size_t i) { return dashes[(i / tab10_palette.size()) % dashes.size()]; }
+const char* dash(std::size_t i) { return dash_pattern(i / tab10_palette.size()); }
 
 std::string set_label(double inclination_deg) {
   return fmt::format("I = {}°", format_fixed(inclination_deg, set_decimals));
@@ -87,27 +84,32 @@ struct Panel {
 };
 
 void draw_y_axis(SvgDocument& svg, const Panel& p, std::string_view y_label) {
-  for (double t : p.y.ticks) {
-    const double y = p.px_y(t);
-    svg.line(p.left, y, p.right, y, t == 0 ? "#888888" : "#e3e3e3", t == 0 ? 1.2 : 1);
-    svg.line(p.left - 5, y, p.left, y, "#333333");
-    svg.text(p.left - 8, y + 4.5, xml_escape(format_fixed(t, p.y.decimals)), "end",
-             R"(font-size="11")");
-  }
-  const double mid = (p.top + p.bottom) / 2;
-  svg.text(22, mid, svg_label(y_label), "middle",
-           fmt::format(R"~(transform="rotate(-90 22 {})")~", px(mid)));
+  for (double t : p.y.ticks)
+    draw_y_tick(svg, p.px_y(t), p.left, p.right, xml_escape(format_fixed(t, p.y.decimals)), t == 0);
+  draw_y_label(svg, p.top, p.bottom, y_label);
+}
+
+/// The x ticks of a panel, labelled with `decimals` decimals.
+void draw_x_axis(SvgDocument& svg, const Panel& p, int decimals) {
+  for (double t : p.x.ticks)
+    draw_x_tick(svg, p.px_x(t), p.top, p.bottom, xml_escape(format_fixed(t, decimals)));
 }
 
 void draw_frame(SvgDocument& svg, const Panel& p) {
-  svg.frame(p.left, p.top, p.right, p.bottom, "#333333");
+  svg.frame(p.left, p.top, p.right, p.bottom, figure_colours::axis);
+}
+
+void draw_no_data(SvgDocument& svg, const Panel& p) {
+  svg.text((p.left + p.right) / 2, (p.top + p.bottom) / 2, "no data", "middle",
+           fmt::format(R"(fill="{}")", figure_colours::no_data));
 }
 
 void draw_notes(SvgDocument& svg, double top, const std::vector<std::string>& notes) {
-  for (std::size_t i = 0; i < notes.size(); ++i) {
+  const std::string style =
+      fmt::format(R"(font-size="12" fill="{}" class="note")", figure_colours::note);
+  for (std::size_t i = 0; i < notes.size(); ++i)
     svg.text(plot_left, top + note_line * static_cast<double>(i), xml_escape(notes[i]), "start",
-             R"(font-size="12" fill="#a33" class="note")");
-  }
+             style);
 }
 
 std::string reason_of(const MethodSetResult& r) {
@@ -188,12 +190,7 @@ void draw_error_panel(SvgDocument& svg, const Evaluation& e, std::size_t m, Erro
   svg.text(p.left, top - 10,
            dI ? "Inclination error " + svg_label("dI") : "Toolface error " + svg_label("dT"),
            "start", R"(font-weight="bold")");
-  for (double t : p.x.ticks) {
-    const double x = p.px_x(t);
-    svg.line(x, p.top, x, p.bottom, "#e3e3e3");
-    svg.line(x, p.bottom, x, p.bottom + 5, "#333333");
-    svg.text(x, p.bottom + 18, xml_escape(format_fixed(t, 0)), "middle", R"(font-size="11")");
-  }
+  draw_x_axis(svg, p, 0);
   draw_y_axis(svg, p, dI ? "dI (°)" : "dT (°)");
   bool any = false;
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
@@ -201,11 +198,9 @@ void draw_error_panel(SvgDocument& svg, const Evaluation& e, std::size_t m, Erro
     draw_error_series(svg, p, e, m, s, which);
     any = true;
   }
-  if (!any) {
-    svg.text((p.left + p.right) / 2, (p.top + p.bottom) / 2, "no data", "middle", R"(fill="#888")");
-  }
+  if (!any) draw_no_data(svg, p);
   draw_frame(svg, p);
-  svg.text((p.left + p.right) / 2, p.bottom + 38, "Toolface position T (°)", "middle");
+  draw_x_label(svg, p.left, p.right, p.bottom, "Toolface position T (°)");
 }
 
 // --- Bar charts ---------------------------------------------------------------------------------
@@ -284,12 +279,9 @@ std::string render_sigma_t_temperature_plot(const std::vector<TemperatureEvaluat
   const std::string source = by_t.empty() ? std::string() : by_t.front().evaluation.source;
 
   SvgDocument svg(width, height, title);
-  svg.text(plot_left, 32, svg_label("σ_T") + xml_escape(title.substr(std::string("σ_T").size())),
-           "start", R"(font-size="18" font-weight="bold")");
-  svg.text(plot_left, 54,
-           xml_escape("degrees against °C, one panel per method, one curve per inclination set" +
-                      (source.empty() ? std::string() : " — " + source)),
-           "start", R"(font-size="12" fill="#555")");
+  draw_title(svg, svg_label("σ_T") + xml_escape(title.substr(std::string("σ_T").size())),
+             xml_escape("degrees against °C, one panel per method, one curve per inclination set" +
+                        (source.empty() ? std::string() : " — " + source)));
   LinearAxis x = tr.any ? nice_axis(tr.lo, tr.hi, 8) : nice_axis(0, 1, 8);
   for (std::size_t m = 0; m < methods.size(); ++m) {
     const double top = first_top + static_cast<double>(m) * (panel_height + panel_gap);
@@ -302,13 +294,7 @@ std::string render_sigma_t_temperature_plot(const std::vector<TemperatureEvaluat
     const Panel p{plot_left, top, plot_right, top + panel_height, x, yr.axis(5, 0.04)};
     svg.text(p.left, top - 10, xml_escape(std::string(method_name(methods[m]))), "start",
              R"(font-weight="bold")");
-    for (double tick : p.x.ticks) {
-      const double px_x = p.px_x(tick);
-      svg.line(px_x, p.top, px_x, p.bottom, "#e3e3e3");
-      svg.line(px_x, p.bottom, px_x, p.bottom + 5, "#333333");
-      svg.text(px_x, p.bottom + 18, xml_escape(format_fixed(tick, p.x.decimals)), "middle",
-               R"(font-size="11")");
-    }
+    draw_x_axis(svg, p, p.x.decimals);
     draw_y_axis(svg, p, "σ_T (°)");
     for (std::size_t c = 0; c < curves.size(); ++c) {
       std::vector<std::pair<double, double>> run;
@@ -345,16 +331,16 @@ std::string render_sigma_t_temperature_plot(const std::vector<TemperatureEvaluat
       svg.add("</g>\n");
     }
     draw_frame(svg, p);
-    svg.text((p.left + p.right) / 2, p.bottom + 38, "Temperature (°C)", "middle");
+    draw_x_label(svg, p.left, p.right, p.bottom, "Temperature (°C)");
   }
-  if (methods.empty()) svg.text(plot_left, first_top + 40, "no data", "start", R"(fill="#888")");
+  if (methods.empty())
+    svg.text(plot_left, first_top + 40, "no data", "start",
+             fmt::format(R"(fill="{}")", figure_colours::no_data));
 
-  svg.text(legend_left, first_top + 4, "Inclination set", "start", R"(font-weight="bold")");
+  const double first_entry = draw_legend_heading(svg, first_top, "Inclination set");
   for (std::size_t c = 0; c < curves.size(); ++c) {
-    const double y = first_top + 26 + 20 * static_cast<double>(c);
-    svg.line(legend_left, y - 4, legend_left + 26, y - 4, palette_colour(c), 2,
-             stroke_dasharray(dash(c)));
-    svg.text(legend_left + 34, y, xml_escape(set_label(curves[c].inclination_deg)));
+    const double y = first_entry + figure_layout::legend_row * static_cast<double>(c);
+    draw_legend_line(svg, y, palette_colour(c), dash(c), set_label(curves[c].inclination_deg));
   }
   draw_notes(svg, notes_top, notes);
   return svg.finish();
@@ -379,27 +365,23 @@ std::string render_error_plot(const Evaluation& e, std::size_t m,
       name + " — attitude errors against toolface position" + at_temperature(temperature_c);
 
   SvgDocument svg(width, height, title);
-  svg.text(plot_left, 32, xml_escape(title), "start", R"(font-size="18" font-weight="bold")");
-  svg.text(plot_left, 54,
-           xml_escape(e.source.empty()
-                          ? "errors in degrees, one curve per inclination set"
-                          : "errors in degrees, one curve per inclination set — " + e.source),
-           "start", R"(font-size="12" fill="#555")");
+  draw_title(svg, xml_escape(title),
+             xml_escape(e.source.empty()
+                            ? "errors in degrees, one curve per inclination set"
+                            : "errors in degrees, one curve per inclination set — " + e.source));
   draw_error_panel(svg, e, m, ErrorPanel::dI, top1, top1 + panel_height);
   draw_error_panel(svg, e, m, ErrorPanel::dT, top2, top2 + panel_height);
 
   // Legend: one entry per set shown.
-  svg.text(legend_left, top1 + 4, "Inclination set", "start", R"(font-weight="bold")");
-  double y = top1 + 26;
+  double y = draw_legend_heading(svg, top1, "Inclination set");
   for (std::size_t s = 0; s < e.set_inclinations_deg.size(); ++s) {
     if (!e.at(m, s).available) continue;
-    svg.line(legend_left, y - 4, legend_left + 26, y - 4, palette_colour(s), 2,
-             stroke_dasharray(dash(s)));
-    svg.add(R"(<circle cx="{}" cy="{}" r="2.5" fill="{}"/>)"
-            "\n",
-            px(legend_left + 13), px(y - 4), palette_colour(s));
-    svg.text(legend_left + 34, y, xml_escape(set_label(e.set_inclinations_deg[s])));
-    y += 20;
+    const auto [mx, my] = legend_marker(y);
+    draw_legend_line(svg, y, palette_colour(s), dash(s), set_label(e.set_inclinations_deg[s]),
+                     fmt::format(R"(<circle cx="{}" cy="{}" r="2.5" fill="{}"/>)"
+                                 "\n",
+                                 px(mx), px(my), palette_colour(s)));
+    y += figure_layout::legend_row;
   }
   draw_notes(svg, notes_top, notes);
   return svg.finish();
@@ -426,7 +408,7 @@ std::string render_comparison_plot(const Evaluation& e, Figure f,
       }
     }
   }
-  constexpr double top = 80;
+  constexpr double top = figure_layout::plot_top;
   constexpr double bottom = 410;
   const double notes_top = bottom + 80;
   const double height = notes_top + note_line * static_cast<double>(notes.size());
@@ -435,10 +417,8 @@ std::string render_comparison_plot(const Evaluation& e, Figure f,
                                        figure_description(f), at_temperature(temperature_c));
 
   SvgDocument svg(width, height, label + rest);
-  svg.text(plot_left, 32, svg_label(label) + xml_escape(rest), "start",
-           R"(font-size="18" font-weight="bold")");
-  svg.text(plot_left, 54, xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source),
-           "start", R"(font-size="12" fill="#555")");
+  draw_title(svg, svg_label(label) + xml_escape(rest),
+             xml_escape(e.source.empty() ? "degrees" : "degrees — " + e.source));
 
   // Values are written vertically beyond the end of each bar, when the bars are wide enough:
   // the axis gets room for the longest.
@@ -460,7 +440,9 @@ std::string render_comparison_plot(const Evaluation& e, Figure f,
   const double zero = p.px_y(0);
   for (std::size_t s = 0; s < sets; ++s) {
     const double group_left = p.left + group * static_cast<double>(s);
-    if (s > 0) svg.line(group_left, p.bottom, group_left, p.bottom + 5, "#333333");
+    if (s > 0)
+      svg.line(group_left, p.bottom, group_left, p.bottom + figure_layout::tick_length,
+               figure_colours::axis);
     svg.text(group_left + group / 2, p.bottom + 20,
              xml_escape(set_label(e.set_inclinations_deg[s])), "middle", R"(font-size="12")");
     for (std::size_t m = 0; m < methods; ++m) {
@@ -492,15 +474,13 @@ std::string render_comparison_plot(const Evaluation& e, Figure f,
       }
     }
   }
-  if (sets == 0 || methods == 0) {
-    svg.text((p.left + p.right) / 2, (p.top + p.bottom) / 2, "no data", "middle", R"(fill="#888")");
-  }
+  if (sets == 0 || methods == 0) draw_no_data(svg, p);
   draw_frame(svg, p);
   svg.text((p.left + p.right) / 2, p.bottom + 46, "Inclination set", "middle");
 
-  svg.text(legend_left, top + 4, "Method", "start", R"(font-weight="bold")");
+  const double first_entry = draw_legend_heading(svg, top, "Method");
   for (std::size_t m = 0; m < methods; ++m) {
-    const double y = top + 26 + 20 * static_cast<double>(m);
+    const double y = first_entry + figure_layout::legend_row * static_cast<double>(m);
     svg.add(R"(<rect x="{}" y="{}" width="16" height="12" fill="{}"/>)"
             "\n",
             px(legend_left), px(y - 10), method_colour(e.methods[m]));

@@ -12,6 +12,8 @@ const char* palette_colour(std::size_t i) noexcept {
   return tab10_palette[i % tab10_palette.size()];
 }
 
+const char* dash_pattern(std::size_t i) noexcept { return dash_patterns[i % dash_patterns.size()]; }
+
 const char* method_colour(Method m) noexcept { return palette_colour(static_cast<std::size_t>(m)); }
 
 std::string xml_escape(std::string_view s) {
@@ -133,6 +135,58 @@ void SvgDocument::frame(double left, double top, double right, double bottom,
 std::string SvgDocument::finish() {
   text_ += "</svg>\n";
   return std::move(text_);
+}
+
+namespace layout = figure_layout;
+namespace colours = figure_colours;
+
+void draw_title(SvgDocument& svg, std::string_view title_markup, std::string_view subtitle_markup) {
+  svg.text(layout::plot_left, layout::title_y, title_markup, "start",
+           R"(font-size="18" font-weight="bold")");
+  svg.text(layout::plot_left, layout::subtitle_y, subtitle_markup, "start",
+           fmt::format(R"(font-size="12" fill="{}")", colours::secondary_text));
+}
+
+void draw_x_tick(SvgDocument& svg, double x, double top, double bottom, std::string_view label) {
+  svg.line(x, top, x, bottom, colours::grid);
+  svg.line(x, bottom, x, bottom + layout::tick_length, colours::axis);
+  svg.text(x, bottom + layout::x_tick_label_offset, label, "middle", R"(font-size="11")");
+}
+
+void draw_y_tick(SvgDocument& svg, double y, double left, double right, std::string_view label,
+                 bool major) {
+  svg.line(left, y, right, y, major ? colours::grid_major : colours::grid, major ? 1.2 : 1);
+  svg.line(left - layout::tick_length, y, left, y, colours::axis);
+  svg.text(left - layout::y_tick_label_offset, y + 4.5, label, "end", R"(font-size="11")");
+}
+
+void draw_x_label(SvgDocument& svg, double left, double right, double bottom,
+                  std::string_view label) {
+  svg.text((left + right) / 2, bottom + layout::x_label_offset, xml_escape(label), "middle");
+}
+
+void draw_y_label(SvgDocument& svg, double top, double bottom, std::string_view label) {
+  const double mid = (top + bottom) / 2;
+  svg.text(layout::y_label_x, mid, svg_label(label), "middle",
+           fmt::format(R"~(transform="rotate(-90 {} {})")~", layout::y_label_x, px(mid)));
+}
+
+double draw_legend_heading(SvgDocument& svg, double top, std::string_view heading) {
+  svg.text(layout::legend_left, top + layout::legend_heading_dy, xml_escape(heading), "start",
+           R"(font-weight="bold")");
+  return top + layout::legend_first_dy;
+}
+
+std::pair<double, double> legend_marker(double y) noexcept {
+  return {layout::legend_left + layout::legend_sample / 2, y - 4};
+}
+
+void draw_legend_line(SvgDocument& svg, double y, std::string_view colour, std::string_view dash,
+                      std::string_view label, std::string_view marker) {
+  svg.line(layout::legend_left, y - 4, layout::legend_left + layout::legend_sample, y - 4, colour,
+           2, stroke_dasharray(dash));
+  svg.add("{}", marker);
+  svg.text(layout::legend_left + layout::legend_label_offset, y, xml_escape(label));
 }
 
 }  // namespace balcal::app
