@@ -219,7 +219,7 @@ TEST_CASE("session kernels: the scalar simulator's means, bit for bit, on every 
     m.toolface_positioning_noise_deg = 3;
     check_every_set(m, 4, Extra::none, 6, Path::vector);
   }
-  SECTION("a tilt beyond 45°: the libm geometry, through the scalar fall-back") {
+  SECTION("a tilt beyond 45°: the C library's tilt factors, through the scalar fall-back") {
     SensorModel m = balcal::app::default_sensor_model();
     m.wobble_deg = 50;
     check_every_set(m, 4, Extra::none, 7, Path::all_scalar);

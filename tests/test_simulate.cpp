@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include "balcal/balcal.hpp"
 #include "io/dataset.hpp"
@@ -318,7 +319,7 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
       readings += 3;
     }
   }
-  // |Δv|/|v| below 1e-15 (measured 3.6e-16 over these seeds: see the warning); a value rounded to 5
+  // |Δv|/|v| below 1e-15 (measured 3.5e-17 over these seeds: see the warning); a value rounded to 5
   // decimals moves only when the unrounded one is within 1e-15 V of a rounding boundary (10 µV
   // apart): about once in 10⁹ values, so at most one of these 35 328.
   CHECK(max_relative < 1e-15);
@@ -355,8 +356,9 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
     CHECK(std::abs(x.inclination_error_deg.peak_to_peak - y.inclination_error_deg.peak_to_peak) <
           1e-12);
   }
-  // Large tilts too (Rodrigues' polynomials up to θ = 45°, the libm geometry beyond): g within
-  // 1e-15 of libm's for wobbles of 10° and bearing play of σ = 20°.
+  // Large tilts too (the tilt's polynomial factors up to θ = 45°, the C library's beyond): g
+  // within 1e-15 of libm's for wobbles of 10° and bearing play of σ = 20°; and both within 1e-15
+  // of an independent formula, Eigen's rotation matrices R_z(T_a)·W·R_y(I_a)·u_base.
   SensorModel big = c.model;
   big.wobble_deg = 10;
   big.axis_play_deg = 20;
@@ -364,6 +366,7 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
   const balcal::app::PreparedModel big_poly(big, TrigMethod::polynomial);
   balcal::app::Rng rng(5);
   double max_big = 0;
+  double max_independent = 0;
   for (int n = 0; n < 20000; ++n) {
     const double inclination = 180 * rng.uniform();
     const double toolface = 720 * rng.uniform() - 360;
@@ -371,8 +374,26 @@ TEST_CASE("simulate: libm trigonometry by default; the polynomial option moves g
     const Eigen::Vector3d a = true_gravity_g(big_libm, inclination, toolface, d);
     const Eigen::Vector3d b = true_gravity_g(big_poly, inclination, toolface, d);
     max_big = std::max(max_big, (a - b).norm());
+    const balcal::app::TrueAttitude t = balcal::app::true_attitude(big, inclination, toolface, d);
+    const double phase = big.wobble_harmonic * t.axis_toolface_deg + big.wobble_phase_deg;
+    const Eigen::Vector3d tilt(
+        balcal::deg_to_rad(big.wobble_deg * std::cos(balcal::deg_to_rad(phase)) + d.play_x_deg),
+        balcal::deg_to_rad(big.wobble_deg * std::sin(balcal::deg_to_rad(phase)) + d.play_y_deg), 0);
+    const Eigen::Vector3d up =
+        Eigen::Vector3d(std::tan(balcal::deg_to_rad(big.base_tilt_inclination_deg)),
+                        std::tan(balcal::deg_to_rad(big.base_tilt_cross_deg)), 1)
+            .normalized();
+    const Eigen::Vector3d reference =
+        Eigen::AngleAxisd(balcal::deg_to_rad(t.axis_toolface_deg), Eigen::Vector3d::UnitZ()) *
+        (Eigen::AngleAxisd(tilt.norm(), tilt.normalized()) *
+         (Eigen::AngleAxisd(balcal::deg_to_rad(t.axis_inclination_deg), Eigen::Vector3d::UnitY()) *
+          up));
+    CHECK((t.gravity_g - a).norm() == 0);
+    max_independent = std::max({max_independent, (a - reference).norm(), (b - reference).norm()});
   }
   CHECK(max_big < 1e-15);
+  CHECK(max_independent < 1e-15);
+  WARN("large tilts: max |dg| from Eigen's rotations " << max_independent);
   WARN("large tilts: max |dg| " << max_big);
   CHECK(std::string(to_string(TrigMethod::libm)) == "libm");
   CHECK(std::string(to_string(TrigMethod::polynomial)) == "polynomial");

@@ -11,6 +11,9 @@
 /// Units: g in g (a unit vector for gravity at rest), readings in the raw unit of the sensor
 /// (volts at `sensitivity` V/g for the paper's analogue output, counts, or g).
 
+#include <array>
+#include <cstddef>
+
 #include "balcal/attitude.hpp"
 #include "balcal/types.hpp"
 
@@ -51,6 +54,46 @@ template <class Scalar>
   return axes;
 }
 
+/// AccelerometerModel's terms as its reading multiplies by them (AccelerometerModel::terms()),
+/// plain arrays: what a vectorised simulation broadcasts into its lanes (no Eigen call there).
+template <class Scalar>
+struct AccelerometerTerms {
+  Scalar axes[3][3]{};                  ///< A, [row][column]
+  Scalar scale[3]{};                    ///< 1 + 10⁻⁶·s_i
+  Scalar bias_g[3]{};                   ///< 10⁻³·b_i, g
+  Scalar quadratic_ug_per_g2[3]{};      ///< q_i, µg/g²
+  Scalar cross_axis_ug_per_g2[3][3]{};  ///< c_ij, µg/g² (diagonal 0, unused)
+  Scalar sensitivity = 1;               ///< raw units per g
+};
+
+/// The reading M of gravity vector g (in g, tool frame), raw units, AccelerometerModel's formula
+/// below, lane by lane: Lane is Scalar, or a SIMD batch of Scalar (Lane(x) broadcasts; + and ×
+/// lane by lane). The operations and their order are fixed, not left to Eigen's product (whose
+/// summation order depends on its version and the SIMD flags): rows 0 and 1 of A·g summed left
+/// to right, row 2 as p0 + (p1 + p2), then the terms left to right, so that every lane type
+/// gives the same bits (src/sim/session_kernels.hpp).
+template <class Lane, class Scalar>
+[[nodiscard]] std::array<Lane, 3> accelerometer_reading(const AccelerometerTerms<Scalar>& t,
+                                                        const std::array<Lane, 3>& g) noexcept {
+  const auto product = [&](int i, int j) {
+    return Lane(t.axes[i][j]) * g[static_cast<std::size_t>(j)];
+  };
+  const std::array<Lane, 3> a{(product(0, 0) + product(0, 1)) + product(0, 2),
+                              (product(1, 0) + product(1, 1)) + product(1, 2),
+                              product(2, 0) + (product(2, 1) + product(2, 2))};
+  std::array<Lane, 3> m;
+  for (std::size_t i = 0; i < 3; ++i) {
+    Lane cross(Scalar(0));
+    for (std::size_t j = 0; j < 3; ++j) {
+      if (j != i) cross = cross + Lane(t.cross_axis_ug_per_g2[i][j]) * a[i] * a[j];
+    }
+    const Lane f = Lane(t.scale[i]) * a[i] + Lane(t.bias_g[i]) +
+                   Lane(Scalar(1e-6)) * (Lane(t.quadratic_ug_per_g2[i]) * a[i] * a[i] + cross);
+    m[i] = Lane(t.sensitivity) * f;
+  }
+  return m;
+}
+
 /// A triaxial accelerometer with second-order terms. With a = A·g the specific force along each
 /// sensitive axis (g), axis i reads
 ///   M_i = sensitivity·[(1 + 10⁻⁶·s_i)·a_i + 10⁻³·b_i + 10⁻⁶·(q_i·a_i² + Σ_{j≠i} c_ij·a_i·a_j)]
@@ -71,26 +114,29 @@ struct AccelerometerModel {
   /// (the diagonal is unused and 0).
   Matrix3<Scalar> cross_axis_ug_per_g2 = Matrix3<Scalar>::Zero();
 
-  /// The reading of gravity vector g (in g, tool frame), raw units. The operations and their
-  /// order are fixed, not left to Eigen's product (whose summation order depends on its version
-  /// and the SIMD flags): rows 0 and 1 of A·g summed left to right, row 2 as p0 + (p1 + p2),
-  /// then the terms above left to right, so that a vectorised simulation can repeat it bit for
-  /// bit (src/sim/session_kernels.hpp).
+  /// The reading of gravity vector g (in g, tool frame), raw units: accelerometer_reading() of
+  /// terms().
   [[nodiscard]] Vector3<Scalar> reading(const Vector3<Scalar>& g) const noexcept {
-    const auto product = [&](int i, int j) { return axes(i, j) * g(j); };
-    const Vector3<Scalar> a((product(0, 0) + product(0, 1)) + product(0, 2),
-                            (product(1, 0) + product(1, 1)) + product(1, 2),
-                            product(2, 0) + (product(2, 1) + product(2, 2)));
-    Vector3<Scalar> f;
+    const std::array<Scalar, 3> m =
+        accelerometer_reading(terms(), std::array<Scalar, 3>{g(0), g(1), g(2)});
+    return {m[0], m[1], m[2]};
+  }
+
+  /// The terms as the reading multiplies by them: A, 1 + 10⁻⁶·s_i, 10⁻³·b_i, q_i, c_ij and the
+  /// sensitivity, each by the one operation above.
+  [[nodiscard]] AccelerometerTerms<Scalar> terms() const noexcept {
+    AccelerometerTerms<Scalar> t;
     for (int i = 0; i < 3; ++i) {
-      Scalar cross = 0;
       for (int j = 0; j < 3; ++j) {
-        if (j != i) cross += cross_axis_ug_per_g2(i, j) * a(i) * a(j);
+        t.axes[i][j] = axes(i, j);
+        t.cross_axis_ug_per_g2[i][j] = cross_axis_ug_per_g2(i, j);
       }
-      f(i) = (1 + Scalar(1e-6) * scale_error_ppm(i)) * a(i) + Scalar(1e-3) * bias_mg(i) +
-             Scalar(1e-6) * (quadratic_ug_per_g2(i) * a(i) * a(i) + cross);
+      t.scale[i] = 1 + Scalar(1e-6) * scale_error_ppm(i);
+      t.bias_g[i] = Scalar(1e-3) * bias_mg(i);
+      t.quadratic_ug_per_g2[i] = quadratic_ug_per_g2(i);
     }
-    return sensitivity * f;
+    t.sensitivity = sensitivity;
+    return t;
   }
 
   /// The reading at attitude (I, T), degrees (paper eq. 1).

@@ -6,6 +6,7 @@
 // function of this file can stand in for another object's (batch_solver.hpp, "One-definition
 // rule").
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
@@ -17,6 +18,7 @@
 #include "balcal/angles.hpp"
 #include "balcal/detail/trig_kernel.hpp"
 #include "sim/session_kernels.hpp"
+#include "sim/turntable_geometry.hpp"
 
 namespace balcal::app {
 
@@ -31,10 +33,6 @@ namespace trig_kernel = balcal::detail::trig_kernel;
 using V = xsimd::batch<double>;
 using M = xsimd::batch_bool<double>;
 constexpr std::size_t lanes = V::size;
-
-[[gnu::always_inline]] inline V deg_to_rad_v(const V& deg) noexcept {
-  return deg * V(std::numbers::pi / 180.0);  // balcal::deg_to_rad: the same constant
-}
 
 /// trunc(x), exact for |x| < 2^52 (the caller checks): |x| rounded to an integer by adding and
 /// subtracting 2^52 (both exact there), one less where that rounded up, the sign of x back.
@@ -67,14 +65,9 @@ constexpr std::size_t lanes = V::size;
 
 constexpr bool power_of_two(int n) noexcept { return n > 0 && (n & (n - 1)) == 0; }
 
-struct SinCosV {
-  V sin;
-  V cos;
-};
-
 /// balcal::sincos_deg_poly(), lane by lane; `bad` gets the lanes it does not cover (non-finite
 /// or |deg| ≥ 2^44).
-[[gnu::always_inline]] inline SinCosV sincos_deg_poly_v(const V& deg, M& bad) noexcept {
+[[gnu::always_inline]] inline SinCos<V> sincos_deg_poly_v(const V& deg, M& bad) noexcept {
   bad = bad || !(xsimd::abs(deg) < V(0x1p44));  // NaN too
   // wrap_deg_360(): fmod only outside (−360, 360), then into [0, 360).
   const M inside = deg > V(-360.0) && deg < V(360.0);
@@ -89,20 +82,11 @@ struct SinCosV {
   const V q =
       (xsimd::select(h >= V(90.0), V(1.0), V(0.0)) + xsimd::select(h >= V(180.0), V(1.0), V(0.0))) +
       (xsimd::select(h >= V(270.0), V(1.0), V(0.0)) + xsimd::select(h >= V(360.0), V(1.0), V(0.0)));
-  const V x = deg_to_rad_v(a - V(90.0) * q);
+  const V x = (a - V(90.0) * q) * V(std::numbers::pi / 180.0);  // balcal::deg_to_rad()
+  // trig_kernel::sin_kernel and cos_kernel.
   const V z = x * x;
-  // trig_kernel::sin_kernel, sin_poly (musl's order).
-  const V w = z * z;
-  const V sr = V(trig_kernel::S2) + z * (V(trig_kernel::S3) + z * V(trig_kernel::S4)) +
-               z * w * (V(trig_kernel::S5) + z * V(trig_kernel::S6));
-  const V sp = V(trig_kernel::S1) + z * sr;
-  const V s = xsimd::copysign(x + (z * x) * sp, x);
-  // trig_kernel::cos_kernel_of_square, cos_poly.
-  const V cp = z * (V(trig_kernel::C1) + z * (V(trig_kernel::C2) + z * V(trig_kernel::C3))) +
-               w * w * (V(trig_kernel::C4) + z * (V(trig_kernel::C5) + z * V(trig_kernel::C6)));
-  const V hz = V(0.5) * z;
-  const V cw = V(1.0) - hz;
-  const V c = cw + (((V(1.0) - cw) - hz) + z * cp);
+  const V s = xsimd::copysign(x + (z * x) * trig_kernel::sin_poly(z), x);
+  const V c = trig_kernel::cos_kernel_of_square(z);
   // The quadrant: q & 1, q & 2, (q + 1) & 2 of sincos_deg_poly (q = 4 acts as 0).
   const M odd = (q == V(1.0)) || (q == V(3.0));
   const V sign_sin = xsimd::select((q == V(2.0)) || (q == V(3.0)), V(-1.0), V(1.0));
@@ -110,12 +94,27 @@ struct SinCosV {
   return {sign_sin * xsimd::select(odd, c, s), sign_cos * xsimd::select(odd, s, c)};
 }
 
+/// turntable_gravity()'s sines and cosines in the lanes, TrigMethod::polynomial: `bad` gets the
+/// lanes these do not cover (sincos_deg_poly_v()'s, and a tilt beyond θ = π/4, whose factors the
+/// scalar code takes from the C library).
+struct PolynomialLanes {
+  M bad = M(false);
+
+  [[gnu::always_inline]] SinCos<V> sincos_deg(const V& deg) noexcept {
+    return sincos_deg_poly_v(deg, bad);
+  }
+  [[gnu::always_inline]] TiltFactors<V> tilt_factors(const V& z) noexcept {
+    bad = bad || !(z <= V(polynomial_tilt_max_square));
+    return polynomial_tilt_factors(z);
+  }
+};
+
 /// Positions [p, p + lanes) of the block; false (nothing written) when a lane needs the scalar
 /// code.
 [[gnu::always_inline]] inline bool simulate_lanes(const SessionModel& m, const SessionBlock& b,
                                                   std::size_t p) noexcept {
   const auto normal = [&](std::size_t k) { return V::load_unaligned(b.normals + k * b.count + p); };
-  M bad(false);
+  PolynomialLanes trig;
   // draw_turntable_deviation() from the given deviates; axis_angles().
   const V inclination_error = V(m.inclination_noise_deg) * normal(0);
   const V toolface_error = V(m.toolface_noise_deg) * normal(1);
@@ -124,71 +123,25 @@ struct SinCosV {
   const V axis_i = V::load_unaligned(b.encoder_inclination_deg + p) + inclination_error;
   const V axis_t = V::load_unaligned(b.encoder_toolface_deg + p) + toolface_error;
 
-  // gravity_at_polynomial().
-  const SinCosV wob = sincos_deg_poly_v(V(m.wobble_harmonic) * axis_t + V(m.wobble_phase_deg), bad);
-  const V tx = deg_to_rad_v(V(m.wobble_deg) * wob.cos + play_x);
-  const V ty = deg_to_rad_v(V(m.wobble_deg) * wob.sin + play_y);
-  const V zt = tx * tx + ty * ty;
-  constexpr double max_z = 0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
-  bad = bad || !(zt <= V(max_z));
-  const V wt = zt * zt;
-  // cos θ, sin θ/θ = 1 + z·sin_poly(z), (1 − cos θ)/θ² = 0.5 − cos_poly(z).
-  const V tsr = V(trig_kernel::S2) + zt * (V(trig_kernel::S3) + zt * V(trig_kernel::S4)) +
-                zt * wt * (V(trig_kernel::S5) + zt * V(trig_kernel::S6));
-  const V tsp = V(trig_kernel::S1) + zt * tsr;
-  const V tcp =
-      zt * (V(trig_kernel::C1) + zt * (V(trig_kernel::C2) + zt * V(trig_kernel::C3))) +
-      wt * wt * (V(trig_kernel::C4) + zt * (V(trig_kernel::C5) + zt * V(trig_kernel::C6)));
-  const V thz = V(0.5) * zt;
-  const V tw = V(1.0) - thz;
-  const V c = tw + (((V(1.0) - tw) - thz) + zt * tcp);
-  const V s = V(1.0) + zt * tsp;
-  const V k = V(0.5) - tcp;
-  const SinCosV inc = sincos_deg_poly_v(axis_i, bad);
-  const V up_x(m.up[0]);
-  const V up_y(m.up[1]);
-  const V up_z(m.up[2]);
-  const V vx = inc.cos * up_x + inc.sin * up_z;
-  const V vy = up_y;
-  const V vz = inc.cos * up_z - inc.sin * up_x;
-  const V tv = k * (tx * vx + ty * vy);
-  const V ux = c * vx + s * (ty * vz) + tv * tx;
-  const V uy = c * vy - s * (tx * vz) + tv * ty;
-  const V uz = c * vz + s * (tx * vy - ty * vx);
-  const SinCosV tf = sincos_deg_poly_v(axis_t, bad);
-  const V g[3] = {tf.cos * ux - tf.sin * uy, tf.sin * ux + tf.cos * uy, uz};
-
-  // sensor_output_with_axes().
-  // sensor_output_with_axes()'s order: rows 0 and 1 left to right, row 2 p0 + (p1 + p2).
-  const auto product = [&](int i, int j) { return V(m.axes[i][j]) * g[j]; };
-  const V a[3] = {(product(0, 0) + product(0, 1)) + product(0, 2),
-                  (product(1, 0) + product(1, 1)) + product(1, 2),
-                  product(2, 0) + (product(2, 1) + product(2, 2))};
-  V out[3];
-  for (int i = 0; i < 3; ++i) {
-    V cross(0.0);
-    for (int j = 0; j < 3; ++j) {
-      if (j != i) cross = cross + V(m.cross[i][j]) * a[i] * a[j];
-    }
-    const V f =
-        V(m.scale[i]) * a[i] + V(m.bias[i]) + V(1e-6) * (V(m.quadratic[i]) * a[i] * a[i] + cross);
-    out[i] = V(m.sensitivity) * f;
-  }
+  const std::array<V, 3> g = turntable_gravity(m.turntable, axis_i, axis_t, play_x, play_y, trig);
+  const std::array<V, 3> out = balcal::accelerometer_reading(m.accelerometer, g);  // volts
 
   // The readings: noise, rounding to the decimals, their mean.
   V sum[3] = {V(0.0), V(0.0), V(0.0)};
   const V noise(m.noise_v);
   const V scale(m.round_scale);
+  M beyond_rounding(false);
   for (int r = 0; r < b.readings; ++r) {
     for (int i = 0; i < 3; ++i) {
       const V noisy = out[i] + noise * normal(static_cast<std::size_t>(4 + 3 * r + i));
       // round_to_scale(): + 0.0 turns −0 into +0.
-      const V v =
-          m.output_decimals < 0 ? noisy : round_half_away_v(noisy * scale, bad) / scale + V(0.0);
+      const V v = m.output_decimals < 0
+                      ? noisy
+                      : round_half_away_v(noisy * scale, beyond_rounding) / scale + V(0.0);
       sum[i] = sum[i] + v;
     }
   }
-  if (xsimd::any(bad)) return false;
+  if (xsimd::any(trig.bad || beyond_rounding)) return false;
   // sum/readings; a multiplication by 1/readings where that is a power of two (then both are
   // the correctly rounded x/readings: the same double).
   const V count(static_cast<double>(b.readings));

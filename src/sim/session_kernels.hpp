@@ -21,26 +21,18 @@
 
 namespace balcal::app {
 
-/// The model's constants as plain doubles, as the scalar simulator computes them (each value by
-/// the same operation), for TrigMethod::polynomial.
+/// The model's constants as plain doubles, for TrigMethod::polynomial: copies of the prepared
+/// model's terms (the kernels broadcast them; no Eigen call in a per-instruction-set unit).
 struct SessionModel {
-  const PreparedModel* prepared = nullptr;  ///< for the scalar fall-back
-  double inclination_noise_deg = 0;         ///< σ of the inclination positioning error
-  double toolface_noise_deg = 0;            ///< σ of the toolface positioning error
-  double axis_play_deg = 0;                 ///< σ of each bearing play component
-  double wobble_harmonic = 0;               ///< as a double, as the scalar code converts it
-  double wobble_phase_deg = 0;
-  double wobble_deg = 0;
-  double up[3]{};           ///< PreparedModel::up_base
-  double axes[3][3]{};      ///< PreparedModel::accelerometer.axes, [row][column]
-  double scale[3]{};        ///< 1 + 1e-6·scale_error_ppm
-  double bias[3]{};         ///< 1e-3·bias_mg
-  double quadratic[3]{};    ///< quadratic_ug_per_g2
-  double cross[3][3]{};     ///< cross_axis_ug_per_g2
-  double sensitivity = 5;   ///< V/g
-  double noise_v = 0;       ///< PreparedModel::noise_v
-  double round_scale = 1;   ///< PreparedModel::round_scale
-  int output_decimals = 5;  ///< < 0: no rounding
+  const PreparedModel* prepared = nullptr;           ///< for the scalar fall-back
+  double inclination_noise_deg = 0;                  ///< σ of the inclination positioning error
+  double toolface_noise_deg = 0;                     ///< σ of the toolface positioning error
+  double axis_play_deg = 0;                          ///< σ of each bearing play component
+  TurntableTerms turntable;                          ///< PreparedModel::turntable
+  balcal::AccelerometerTerms<double> accelerometer;  ///< PreparedModel::accelerometer
+  double noise_v = 0;                                ///< PreparedModel::noise_v
+  double round_scale = 1;                            ///< PreparedModel::round_scale
+  int output_decimals = 5;                           ///< < 0: no rounding
 };
 
 /// The SessionModel of `prepared` (which must outlive it).

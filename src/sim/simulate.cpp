@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <ostream>
 
 #include <fmt/format.h>
-#include <Eigen/Geometry>
 
 #include "balcal/angles.hpp"
 #include "balcal/attitude.hpp"
@@ -153,20 +151,6 @@ double quantise(double angle_deg, double resolution_deg) noexcept {
   return resolution_deg * round_half_away(angle_deg / resolution_deg);
 }
 
-Eigen::Matrix3d rotation_z_deg(double deg) noexcept {
-  const SinCos<double> t = sincos_deg(deg);
-  Eigen::Matrix3d r;
-  r << t.cos, -t.sin, 0, t.sin, t.cos, 0, 0, 0, 1;
-  return r;
-}
-
-Eigen::Matrix3d rotation_y_deg(double deg) noexcept {
-  const SinCos<double> i = sincos_deg(deg);
-  Eigen::Matrix3d r;
-  r << i.cos, 0, i.sin, 0, 1, 0, -i.sin, 0, i.cos;
-  return r;
-}
-
 }  // namespace
 
 namespace {
@@ -194,11 +178,16 @@ TurntableDeviation draw_turntable_deviation(const SensorModel& model, Rng& rng) 
 
 namespace {
 
-/// Up direction in the frame of the (tilted) base.
-Eigen::Vector3d base_up(const SensorModel& model) noexcept {
-  return Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
-                         std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
-      .normalized();
+/// The turntable's constant terms: the wobble's, and the up direction in the frame of the
+/// (tilted) base.
+TurntableTerms turntable_terms(const SensorModel& model) noexcept {
+  const Eigen::Vector3d up = Eigen::Vector3d(std::tan(deg_to_rad(model.base_tilt_inclination_deg)),
+                                             std::tan(deg_to_rad(model.base_tilt_cross_deg)), 1.0)
+                                 .normalized();
+  return {static_cast<double>(model.wobble_harmonic),
+          model.wobble_phase_deg,
+          model.wobble_deg,
+          {up(0), up(1), up(2)}};
 }
 
 struct AxisAngles {
@@ -214,57 +203,43 @@ AxisAngles axis_angles(const SensorModel& model, double nominal_inclination_deg,
       quantise(nominal_toolface_deg, model.encoder_resolution_deg) + deviation.toolface_error_deg};
 }
 
-Eigen::Vector3d gravity_at(const SensorModel& model, const Eigen::Vector3d& up_base,
-                           const AxisAngles& axis, const TurntableDeviation& deviation) noexcept {
-  // Tilt of the toolface axis in the frame of the inclination axis: wobble plus bearing play.
-  const SinCos<double> w = sincos_deg(
-      static_cast<double>(model.wobble_harmonic) * axis.toolface_deg + model.wobble_phase_deg);
-  const Eigen::Vector3d tilt_rad(deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg),
-                                 deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg), 0.0);
-  const double tilt_angle = tilt_rad.norm();
-  const Eigen::Matrix3d tilt =
-      tilt_angle > 0 ? Eigen::AngleAxisd(tilt_angle, tilt_rad / tilt_angle).toRotationMatrix()
-                     : Eigen::Matrix3d::Identity();
-  return rotation_z_deg(axis.toolface_deg) * tilt * rotation_y_deg(axis.inclination_deg) * up_base;
+/// TiltFactors of θ² = z ≥ 0 by the C library: cos θ, sin θ/θ and (1 − cos θ)/θ² of θ = √z
+/// (Eigen::AngleAxis's factors: its 1 − cos θ cancels for a tiny tilt, a few 1e-16 in g);
+/// exactly 1, 1, ½ at z = 0.
+TiltFactors<double> libm_tilt_factors(double z) noexcept {
+  if (z == 0) return {1.0, 1.0, 0.5};
+  const double angle = std::sqrt(z);
+  const double c = std::cos(angle);
+  return {c, std::sin(angle) / angle, (1.0 - c) / z};
 }
 
-/// gravity_at() for TrigMethod::polynomial: the same rotations, their sines and cosines by
-/// sincos_deg_poly(), the tilt by Rodrigues' formula R = cos θ·I + (sin θ/θ)·[t]× +
-/// ((1 − cos θ)/θ²)·t·tᵀ with t = (t_x, t_y, 0) the tilt vector, radians, and θ² = t·t: the three
-/// factors are fdlibm's polynomials in θ² (trig_kernel), within an ulp or two for θ ≤ π/4, and
-/// exact 1, 1, ½ at θ = 0 (no branch). Eigen's AngleAxisd takes θ = √(θ²), u = t/θ and 1 − cos θ,
-/// whose cancellation (cos θ ≈ 1 − 5e-10 for the default model) costs it more than ours: the
-/// two agree to a few 1e-16 absolute. Beyond θ = π/4 (a tilt of 45°, not a turntable) the libm
-/// geometry. The products run right to left on the vector (three 3-vector rotations, not two
-/// 3×3 matrix products).
-Eigen::Vector3d gravity_at_polynomial(const SensorModel& model, const Eigen::Vector3d& up_base,
-                                      const AxisAngles& axis,
-                                      const TurntableDeviation& deviation) noexcept {
-  const SinCos<double> w = sincos_deg_poly(
-      static_cast<double>(model.wobble_harmonic) * axis.toolface_deg + model.wobble_phase_deg);
-  const double tx = deg_to_rad(model.wobble_deg * w.cos + deviation.play_x_deg);
-  const double ty = deg_to_rad(model.wobble_deg * w.sin + deviation.play_y_deg);
-  const double z = tx * tx + ty * ty;
-  constexpr double max_z = 0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
-  if (!(z <= max_z)) [[unlikely]] {
-    return gravity_at(model, up_base, axis, deviation);
+/// turntable_gravity()'s sines and cosines for TrigMethod::libm: balcal::sincos_deg().
+struct LibmTrig {
+  static SinCos<double> sincos_deg(double deg) noexcept { return balcal::sincos_deg(deg); }
+  static TiltFactors<double> tilt_factors(double z) noexcept { return libm_tilt_factors(z); }
+};
+
+/// turntable_gravity()'s sines and cosines for TrigMethod::polynomial: sincos_deg_poly(), the
+/// tilt's polynomials up to θ = π/4 and the C library's beyond (a tilt of 45°, not a turntable).
+struct PolynomialTrig {
+  static SinCos<double> sincos_deg(double deg) noexcept { return sincos_deg_poly(deg); }
+  static TiltFactors<double> tilt_factors(double z) noexcept {
+    return z <= polynomial_tilt_max_square ? polynomial_tilt_factors(z) : libm_tilt_factors(z);
   }
-  const double c = balcal::detail::trig_kernel::cos_kernel_of_square(z);  // cos θ
-  const double s = 1.0 + z * balcal::detail::trig_kernel::sin_poly(z);    // sin θ/θ
-  const double k = 0.5 - balcal::detail::trig_kernel::cos_poly(z);        // (1 − cos θ)/θ²
-  // v = R_y(I_a)·up_base.
-  const SinCos<double> i = sincos_deg_poly(axis.inclination_deg);
-  const double vx = i.cos * up_base.x() + i.sin * up_base.z();
-  const double vy = up_base.y();
-  const double vz = i.cos * up_base.z() - i.sin * up_base.x();
-  // v ← tilt·v: c·v + s·(t × v) + k·(t·v)·t, t_z = 0.
-  const double tv = k * (tx * vx + ty * vy);
-  const double ux = c * vx + s * (ty * vz) + tv * tx;
-  const double uy = c * vy - s * (tx * vz) + tv * ty;
-  const double uz = c * vz + s * (tx * vy - ty * vx);
-  // g = R_z(T_a)·v.
-  const SinCos<double> t = sincos_deg_poly(axis.toolface_deg);
-  return {t.cos * ux - t.sin * uy, t.sin * ux + t.cos * uy, uz};
+};
+
+/// The true g at the axis angles reached, by `trig`'s sines and cosines. Flattened: the sines
+/// and cosines inlined, as the scalar Monte Carlo's inner loop wants them.
+[[gnu::flatten]] Eigen::Vector3d gravity_at(const TurntableTerms& turntable, TrigMethod trig,
+                                            const AxisAngles& axis,
+                                            const TurntableDeviation& deviation) noexcept {
+  const std::array<double, 3> g =
+      trig == TrigMethod::polynomial
+          ? turntable_gravity(turntable, axis.inclination_deg, axis.toolface_deg,
+                              deviation.play_x_deg, deviation.play_y_deg, PolynomialTrig{})
+          : turntable_gravity(turntable, axis.inclination_deg, axis.toolface_deg,
+                              deviation.play_x_deg, deviation.play_y_deg, LibmTrig{});
+  return {g[0], g[1], g[2]};
 }
 
 /// v rounded to the decimals whose scale is 10^decimals (scale computed once by the caller).
@@ -290,7 +265,7 @@ TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_
       axis_angles(model, nominal_inclination_deg, nominal_toolface_deg, deviation);
   a.axis_inclination_deg = axis.inclination_deg;
   a.axis_toolface_deg = axis.toolface_deg;
-  a.gravity_g = gravity_at(model, base_up(model), axis, deviation);
+  a.gravity_g = gravity_at(turntable_terms(model), TrigMethod::libm, axis, deviation);
   const AttitudeDeg<double> solved = solve_attitude_deg<double>(a.gravity_g);
   a.inclination_deg = solved.inclination_deg;
   a.toolface_deg = solved.toolface_valid() ? solved.toolface_deg : 0.0;
@@ -332,28 +307,16 @@ Eigen::Vector3d simulate_reading_v(const SensorModel& model, const Eigen::Vector
 PreparedModel::PreparedModel(const SensorModel& m, TrigMethod trig_method) noexcept
     : model(m),
       trig(trig_method),
-      accelerometer(accelerometer_model(m)),
-      up_base(base_up(m)),
+      accelerometer(accelerometer_model(m).terms()),
+      turntable(turntable_terms(m)),
       noise_v(1e-6 * m.noise_uv_rms),
       round_scale(round_scale_of(m.output_decimals)) {}
-
-namespace {
-
-/// The true g at the axis angles reached, by the prepared model's trigonometry.
-Eigen::Vector3d gravity_at_axes(const PreparedModel& prepared, const AxisAngles& axis,
-                                const TurntableDeviation& deviation) noexcept {
-  return prepared.trig == TrigMethod::polynomial
-             ? gravity_at_polynomial(prepared.model, prepared.up_base, axis, deviation)
-             : gravity_at(prepared.model, prepared.up_base, axis, deviation);
-}
-
-}  // namespace
 
 Eigen::Vector3d true_gravity_g(const PreparedModel& prepared, double nominal_inclination_deg,
                                double nominal_toolface_deg,
                                const TurntableDeviation& deviation) noexcept {
-  return gravity_at_axes(
-      prepared,
+  return gravity_at(
+      prepared.turntable, prepared.trig,
       axis_angles(prepared.model, nominal_inclination_deg, nominal_toolface_deg, deviation),
       deviation);
 }
@@ -362,9 +325,11 @@ double encoder_angle_deg(const SensorModel& model, double nominal_deg) noexcept 
   return quantise(nominal_deg, model.encoder_resolution_deg);
 }
 
-Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
-                                const Eigen::Vector3d& gravity_g) noexcept {
-  return prepared.accelerometer.reading(gravity_g);
+[[gnu::flatten]] Eigen::Vector3d sensor_output_v(const PreparedModel& prepared,
+                                                 const Eigen::Vector3d& gravity_g) noexcept {
+  const std::array<double, 3> v = balcal::accelerometer_reading(
+      prepared.accelerometer, std::array<double, 3>{gravity_g(0), gravity_g(1), gravity_g(2)});
+  return {v[0], v[1], v[2]};
 }
 
 Eigen::Vector3d reading_from_output_v(const PreparedModel& prepared,
@@ -520,22 +485,8 @@ SessionModel session_model(const PreparedModel& prepared) noexcept {
   s.inclination_noise_deg = m.inclination_positioning_noise_deg;
   s.toolface_noise_deg = m.toolface_positioning_noise_deg;
   s.axis_play_deg = m.axis_play_deg;
-  s.wobble_harmonic = static_cast<double>(m.wobble_harmonic);
-  s.wobble_phase_deg = m.wobble_phase_deg;
-  s.wobble_deg = m.wobble_deg;
-  const balcal::AccelerometerModel<double>& a = prepared.accelerometer;
-  for (int i = 0; i < 3; ++i) {
-    s.up[i] = prepared.up_base(i);
-    for (int j = 0; j < 3; ++j) {
-      s.axes[i][j] = a.axes(i, j);
-      s.cross[i][j] = a.cross_axis_ug_per_g2(i, j);
-    }
-    // The same products AccelerometerModel::reading() computes for every reading.
-    s.scale[i] = 1 + 1e-6 * a.scale_error_ppm(i);
-    s.bias[i] = 1e-3 * a.bias_mg(i);
-    s.quadratic[i] = a.quadratic_ug_per_g2(i);
-  }
-  s.sensitivity = a.sensitivity;
+  s.turntable = prepared.turntable;
+  s.accelerometer = prepared.accelerometer;
   s.noise_v = prepared.noise_v;
   s.round_scale = prepared.round_scale;
   s.output_decimals = m.output_decimals;
@@ -553,7 +504,8 @@ void detail::simulate_means_scalar(const SessionModel& session, const SessionBlo
     // axis_angles() with the encoder's angles given.
     const AxisAngles axis{block.encoder_inclination_deg[p] + d.inclination_error_deg,
                           block.encoder_toolface_deg[p] + d.toolface_error_deg};
-    const Eigen::Vector3d out = sensor_output_v(prepared, gravity_at_axes(prepared, axis, d));
+    const Eigen::Vector3d out =
+        sensor_output_v(prepared, gravity_at(prepared.turntable, prepared.trig, axis, d));
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int r = 0; r < block.readings; ++r) {
       Eigen::Vector3d v;

@@ -25,22 +25,24 @@
 
 #include "balcal/sensor.hpp"
 #include "sim/random.hpp"
+#include "sim/turntable_geometry.hpp"
 
 namespace balcal::app {
 
 // --- Turntable geometry -----------------------------------------------------------------------
 
-/// How the simulator computes the sines and cosines of the turntable's rotations.
+/// How the simulator computes the sines and cosines of the turntable's rotations (the geometry
+/// itself, turntable_gravity() of turntable_geometry.hpp, is the same for both).
 enum class TrigMethod {
-  /// balcal::sincos_deg() (the C library's sin and cos of the exactly reduced angle) and
-  /// Eigen::AngleAxisd for the toolface axis's tilt, matrices multiplied left to right: what
+  /// balcal::sincos_deg() (the C library's sin and cos of the exactly reduced angle), the tilt's
+  /// cos θ, sin θ/θ and (1 − cos θ)/θ² by the C library's sin and cos of θ = √(θ²) and θ/2: what
   /// `balcal simulate` and the bundled sample data use.
   libm,
   /// balcal::sincos_deg_poly() (the same reduction, fdlibm's minimax polynomials: within 2 ulp
-  /// of sincos_deg), the tilt by Rodrigues' formula with sin θ/θ, (1 − cos θ)/θ² and cos θ as
-  /// polynomials in θ² (no square root, no division), the rotations applied to the vector right
-  /// to left. g differs from libm's by a few 1e-16; a reading rounded to 5 decimals about once in
-  /// 10⁹. About 2× faster geometry; the Monte Carlo's default (docs/design.md).
+  /// of sincos_deg), the tilt's three factors as polynomials in θ² (no square root, no division;
+  /// the C library's beyond θ = 45°). g differs from libm's by a few 1e-16; a reading rounded to
+  /// 5 decimals about once in 10⁹. About 2× faster geometry; the Monte Carlo's default
+  /// (docs/design.md).
   polynomial,
 };
 
@@ -227,8 +229,8 @@ struct TrueAttitude {
 /// The true attitude at a commanded (nominal) position, degrees, with a given random deviation:
 /// g_tool = R_z(T_a)·W(T_a)·R_y(I_a)·u_base, with I_a, T_a the axis angles reached (quantised
 /// to the encoder resolution, plus positioning errors), u_base the up direction in the tilted
-/// base, W the toolface axis's wobble and play tilt. With every turntable term 0, g_tool equals
-/// balcal::gravity_vector_deg(I, T) (paper eq. 1).
+/// base, W the toolface axis's wobble and play tilt (turntable_gravity(), TrigMethod::libm). With
+/// every turntable term 0, g_tool equals balcal::gravity_vector_deg(I, T) (paper eq. 1).
 [[nodiscard]] TrueAttitude true_attitude(const SensorModel& model, double nominal_inclination_deg,
                                          double nominal_toolface_deg,
                                          const TurntableDeviation& deviation) noexcept;
@@ -249,19 +251,20 @@ struct TrueAttitude {
 
 // --- The same, prepared for many positions (the Monte Carlo's inner loop) ----------------------
 
-/// The model's constant terms, computed once: the accelerometer (its normalised sensitive axes),
-/// the base's up direction and the rounding scale. The functions that take it compute the same
-/// doubles, by the same operations in the same order, as true_attitude(), sensor_output_v() and
-/// simulate_reading_v() (simulate() itself runs on them, so the sample file checks it).
+/// The model's constant terms, computed once: the accelerometer's (its normalised sensitive axes
+/// among them), the turntable's (the base's up direction among them) and the rounding scale. The
+/// functions that take it compute the same doubles, by the same operations in the same order, as
+/// true_attitude(), sensor_output_v() and simulate_reading_v() (simulate() itself runs on them, so
+/// the sample file checks it).
 struct PreparedModel {
   explicit PreparedModel(const SensorModel& model, TrigMethod trig = TrigMethod::libm) noexcept;
 
   SensorModel model;
   TrigMethod trig = TrigMethod::libm;  ///< the geometry of true_gravity_g() (libm: as above)
-  balcal::AccelerometerModel<double> accelerometer;  ///< accelerometer_model(model)
-  Eigen::Vector3d up_base;                           ///< up in the frame of the tilted base, unit
-  double noise_v = 0;                                ///< 1e-6·noise_uv_rms, volts
-  double round_scale = 1;  ///< 10^output_decimals (unused when output_decimals < 0)
+  balcal::AccelerometerTerms<double> accelerometer;  ///< accelerometer_model(model).terms()
+  TurntableTerms turntable;  ///< the wobble's terms and the up direction in the tilted base
+  double noise_v = 0;        ///< 1e-6·noise_uv_rms, volts
+  double round_scale = 1;    ///< 10^output_decimals (unused when output_decimals < 0)
 };
 
 /// true_attitude(...).gravity_g alone: the true g in the tool frame, unit, g (the attitude is

@@ -1,8 +1,10 @@
 #pragma once
 /// \file detail/trig_kernel.hpp
 /// The sine and cosine kernels on |x| ≤ π/4 behind sincos_deg_poly() (internals of angles.hpp,
-/// double only): fdlibm's minimax polynomials, also evaluated lane by lane by the app's turntable
-/// simulator (src/sim/simulate.cpp, src/isa/session_impl.hpp). No heap, no exceptions.
+/// double only): fdlibm's minimax polynomials. The polynomials in z = x² are templates over the
+/// lane type T, a double or a SIMD batch of doubles (T(c) broadcasts, + − × lane by lane): the
+/// app's turntable simulator evaluates the same operations in its vector lanes
+/// (src/sim/turntable_geometry.hpp, src/isa/session_impl.hpp). No heap, no exceptions.
 
 #include <cmath>
 
@@ -31,17 +33,19 @@ inline constexpr double C6 = -1.13596475577881948265e-11;
 
 /// (sin(x) − x)/x³ as a polynomial in z = x², |x| ≤ π/4: S1 + S2·z + ... + S6·z⁵ (musl's
 /// evaluation order).
-[[nodiscard]] inline double sin_poly(double z) noexcept {
-  const double w = z * z;
-  const double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-  return S1 + z * r;
+template <class T>
+[[nodiscard]] inline T sin_poly(const T& z) noexcept {
+  const T w = z * z;
+  const T r = T(S2) + z * (T(S3) + z * T(S4)) + z * w * (T(S5) + z * T(S6));
+  return T(S1) + z * r;
 }
 
 /// (cos(x) − 1 + x²/2)/x² as a polynomial in z = x², |x| ≤ π/4: C1·z + C2·z² + ... + C6·z⁶
 /// (musl's evaluation order).
-[[nodiscard]] inline double cos_poly(double z) noexcept {
-  const double w = z * z;
-  return z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+template <class T>
+[[nodiscard]] inline T cos_poly(const T& z) noexcept {
+  const T w = z * z;
+  return z * (T(C1) + z * (T(C2) + z * T(C3))) + w * w * (T(C4) + z * (T(C5) + z * T(C6)));
 }
 
 /// sin(x) for |x| ≤ π/4, within 1 ulp: x + x³·sin_poly(x²), with the sign of x (exact: the
@@ -53,10 +57,11 @@ inline constexpr double C6 = -1.13596475577881948265e-11;
 
 /// cos(x) for z = x², |x| ≤ π/4, within 1 ulp: w = 1 − z/2 rounded, plus its rounding error
 /// (exact, Fast2Sum: 1 ≥ z/2) and the tail z·cos_poly(z).
-[[nodiscard]] inline double cos_kernel_of_square(double z) noexcept {
-  const double hz = 0.5 * z;
-  const double w = 1.0 - hz;
-  return w + (((1.0 - w) - hz) + z * cos_poly(z));
+template <class T>
+[[nodiscard]] inline T cos_kernel_of_square(const T& z) noexcept {
+  const T hz = T(0.5) * z;
+  const T w = T(1.0) - hz;
+  return w + (((T(1.0) - w) - hz) + z * cos_poly(z));
 }
 
 /// cos(x) for |x| ≤ π/4, within 1 ulp.
