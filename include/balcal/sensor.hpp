@@ -3,8 +3,8 @@
 /// The sensor model of a triaxial accelerometer: what a reading M is for a gravity vector g.
 ///
 /// - AccelerometerModel: misaligned sensitive axes, scale-factor errors, biases and the
-///   second-order terms (docs/simulator.md, "Sensor"); what the simulator (src/sim/) reads its
-///   volts from.
+///   second-order terms (docs/simulator.md, "Sensor"); its reading (accelerometer_reading(), for
+///   any lane type) is what the simulator's scalar and SIMD code read their volts from.
 /// - AffineSensorModel: M = K·g + b, its affine part (AccelerometerModel::affine()); what the
 ///   first-order error model (error_model.hpp) and the balance argument (docs/methods.md) need.
 ///

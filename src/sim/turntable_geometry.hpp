@@ -34,7 +34,8 @@ struct TiltFactors {
 };
 
 /// The largest θ² polynomial_tilt_factors() covers: θ = π/4.
-inline constexpr double polynomial_tilt_max_square = 0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
+inline constexpr double polynomial_tilt_max_square =
+    0.25 * std::numbers::pi * 0.25 * std::numbers::pi;
 
 /// TiltFactors of θ² = z ≤ polynomial_tilt_max_square by fdlibm's polynomials in z
 /// (balcal/detail/trig_kernel.hpp), within an ulp or two, exactly 1, 1 and ½ at z = 0 (no
