@@ -211,9 +211,17 @@ template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> vmax(const Vec<S>& a, const Vec<S>& b) noexcept {
   return xsimd::max(a, b);
 }
+/// ⌊v⌋. Without a rounding instruction (SSE2 without SSE4.1, 32-bit NEON) xsimd computes it
+/// through a conversion to integer, which is undefined for a NaN (UBSan's float-cast-overflow):
+/// there a NaN lane is floored as 0. The kernel discards what a NaN lane computes from it (its
+/// toolface and group; its status and angles come from the input), so the outputs are the same.
 template <class S>
 BALCAL_DETAIL_BATCH_INLINE Vec<S> vfloor(const Vec<S>& v) noexcept {
+#if defined(__SSE4_1__) || defined(__aarch64__)
   return xsimd::floor(v);
+#else
+  return xsimd::floor(vsel<S>(v == v, v, Vec<S>(S(0))));
+#endif
 }
 /// a with the sign bit of s (a ≥ 0): bitwise OR of the sign, no mask XOR (broken for AVX-512
 /// masks in Debian's xsimd 8.1.0).
