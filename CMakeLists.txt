@@ -40,12 +40,9 @@ install(FILES ${PROJECT_BINARY_DIR}/balcalConfig.cmake ${PROJECT_BINARY_DIR}/bal
 # --- Project targets -------------------------------------------------------------------------
 # The core's heaviest templates (calibrate, linearize_design; float and double) compiled once
 # for the project's own targets, which see them as extern templates: it cuts the build time of
-# the tests and the app by more than half. One object per function template, so that the two
-# compile in parallel. Not installed, not exported.
-set(balcal_core_instance_sources ${PROJECT_SOURCE_DIR}/src/instances/calibrate_instances.cpp
-    ${PROJECT_SOURCE_DIR}/src/instances/sensitivity_instances.cpp)
+# the tests and the app by more than half. Not installed, not exported.
 if(BALCAL_BUILD_APPS OR BALCAL_BUILD_TESTS OR BALCAL_BUILD_BENCHMARKS)
-  add_library(balcal_core_instances STATIC ${balcal_core_instance_sources})
+  add_library(balcal_core_instances STATIC src/instances/core_instances.cpp)
   target_link_libraries(balcal_core_instances PUBLIC balcal::balcal PRIVATE balcal_warnings)
   target_compile_definitions(balcal_core_instances INTERFACE BALCAL_EXTERN_TEMPLATES)
 endif()

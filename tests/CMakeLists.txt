@@ -206,7 +206,7 @@ if(BALCAL_BUILD_NOEXCEPT_TESTS)
   target_compile_options(balcal_catch_main_noexcept PUBLIC -fno-exceptions
     PRIVATE ${balcal_catch_main_options})
   # The core's extern templates, compiled without exceptions too (see the top CMakeLists.txt).
-  add_library(balcal_core_instances_noexcept STATIC ${balcal_core_instance_sources})
+  add_library(balcal_core_instances_noexcept STATIC ${PROJECT_SOURCE_DIR}/src/instances/core_instances.cpp)
   target_link_libraries(balcal_core_instances_noexcept PUBLIC balcal::balcal PRIVATE balcal_warnings)
   target_compile_options(balcal_core_instances_noexcept PUBLIC -fno-exceptions)
   target_compile_definitions(balcal_core_instances_noexcept INTERFACE BALCAL_EXTERN_TEMPLATES)

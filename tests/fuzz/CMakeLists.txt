@@ -8,16 +8,8 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "BALCAL_BUILD_FUZZERS needs clang (libFuzzer): use the fuzz preset")
 endif()
 
-# calibrate() in its own object, for both targets (as balcal_core_instances has it, top-level
-# CMakeLists.txt), compiled in parallel with the rest: inside fuzz_core.cpp it made that the
-# fuzz build's longest compile.
-add_library(balcal_fuzz_calibrate_instances STATIC
-            ${PROJECT_SOURCE_DIR}/src/instances/calibrate_instances.cpp)
-target_link_libraries(balcal_fuzz_calibrate_instances PUBLIC balcal::balcal PRIVATE balcal_warnings)
-target_compile_definitions(balcal_fuzz_calibrate_instances INTERFACE BALCAL_EXTERN_TEMPLATES)
 add_executable(fuzz_core fuzz_core.cpp)
-target_link_libraries(fuzz_core PRIVATE balcal::balcal balcal_fuzz_calibrate_instances
-                      balcal_warnings)
+target_link_libraries(fuzz_core PRIVATE balcal::balcal balcal_warnings)
 target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
 
 # Only the app sources the stats pipeline needs (not the whole balcal_app: the fuzz build stays
@@ -30,6 +22,5 @@ set(balcal_fuzz_app_sources io/csv_fields.cpp io/csv_pieces.cpp io/output_file.c
 list(TRANSFORM balcal_fuzz_app_sources PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(fuzz_csv fuzz_csv.cpp ${balcal_fuzz_app_sources})
 target_include_directories(fuzz_csv PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(fuzz_csv PRIVATE balcal::balcal balcal_fuzz_calibrate_instances fmt::fmt
-                      balcal_warnings)
+target_link_libraries(fuzz_csv PRIVATE balcal::balcal fmt::fmt balcal_warnings)
 target_link_options(fuzz_csv PRIVATE -fsanitize=fuzzer)
