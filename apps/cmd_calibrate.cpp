@@ -178,7 +178,7 @@ void run_calibrate(const CalibrateOptions& o) {
                          format == CalibrateFormat::json       ? app::CalibrationFormat::json
                          : format == CalibrateFormat::cpp_data ? app::CalibrationFormat::cpp
                                                                : app::CalibrationFormat::text);
-  app::standard_output() << text.str();
+  emit(o, text.str());
 }
 
 }  // namespace

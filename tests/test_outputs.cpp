@@ -210,6 +210,22 @@ TEST_CASE("a write that fails is exit 1 naming the file, and leaves the target a
   fs::remove_all(dir);
 }
 
+TEST_CASE("calibrate -o writes every --format to the file: what stdout gets without -o") {
+  const fs::path dir = balcal::test::temp_dir("outputs_calibrate_o");
+  for (const char* f : {"text", "json", "cpp-data", "cpp", "c"}) {
+    INFO(f);
+    const auto to_stdout = run_balcal(std::string("calibrate --format ") + f);
+    REQUIRE(to_stdout.exit_code == 0);
+    REQUIRE(!to_stdout.out.empty());
+    const auto to_file =
+        run_balcal(std::string("calibrate --format ") + f + " -o " + q(dir / "out.txt"));
+    CHECK(to_file.exit_code == 0);
+    CHECK(to_file.out.empty());
+    CHECK(read_file(dir / "out.txt") == to_stdout.out);
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("every command and format checks stdout: /dev/full is exit 1 naming stdout") {
   if (!fs::exists("/dev/full")) return;
   const fs::path dir = balcal::test::temp_dir("outputs_full");
