@@ -8,7 +8,12 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "BALCAL_BUILD_FUZZERS needs clang (libFuzzer): use the fuzz preset")
 endif()
 
-add_executable(fuzz_core fuzz_core.cpp)
+# fuzz_core.cpp twice, the float half apart (BALCAL_FUZZ_CORE_FLOAT): each half instantiates the
+# core for one scalar type, and in one object they were the fuzz build's longest compile.
+add_library(fuzz_core_float OBJECT fuzz_core.cpp)
+target_link_libraries(fuzz_core_float PRIVATE balcal::balcal balcal_warnings)
+target_compile_definitions(fuzz_core_float PRIVATE BALCAL_FUZZ_CORE_FLOAT)
+add_executable(fuzz_core fuzz_core.cpp $<TARGET_OBJECTS:fuzz_core_float>)
 target_link_libraries(fuzz_core PRIVATE balcal::balcal balcal_warnings)
 target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
 

@@ -274,13 +274,26 @@ void run(std::uint8_t head, Bytes& in) {
 
 }  // namespace
 
+// Compiled twice (tests/fuzz/CMakeLists.txt): with BALCAL_FUZZ_CORE_FLOAT the float half, else
+// the double half and the entry point. The two instantiations of run() are nearly all of the
+// target's compile time, and so compile in parallel.
+void fuzz_core_run_float(const std::uint8_t* data, std::size_t size);
+
+#ifdef BALCAL_FUZZ_CORE_FLOAT
+void fuzz_core_run_float(const std::uint8_t* data, std::size_t size) {
+  Bytes in(data, size);
+  const std::uint8_t head = in.u8();
+  run<float>(head, in);
+}
+#else
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Bytes in(data, size);
   const std::uint8_t head = in.u8();
   if (head & 1) {
-    run<float>(head, in);
+    fuzz_core_run_float(data, size);
   } else {
     run<double>(head, in);
   }
   return 0;
 }
+#endif
