@@ -248,8 +248,16 @@ TEST_CASE("a choice is named in any case; a format's other names are accepted, n
     CHECK(r.exit_code == 0);
     return r.out;
   };
+  // The firmware header's creation time (to the second) is left out of the comparison.
+  const auto undated = [](std::string text) {
+    const std::size_t at = text.find("; created ");
+    if (at != std::string::npos) text.erase(at, text.find('\n', at) - at);
+    return text;
+  };
   CHECK(out("stats --methods ABC --format MarkDown") == out("stats --methods ABC --format md"));
-  CHECK(out("calibrate --format HPP") == out("calibrate --format cpp"));
+  const std::string hpp = out("calibrate --format HPP");
+  CHECK(balcal::test::contains(hpp, "; created "));
+  CHECK(undated(hpp) == undated(out("calibrate --format cpp")));
 }
 
 TEST_CASE("a bad setting found by src/ is named by its option, or by the model file's key") {
